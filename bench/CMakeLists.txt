@@ -1,0 +1,4 @@
+# Benchmarks (Google Benchmark). Figures go to docs/BENCHMARKS.md with the command that made them.
+add_executable(bench_ecs ecs_view_bench.cpp)
+target_link_libraries(bench_ecs PRIVATE engine::ecs benchmark::benchmark)
+engine_set_warnings(bench_ecs)

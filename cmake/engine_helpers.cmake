@@ -1,0 +1,37 @@
+# Helpers shared by every library, test and tool target.
+
+# One place for warnings: -Wall -Wextra clean is a project rule.
+function(engine_set_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow -Wnon-virtual-dtor -Wpedantic)
+endfunction()
+
+# engine_add_library(NAME core ALIAS engine::core SOURCES ... DEPS ... PRIVATE_DEPS ...)
+# Public headers live in <folder>/include, private code in <folder>/src.
+function(engine_add_library)
+  cmake_parse_arguments(ARG "" "NAME;ALIAS" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(${ARG_NAME} STATIC ${ARG_SOURCES})
+  add_library(${ARG_ALIAS} ALIAS ${ARG_NAME})
+  target_include_directories(${ARG_NAME} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(${ARG_NAME} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  set_target_properties(${ARG_NAME} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  engine_set_warnings(${ARG_NAME})
+endfunction()
+
+# engine_add_test(NAME test_core SOURCES ... DEPS ... [LABELS slow;data] [TIMEOUT 60])
+# One gtest executable per library; every TEST becomes a ctest test.
+function(engine_add_test)
+  cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 60)
+  endif()
+  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} engine_test_support GTest::gtest_main GTest::gmock)
+  engine_set_warnings(${ARG_NAME})
+  set(_props TIMEOUT ${ARG_TIMEOUT}
+             ENVIRONMENT "ENGINE_SOURCE_DIR=${PROJECT_SOURCE_DIR};ENGINE_DEFAULT_DATA_DIR=${ENGINE_SHARED_DATA_DIR}")
+  if(ARG_LABELS)
+    list(APPEND _props LABELS "${ARG_LABELS}")
+  endif()
+  gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES ${_props})
+endfunction()

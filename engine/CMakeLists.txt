@@ -1,0 +1,3 @@
+# Dependency order: core <- ecs <- (anim, assets, input, platform) <- render.
+add_subdirectory(core)
+add_subdirectory(ecs)

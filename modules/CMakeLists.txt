@@ -1,0 +1,1 @@
+# Modules plug into the engine through one install call; the engine never includes them.

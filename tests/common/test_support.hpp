@@ -1,0 +1,29 @@
+#pragma once
+// Shared test helpers: where the real data is, and a skip with a clear message when it is absent.
+
+#include <engine/core/fs.hpp>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+namespace engine::test {
+
+/// The real data folder (ENGINE_DATA_DIR or ../shared/data), or empty.
+inline std::filesystem::path data_dir() { return core::shared_data_dir(); }
+
+/// Source tree root, as set by ctest.
+std::filesystem::path source_dir();
+
+/// A fresh, empty temporary folder unique to the running test.
+std::filesystem::path temp_dir();
+
+}  // namespace engine::test
+
+/// Skips the current test when the real-data subfolder `sub` is absent.
+#define ENGINE_REQUIRE_DATA(var, sub)                                                               \
+  const std::filesystem::path var = ::engine::test::data_dir() / (sub);                             \
+  if (::engine::test::data_dir().empty() || !std::filesystem::exists(var))                          \
+  GTEST_SKIP() << "real data folder '" << (sub)                                                     \
+               << "' not found (set ENGINE_DATA_DIR or place ../shared/data next to the project)"
