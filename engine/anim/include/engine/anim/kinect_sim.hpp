@@ -1,0 +1,32 @@
+#pragma once
+// A Kinect v1 + NiTE simulator: turns a clip into the body stream a sensor would have given.
+// 30 Hz; a sensor placed in front of the performer (distance, height, yaw); per-joint noise that
+// is temporally correlated (about 2 cm, worse at hands and feet); NiTE-style confidence (1 tracked,
+// 0.5 inferred, 0 lost) from a self-occlusion test against the torso as seen from the sensor and
+// from the field of view; random dropouts. Seeded: the same inputs and seed give the same stream.
+
+#include <engine/anim/body.hpp>
+#include <engine/anim/body_map.hpp>
+#include <engine/anim/clip.hpp>
+
+#include <cstdint>
+
+namespace engine::anim {
+
+struct KinectSimOptions {
+  std::uint64_t seed = 1;
+  double fps = 30.0;
+  double distance_m = 2.6;          ///< sensor to the performer's start position
+  double sensor_height_m = 0.9;
+  double yaw_deg = 0.0;             ///< performer's facing relative to looking straight at the sensor
+  double noise_m = 0.02;            ///< std of positional noise at trunk joints
+  double extremity_noise_scale = 1.8;  ///< hands and feet are noisier
+  double inferred_noise_scale = 2.5;   ///< inferred (occluded) joints are noisier still
+  double dropout_rate_hz = 0.15;    ///< per joint, rate at which a dropout starts
+  double dropout_mean_s = 0.25;     ///< mean dropout length
+  double fov_h_deg = 57.0, fov_v_deg = 43.0, min_range_m = 0.8, max_range_m = 4.0;
+};
+
+BodyStream kinect_simulate(const Clip& clip, const BodyMapping& mapping, const KinectSimOptions& options);
+
+}  // namespace engine::anim

@@ -1,0 +1,266 @@
+#include <engine/anim/body_map.hpp>
+#include <engine/core/fs.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <sstream>
+
+namespace engine::anim {
+namespace {
+
+// Lower-case, strip separators and the usual rig prefixes, so "mixamorig:LeftArm",
+// "J_Bip_L_UpperArm", "UpperArm_L", "left_shoulder" all compare on their core words.
+std::string normalise(std::string_view name) {
+  std::string s;
+  for (char c : name)
+    if (std::isalnum(static_cast<unsigned char>(c))) s += char(std::tolower(static_cast<unsigned char>(c)));
+  for (std::string_view prefix : {"mixamorig", "jbip", "bip01", "bip001", "def", "cc_base_"}) {
+    if (s.size() > prefix.size() && s.compare(0, prefix.size(), prefix) == 0) {
+      s.erase(0, prefix.size());
+      break;
+    }
+  }
+  return s;
+}
+
+std::vector<std::string> sided(int side, std::initializer_list<std::string_view> bases) {
+  std::vector<std::string> out;
+  std::string_view word = side < 0 ? "left" : "right";
+  std::string_view letter = side < 0 ? "l" : "r";
+  for (auto b : bases) {
+    std::string base(b);
+    for (auto form : {std::string(word) + base, std::string(letter) + base, base + std::string(letter),
+                      base + std::string(word)})
+      out.push_back(form);
+  }
+  return out;
+}
+
+// Candidate names in priority order. Shoulder: the upper-arm joint (CMU MB and Mixamo call the
+// clavicle "LeftShoulder", so "arm" words come first). Foot: the ankle.
+std::vector<std::string> candidates(BodyJoint j) {
+  using J = BodyJoint;
+  auto side_of = [](J x) { return std::string_view(body_joint_name(x)).substr(0, 4) == "left" ? -1 : 1; };
+  switch (j) {
+    case J::head: return {"head"};
+    case J::neck: return {"neck", "lowerneck", "neck1", "neckbase", "upperneck"};
+    case J::torso: return {"torso"};
+    case J::left_shoulder:
+    case J::right_shoulder:
+      return sided(side_of(j), {"upperarm", "arm", "shldr", "humerus", "shoulder"});
+    case J::left_elbow:
+    case J::right_elbow: return sided(side_of(j), {"forearm", "lowerarm", "elbow", "radius"});
+    case J::left_hand:
+    case J::right_hand: return sided(side_of(j), {"hand", "wrist"});
+    case J::left_hip:
+    case J::right_hip: return sided(side_of(j), {"upleg", "upperleg", "thigh", "femur", "hip"});
+    case J::left_knee:
+    case J::right_knee: return sided(side_of(j), {"leg", "lowerleg", "shin", "tibia", "knee", "calf"});
+    case J::left_foot:
+    case J::right_foot: return sided(side_of(j), {"foot", "ankle"});
+  }
+  return {};
+}
+
+// The spine joint (on the path from the hips' common ancestor to the neck) whose rest position
+// is nearest the midpoint of hip centre and neck: NiTE's torso is the middle of the trunk.
+int pick_torso(const Skeleton& s, int neck, int lhip, int rhip, const std::vector<glm::vec3>& rest) {
+  int common = -1;
+  for (int a = lhip; a >= 0; a = s.parent(std::size_t(a)))
+    if (s.is_ancestor(a, rhip)) {
+      common = a;
+      break;
+    }
+  if (common < 0) return -1;
+  glm::vec3 mid = 0.5f * (0.5f * (rest[std::size_t(lhip)] + rest[std::size_t(rhip)]) + rest[std::size_t(neck)]);
+  int best = -1;
+  float best_d = 1e30f;
+  for (int j = s.parent(std::size_t(neck)); j >= 0; j = s.parent(std::size_t(j))) {
+    float d = glm::length(rest[std::size_t(j)] - mid);
+    if (d < best_d) best_d = d, best = j;
+    if (j == common) break;
+  }
+  return best;
+}
+
+std::vector<glm::vec3> rest_positions(const Skeleton& s) { return global_positions(s, Pose::rest(s)); }
+
+}  // namespace
+
+core::Result<BodyMapping> body_map_auto(const Skeleton& skeleton) {
+  std::vector<std::string> norm;
+  for (const auto& n : skeleton.names()) norm.push_back(normalise(n));
+  BodyMapping m;
+  std::vector<std::string> missing;
+  for (std::size_t b = 0; b < kBodyJoints; ++b) {
+    auto joint = BodyJoint(b);
+    if (joint == BodyJoint::torso) continue;
+    for (const auto& cand : candidates(joint)) {
+      auto it = std::find(norm.begin(), norm.end(), cand);
+      if (it != norm.end()) {
+        m.sources[b].joint = int(it - norm.begin());
+        break;
+      }
+    }
+  }
+  auto src = [&](BodyJoint j) -> BodyJointSource& { return m.sources[std::size_t(j)]; };
+  auto rest = rest_positions(skeleton);
+  // A rig with no head joint (DeepMimic) carries the head on the neck: take a point above the
+  // neck by 0.9 of the neck's own bone, the usual head-centre height.
+  if (src(BodyJoint::head).joint < 0 && src(BodyJoint::neck).joint >= 0) {
+    int neck = src(BodyJoint::neck).joint;
+    src(BodyJoint::head) = {neck, 0.9f * skeleton.offsets()[std::size_t(neck)]};
+  } else if (int head = src(BodyJoint::head).joint; head >= 0 && skeleton.end_site(std::size_t(head))) {
+    // The NiTE head is the head's centre: halfway to the head's end site (top of the skull).
+    src(BodyJoint::head).local_offset = 0.5f * *skeleton.end_site(std::size_t(head));
+  }
+  int t = norm.end() != std::find(norm.begin(), norm.end(), "torso")
+              ? int(std::find(norm.begin(), norm.end(), "torso") - norm.begin())
+              : -1;
+  if (t < 0 && src(BodyJoint::neck).joint >= 0 && src(BodyJoint::left_hip).joint >= 0 &&
+      src(BodyJoint::right_hip).joint >= 0)
+    t = pick_torso(skeleton, src(BodyJoint::neck).joint, src(BodyJoint::left_hip).joint,
+                   src(BodyJoint::right_hip).joint, rest);
+  src(BodyJoint::torso).joint = t;
+  for (std::size_t b = 0; b < kBodyJoints; ++b)
+    if (m.sources[b].joint < 0) missing.emplace_back(body_joint_name(b));
+  if (!missing.empty()) {
+    std::string list;
+    for (const auto& s : missing) list += (list.empty() ? "" : ", ") + s;
+    return core::fail(core::ErrorCode::not_found,
+                      "cannot map body joints onto this skeleton: {} (give a map file with lines like "
+                      "'left_hand = MyLeftWrist')",
+                      list);
+  }
+  return m;
+}
+
+core::Result<BodyMapping> body_map_parse(std::string_view text, const std::string& file_name, const Skeleton& skeleton,
+                                         const BodyMapping* base) {
+  BodyMapping m;
+  if (base) m = *base;
+  std::array<bool, kBodyJoints> given{};
+  std::istringstream in{std::string(text)};
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+    auto eq = line.find('=');
+    std::istringstream left(line.substr(0, eq == std::string::npos ? line.size() : eq));
+    std::string key;
+    left >> key;
+    if (key.empty() && eq == std::string::npos) continue;
+    if (eq == std::string::npos)
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: expected 'body_joint = skeleton_joint'", file_name, line_no);
+    auto bj = body_joint_parse(key);
+    if (!bj)
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: '{}' is not one of the 15 body joints", file_name, line_no,
+                        key);
+    std::istringstream right(line.substr(eq + 1));
+    std::string joint;
+    right >> joint;
+    int idx = skeleton.find(joint);
+    if (idx < 0)
+      return core::fail(core::ErrorCode::not_found, "{}:{}: skeleton has no joint '{}'", file_name, line_no, joint);
+    glm::vec3 off(0.0f);
+    if (right >> off.x) {
+      if (!(right >> off.y >> off.z))
+        return core::fail(core::ErrorCode::parse_error, "{}:{}: offset needs three numbers", file_name, line_no);
+    }
+    m.sources[std::size_t(*bj)] = {idx, off};
+    given[std::size_t(*bj)] = true;
+  }
+  if (!base) {
+    for (std::size_t b = 0; b < kBodyJoints; ++b)
+      if (!given[b])
+        return core::fail(core::ErrorCode::parse_error, "{}: body joint '{}' is not mapped", file_name,
+                          body_joint_name(b));
+  }
+  return m;
+}
+
+core::Result<BodyMapping> body_map_load(const std::filesystem::path& path, const Skeleton& skeleton) {
+  auto text = core::read_file(path);
+  if (!text) return core::unexpected(text.error());
+  auto automatic = body_map_auto(skeleton);
+  return body_map_parse(*text, path.string(), skeleton, automatic ? &*automatic : nullptr);
+}
+
+std::array<glm::vec3, kBodyJoints> body_positions(const BodyMapping& mapping, std::span<const glm::vec3> global_positions,
+                                                  std::span<const glm::quat> global_rotations) {
+  std::array<glm::vec3, kBodyJoints> out{};
+  for (std::size_t b = 0; b < kBodyJoints; ++b) {
+    const auto& s = mapping.sources[b];
+    auto j = std::size_t(s.joint);
+    out[b] = global_positions[j] + global_rotations[j] * s.local_offset;
+  }
+  return out;
+}
+
+BodyStream clip_to_body_stream(const Clip& clip, const BodyMapping& mapping) {
+  BodyStream stream;
+  stream.set_meta("source", "mocap");
+  stream.set_meta("clip", clip.name);
+  stream.set_meta("fps", std::to_string(clip.fps));
+  const std::size_t n = clip.skeleton.size();
+  std::vector<glm::vec3> gp(n);
+  std::vector<glm::quat> gr(n);
+  for (std::size_t f = 0; f < clip.frames(); ++f) {
+    forward_kinematics(gp, gr, clip.skeleton, clip.pose(f));
+    BodyFrame frame;
+    frame.time_s = double(f) / clip.fps;
+    frame.positions = body_positions(mapping, gp, gr);
+    frame.confidence.fill(1.0f);
+    stream.frames.push_back(frame);
+  }
+  return stream;
+}
+
+double body_standing_height(const Skeleton& skeleton, const BodyMapping& mapping) {
+  // Sum bone lengths from the head point down the spine to the hip centre, then down the longer
+  // leg; add the ankle's height above the sole (the foot joint's lowest descendant or end site,
+  // measured vertically in the rest pose). Lateral hip offsets are not height: only the part of
+  // the pelvis-to-hip bone along the leg's direction counts.
+  const auto& src = mapping.sources;
+  std::vector<glm::vec3> gp(skeleton.size());
+  std::vector<glm::quat> gr(skeleton.size());
+  forward_kinematics(gp, gr, skeleton, Pose::rest(skeleton));
+  auto point = [&](BodyJoint j) {
+    const auto& s = src[std::size_t(j)];
+    return gp[std::size_t(s.joint)] + gr[std::size_t(s.joint)] * s.local_offset;
+  };
+  auto path_length = [&](int from, int to_ancestor) {
+    double len = 0.0;
+    for (int j = from; j != to_ancestor && j >= 0; j = skeleton.parent(std::size_t(j)))
+      len += glm::length(skeleton.offsets()[std::size_t(j)]);
+    return len;
+  };
+  int neck = src[std::size_t(BodyJoint::neck)].joint;
+  int head_joint = src[std::size_t(BodyJoint::head)].joint;
+  double head_above_neck = glm::length(point(BodyJoint::head) - gp[std::size_t(neck)]);
+  if (head_joint != neck) head_above_neck = path_length(head_joint, neck) + glm::length(src[0].local_offset);
+  glm::vec3 hip_centre = 0.5f * (point(BodyJoint::left_hip) + point(BodyJoint::right_hip));
+  double trunk = glm::length(gp[std::size_t(neck)] - hip_centre);
+  double best_leg = 0.0;
+  for (auto [hip, knee, foot] : {std::tuple{BodyJoint::left_hip, BodyJoint::left_knee, BodyJoint::left_foot},
+                                 std::tuple{BodyJoint::right_hip, BodyJoint::right_knee, BodyJoint::right_foot}}) {
+    double leg = glm::length(point(knee) - point(hip)) + glm::length(point(foot) - point(knee));
+    // sole below the ankle: lowest point among the foot's descendants and end sites, along the
+    // thigh's direction (the leg's "down" in this rest pose)
+    glm::vec3 down = glm::normalize(point(knee) - point(hip));
+    int fj = src[std::size_t(foot)].joint;
+    double sole = 0.0;
+    for (std::size_t j = 0; j < skeleton.size(); ++j) {
+      if (!skeleton.is_ancestor(fj, int(j))) continue;
+      sole = std::max(sole, double(glm::dot(gp[j] - gp[std::size_t(fj)], down)));
+      if (const auto& e = skeleton.end_site(j))
+        sole = std::max(sole, double(glm::dot(gp[j] + gr[j] * *e - gp[std::size_t(fj)], down)));
+    }
+    best_leg = std::max(best_leg, leg + sole);
+  }
+  return head_above_neck + trunk + best_leg;
+}
+
+}  // namespace engine::anim

@@ -1,0 +1,32 @@
+#pragma once
+// Converters from the public Kinect skeleton datasets to body streams, each with its traps
+// handled (see ../shared/data/README.md):
+//  - UTKinect-Action3D: frame numbers jump (only tracked frames kept; time = frame / 30), about 3%
+//    of rows repeat a frame number (the first is kept), NaN segments become confidence 0. Action
+//    segments from labels.csv are kept as `# segment: class start_s end_s` comments.
+//  - MSR Action3D: its own 20-joint order, real per-joint confidence, 15 fps; an all-zero file is
+//    an error; joints at exactly (0,0,0) are missing.
+//  - MSRC-12: time in microseconds, w = 0 rows (no skeleton) become all joints confidence 0,
+//    gesture tags from the .tagstream (ticks converted to the csv clock) as `# tag: t_s` comments.
+// Kinect SDK joints map to NiTE as head = Head, neck = ShoulderCenter, torso = Spine,
+// hand = Hand, foot = Ankle (mocap "Foot" joints are ankles, and so is NiTE's foot).
+// Positions stay in camera space (metres, y up, z from the sensor, x toward the subject's right).
+
+#include <engine/anim/body.hpp>
+#include <engine/core/result.hpp>
+
+#include <filesystem>
+#include <string>
+
+namespace engine::assets {
+
+enum class KinectDataset { utkinect, msr3d, msrc12 };
+
+core::Result<anim::BodyStream> utkinect_load(const std::filesystem::path& path);
+core::Result<anim::BodyStream> msr3d_load(const std::filesystem::path& path);
+core::Result<anim::BodyStream> msrc12_load(const std::filesystem::path& path);
+
+/// From the file name and contents; nullopt when it is none of them.
+std::optional<KinectDataset> kinect_dataset_detect(const std::filesystem::path& path);
+
+}  // namespace engine::assets

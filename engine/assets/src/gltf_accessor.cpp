@@ -1,0 +1,110 @@
+#include "gltf_accessor.hpp"
+
+#include <cstring>
+
+namespace engine::assets::detail {
+
+int gltf_components(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR: return 1;
+    case TINYGLTF_TYPE_VEC2: return 2;
+    case TINYGLTF_TYPE_VEC3: return 3;
+    case TINYGLTF_TYPE_VEC4: return 4;
+    case TINYGLTF_TYPE_MAT2: return 4;
+    case TINYGLTF_TYPE_MAT3: return 9;
+    case TINYGLTF_TYPE_MAT4: return 16;
+    default: return 0;
+  }
+}
+
+namespace {
+int component_size(int ct) {
+  switch (ct) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return 0;
+  }
+}
+
+template <typename T>
+T load(const unsigned char* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  return v;
+}
+
+double read_component(const unsigned char* p, int ct, bool normalized) {
+  switch (ct) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+      double v = load<std::int8_t>(p);
+      return normalized ? std::max(v / 127.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: {
+      double v = load<std::uint8_t>(p);
+      return normalized ? v / 255.0 : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+      double v = load<std::int16_t>(p);
+      return normalized ? std::max(v / 32767.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      double v = load<std::uint16_t>(p);
+      return normalized ? v / 65535.0 : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return load<std::uint32_t>(p);
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return load<float>(p);
+  }
+  return 0.0;
+}
+
+template <typename Out, typename Convert>
+core::Result<std::vector<Out>> read_accessor(const tinygltf::Model& model, int index, const std::string& file, Convert convert) {
+  if (index < 0 || std::size_t(index) >= model.accessors.size())
+    return core::fail(core::ErrorCode::parse_error, "{}: accessor {} does not exist", file, index);
+  const auto& acc = model.accessors[std::size_t(index)];
+  if (acc.sparse.isSparse)
+    return core::fail(core::ErrorCode::unsupported, "{}: accessors[{}] is sparse (not supported)", file, index);
+  int comps = gltf_components(acc.type);
+  int csize = component_size(acc.componentType);
+  if (comps == 0 || csize == 0)
+    return core::fail(core::ErrorCode::parse_error, "{}: accessors[{}] has an invalid type or componentType", file, index);
+  std::vector<Out> out(acc.count * std::size_t(comps));
+  if (acc.bufferView < 0) return out;  // all zeros per spec
+  if (std::size_t(acc.bufferView) >= model.bufferViews.size())
+    return core::fail(core::ErrorCode::parse_error, "{}: accessors[{}].bufferView out of range", file, index);
+  const auto& view = model.bufferViews[std::size_t(acc.bufferView)];
+  if (view.buffer < 0 || std::size_t(view.buffer) >= model.buffers.size())
+    return core::fail(core::ErrorCode::parse_error, "{}: bufferViews[{}].buffer out of range", file, acc.bufferView);
+  const auto& buf = model.buffers[std::size_t(view.buffer)];
+  std::size_t elem = std::size_t(comps * csize);
+  int stride_i = acc.ByteStride(view);
+  if (stride_i < 0) return core::fail(core::ErrorCode::parse_error, "{}: accessors[{}] has a bad byteStride", file, index);
+  std::size_t stride = stride_i == 0 ? elem : std::size_t(stride_i);
+  std::size_t start = view.byteOffset + acc.byteOffset;
+  if (acc.count > 0) {
+    std::size_t last = start + (acc.count - 1) * stride + elem;
+    if (last > view.byteOffset + view.byteLength || last > buf.data.size())
+      return core::fail(core::ErrorCode::parse_error, "{}: accessors[{}] reads past the end of its buffer", file, index);
+  }
+  for (std::size_t i = 0; i < acc.count; ++i) {
+    const unsigned char* p = buf.data.data() + start + i * stride;
+    for (int c = 0; c < comps; ++c)
+      out[i * std::size_t(comps) + std::size_t(c)] = convert(read_component(p + c * csize, acc.componentType, acc.normalized));
+  }
+  return out;
+}
+}  // namespace
+
+core::Result<std::vector<float>> gltf_read_floats(const tinygltf::Model& model, int index, const std::string& file) {
+  return read_accessor<float>(model, index, file, [](double v) { return float(v); });
+}
+
+core::Result<std::vector<std::uint32_t>> gltf_read_uints(const tinygltf::Model& model, int index, const std::string& file) {
+  return read_accessor<std::uint32_t>(model, index, file, [](double v) { return std::uint32_t(v); });
+}
+
+}  // namespace engine::assets::detail

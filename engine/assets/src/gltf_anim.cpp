@@ -1,0 +1,249 @@
+#include <engine/assets/motion_import.hpp>
+#include <engine/core/log.hpp>
+
+#include "gltf_accessor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
+namespace engine::assets {
+namespace {
+
+core::Result<tinygltf::Model> load_model(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) return core::fail(core::ErrorCode::not_found, "{}: no such file", path.string());
+  tinygltf::TinyGLTF loader;
+  tinygltf::Model model;
+  std::string err, warn;
+  bool binary = path.extension() == ".glb" || path.extension() == ".GLB";
+  bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path.string())
+                   : loader.LoadASCIIFromFile(&model, &err, &warn, path.string());
+  if (!ok) return core::fail(core::ErrorCode::parse_error, "{}: invalid glTF: {}", path.string(), err.empty() ? warn : err);
+  if (!warn.empty()) core::log_debug("{}: tinygltf: {}", path.string(), warn);
+  return model;
+}
+
+struct NodeSkeleton {
+  anim::Skeleton skeleton;
+  std::vector<int> node_of_joint;
+  std::vector<int> joint_of_node;
+};
+
+core::Result<NodeSkeleton> node_skeleton(const tinygltf::Model& model, const std::string& file) {
+  const std::size_t n = model.nodes.size();
+  if (n == 0) return core::fail(core::ErrorCode::parse_error, "{}: no nodes", file);
+  std::vector<int> parent(n, -1);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c : model.nodes[i].children) {
+      if (c < 0 || std::size_t(c) >= n) return core::fail(core::ErrorCode::parse_error, "{}: nodes[{}] has a bad child", file, i);
+      if (parent[std::size_t(c)] >= 0)
+        return core::fail(core::ErrorCode::parse_error, "{}: node {} has two parents", file, c);
+      parent[std::size_t(c)] = int(i);
+    }
+  NodeSkeleton out;
+  out.joint_of_node.assign(n, -1);
+  anim::SkeletonDesc desc;
+  std::vector<int> visiting(n, 0);
+  std::function<core::Status(int)> visit = [&](int node) -> core::Status {
+    if (visiting[std::size_t(node)]) return core::fail(core::ErrorCode::parse_error, "{}: node hierarchy has a cycle", file);
+    visiting[std::size_t(node)] = 1;
+    const auto& nd = model.nodes[std::size_t(node)];
+    int joint = int(desc.names.size());
+    out.joint_of_node[std::size_t(node)] = joint;
+    out.node_of_joint.push_back(node);
+    std::string name = nd.name.empty() ? "node" + std::to_string(node) : nd.name;
+    while (std::find(desc.names.begin(), desc.names.end(), name) != desc.names.end()) name.append(1, '_').append(std::to_string(node));
+    desc.names.push_back(name);
+    desc.parents.push_back(parent[std::size_t(node)] >= 0 ? out.joint_of_node[std::size_t(parent[std::size_t(node)])] : -1);
+    glm::vec3 t(0.0f);
+    glm::quat r(1, 0, 0, 0);
+    if (nd.matrix.size() == 16) {
+      glm::mat4 m;
+      for (int k = 0; k < 16; ++k) m[k / 4][k % 4] = float(nd.matrix[std::size_t(k)]);
+      t = glm::vec3(m[3]);
+      r = glm::quat_cast(glm::mat3(glm::normalize(glm::vec3(m[0])), glm::normalize(glm::vec3(m[1])),
+                                   glm::normalize(glm::vec3(m[2]))));
+    } else {
+      if (nd.translation.size() == 3) t = glm::vec3(float(nd.translation[0]), float(nd.translation[1]), float(nd.translation[2]));
+      if (nd.rotation.size() == 4)
+        r = glm::quat(float(nd.rotation[3]), float(nd.rotation[0]), float(nd.rotation[1]), float(nd.rotation[2]));
+    }
+    desc.offsets.push_back(t);
+    desc.rest_rotations.push_back(r);
+    for (int c : nd.children) ENGINE_TRY_STATUS(visit(c));
+    return {};
+  };
+  for (std::size_t i = 0; i < n; ++i)
+    if (parent[i] < 0) ENGINE_TRY_STATUS(visit(int(i)));
+  desc.end_sites.assign(desc.names.size(), std::nullopt);
+  auto sk = anim::Skeleton::create(std::move(desc));
+  if (!sk) return core::fail(core::ErrorCode::parse_error, "{}: {}", file, sk.error().message);
+  out.skeleton = std::move(*sk);
+  return out;
+}
+
+struct Track {
+  std::vector<float> times;
+  std::vector<float> values;
+  int comps = 0;
+  std::string interpolation;
+};
+
+// Value of a sampler track at time t (LINEAR, STEP, CUBICSPLINE); quaternions slerped.
+std::vector<float> sample_track(const Track& tr, float t, bool quat) {
+  const auto& ts = tr.times;
+  const int c = tr.comps;
+  const bool cubic = tr.interpolation == "CUBICSPLINE";
+  auto value = [&](std::size_t k) {
+    std::size_t base = cubic ? (k * 3 + 1) * std::size_t(c) : k * std::size_t(c);
+    return std::vector<float>(tr.values.begin() + long(base), tr.values.begin() + long(base) + c);
+  };
+  if (t <= ts.front()) return value(0);
+  if (t >= ts.back()) return value(ts.size() - 1);
+  auto it = std::upper_bound(ts.begin(), ts.end(), t);
+  std::size_t k1 = std::size_t(it - ts.begin()), k0 = k1 - 1;
+  float dt = ts[k1] - ts[k0];
+  float a = dt > 0 ? (t - ts[k0]) / dt : 0.0f;
+  if (tr.interpolation == "STEP") return value(k0);
+  std::vector<float> out(static_cast<std::size_t>(c), 0.0f);
+  if (cubic) {
+    auto at = [&](std::size_t k, int part, int i) { return tr.values[(k * 3 + std::size_t(part)) * std::size_t(c) + std::size_t(i)]; };
+    float a2 = a * a, a3 = a2 * a;
+    for (int i = 0; i < c; ++i) {
+      float p0 = at(k0, 1, i), m0 = dt * at(k0, 2, i), p1 = at(k1, 1, i), m1 = dt * at(k1, 0, i);
+      out[std::size_t(i)] = (2 * a3 - 3 * a2 + 1) * p0 + (a3 - 2 * a2 + a) * m0 + (-2 * a3 + 3 * a2) * p1 + (a3 - a2) * m1;
+    }
+    return out;
+  }
+  auto v0 = value(k0), v1 = value(k1);
+  if (quat) {
+    glm::quat q0(v0[3], v0[0], v0[1], v0[2]), q1(v1[3], v1[0], v1[1], v1[2]);
+    if (glm::dot(q0, q1) < 0) q1 = -q1;
+    glm::quat q = glm::slerp(q0, q1, a);
+    return {q.x, q.y, q.z, q.w};
+  }
+  for (int i = 0; i < c; ++i) out[std::size_t(i)] = v0[std::size_t(i)] + a * (v1[std::size_t(i)] - v0[std::size_t(i)]);
+  return out;
+}
+
+}  // namespace
+
+core::Result<anim::Skeleton> gltf_load_skeleton(const std::filesystem::path& path) {
+  auto model = load_model(path);
+  if (!model) return core::unexpected(model.error());
+  auto ns = node_skeleton(*model, path.string());
+  if (!ns) return core::unexpected(ns.error());
+  return std::move(ns->skeleton);
+}
+
+core::Result<std::vector<anim::Clip>> gltf_load_animations(const std::filesystem::path& path, const GltfAnimOptions& options) {
+  const std::string file = path.string();
+  auto model = load_model(path);
+  if (!model) return core::unexpected(model.error());
+  auto ns = node_skeleton(*model, file);
+  if (!ns) return core::unexpected(ns.error());
+  if (model->animations.empty()) return core::fail(core::ErrorCode::not_found, "{}: no animations", file);
+  std::vector<anim::Clip> clips;
+  for (std::size_t ai = 0; ai < model->animations.size(); ++ai) {
+    const auto& a = model->animations[ai];
+    struct Bound {
+      int joint;
+      bool rotation;
+      Track track;
+    };
+    std::vector<Bound> bound;
+    float duration = 0.0f;
+    for (std::size_t ci = 0; ci < a.channels.size(); ++ci) {
+      const auto& ch = a.channels[ci];
+      if (ch.target_path != "translation" && ch.target_path != "rotation") continue;  // scale/weights not in Pose
+      if (ch.target_node < 0 || std::size_t(ch.target_node) >= model->nodes.size())
+        return core::fail(core::ErrorCode::parse_error, "{}: animations[{}].channels[{}] targets no node", file, ai, ci);
+      if (ch.sampler < 0 || std::size_t(ch.sampler) >= a.samplers.size())
+        return core::fail(core::ErrorCode::parse_error, "{}: animations[{}].channels[{}] has a bad sampler", file, ai, ci);
+      const auto& s = a.samplers[std::size_t(ch.sampler)];
+      Track tr;
+      tr.interpolation = s.interpolation.empty() ? "LINEAR" : s.interpolation;
+      auto times = detail::gltf_read_floats(*model, s.input, file);
+      if (!times) return core::unexpected(times.error());
+      auto values = detail::gltf_read_floats(*model, s.output, file);
+      if (!values) return core::unexpected(values.error());
+      tr.times = std::move(*times);
+      tr.values = std::move(*values);
+      tr.comps = ch.target_path == "rotation" ? 4 : 3;
+      std::size_t per_key = std::size_t(tr.comps) * (tr.interpolation == "CUBICSPLINE" ? 3 : 1);
+      if (tr.times.empty() || tr.values.size() != tr.times.size() * per_key)
+        return core::fail(core::ErrorCode::parse_error, "{}: animations[{}].samplers[{}]: {} keys but {} values", file, ai,
+                          ch.sampler, tr.times.size(), tr.values.size());
+      for (std::size_t k = 1; k < tr.times.size(); ++k)
+        if (!(tr.times[k] >= tr.times[k - 1]))
+          return core::fail(core::ErrorCode::parse_error, "{}: animations[{}].samplers[{}]: key times decrease", file, ai, ch.sampler);
+      for (float v : tr.values)
+        if (!std::isfinite(v))
+          return core::fail(core::ErrorCode::parse_error, "{}: animations[{}].samplers[{}]: non-finite value", file, ai, ch.sampler);
+      duration = std::max(duration, tr.times.back());
+      bound.push_back({ns->joint_of_node[std::size_t(ch.target_node)], ch.target_path == "rotation", std::move(tr)});
+    }
+    anim::Clip clip;
+    clip.name = a.name.empty() ? path.stem().string() + "_" + std::to_string(ai) : a.name;
+    clip.skeleton = ns->skeleton;
+    clip.fps = options.fps;
+    std::size_t frames = std::size_t(std::floor(double(duration) * options.fps + 1e-6)) + 1;
+    clip.resize(frames);
+    for (std::size_t f = 0; f < frames; ++f) {
+      float t = float(double(f) / options.fps);
+      for (const auto& b : bound) {
+        auto v = sample_track(b.track, t, b.rotation);
+        if (b.rotation)
+          clip.local_rotations(f, std::size_t(b.joint)) = glm::normalize(glm::quat(v[3], v[0], v[1], v[2]));
+        else
+          clip.local_positions(f, std::size_t(b.joint)) = glm::vec3(v[0], v[1], v[2]);
+      }
+    }
+    clips.push_back(std::move(clip));
+  }
+  return clips;
+}
+
+std::optional<MotionFormat> motion_format_detect(const std::filesystem::path& path) {
+  auto ext = path.extension().string();
+  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".bvh") return MotionFormat::bvh;
+  if (ext == ".gltf" || ext == ".glb") return MotionFormat::gltf;
+  if (ext == ".txt" || ext == ".json") {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return std::nullopt;
+    char buf[512] = {};
+    std::size_t n = std::fread(buf, 1, sizeof(buf) - 1, f);
+    std::fclose(f);
+    if (std::string_view(buf, n).find("\"Frames\"") != std::string_view::npos) return MotionFormat::deepmimic;
+  }
+  return std::nullopt;
+}
+
+core::Result<std::vector<anim::Clip>> motion_load(const std::filesystem::path& path, const MotionLoadOptions& options) {
+  auto fmt = options.format ? options.format : motion_format_detect(path);
+  if (!fmt) {
+    if (!std::filesystem::exists(path)) return core::fail(core::ErrorCode::not_found, "{}: no such file", path.string());
+    return core::fail(core::ErrorCode::unsupported, "{}: not a motion file this tool reads (bvh, gltf, glb, DeepMimic json)",
+                      path.string());
+  }
+  std::vector<anim::Clip> out;
+  switch (*fmt) {
+    case MotionFormat::bvh: {
+      auto c = bvh_load(path, options.bvh);
+      if (!c) return core::unexpected(c.error());
+      out.push_back(std::move(*c));
+      break;
+    }
+    case MotionFormat::deepmimic: {
+      auto c = deepmimic_load(path, options.deepmimic);
+      if (!c) return core::unexpected(c.error());
+      out.push_back(std::move(*c));
+      break;
+    }
+    case MotionFormat::gltf: return gltf_load_animations(path, options.gltf);
+  }
+  return out;
+}
+
+}  // namespace engine::assets

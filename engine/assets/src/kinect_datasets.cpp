@@ -1,0 +1,254 @@
+#include <engine/assets/kinect_datasets.hpp>
+#include <engine/assets/labels.hpp>
+#include <engine/core/fs.hpp>
+
+#include "text_scan.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+#include <map>
+#include <set>
+
+namespace engine::assets {
+namespace {
+
+using anim::BodyFrame;
+using anim::BodyStream;
+using anim::kBodyJoints;
+
+// Kinect SDK (NUI) 0-based joint index for each NiTE joint, in NiTE order.
+constexpr std::array<int, kBodyJoints> kFromKinectSdk = {3, 2, 4, 8, 5, 9, 7, 11, 1, 12, 16, 13, 17, 14, 18};
+// MSR Action3D 0-based joint index for each NiTE joint.
+constexpr std::array<int, kBodyJoints> kFromMsr = {19, 2, 0, 1, 7, 8, 11, 12, 3, 4, 5, 13, 14, 15, 16};
+
+const float kNan = std::numeric_limits<float>::quiet_NaN();
+
+// Whitespace-separated numbers of one line; NaN tokens allowed (returned as NaN) when nan_ok.
+core::Result<std::vector<float>> line_numbers(std::string_view line, const std::string& file, int line_no, bool nan_ok) {
+  std::vector<float> out;
+  detail::Scanner s(line);
+  for (auto t = s.next(); !t.text.empty(); t = s.next()) {
+    auto v = detail::parse_number<float>(t.text);
+    if (!v) {
+      std::string low;
+      for (char c : t.text) low += char(std::tolower(static_cast<unsigned char>(c)));
+      if (nan_ok && low == "nan") {
+        out.push_back(kNan);
+        continue;
+      }
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: '{}' is not a number", file, line_no, t.text);
+    }
+    out.push_back(*v);
+  }
+  return out;
+}
+
+template <typename Fn>
+core::Status for_each_line(std::string_view text, Fn&& fn) {
+  std::size_t pos = 0;
+  int line_no = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
+    ENGINE_TRY_STATUS(fn(line, line_no));
+  }
+  return {};
+}
+
+void set_joint(BodyFrame& f, std::size_t j, float x, float y, float z, float c) {
+  bool finite = std::isfinite(x) && std::isfinite(y) && std::isfinite(z);
+  bool zero = x == 0.0f && y == 0.0f && z == 0.0f;
+  if (!finite || zero || c <= 0.0f) {
+    f.positions[j] = glm::vec3(kNan);
+    f.confidence[j] = 0.0f;
+  } else {
+    f.positions[j] = glm::vec3(x, y, z);
+    f.confidence[j] = std::min(c, 1.0f);
+  }
+}
+
+void add_label_meta(BodyStream& s, const std::filesystem::path& path) {
+  auto rows = labels_for_file(path);
+  if (rows.empty()) return;
+  const auto& r = rows.front();
+  if (rows.size() == 1) s.set_meta("label", r.label);
+  if (auto it = r.columns.find("subject"); it != r.columns.end()) s.set_meta("subject", it->second);
+  if (auto it = r.columns.find("description"); it != r.columns.end() && rows.size() == 1)
+    s.set_meta("description", it->second);
+}
+
+core::Result<std::string> read(const std::filesystem::path& path) { return core::read_file(path); }
+
+}  // namespace
+
+core::Result<BodyStream> utkinect_load(const std::filesystem::path& path) {
+  auto text = read(path);
+  if (!text) return core::unexpected(text.error());
+  BodyStream stream;
+  stream.set_meta("source", "utkinect");
+  stream.set_meta("file", path.filename().string());
+  std::set<long> seen_frames;
+  double last_t = -1.0;
+  const std::string file = path.string();
+  auto st = for_each_line(*text, [&](std::string_view line, int line_no) -> core::Status {
+    auto v = line_numbers(line, file, line_no, true);
+    if (!v) return core::unexpected(v.error());
+    if (v->size() != 61)
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: expected 61 values (frame + 20 joints x 3), found {}", file,
+                        line_no, v->size());
+    float fnum = (*v)[0];
+    if (!std::isfinite(fnum) || fnum < 0)
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: bad frame number", file, line_no);
+    long frame = long(fnum);
+    if (!seen_frames.insert(frame).second) return {};  // tracker stored two skeletons for one frame: keep the first
+    double t = double(frame) / 30.0;
+    if (t <= last_t)
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: frame {} is not after the previous frame", file, line_no,
+                        frame);
+    last_t = t;
+    BodyFrame f;
+    f.time_s = t;
+    for (std::size_t j = 0; j < kBodyJoints; ++j) {
+      auto k = std::size_t(kFromKinectSdk[j]);
+      set_joint(f, j, (*v)[1 + 3 * k], (*v)[2 + 3 * k], (*v)[3 + 3 * k], 1.0f);
+    }
+    stream.frames.push_back(f);
+    return {};
+  });
+  if (!st) return core::unexpected(st.error());
+  if (stream.frames.empty()) return core::fail(core::ErrorCode::parse_error, "{}: no skeleton rows", file);
+  auto rows = labels_for_file(path);
+  for (const auto& r : rows) {
+    auto s = r.columns.count("start_frame") ? detail::parse_number<double>(r.columns.at("start_frame")) : std::nullopt;
+    auto e = r.columns.count("end_frame") ? detail::parse_number<double>(r.columns.at("end_frame")) : std::nullopt;
+    if (!s || !e) continue;  // e.g. s10_e02 carry: NaN NaN, no segment
+    stream.meta.emplace_back("segment", fmt::format("{} {:.3f} {:.3f}", r.label, *s / 30.0, *e / 30.0));
+  }
+  if (!rows.empty() && rows.front().columns.count("subject")) stream.set_meta("subject", rows.front().columns.at("subject"));
+  stream.set_meta("fps", "30");
+  return stream;
+}
+
+core::Result<BodyStream> msr3d_load(const std::filesystem::path& path) {
+  auto text = read(path);
+  if (!text) return core::unexpected(text.error());
+  const std::string file = path.string();
+  std::vector<std::array<float, 4>> joints;
+  auto st = for_each_line(*text, [&](std::string_view line, int line_no) -> core::Status {
+    auto v = line_numbers(line, file, line_no, true);
+    if (!v) return core::unexpected(v.error());
+    if (v->size() != 4)
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: expected 4 values (x y z confidence), found {}", file,
+                        line_no, v->size());
+    joints.push_back({(*v)[0], (*v)[1], (*v)[2], (*v)[3]});
+    return {};
+  });
+  if (!st) return core::unexpected(st.error());
+  if (joints.empty() || joints.size() % 20 != 0)
+    return core::fail(core::ErrorCode::parse_error, "{}: {} joint lines is not a whole number of 20-joint frames", file,
+                      joints.size());
+  bool any = false;
+  for (const auto& j : joints) any = any || j[0] != 0.0f || j[1] != 0.0f || j[2] != 0.0f;
+  if (!any) return core::fail(core::ErrorCode::parse_error, "{}: every joint is zero (no skeleton recorded)", file);
+  BodyStream stream;
+  stream.set_meta("source", "msr_action3d");
+  stream.set_meta("file", path.filename().string());
+  stream.set_meta("fps", "15");
+  for (std::size_t f = 0; f < joints.size() / 20; ++f) {
+    BodyFrame bf;
+    bf.time_s = double(f) / 15.0;
+    for (std::size_t j = 0; j < kBodyJoints; ++j) {
+      const auto& q = joints[f * 20 + std::size_t(kFromMsr[j])];
+      if (q[3] < 0.0f || q[3] > 1.0f)
+        return core::fail(core::ErrorCode::parse_error, "{}: frame {} confidence {} outside [0, 1]", file, f, q[3]);
+      set_joint(bf, j, q[0], q[1], q[2], q[3]);
+    }
+    stream.frames.push_back(bf);
+  }
+  add_label_meta(stream, path);
+  return stream;
+}
+
+core::Result<BodyStream> msrc12_load(const std::filesystem::path& path) {
+  auto text = read(path);
+  if (!text) return core::unexpected(text.error());
+  const std::string file = path.string();
+  BodyStream stream;
+  stream.set_meta("source", "msrc12");
+  stream.set_meta("file", path.filename().string());
+  stream.set_meta("fps", "30");
+  double t0 = std::numeric_limits<double>::quiet_NaN();
+  double last = -std::numeric_limits<double>::infinity();
+  auto st = for_each_line(*text, [&](std::string_view line, int line_no) -> core::Status {
+    auto v = line_numbers(line, file, line_no, false);
+    if (!v) return core::unexpected(v.error());
+    if (v->size() != 81)
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: expected 81 values (time + 20 joints x 4), found {}", file,
+                        line_no, v->size());
+    double us = (*v)[0];
+    if (std::isnan(t0)) t0 = us;
+    double t = (us - t0) * 1e-6;
+    if (t <= last)
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: time does not increase", file, line_no);
+    last = t;
+    BodyFrame f;
+    f.time_s = t;
+    for (std::size_t j = 0; j < kBodyJoints; ++j) {
+      auto k = std::size_t(kFromKinectSdk[j]);
+      set_joint(f, j, (*v)[1 + 4 * k], (*v)[2 + 4 * k], (*v)[3 + 4 * k], (*v)[4 + 4 * k] > 0.0f ? 1.0f : 0.0f);
+    }
+    stream.frames.push_back(f);
+    return {};
+  });
+  if (!st) return core::unexpected(st.error());
+  if (stream.frames.empty()) return core::fail(core::ErrorCode::parse_error, "{}: no rows", file);
+  stream.set_meta("time_origin_us", fmt::format("{:.0f}", t0));
+  // Gesture tags: one time point per repetition, in the Xbox performance-counter clock.
+  auto tags = path;
+  tags.replace_extension(".tagstream");
+  if (auto tag_text = core::read_file(tags)) {
+    int line_no = 0;
+    auto st2 = for_each_line(*tag_text, [&](std::string_view line, int ln) -> core::Status {
+      line_no = ln;
+      if (line.rfind("XQPCTick", 0) == 0) return {};
+      auto semi = line.find(';');
+      auto tick = detail::parse_number<double>(line.substr(0, semi));
+      if (!tick) return core::fail(core::ErrorCode::parse_error, "{}:{}: bad tag tick", tags.string(), ln);
+      double us = std::floor((*tick * 1000.0 + 49875.0 / 2.0) / 49875.0);
+      stream.meta.emplace_back("tag", fmt::format("{:.3f}", (us - t0) * 1e-6));
+      return {};
+    });
+    if (!st2) return core::unexpected(st2.error());
+  }
+  add_label_meta(stream, path);
+  return stream;
+}
+
+std::optional<KinectDataset> kinect_dataset_detect(const std::filesystem::path& path) {
+  std::string name = path.filename().string();
+  if (name.rfind("joints_s", 0) == 0 && path.extension() == ".txt") return KinectDataset::utkinect;
+  if (name.find("skeleton3D") != std::string::npos || name.find("_skeleton") != std::string::npos)
+    return KinectDataset::msr3d;
+  if (path.extension() == ".csv") {
+    auto text = core::read_file(path);
+    if (!text) return std::nullopt;
+    std::string_view t = *text;
+    auto first = t.substr(0, t.find('\n'));
+    if (first.find(',') == std::string_view::npos) {
+      detail::Scanner s(first);
+      int n = 0;
+      for (auto tok = s.next(); !tok.text.empty(); tok = s.next()) ++n;
+      if (n == 81) return KinectDataset::msrc12;
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace engine::assets
