@@ -1,5 +1,7 @@
 #include <engine/anim/kinect_sim.hpp>
 
+#include <fmt/core.h>
+
 #include <cmath>
 #include <limits>
 #include <random>
@@ -56,7 +58,7 @@ bool occluded_by_torso(const std::array<glm::vec3, kBodyJoints>& p, J joint) {
 BodyStream kinect_simulate(const Clip& clip, const BodyMapping& mapping, const KinectSimOptions& o) {
   BodyStream stream;
   stream.set_meta("source", "simulator");
-  stream.set_meta("fps", std::to_string(o.fps));
+  stream.set_meta("fps", fmt::format("{:g}", o.fps));
   stream.set_meta("clip", clip.name);
   stream.set_meta("seed", std::to_string(o.seed));
   if (clip.frames() == 0) return stream;
@@ -101,9 +103,26 @@ BodyStream kinect_simulate(const Clip& clip, const BodyMapping& mapping, const K
   const double nan = std::numeric_limits<double>::quiet_NaN();
 
   const auto frames = std::size_t(std::floor(clip.duration_s() * o.fps + 1e-6)) + 1;
+  std::vector<std::array<glm::vec3, kBodyJoints>> bodies(frames);
+  for (std::size_t f = 0; f < frames; ++f) bodies[f] = body_at(double(f) / o.fps);
+  if (o.in_place) {
+    const long half = long(std::lround(0.5 * o.fps));
+    std::vector<glm::vec3> drift(frames);
+    for (long f = 0; f < long(frames); ++f) {
+      glm::vec3 sum(0.0f);
+      int count = 0;
+      for (long k = std::max(0L, f - half); k <= std::min(long(frames) - 1, f + half); ++k, ++count)
+        sum += bodies[std::size_t(k)][std::size_t(J::torso)];
+      drift[std::size_t(f)] = sum / float(count) - start;
+      drift[std::size_t(f)].y = 0.0f;
+    }
+    glm::vec3 drift0 = drift[0];
+    for (std::size_t f = 0; f < frames; ++f)
+      for (auto& p : bodies[f]) p -= drift[f] - drift0;
+  }
   for (std::size_t f = 0; f < frames; ++f) {
     double t = double(f) / o.fps;
-    auto world = body_at(t);
+    const auto& world = bodies[f];
     std::array<glm::vec3, kBodyJoints> cam{};
     for (std::size_t b = 0; b < kBodyJoints; ++b) cam[b] = world_to_sensor * (world[b] - sensor);
 

@@ -163,7 +163,7 @@ class Parser {
     while (frame < *frames) {
       std::string_view line = scan_.rest_of_line();
       int line_no = scan_.line();
-      if (scan_.at_end() && line.empty())
+      if (scan_.eof() && line.empty())
         return error(line_no, "truncated: Frames says {} but the file ends after {} frames", *frames, frame);
       scan_.next_line();
       if (line.empty()) continue;

@@ -27,6 +27,7 @@ struct NodeSkeleton {
   anim::Skeleton skeleton;
   std::vector<int> node_of_joint;
   std::vector<int> joint_of_node;
+  std::vector<glm::vec3> parent_scale;  ///< per joint: accumulated scale of its ancestors
 };
 
 core::Result<NodeSkeleton> node_skeleton(const tinygltf::Model& model, const std::string& file) {
@@ -44,6 +45,7 @@ core::Result<NodeSkeleton> node_skeleton(const tinygltf::Model& model, const std
   out.joint_of_node.assign(n, -1);
   anim::SkeletonDesc desc;
   std::vector<int> visiting(n, 0);
+  std::vector<glm::vec3> scale_of(n, glm::vec3(1.0f));
   std::function<core::Status(int)> visit = [&](int node) -> core::Status {
     if (visiting[std::size_t(node)]) return core::fail(core::ErrorCode::parse_error, "{}: node hierarchy has a cycle", file);
     visiting[std::size_t(node)] = 1;
@@ -68,7 +70,19 @@ core::Result<NodeSkeleton> node_skeleton(const tinygltf::Model& model, const std
       if (nd.rotation.size() == 4)
         r = glm::quat(float(nd.rotation[3]), float(nd.rotation[0]), float(nd.rotation[1]), float(nd.rotation[2]));
     }
-    desc.offsets.push_back(t);
+    // Pose has no scale: bake each node's (accumulated) scale into its children's translations.
+    glm::vec3 inherited = parent[std::size_t(node)] >= 0 ? scale_of[std::size_t(parent[std::size_t(node)])] : glm::vec3(1.0f);
+    glm::vec3 own(1.0f);
+    if (nd.matrix.size() == 16) {
+      for (int k = 0; k < 3; ++k)
+        own[k] = glm::length(glm::vec3(float(nd.matrix[std::size_t(4 * k)]), float(nd.matrix[std::size_t(4 * k + 1)]),
+                                       float(nd.matrix[std::size_t(4 * k + 2)])));
+    } else if (nd.scale.size() == 3) {
+      own = glm::vec3(float(nd.scale[0]), float(nd.scale[1]), float(nd.scale[2]));
+    }
+    scale_of[std::size_t(node)] = inherited * own;
+    out.parent_scale.push_back(inherited);
+    desc.offsets.push_back(t * inherited);
     desc.rest_rotations.push_back(r);
     for (int c : nd.children) ENGINE_TRY_STATUS(visit(c));
     return {};
@@ -196,7 +210,7 @@ core::Result<std::vector<anim::Clip>> gltf_load_animations(const std::filesystem
         if (b.rotation)
           clip.local_rotations(f, std::size_t(b.joint)) = glm::normalize(glm::quat(v[3], v[0], v[1], v[2]));
         else
-          clip.local_positions(f, std::size_t(b.joint)) = glm::vec3(v[0], v[1], v[2]);
+          clip.local_positions(f, std::size_t(b.joint)) = glm::vec3(v[0], v[1], v[2]) * ns->parent_scale[std::size_t(b.joint)];
       }
     }
     clips.push_back(std::move(clip));

@@ -56,6 +56,8 @@ class Scanner {
     skip_space();
     return pos_ >= text_.size();
   }
+  /// True when nothing at all is left (does not skip whitespace).
+  bool eof() const { return pos_ >= text_.size(); }
   int line() const { return line_; }
   std::size_t pos() const { return pos_; }
   std::string_view remaining() const { return text_.substr(pos_); }

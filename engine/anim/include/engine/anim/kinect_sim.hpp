@@ -24,6 +24,9 @@ struct KinectSimOptions {
   double inferred_noise_scale = 2.5;   ///< inferred (occluded) joints are noisier still
   double dropout_rate_hz = 0.15;    ///< per joint, rate at which a dropout starts
   double dropout_mean_s = 0.25;     ///< mean dropout length
+  /// A person in front of a Kinect cannot travel metres: remove the performer's travel (the
+  /// 1-second moving average of the torso's floor position), keeping sway and bounce.
+  bool in_place = true;
   double fov_h_deg = 57.0, fov_v_deg = 43.0, min_range_m = 0.8, max_range_m = 4.0;
 };
 
