@@ -2,6 +2,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -19,38 +20,35 @@ bool is_trunk(J j) {
          j == J::right_hip;
 }
 
-// Ray from the sensor origin to p against triangle (a, b, c): distance along the ray where it
-// crosses, or infinity (Moller-Trumbore).
-float ray_triangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
-  glm::vec3 dir = glm::normalize(p);
-  glm::vec3 e1 = b - a, e2 = c - a;
-  glm::vec3 h = glm::cross(dir, e2);
-  float det = glm::dot(e1, h);
-  if (std::abs(det) < 1e-9f) return std::numeric_limits<float>::infinity();
-  float inv = 1.0f / det;
-  glm::vec3 s = -a;
-  float u = inv * glm::dot(s, h);
-  if (u < 0.0f || u > 1.0f) return std::numeric_limits<float>::infinity();
-  glm::vec3 q = glm::cross(s, e1);
-  float v = inv * glm::dot(dir, q);
-  if (v < 0.0f || u + v > 1.0f) return std::numeric_limits<float>::infinity();
-  float t = inv * glm::dot(e2, q);
-  return t > 0.0f ? t : std::numeric_limits<float>::infinity();
+// Closest points between segments p0-p1 and q0-q1: returns (s, t) parameters in [0, 1].
+std::pair<float, float> closest_params(glm::vec3 p0, glm::vec3 p1, glm::vec3 q0, glm::vec3 q1) {
+  glm::vec3 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  float a = glm::dot(d1, d1), e = glm::dot(d2, d2), f = glm::dot(d2, r);
+  float c = glm::dot(d1, r), b = glm::dot(d1, d2);
+  float denom = a * e - b * b;
+  float s = denom > 1e-9f ? std::clamp((b * f - c * e) / denom, 0.0f, 1.0f) : 0.0f;
+  float t = e > 1e-9f ? (b * s + f) / e : 0.0f;
+  if (t < 0.0f) t = 0.0f, s = a > 1e-9f ? std::clamp(-c / a, 0.0f, 1.0f) : 0.0f;
+  else if (t > 1.0f) t = 1.0f, s = a > 1e-9f ? std::clamp((b - c) / a, 0.0f, 1.0f) : 0.0f;
+  return {s, t};
 }
 
-// The torso as the sensor sees it: the quad of shoulders and hips, widened a little for the
-// body's thickness and arms' roots. A joint behind it (farther along the same ray) is occluded.
+// The torso as the sensor sees it: a capsule from the hip centre to the shoulder centre whose
+// radius is 40% of the shoulder width. A limb joint is occluded when the line of sight from the
+// sensor (at the origin) to it passes through the capsule in front of the joint.
 bool occluded_by_torso(const std::array<glm::vec3, kBodyJoints>& p, J joint) {
   if (is_trunk(joint)) return false;
   glm::vec3 ls = p[std::size_t(J::left_shoulder)], rs = p[std::size_t(J::right_shoulder)];
   glm::vec3 lh = p[std::size_t(J::left_hip)], rh = p[std::size_t(J::right_hip)];
-  glm::vec3 centre = 0.25f * (ls + rs + lh + rh);
-  auto widen = [&](glm::vec3 v) { return centre + 1.15f * (v - centre); };
-  ls = widen(ls), rs = widen(rs), lh = widen(lh), rh = widen(rh);
+  glm::vec3 top = 0.5f * (ls + rs), bottom = 0.5f * (lh + rh);
+  float radius = 0.4f * glm::length(ls - rs);
   const glm::vec3& q = p[std::size_t(joint)];
-  float dist = glm::length(q);
-  float t = std::min(ray_triangle(q, ls, rs, rh), ray_triangle(q, ls, rh, lh));
-  return t < dist - 0.06f;  // the joint lies at least 6 cm behind the torso surface
+  auto [s, t] = closest_params(glm::vec3(0.0f), q, bottom, top);
+  glm::vec3 on_ray = s * q, on_axis = bottom + t * (top - bottom);
+  if (glm::length(on_ray - on_axis) >= radius) return false;
+  // the joint itself inside the capsule (hand on the belly) is still seen
+  float joint_depth = glm::length(q), hit_depth = glm::length(on_ray);
+  return hit_depth < joint_depth - 0.5f * radius;
 }
 
 }  // namespace
