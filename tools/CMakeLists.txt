@@ -1,3 +1,7 @@
 add_executable(mosearch mosearch/main.cpp)
 target_link_libraries(mosearch PRIVATE engine::assets engine::anim CLI11::CLI11 nlohmann_json::nlohmann_json)
 engine_set_warnings(mosearch)
+
+add_executable(make_motion_library make_motion_library/main.cpp)
+target_link_libraries(make_motion_library PRIVATE engine::assets engine::anim)
+engine_set_warnings(make_motion_library)

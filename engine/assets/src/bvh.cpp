@@ -407,7 +407,7 @@ std::string bvh_write(const anim::Clip& clip, double units_per_metre) {
     auto put = [&](float v) {
       if (!first) out.push_back(' ');
       first = false;
-      fmt::format_to(std::back_inserter(out), "{:.6f}", std::abs(v) < 5e-7f ? 0.0f : v);
+      fmt::format_to(std::back_inserter(out), "{:.4f}", std::abs(v) < 5e-5f ? 0.0f : v);
     };
     for (std::size_t j : order) {
       if (six[j]) {

@@ -1,0 +1,397 @@
+// make_motion_library: writes the project's own embedded motion library (no copied data).
+// Ten action classes performed by five synthetic performers who differ in height, proportions,
+// tempo, energy and posture, with smooth per-performer "style" noise and cycle-to-cycle tempo and
+// amplitude variation so no two cycles are the same. Performers 1-4 become BVH clips under
+// assets/motion/ with a labels.csv; performer 5 is held out and becomes simulated Kinect body
+// streams under assets/motion/streams/ (the default queries of the demo and tests).
+// Feet are kept on the floor by placing the root so the lowest foot point touches y = 0, except
+// in flight phases (jump, run, jumping jacks) where the action lifts the body.
+//
+//   make_motion_library OUT_DIR       (tools/demo.sh does not need to run it: the output is committed)
+
+#include <engine/anim/body_map.hpp>
+#include <engine/anim/kinect_sim.hpp>
+#include <engine/assets/body_stream_io.hpp>
+#include <engine/assets/bvh.hpp>
+#include <engine/core/fs.hpp>
+
+#include <fmt/core.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace {
+
+using engine::anim::Clip;
+using engine::anim::Pose;
+constexpr float kPi = 3.14159265358979f;
+float rad(float deg) { return deg * kPi / 180.0f; }
+
+struct Performer {
+  int id;
+  float height;       // metres
+  float leg_ratio;    // leg length / height
+  float arm_ratio;    // arm length / height
+  float shoulder;     // shoulder half-width / height
+  float tempo;        // cycle-rate multiplier
+  float energy;       // amplitude multiplier
+  float lean;         // habitual forward lean, degrees
+  float arm_carry;    // habitual elbow bend, degrees
+  unsigned seed;
+};
+
+const Performer kPerformers[] = {
+    {1, 1.62f, 0.52f, 0.44f, 0.105f, 1.00f, 0.95f, 3.0f, 12.0f, 11},
+    {2, 1.80f, 0.54f, 0.45f, 0.120f, 0.88f, 1.10f, 6.0f, 20.0f, 22},
+    {3, 1.71f, 0.50f, 0.43f, 0.110f, 1.12f, 1.05f, 1.0f, 8.0f, 33},
+    {4, 1.93f, 0.53f, 0.46f, 0.115f, 0.95f, 0.85f, 8.0f, 25.0f, 44},
+    {5, 1.67f, 0.51f, 0.44f, 0.108f, 1.05f, 1.00f, 4.0f, 15.0f, 55},  // held out
+};
+
+enum J { hips, spine, spine1, neck, head, lsh, larm, lfore, lhand, rsh, rarm, rfore, rhand, lup, lleg, lfoot, ltoe, rup, rleg, rfoot, rtoe, kJoints };
+
+engine::anim::Skeleton make_skeleton(const Performer& p) {
+  const float h = p.height, leg = p.leg_ratio * h, arm = p.arm_ratio * h;
+  const float thigh = 0.49f * leg, shin = 0.43f * leg, ankle = 0.08f * leg;
+  const float trunk = h - leg - 0.13f * h;  // hips to head base
+  engine::anim::SkeletonDesc d;
+  d.names = {"Hips", "Spine", "Spine1", "Neck", "Head", "LeftShoulder", "LeftArm", "LeftForeArm", "LeftHand",
+             "RightShoulder", "RightArm", "RightForeArm", "RightHand", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase",
+             "RightUpLeg", "RightLeg", "RightFoot", "RightToeBase"};
+  d.parents = {-1, hips, spine, spine1, neck, spine1, lsh, larm, lfore, spine1, rsh, rarm, rfore, hips, lup, lleg, lfoot, hips, rup, rleg, rfoot};
+  float sw = p.shoulder * h;
+  // Facing +z, up +y: the performer's left is +x.
+  d.offsets = {{0, leg, 0},
+               {0, 0.30f * trunk, 0},
+               {0, 0.35f * trunk, 0},
+               {0, 0.35f * trunk, 0},
+               {0, 0.06f * h, 0},
+               {0.03f * h, 0.30f * trunk, 0},
+               {sw - 0.03f * h, 0, 0},
+               {0.46f * arm, 0, 0},
+               {0.42f * arm, 0, 0},
+               {-0.03f * h, 0.30f * trunk, 0},
+               {-(sw - 0.03f * h), 0, 0},
+               {-0.46f * arm, 0, 0},
+               {-0.42f * arm, 0, 0},
+               {0.055f * h, -0.03f * leg, 0},
+               {0, -thigh, 0},
+               {0, -shin, 0},
+               {0, -ankle, 0.07f * h},
+               {-0.055f * h, -0.03f * leg, 0},
+               {0, -thigh, 0},
+               {0, -shin, 0},
+               {0, -ankle, 0.07f * h}};
+  d.offsets[0].y = leg;
+  d.end_sites.assign(kJoints, std::nullopt);
+  d.end_sites[head] = glm::vec3(0, 0.12f * h, 0);
+  d.end_sites[lhand] = glm::vec3(0.1f * arm, 0, 0);
+  d.end_sites[rhand] = glm::vec3(-0.1f * arm, 0, 0);
+  d.end_sites[ltoe] = glm::vec3(0, 0, 0.04f * h);
+  d.end_sites[rtoe] = glm::vec3(0, 0, 0.04f * h);
+  return engine::anim::Skeleton::create(d).value();
+}
+
+// Smooth noise: a few incommensurate sines with random phases; about unit amplitude.
+struct Smooth {
+  float f[3], ph[3];
+  explicit Smooth(std::mt19937& rng) {
+    std::uniform_real_distribution<float> fr(0.15f, 0.9f), pr(0.0f, 2 * kPi);
+    for (int i = 0; i < 3; ++i) f[i] = fr(rng), ph[i] = pr(rng);
+  }
+  float operator()(float t) const {
+    return 0.6f * std::sin(2 * kPi * f[0] * t + ph[0]) + 0.3f * std::sin(2 * kPi * f[1] * t + ph[1]) +
+           0.2f * std::sin(2 * kPi * f[2] * t + ph[2]);
+  }
+};
+
+// Joint angles of one frame, in degrees, before they become rotations.
+struct Angles {
+  float spine_flex = 0, spine_twist = 0, spine_side = 0, neck_flex = 0;
+  float arm_flex[2] = {0, 0}, arm_abd[2] = {5, 5}, elbow[2] = {10, 10};  // [0] left, [1] right
+  float hip_flex[2] = {0, 0}, hip_abd[2] = {0, 0}, knee[2] = {0, 0}, ankle[2] = {0, 0};
+  float yaw = 0;        // root heading
+  float forward = 0;    // root travel along the heading, metres
+  float lift = 0;       // height above the floor contact (flight), metres
+  float crouch = 0;     // unused by placement (legs do it), kept for clarity
+};
+
+glm::vec3 arm_dir(float flex, float abd, float side) {
+  float a = rad(flex), b = rad(abd);
+  return glm::normalize(glm::vec3(side * std::sin(b) * std::cos(a) + 1e-4f * side, -std::cos(b) * std::cos(a), std::cos(b) * std::sin(a)));
+}
+
+glm::quat rotation_between(glm::vec3 from, glm::vec3 to) { return glm::rotation(glm::normalize(from), glm::normalize(to)); }
+
+Pose to_pose(const engine::anim::Skeleton& s, const Angles& a) {
+  Pose p = Pose::rest(s);
+  auto& r = p.local_rotations;
+  auto ax = [](float deg, glm::vec3 axis) { return glm::angleAxis(rad(deg), axis); };
+  const glm::vec3 X(1, 0, 0), Y(0, 1, 0), Z(0, 0, 1);
+  r[hips] = ax(a.yaw, Y);
+  r[spine] = ax(0.5f * a.spine_flex, X) * ax(0.5f * a.spine_twist, Y) * ax(0.5f * a.spine_side, Z);
+  r[spine1] = ax(0.5f * a.spine_flex, X) * ax(0.5f * a.spine_twist, Y) * ax(0.5f * a.spine_side, Z);
+  r[neck] = ax(a.neck_flex, X);
+  for (int side = 0; side < 2; ++side) {
+    float sx = side == 0 ? 1.0f : -1.0f;
+    J arm = side == 0 ? larm : rarm, fore = side == 0 ? lfore : rfore;
+    r[arm] = rotation_between(glm::vec3(sx, 0, 0), arm_dir(a.arm_flex[side], a.arm_abd[side], sx));
+    r[fore] = ax(-sx * a.elbow[side], Y);
+    J up = side == 0 ? lup : rup, leg = side == 0 ? lleg : rleg, foot = side == 0 ? lfoot : rfoot;
+    r[up] = ax(-a.hip_flex[side], X) * ax(sx * a.hip_abd[side], Z);
+    r[leg] = ax(a.knee[side], X);
+    r[foot] = ax(-a.ankle[side], X);
+  }
+  p.local_positions[hips] = glm::vec3(std::sin(rad(a.yaw)) * a.forward, s.offsets()[hips].y, std::cos(rad(a.yaw)) * a.forward);
+  return p;
+}
+
+float pos(float x) { return x > 0 ? x : 0; }
+float smoothstep(float e0, float e1, float x) {
+  float t = std::clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);
+  return t * t * (3 - 2 * t);
+}
+
+// An action: cycle length (s) and the angles at phase q in [0,1) of the cycle, time t, energy e.
+struct Action {
+  const char* name;
+  float cycle_s;
+  float duration_s;
+  std::function<void(Angles&, float q, float e)> fn;
+};
+
+std::vector<Action> actions() {
+  auto leg_cycle = [](Angles& a, float q, float hip_amp, float knee_amp, float knee_base) {
+    for (int s = 0; s < 2; ++s) {
+      float w = 2 * kPi * (q + 0.5f * float(s));
+      a.hip_flex[s] = hip_amp * std::sin(w);
+      a.knee[s] = knee_base + knee_amp * std::pow(pos(std::cos(w - 0.3f)), 1.5f);
+      a.ankle[s] = 8.0f * std::sin(w - 0.8f);
+      a.arm_flex[1 - s] = 0.8f * hip_amp * std::sin(w);
+    }
+  };
+  return {
+      {"walk", 1.1f, 5.0f, [=](Angles& a, float q, float e) {
+         leg_cycle(a, q, 24 * e, 38 * e, 6);
+         a.spine_twist = 6 * e * std::sin(2 * kPi * q);
+         a.elbow[0] += 8, a.elbow[1] += 8;
+       }},
+      {"run", 0.70f, 4.0f, [=](Angles& a, float q, float e) {
+         leg_cycle(a, q, 38 * e, 85 * e, 18);
+         a.spine_flex += 12;
+         a.elbow[0] = a.elbow[1] = 85;
+         a.arm_flex[0] *= 1.3f, a.arm_flex[1] *= 1.3f;
+         a.lift = 0.06f * e * pos(std::sin(4 * kPi * q - 0.5f));
+         a.spine_twist = 10 * e * std::sin(2 * kPi * q);
+       }},
+      {"jump", 1.6f, 5.0f, [](Angles& a, float q, float e) {
+         float crouch = smoothstep(0.0f, 0.3f, q) * (1 - smoothstep(0.3f, 0.42f, q)) +
+                        0.7f * smoothstep(0.72f, 0.8f, q) * (1 - smoothstep(0.8f, 1.0f, q));
+         float flight = q > 0.42f && q < 0.74f ? std::sin(kPi * (q - 0.42f) / 0.32f) : 0.0f;
+         for (int s = 0; s < 2; ++s) {
+           a.hip_flex[s] = 70 * crouch * e + 10 * flight;
+           a.knee[s] = 110 * crouch * e + 15 * flight;
+           a.ankle[s] = -25 * crouch + 20 * flight;
+           a.arm_flex[s] = -40 * crouch + 150 * flight * e;
+           a.elbow[s] = 20;
+         }
+         a.spine_flex = 35 * crouch;
+         a.lift = 0.35f * e * flight;
+       }},
+      {"crouch", 2.6f, 5.5f, [](Angles& a, float q, float e) {
+         float d = 0.5f - 0.5f * std::cos(2 * kPi * q);
+         d = smoothstep(0.0f, 1.0f, d);
+         for (int s = 0; s < 2; ++s) {
+           a.hip_flex[s] = 95 * d * e;
+           a.knee[s] = 125 * d * e;
+           a.ankle[s] = -30 * d;
+           a.arm_flex[s] = 75 * d;
+           a.elbow[s] = 20 + 30 * d;
+           a.hip_abd[s] = 8 * d;
+         }
+         a.spine_flex = 30 * d;
+       }},
+      {"kick", 1.5f, 5.0f, [](Angles& a, float q, float e) {
+         float chamber = smoothstep(0.1f, 0.35f, q) * (1 - smoothstep(0.55f, 0.8f, q));
+         float snap = smoothstep(0.3f, 0.42f, q) * (1 - smoothstep(0.45f, 0.6f, q));
+         a.hip_flex[1] = 85 * chamber * e;
+         a.knee[1] = 100 * chamber * (1 - snap) + 5;
+         a.ankle[1] = -20 * snap;
+         a.knee[0] = 12 + 10 * chamber;
+         a.hip_flex[0] = -5 * chamber;
+         a.spine_flex = -12 * chamber;
+         for (int s = 0; s < 2; ++s) a.arm_flex[s] = 40, a.elbow[s] = 100, a.arm_abd[s] = 25 + 15 * chamber;
+       }},
+      {"punch", 0.9f, 4.5f, [](Angles& a, float q, float e) {
+         int arm = q < 0.5f ? 0 : 1;
+         float qq = std::fmod(q * 2, 1.0f);
+         float ext = smoothstep(0.0f, 0.3f, qq) * (1 - smoothstep(0.45f, 0.9f, qq));
+         for (int s = 0; s < 2; ++s) {
+           a.arm_flex[s] = 45, a.elbow[s] = 125, a.arm_abd[s] = 15;
+           a.knee[s] = 18, a.hip_flex[s] = 12;
+         }
+         a.arm_flex[arm] = 45 + 42 * ext * e;
+         a.elbow[arm] = 125 - 115 * ext * e;
+         a.arm_abd[arm] = 15 - 10 * ext;
+         a.spine_twist = (arm == 0 ? -1.0f : 1.0f) * 18 * ext * e;
+         a.spine_flex = 8;
+       }},
+      {"wave", 0.55f, 4.5f, [](Angles& a, float q, float e) {
+         a.arm_abd[1] = 150;
+         a.arm_flex[1] = 15;
+         a.elbow[1] = 55 + 28 * e * std::sin(2 * kPi * q);
+         a.spine_side = -4 * std::sin(2 * kPi * q);
+         a.neck_flex = -5;
+       }},
+      {"throw", 1.9f, 5.0f, [](Angles& a, float q, float e) {
+         float wind = smoothstep(0.05f, 0.4f, q) * (1 - smoothstep(0.45f, 0.58f, q));
+         float release = smoothstep(0.45f, 0.58f, q) * (1 - smoothstep(0.7f, 1.0f, q));
+         a.arm_abd[1] = 30 + 70 * wind + 20 * release;
+         a.arm_flex[1] = -40 * wind + 110 * release * e;
+         a.elbow[1] = 20 + 90 * wind - 10 * release;
+         a.arm_flex[0] = 50 * wind - 10 * release;
+         a.spine_twist = 30 * wind * e - 25 * release * e;
+         a.spine_flex = -8 * wind + 25 * release;
+         a.hip_flex[0] = 25 * release, a.knee[0] = 20 * release + 8;
+         a.hip_flex[1] = -15 * release, a.knee[1] = 10;
+       }},
+      {"bow", 2.8f, 5.6f, [](Angles& a, float q, float e) {
+         float d = smoothstep(0.05f, 0.4f, q) * (1 - smoothstep(0.6f, 0.95f, q));
+         a.spine_flex = 60 * d * e;
+         a.neck_flex = 15 * d;
+         for (int s = 0; s < 2; ++s) a.hip_flex[s] = 20 * d, a.arm_flex[s] = 10 * d, a.arm_abd[s] = 4;
+       }},
+      {"jumping_jacks", 1.0f, 5.0f, [](Angles& a, float q, float e) {
+         float open = 0.5f - 0.5f * std::cos(2 * kPi * q);
+         for (int s = 0; s < 2; ++s) {
+           a.arm_abd[s] = 10 + 160 * open * e;
+           a.elbow[s] = 15 + 10 * open;
+           a.hip_abd[s] = 3 + 14 * open * e;
+           a.knee[s] = 10 + 12 * (1 - std::abs(std::sin(2 * kPi * q)));
+         }
+         a.lift = 0.07f * e * std::abs(std::sin(2 * kPi * q));
+       }},
+  };
+}
+
+Clip perform(const Performer& p, const Action& act, double fps) {
+  std::mt19937 rng(p.seed * 131u + unsigned(std::hash<std::string>{}(act.name) & 0xffff));
+  Clip clip;
+  clip.name = fmt::format("p{}_{}", p.id, act.name);
+  clip.skeleton = make_skeleton(p);
+  clip.fps = fps;
+  const float dur = act.duration_s * (1.0f + 0.1f * (float(p.id % 3) - 1.0f));
+  const auto frames = std::size_t(dur * float(fps)) + 1;
+  clip.resize(frames);
+  std::vector<Smooth> style;
+  for (int i = 0; i < 24; ++i) style.emplace_back(rng);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  const float base_rate = p.tempo / act.cycle_s;
+  const float start_phase = 0.15f * (u(rng) + 1.0f);
+  float phase = start_phase, forward = 0.0f;
+  const float stride = p.height * p.leg_ratio * (std::string(act.name) == "run" ? 2.4f : 1.45f);
+  const bool travels = std::string(act.name) == "walk" || std::string(act.name) == "run";
+  int cycle = -1;
+  float cycle_energy = p.energy;
+  for (std::size_t f = 0; f < frames; ++f) {
+    float t = float(f) / float(fps);
+    float dt = 1.0f / float(fps);
+    if (int(std::floor(phase)) != cycle) {  // new cycle: new amplitude
+      cycle = int(std::floor(phase));
+      cycle_energy = p.energy * (1.0f + 0.08f * u(rng));
+    }
+    Angles a;
+    a.spine_flex = p.lean + 2.0f * style[0](t);
+    a.elbow[0] = a.elbow[1] = p.arm_carry;
+    float q = phase - std::floor(phase);
+    act.fn(a, q, cycle_energy);
+    // personal style: small smooth deviations on every angle
+    a.spine_flex += 2.5f * style[1](t);
+    a.spine_twist += 3.0f * style[2](t);
+    a.spine_side += 2.0f * style[3](t);
+    a.neck_flex += 4.0f * style[4](t);
+    for (int s = 0; s < 2; ++s) {
+      a.arm_flex[s] += 4.0f * style[size_t(5 + s)](t);
+      a.arm_abd[s] += 3.0f * style[size_t(7 + s)](t);
+      a.elbow[s] = std::max(0.0f, a.elbow[s] + 5.0f * style[size_t(9 + s)](t));
+      a.hip_flex[s] += 2.0f * style[size_t(11 + s)](t);
+      a.knee[s] = std::max(0.0f, a.knee[s] + 2.0f * style[size_t(13 + s)](t));
+      a.hip_abd[s] += 1.5f * style[size_t(15 + s)](t);
+    }
+    a.yaw = 8.0f * style[17](t);
+    if (travels) a.forward = forward;
+    clip.set_pose(f, to_pose(clip.skeleton, a));
+    // feet on the floor: lift the root so the lowest foot point is at `lift`
+    auto gp = engine::anim::global_positions(clip.skeleton, clip.pose(f));
+    float lowest = 1e9f;
+    for (J j : {lfoot, rfoot, ltoe, rtoe}) lowest = std::min(lowest, gp[j].y - (j == lfoot || j == rfoot ? 0.02f * p.height : 0.0f));
+    clip.local_positions(f, hips).y += a.lift - lowest;
+    // cycle rate wanders a little (people are not metronomes)
+    float rate = base_rate * (1.0f + 0.06f * style[18](t));
+    phase += rate * dt;
+    forward += stride * rate * dt * (travels ? 1.0f : 0.0f);
+  }
+  return clip;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: make_motion_library OUT_DIR   (e.g. assets/motion)\n");
+    return 2;
+  }
+  std::filesystem::path out = argv[1];
+  std::error_code ec;
+  std::filesystem::create_directories(out / "clips", ec);
+  std::filesystem::create_directories(out / "streams", ec);
+  if (ec) {
+    std::fprintf(stderr, "make_motion_library: error: cannot create %s: %s\n", out.c_str(), ec.message().c_str());
+    return 1;
+  }
+  std::string labels = "file,subject,class,description\n";
+  std::string stream_labels = "file,subject,class,description\n";
+  int written = 0;
+  for (const auto& p : kPerformers) {
+    for (const auto& act : actions()) {
+      Clip clip = perform(p, act, 30.0);
+      std::string desc = fmt::format("synthetic performer {} ({:.2f} m), {}", p.id, p.height, act.name);
+      if (p.id <= 4) {
+        auto rel = fmt::format("clips/{}.bvh", clip.name);
+        if (auto s = engine::assets::bvh_save(out / rel, clip, 100.0); !s) {
+          std::fprintf(stderr, "make_motion_library: error: %s\n", s.error().message.c_str());
+          return 1;
+        }
+        labels += fmt::format("{},{},{},{}\n", rel, p.id, act.name, desc);
+      } else {
+        auto mapping = engine::anim::body_map_auto(clip.skeleton).value();
+        engine::anim::KinectSimOptions o;
+        o.seed = 1000u + unsigned(written);
+        o.yaw_deg = 10.0 * std::sin(double(written));
+        auto stream = engine::anim::kinect_simulate(clip, mapping, o);
+        stream.set_meta("label", act.name);
+        stream.set_meta("subject", std::to_string(p.id));
+        auto rel = fmt::format("streams/{}.csv", clip.name);
+        if (auto s = engine::assets::body_stream_save(out / rel, stream); !s) {
+          std::fprintf(stderr, "make_motion_library: error: %s\n", s.error().message.c_str());
+          return 1;
+        }
+        stream_labels += fmt::format("{},{},{},{}\n", rel, p.id, act.name, desc + " (simulated Kinect)");
+      }
+      ++written;
+    }
+  }
+  auto s1 = engine::core::write_file_atomic(out / "labels.csv", labels);
+  auto s2 = engine::core::write_file_atomic(out / "streams" / "labels.csv", stream_labels);
+  if (!s1 || !s2) {
+    std::fprintf(stderr, "make_motion_library: error: cannot write labels\n");
+    return 1;
+  }
+  std::printf("wrote %d clips and streams under %s\n", written, out.c_str());
+  return 0;
+}
