@@ -14,3 +14,7 @@ engine_add_test(NAME test_ecs
   SOURCES engine/ecs/entity_test.cpp engine/ecs/view_test.cpp engine/ecs/context_events_test.cpp
           engine/ecs/schedule_test.cpp engine/ecs/random_ops_test.cpp
   DEPS engine::ecs)
+
+engine_add_test(NAME test_anim
+  SOURCES engine/anim/fk_test.cpp engine/anim/body_test.cpp
+  DEPS engine::anim)
