@@ -18,3 +18,17 @@ engine_add_test(NAME test_ecs
 engine_add_test(NAME test_anim
   SOURCES engine/anim/fk_test.cpp engine/anim/body_test.cpp
   DEPS engine::anim)
+
+engine_add_test(NAME test_assets
+  SOURCES engine/assets/bvh_test.cpp engine/assets/body_stream_test.cpp engine/assets/formats_test.cpp
+          engine/assets/motion_library_test.cpp
+  DEPS engine::assets)
+target_compile_definitions(test_assets PRIVATE ENGINE_MAKE_MOTION_LIBRARY="$<TARGET_FILE:make_motion_library>")
+add_dependencies(test_assets make_motion_library)
+
+# Real recordings in ../shared/data (skip when absent); slow-ish, labelled so they can run alone.
+engine_add_test(NAME test_assets_real_data
+  SOURCES engine/assets/real_data_test.cpp
+  DEPS engine::assets
+  LABELS "data;slow"
+  TIMEOUT 300)

@@ -360,7 +360,7 @@ int main(int argc, char** argv) {
   for (const auto& p : kPerformers) {
     for (const auto& act : actions()) {
       Clip clip = perform(p, act, 30.0);
-      std::string desc = fmt::format("synthetic performer {} ({:.2f} m), {}", p.id, p.height, act.name);
+      std::string desc = fmt::format("synthetic performer {} ({:.2f} m) {}", p.id, p.height, act.name);
       if (p.id <= 4) {
         auto rel = fmt::format("clips/{}.bvh", clip.name);
         if (auto s = engine::assets::bvh_save(out / rel, clip, 100.0); !s) {
@@ -381,7 +381,7 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "make_motion_library: error: %s\n", s.error().message.c_str());
           return 1;
         }
-        stream_labels += fmt::format("{},{},{},{}\n", rel, p.id, act.name, desc + " (simulated Kinect)");
+        stream_labels += fmt::format("{}.csv,{},{},{}\n", clip.name, p.id, act.name, desc + " (simulated Kinect)");
       }
       ++written;
     }

@@ -1,0 +1,132 @@
+#include <engine/assets/bvh.hpp>
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace engine;
+
+namespace {
+// Two joints, tabs, a frame time without a leading zero, XYZ on the child, an End Site.
+const char* kSmall =
+    "HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n\tCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation \n"
+    "\tJOINT Arm\n\t{\n\t\tOFFSET 100 0 0\n\t\tCHANNELS 3 Xrotation Yrotation Zrotation\n"
+    "\t\tEnd Site\n\t\t{\n\t\t\tOFFSET 0 50 0\n\t\t}\n\t}\n}\n"
+    "MOTION\nFrames:\t2\nFrame Time: .5\n"
+    "0 90 0 0 0 0 0 0 0\n"
+    "10 90 0 0 90 0 0 0 90\n";
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  auto p = s.find(from);
+  EXPECT_NE(p, std::string::npos) << from;
+  if (p != std::string::npos) s.replace(p, from.size(), to);
+  return s;
+}
+}  // namespace
+
+TEST(Bvh, ParsesSmallFileWithUnitsAndChannelOrder) {
+  assets::BvhInfo info;
+  auto clip = assets::bvh_parse(kSmall, "small.bvh", {}, &info);
+  ASSERT_TRUE(clip) << clip.error().message;
+  EXPECT_EQ(clip->frames(), 2u);
+  EXPECT_DOUBLE_EQ(clip->fps, 2.0);
+  EXPECT_DOUBLE_EQ(info.metres_per_unit, 0.01);  // 150 units tip to tip: centimetres
+  ASSERT_EQ(clip->skeleton.size(), 2u);
+  ASSERT_TRUE(clip->skeleton.end_site(1).has_value());
+  EXPECT_NEAR(clip->skeleton.end_site(1)->y, 0.5f, 1e-6f);
+  auto g0 = anim::global_positions(clip->skeleton, clip->pose(0));
+  EXPECT_NEAR(g0[1].x, 1.0f, 1e-5f);
+  EXPECT_NEAR(g0[1].y, 0.9f, 1e-5f);
+  // frame 1: root yaw 90 about y (Zrotation Yrotation Xrotation = 0 90 0): arm (1,0,0) -> (0,0,-1)
+  auto g1 = anim::global_positions(clip->skeleton, clip->pose(1));
+  EXPECT_NEAR(g1[0].x, 0.1f, 1e-5f);
+  EXPECT_NEAR(g1[1].z, -1.0f, 1e-5f);
+  EXPECT_NEAR(g1[1].x, 0.1f, 1e-5f);
+}
+
+TEST(Bvh, OverridesUnitsAndFps) {
+  assets::BvhOptions o;
+  o.metres_per_unit = 1.0;
+  o.fps = 120.0;
+  auto clip = assets::bvh_parse(kSmall, "small.bvh", o);
+  ASSERT_TRUE(clip);
+  EXPECT_DOUBLE_EQ(clip->fps, 120.0);
+  EXPECT_NEAR(clip->skeleton.offsets()[1].x, 100.0f, 1e-4f);
+}
+
+TEST(Bvh, DetectsUnitScales) {
+  EXPECT_DOUBLE_EQ(assets::bvh_detect_metres_per_unit(2.0), 1.0);
+  EXPECT_DOUBLE_EQ(assets::bvh_detect_metres_per_unit(190.0), 0.01);
+  EXPECT_NEAR(assets::bvh_detect_metres_per_unit(34.0), 0.056444, 1e-5);  // CMU ASF units
+  EXPECT_DOUBLE_EQ(assets::bvh_detect_metres_per_unit(1800.0), 0.001);
+}
+
+TEST(Bvh, MalformedFilesGiveFileAndLine) {
+  struct Case {
+    std::string text, expect;
+  };
+  const std::string s = kSmall;
+  std::vector<Case> cases = {
+      {"", "expected HIERARCHY"},
+      {s.substr(0, s.size() / 2), "small.bvh:"},                                     // truncated header
+      {s.substr(0, s.size() - 22), "truncated"},                                     // missing frame
+      {replace(s, "10 90 0 0 90 0 0 0 90", "10 90 0 0 90 0 0 0"), "expected 9 channel values, found 8"},
+      {replace(s, "10 90 0 0 90 0 0 0 90", "10 90 0 0 90 0 0 x 90"), "not a finite number"},
+      {replace(s, "10 90 0 0 90 0 0 0 90", "10 90 0 0 nan 0 0 0 90"), "not a finite number"},
+      {replace(s, "CHANNELS 3 Xrotation", "CHANNELS 3 Wrotation"), "unknown channel"},
+      {replace(s, "Frame Time: .5", "Frame Time: -1"), "Frame Time"},
+      {replace(s, "OFFSET 100 0 0", "OFFSET 100 0"), "OFFSET"},
+  };
+  for (const auto& c : cases) {
+    auto r = assets::bvh_parse(c.text, "small.bvh");
+    ASSERT_FALSE(r) << "accepted: " << c.expect;
+    EXPECT_NE(r.error().message.find(c.expect), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find("small.bvh"), std::string::npos) << r.error().message;
+  }
+  auto wrong_line = assets::bvh_parse(replace(s, "10 90 0 0 90 0 0 0 90", "10 90 0 0 90 0 0 0"), "small.bvh");
+  EXPECT_NE(wrong_line.error().message.find("small.bvh:20:"), std::string::npos) << wrong_line.error().message;
+}
+
+TEST(Bvh, MissingFileIsNotFound) {
+  auto r = assets::bvh_load("/no/such/file.bvh");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, core::ErrorCode::not_found);
+}
+
+TEST(Bvh, WriteReadRoundTrip) {
+  auto clip = assets::bvh_parse(kSmall, "small.bvh");
+  ASSERT_TRUE(clip);
+  // animate the child's translation too, so it needs 6 channels
+  clip->local_positions(1, 1) += glm::vec3(0.1f, 0, 0);
+  auto dir = test::temp_dir();
+  ASSERT_TRUE(assets::bvh_save(dir / "rt.bvh", *clip));
+  assets::BvhOptions o;
+  o.skip_leading_frames = 0;
+  auto back = assets::bvh_load(dir / "rt.bvh", o);
+  ASSERT_TRUE(back) << back.error().message;
+  ASSERT_EQ(back->frames(), clip->frames());
+  EXPECT_NEAR(back->fps, clip->fps, 1e-6);
+  for (std::size_t f = 0; f < clip->frames(); ++f) {
+    auto a = anim::global_positions(clip->skeleton, clip->pose(f));
+    auto b = anim::global_positions(back->skeleton, back->pose(f));
+    for (std::size_t j = 0; j < a.size(); ++j) EXPECT_LT(glm::length(a[j] - b[j]), 1e-5f) << f << " " << j;
+  }
+  EXPECT_TRUE(back->skeleton.end_site(1).has_value());
+}
+
+TEST(Bvh, SkipsSyntheticTposeFrame) {
+  // 20 frames of slow motion preceded by a frame 60 degrees away: the first is not motion.
+  std::string text =
+      "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n"
+      "JOINT Arm\n{\nOFFSET 0 90 0\nCHANNELS 3 Zrotation Yrotation Xrotation\nEnd Site\n{\nOFFSET 0 80 0\n}\n}\n}\n"
+      "MOTION\nFrames: 21\nFrame Time: 0.0333333\n0 90 0 0 0 0 0 0 0\n";
+  for (int f = 0; f < 20; ++f) text += "0 90 0 0 0 0 " + std::to_string(60 + f) + " 0 0\n";
+  assets::BvhInfo info;
+  auto clip = assets::bvh_parse(text, "tpose.bvh", {}, &info);
+  ASSERT_TRUE(clip);
+  EXPECT_EQ(info.skipped_frames, 1u);
+  EXPECT_EQ(clip->frames(), 20u);
+  assets::BvhOptions keep;
+  keep.skip_leading_frames = 0;
+  EXPECT_EQ(assets::bvh_parse(text, "tpose.bvh", keep)->frames(), 21u);
+}
