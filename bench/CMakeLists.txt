@@ -2,3 +2,7 @@
 add_executable(bench_ecs ecs_view_bench.cpp)
 target_link_libraries(bench_ecs PRIVATE engine::ecs benchmark::benchmark)
 engine_set_warnings(bench_ecs)
+
+add_executable(bench_bvh bvh_parse_bench.cpp)
+target_link_libraries(bench_bvh PRIVATE engine::assets benchmark::benchmark)
+engine_set_warnings(bench_bvh)

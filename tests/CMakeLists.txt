@@ -3,6 +3,8 @@
 add_library(engine_test_support STATIC common/test_support.cpp)
 target_include_directories(engine_test_support PUBLIC common)
 target_link_libraries(engine_test_support PUBLIC engine::core GTest::gtest)
+target_compile_definitions(engine_test_support PRIVATE ENGINE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                       ENGINE_TEST_DATA_DIR="${ENGINE_SHARED_DATA_DIR}")
 engine_set_warnings(engine_test_support)
 
 engine_add_test(NAME test_core
@@ -32,3 +34,16 @@ engine_add_test(NAME test_assets_real_data
   DEPS engine::assets
   LABELS "data;slow"
   TIMEOUT 300)
+
+# mosearch command line: exit codes and one-line errors.
+set(_clip ${PROJECT_SOURCE_DIR}/assets/motion/clips/p1_walk.bvh)
+add_test(NAME Mosearch.InspectJson COMMAND mosearch inspect ${_clip} --json)
+set_tests_properties(Mosearch.InspectJson PROPERTIES PASS_REGULAR_EXPRESSION "\"standing_height_m\"")
+add_test(NAME Mosearch.SimulateWrites COMMAND mosearch simulate ${_clip} --out ${CMAKE_CURRENT_BINARY_DIR}/sim_p1_walk.csv --seed 3)
+set_tests_properties(Mosearch.SimulateWrites PROPERTIES PASS_REGULAR_EXPRESSION "wrote .*frames")
+add_test(NAME Mosearch.MissingFileFails COMMAND mosearch inspect /no/such/file.bvh)
+set_tests_properties(Mosearch.MissingFileFails PROPERTIES WILL_FAIL TRUE)
+add_test(NAME Mosearch.UnknownFormatFails COMMAND mosearch convert ${PROJECT_SOURCE_DIR}/README.md --out ${CMAKE_CURRENT_BINARY_DIR}/x.csv)
+set_tests_properties(Mosearch.UnknownFormatFails PROPERTIES WILL_FAIL TRUE)
+add_test(NAME Mosearch.HelpOnSubcommand COMMAND mosearch convert --help)
+set_tests_properties(Mosearch.HelpOnSubcommand PROPERTIES PASS_REGULAR_EXPRESSION "--format")

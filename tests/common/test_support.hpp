@@ -10,8 +10,8 @@
 
 namespace engine::test {
 
-/// The real data folder (ENGINE_DATA_DIR or ../shared/data), or empty.
-inline std::filesystem::path data_dir() { return core::shared_data_dir(); }
+/// The real data folder: $ENGINE_DATA_DIR, else the configured ../shared/data, or empty when absent.
+std::filesystem::path data_dir();
 
 /// Source tree root, as set by ctest.
 std::filesystem::path source_dir();
