@@ -34,19 +34,14 @@ core::Result<anim::BodyStream> body_stream_parse(std::string_view text, const st
   std::vector<std::string_view> header;
   int time_col = -1, weight_col = -1;
   std::array<std::array<int, 4>, anim::kBodyJoints> cols{};
-  std::size_t pos = 0;
+  detail::LineReader lines(text);
+  std::string_view line;
   int line_no = 0;
   double last_time = -std::numeric_limits<double>::infinity();
   const double nan = std::numeric_limits<double>::quiet_NaN();
 #define BODY_STREAM_ERROR(...) \
   core::fail(core::ErrorCode::parse_error, "{}:{}: {}", file, line_no, fmt::format(__VA_ARGS__))
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view line = text.substr(pos, end - pos);
-    pos = end + 1;
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  while (lines.next(line, line_no)) {
     if (line.empty()) continue;
     if (line.front() == '#') {
       std::string_view body = line.substr(1);

@@ -47,15 +47,10 @@ core::Result<std::vector<float>> line_numbers(std::string_view line, const std::
 
 template <typename Fn>
 core::Status for_each_line(std::string_view text, Fn&& fn) {
-  std::size_t pos = 0;
+  detail::LineReader lines(text);
+  std::string_view line;
   int line_no = 0;
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view line = text.substr(pos, end - pos);
-    pos = end + 1;
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  while (lines.next(line, line_no)) {
     if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
     ENGINE_TRY_STATUS(fn(line, line_no));
   }

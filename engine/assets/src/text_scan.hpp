@@ -75,6 +75,28 @@ class Scanner {
   int line_ = 1;
 };
 
+/// Splits text into lines ('\n' or '\r\n'), counting from 1.
+class LineReader {
+ public:
+  explicit LineReader(std::string_view text) : text_(text) {}
+  /// The next line without its line end; false at end of text.
+  bool next(std::string_view& line, int& line_no) {
+    if (pos_ >= text_.size()) return false;
+    std::size_t end = text_.find('\n', pos_);
+    if (end == std::string_view::npos) end = text_.size();
+    line = text_.substr(pos_, end - pos_);
+    pos_ = end + 1;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    line_no = ++line_;
+    return true;
+  }
+
+ private:
+  std::string_view text_;
+  std::size_t pos_ = 0;
+  int line_ = 0;
+};
+
 /// A finite number, the whole token ('.5', '-1e3' accepted; 'nan', 'inf', '1.2x' rejected).
 template <typename T>
 std::optional<T> parse_number(std::string_view s) {
