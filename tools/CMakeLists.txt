@@ -1,5 +1,5 @@
 add_executable(mosearch mosearch/main.cpp)
-target_link_libraries(mosearch PRIVATE engine::assets engine::anim CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(mosearch PRIVATE motion_search::motion_search engine::assets engine::anim CLI11::CLI11 nlohmann_json::nlohmann_json)
 engine_set_warnings(mosearch)
 
 add_executable(make_motion_library make_motion_library/main.cpp)

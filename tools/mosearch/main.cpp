@@ -1,7 +1,11 @@
-// mosearch: the motion-search command-line tool. Subcommands so far:
+// mosearch: the motion-search command-line tool.
 //   inspect FILE [--json]                      joints, frames, rate, duration, height, 15-joint mapping
 //   convert FILE --out STREAM.csv [--format]   any motion or Kinect dataset file to a body stream
 //   simulate FILE --out STREAM.csv [--seed N]  the Kinect v1 + NiTE simulator
+//   index FILE_OR_DIR... --out INDEX           build the motion index (weighted random forest)
+//   query --index INDEX STREAM.csv [--json]    rank clips for a window of a body stream
+//   eval FILE_OR_DIR...                        leave-one-subject-out accuracy against peers
+//   features --index INDEX --out CSV           the window feature matrix, for peers
 // Exit 0 on success; otherwise one line "mosearch: error: ..." and exit 1 (2 for usage errors).
 
 #include <engine/anim/body_map.hpp>
@@ -9,14 +13,21 @@
 #include <engine/assets/body_stream_io.hpp>
 #include <engine/assets/kinect_datasets.hpp>
 #include <engine/assets/motion_import.hpp>
+#include <engine/core/fs.hpp>
 #include <engine/core/log.hpp>
+#include <engine/core/time.hpp>
+#include <motion_search/eval.hpp>
+#include <motion_search/motion_index.hpp>
+
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <fmt/core.h>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <optional>
+#include <sstream>
 
 namespace {
 
@@ -154,6 +165,220 @@ int cmd_simulate(const MotionArgs& a, const std::string& out, const engine::anim
   return save(out, s);
 }
 
+
+// ---- index / query / eval / features ---------------------------------------------------------------
+
+struct IndexArgs {
+  std::vector<std::string> inputs;
+  std::vector<std::string> labels;
+  double window_s = 2.0;
+  int alpha = 5;
+  int trees = 64;
+  int candidates = 0;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  std::string part_confidence;
+  std::string time_confidence;
+  std::string layout = "motion";
+  bool no_mirror = false;
+  int sensor_copies = 1;
+};
+
+void add_index_options(CLI::App* cmd, IndexArgs& a) {
+  cmd->add_option("FILE_OR_DIR", a.inputs, "motion files or folders (bvh, gltf, glb, DeepMimic)")->required();
+  cmd->add_option("--labels", a.labels, "labels.csv (columns file,class[,subject]); repeatable");
+  cmd->add_option("--window-s", a.window_s, "capture length T in seconds");
+  cmd->add_option("--alpha", a.alpha, "windows per T of clip (eq. 2)");
+  cmd->add_option("--trees", a.trees, "number of trees B");
+  cmd->add_option("--candidates", a.candidates, "candidate features per node m (0: sqrt of features)");
+  cmd->add_option("--seed", a.seed, "random seed (windows, bootstrap, candidates)");
+  cmd->add_option("--threads", a.threads, "training threads (0: all cores); the forest is the same for any count");
+  cmd->add_option("--part-confidence", a.part_confidence, "preset part confidence, e.g. left_arm=0.5,head=1");
+  cmd->add_option("--time-confidence", a.time_confidence, "time-axis confidence inside windows, e.g. 0.5-1.0=0");
+  cmd->add_option("--layout", a.layout, "features: paper (25 window means) or motion (+ spread, trend, speed)")
+      ->check(CLI::IsMember({"paper", "motion"}));
+  cmd->add_flag("--no-mirror", a.no_mirror, "do not add mirrored windows");
+  cmd->add_option("--sensor-copies", a.sensor_copies, "simulated-Kinect copies of each window to train on");
+}
+
+engine::core::Result<std::vector<motion_search::TimeConfidence>> parse_time_confidence(const std::string& text) {
+  std::vector<motion_search::TimeConfidence> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    motion_search::TimeConfidence tc;
+    char dash = 0, eq = 0;
+    std::istringstream is(item);
+    if (!(is >> tc.begin_s >> dash >> tc.end_s >> eq >> tc.weight) || dash != '-' || eq != '=' || tc.end_s < tc.begin_s ||
+        tc.weight < 0 || tc.weight > 1)
+      return engine::core::fail(engine::core::ErrorCode::invalid_argument,
+                                "--time-confidence: '{}' is not A-B=W with A <= B and W in [0, 1]", item);
+    out.push_back(tc);
+  }
+  return out;
+}
+
+engine::core::Result<motion_search::IndexSettings> settings_from(const IndexArgs& a) {
+  motion_search::IndexSettings s;
+  s.window_s = a.window_s;
+  s.alpha = a.alpha;
+  s.forest.trees = a.trees;
+  s.forest.candidates = a.candidates;
+  s.forest.seed = a.seed;
+  s.forest.threads = a.threads;
+  s.layout = *motion_search::layout_parse(a.layout);
+  s.mirror = !a.no_mirror;
+  s.sensor_copies = a.sensor_copies;
+  if (a.trees < 1 || a.alpha < 1 || a.window_s <= 0.1 || a.sensor_copies < 0)
+    return engine::core::fail(engine::core::ErrorCode::invalid_argument, "--trees, --alpha must be >= 1 and --window-s > 0.1");
+  std::stringstream ss(a.part_confidence);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    auto eq = item.find('=');
+    auto part = motion_search::part_parse(item.substr(0, eq));
+    float w = eq == std::string::npos ? -1.0f : float(std::atof(item.c_str() + eq + 1));
+    if (!part || w < 0 || w > 1)
+      return engine::core::fail(engine::core::ErrorCode::invalid_argument,
+                                "--part-confidence: '{}' is not PART=W (parts: head, torso, left_arm, right_arm, left_leg, "
+                                "right_leg; W in [0, 1])",
+                                item);
+    s.part_confidence[std::size_t(*part)] = w;
+  }
+  auto tc = parse_time_confidence(a.time_confidence);
+  if (!tc) return engine::core::unexpected(tc.error());
+  s.time_confidence = *tc;
+  return s;
+}
+
+engine::core::Result<std::vector<motion_search::ClipSource>> sources_from(const IndexArgs& a) {
+  std::vector<std::filesystem::path> in(a.inputs.begin(), a.inputs.end()), lab(a.labels.begin(), a.labels.end());
+  return motion_search::load_clip_sources(in, lab);
+}
+
+int cmd_index(const IndexArgs& a, const std::string& out) {
+  auto settings = settings_from(a);
+  if (!settings) return fail(settings.error());
+  double t0 = engine::core::monotonic_seconds();
+  auto sources = sources_from(a);
+  if (!sources) return fail(sources.error());
+  bool tty = ::isatty(2);
+  motion_search::BuildProgress progress;
+  progress.report = [&](const std::string& stage, std::size_t done, std::size_t total) {
+    if (!tty) return;
+    int width = 30, filled = total ? int(double(done) / double(total) * width) : width;
+    std::fprintf(stderr, "\r%-8s [%s%s] %zu/%zu", stage.c_str(), std::string(std::size_t(filled), '#').c_str(),
+                 std::string(std::size_t(width - filled), '.').c_str(), done, total);
+  };
+  auto index = motion_search::index_build(std::move(*sources), *settings, progress);
+  if (tty) std::fprintf(stderr, "\r%60s\r", "");
+  if (!index) return fail(index.error());
+  if (auto st = motion_search::index_save(out, *index); !st) return fail(st.error());
+  std::printf("indexed %zu clips, %zu windows (%zu training samples), %zu trees in %.2f s -> %s\n", index->clips.size(),
+              index->windows.size(), index->samples.rows(), index->forest.roots.size(),
+              engine::core::monotonic_seconds() - t0, out.c_str());
+  return 0;
+}
+
+struct QueryArgs {
+  std::string index, stream;
+  double start_s = -1.0;
+  std::size_t top = 5;
+  bool json = false, unweighted = false;
+  std::string missing = "both";
+  std::string time_confidence;
+};
+
+int cmd_query(const QueryArgs& a) {
+  auto index = motion_search::index_load(a.index);
+  if (!index) return fail(index.error());
+  auto stream = engine::assets::body_stream_load(a.stream);
+  if (!stream) return fail(stream.error());
+  motion_search::QueryOptions o;
+  o.top = a.top;
+  o.vote.weighted = !a.unweighted;
+  o.vote.missing = a.missing == "paper" ? motion_search::MissingRule::paper : motion_search::MissingRule::both_children;
+  auto tc = parse_time_confidence(a.time_confidence);
+  if (!tc) return fail(tc.error());
+  o.time_confidence = *tc;
+  auto r = motion_search::index_query(*index, stream->frames, a.start_s, o);
+  if (!r) return fail(engine::core::Error{r.error().code, a.stream + ": " + r.error().message});
+  if (a.json) {
+    nlohmann::json j;
+    j["results"] = nlohmann::json::array();
+    for (std::size_t k = 0; k < r->ranking.size(); ++k) {
+      const auto& e = r->ranking[k];
+      const auto& c = index->clips[e.clip];
+      j["results"].push_back({{"rank", k + 1}, {"clip", c.name}, {"label", c.label}, {"score", e.score}, {"offset_s", e.offset_s}});
+    }
+    j["elapsed_us"] = r->elapsed_us;
+    j["window"] = {{"start_s", r->window_start_s}, {"length_s", r->window_length_s}};
+    nlohmann::json conf;
+    for (std::size_t i = 0; i < engine::anim::kBodyJoints; ++i)
+      conf[std::string(engine::anim::body_joint_name(i))] = r->joint_confidence[i];
+    j["confidence"] = conf;
+    std::printf("%s\n", j.dump().c_str());
+    return 0;
+  }
+  std::printf("window %.2f-%.2f s, %.1f us\n", r->window_start_s, r->window_start_s + r->window_length_s, r->elapsed_us);
+  for (std::size_t k = 0; k < r->ranking.size(); ++k) {
+    const auto& e = r->ranking[k];
+    const auto& c = index->clips[e.clip];
+    std::printf("%2zu. %-32s %-14s score %.3f  from %.2f s\n", k + 1, c.name.c_str(), c.label.c_str(), e.score, e.offset_s);
+  }
+  return 0;
+}
+
+int cmd_features(const std::string& index_path, const std::string& out) {
+  auto index = motion_search::index_load(index_path);
+  if (!index) return fail(index.error());
+  const auto& table = motion_search::feature_table(index->settings.layout);
+  std::string csv = "sample,clip,label,subject,window_start_s,kind";
+  for (const auto& d : table) csv += "," + d.name;
+  csv += "\n";
+  for (std::size_t i = 0; i < index->samples.rows(); ++i) {
+    const auto& w = index->windows[index->sample_window[i]];
+    const auto& c = index->clips[w.clip];
+    csv += fmt::format("{},{},{},{},{:.4f},{}", i, w.clip, c.label, c.subject, w.start_s, int(index->sample_kind[i]));
+    for (std::size_t f = 0; f < index->samples.cols(); ++f) csv += fmt::format(",{:.7g}", index->samples(i, f));
+    csv += "\n";
+  }
+  if (auto st = engine::core::write_file_atomic(out, csv); !st) return fail(st.error());
+  std::printf("wrote %s: %zu samples x %zu features, %zu classes\n", out.c_str(), index->samples.rows(),
+              index->samples.cols(), index->clips.size());
+  return 0;
+}
+
+int cmd_eval(const IndexArgs& a, int queries_per_clip, const std::vector<std::string>& streams, bool no_dtw,
+             const std::string& missing_part) {
+  auto settings = settings_from(a);
+  if (!settings) return fail(settings.error());
+  auto sources = sources_from(a);
+  if (!sources) return fail(sources.error());
+  motion_search::EvalOptions o;
+  o.queries_per_clip = queries_per_clip;
+  o.run_dtw = !no_dtw;
+  auto part = motion_search::part_parse(missing_part);
+  if (!part) return fail(engine::core::Error{engine::core::ErrorCode::invalid_argument, "--missing-part: unknown part " + missing_part});
+  o.missing_part = *part;
+  o.log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+  for (const auto& sp : streams) {
+    auto s = engine::assets::body_stream_load(sp);
+    if (!s) return fail(s.error());
+    if (s->meta_value("label").empty())
+      return fail(engine::core::Error{engine::core::ErrorCode::invalid_argument, sp + ": stream has no '# label:' line"});
+    o.real_queries.push_back(std::move(*s));
+  }
+  double t0 = engine::core::monotonic_seconds();
+  auto report = motion_search::evaluate(*sources, *settings, o);
+  if (!report) return fail(report.error());
+  std::printf("%s", report->table().c_str());
+  std::printf("(%zu clips, window %.1f s, %d trees, layout %s, %.1f s)\n", sources->size(), settings->window_s,
+              settings->forest.trees, a.layout.c_str(), engine::core::monotonic_seconds() - t0);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -181,6 +406,40 @@ int main(int argc, char** argv) {
   simulate->add_option("--noise", sim.noise_m, "positional noise std at the trunk, metres");
   simulate->add_option("--dropout-rate", sim.dropout_rate_hz, "per-joint dropout starts per second");
 
+  IndexArgs index_args, eval_args;
+  std::string index_out;
+  auto* index_cmd = app.add_subcommand("index", "build a motion index (confidence-weighted random forest) over clips");
+  add_index_options(index_cmd, index_args);
+  index_cmd->add_option("--out", index_out, "output index file")->required();
+
+  QueryArgs qa;
+  auto* query_cmd = app.add_subcommand("query", "rank the indexed clips for a window of a body stream");
+  query_cmd->add_option("--index", qa.index, "index file")->required();
+  query_cmd->add_option("STREAM", qa.stream, "body stream CSV")->required();
+  query_cmd->add_option("--start-s", qa.start_s, "window start (default: the last T seconds)");
+  query_cmd->add_option("--top", qa.top, "results to list");
+  query_cmd->add_flag("--json", qa.json, "one JSON object");
+  query_cmd->add_flag("--unweighted", qa.unweighted, "ignore confidences (baseline)");
+  query_cmd->add_option("--missing", qa.missing, "missing-joint rule: both (descend both children) or paper")
+      ->check(CLI::IsMember({"both", "paper"}));
+  query_cmd->add_option("--time-confidence", qa.time_confidence, "searcher's schedule, e.g. 0-1.2=0");
+
+  std::string feat_index, feat_out;
+  auto* features_cmd = app.add_subcommand("features", "export the window feature matrix with classes");
+  features_cmd->add_option("--index", feat_index, "index file")->required();
+  features_cmd->add_option("--out", feat_out, "output CSV")->required();
+
+  int queries_per_clip = 3;
+  std::vector<std::string> eval_streams;
+  bool no_dtw = false;
+  std::string missing_part = "right_arm";
+  auto* eval_cmd = app.add_subcommand("eval", "leave-one-subject-out top-1/top-5 against unweighted, kNN and DTW");
+  add_index_options(eval_cmd, eval_args);
+  eval_cmd->add_option("--queries-per-clip", queries_per_clip, "query windows per held-out clip");
+  eval_cmd->add_option("--streams", eval_streams, "labelled real sensor streams to query as well");
+  eval_cmd->add_flag("--no-dtw", no_dtw, "skip the (slow) DTW baseline");
+  eval_cmd->add_option("--missing-part", missing_part, "the limb forced missing in the second columns");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -189,5 +448,9 @@ int main(int argc, char** argv) {
   if (*inspect) return cmd_inspect(inspect_args, json);
   if (*convert) return cmd_convert(convert_args, convert_out);
   if (*simulate) return cmd_simulate(sim_args, sim_out, sim);
+  if (*index_cmd) return cmd_index(index_args, index_out);
+  if (*query_cmd) return cmd_query(qa);
+  if (*features_cmd) return cmd_features(feat_index, feat_out);
+  if (*eval_cmd) return cmd_eval(eval_args, queries_per_clip, eval_streams, no_dtw, missing_part);
   return 2;
 }

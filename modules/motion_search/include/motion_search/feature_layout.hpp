@@ -1,0 +1,108 @@
+#pragma once
+// The feature table of paper Table 1 (and our extension), walked by both the database build and
+// the query build. Per frame, 25 numbers in a body-centred frame (height 1, heading removed about
+// +y, x = the performer's right, z = forward):
+//   position (15): hands relative to their shoulder, feet relative to their hip, head relative to neck;
+//   distance (4): hand-hand, foot-foot, elbow-elbow, knee-knee;
+//   tilt (6): angle from +y of torso->neck, neck->head, elbow->hand (x2), knee->foot (x2), radians.
+// A window's features: layout `paper` = the time-weighted mean of each (eq. 1 / eq. 3, 25 numbers);
+// layout `motion` (default) adds what the mean hides: each feature's standard deviation over the
+// window, its change from the window's first half to its second (the motion's direction in time),
+// and the robust speed of head, hands and feet relative to the torso (median-filtered against
+// sensor jitter): 25 x 3 + 5 = 80 numbers.
+//
+// Confidence. Each feature uses some joints; its per-frame confidence is the minimum of theirs
+// (a two-part feature such as hand-hand distance is only as trustworthy as its worse part, and the
+// minimum does not punish it twice as a product would). Eq. 4: a feature's window confidence is the
+// time-weighted mean of that per-frame confidence, missing joints counting 0, so it lies in [0, 1].
+// Each feature also belongs to one or two of six body parts (head, torso, left/right arm,
+// left/right leg) through which preset part confidences steer the forest's split sampling.
+
+#include <engine/anim/body.hpp>
+#include <engine/core/result.hpp>
+#include <engine/core/span2d.hpp>
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace motion_search {
+
+using engine::anim::BodyFrame;
+using engine::anim::BodyJoint;
+using engine::anim::kBodyJoints;
+
+enum class Part : std::uint8_t { head, torso, left_arm, right_arm, left_leg, right_leg };
+inline constexpr std::size_t kParts = 6;
+std::string_view part_name(Part p);
+std::optional<Part> part_parse(std::string_view name);
+
+inline constexpr std::size_t kFrameFeatures = 25;
+
+enum class FeatureKind : std::uint8_t { mean, stddev, trend, speed };
+enum class Layout : std::uint8_t { paper = 0, motion = 1 };
+std::string_view layout_name(Layout l);
+std::optional<Layout> layout_parse(std::string_view s);
+
+struct FeatureDef {
+  std::string name;
+  FeatureKind kind = FeatureKind::mean;
+  int frame_feature = -1;               ///< which per-frame feature (mean/stddev/trend), or -1
+  int speed_joint = -1;                 ///< BodyJoint for speed features
+  std::vector<BodyJoint> joints;        ///< joints the value depends on (confidence = their minimum)
+  std::vector<Part> parts;              ///< one or two parts
+};
+
+/// The table for a layout; the same table builds database windows and queries.
+const std::vector<FeatureDef>& feature_table(Layout layout);
+/// Per-frame feature definitions (names, joints, parts) of the 25 paper features.
+const std::array<FeatureDef, kFrameFeatures>& frame_feature_table();
+
+/// Per-frame values and per-frame confidences of one body stream, height-normalised.
+struct FrameFeatures {
+  engine::core::Array2D<float> values;       ///< frames x 25 (NaN where a joint is missing)
+  engine::core::Array2D<float> confidence;   ///< frames x 25: min confidence of the feature's joints
+  engine::core::Array2D<float> joint_conf;   ///< frames x 15
+  std::vector<double> times;
+  std::vector<float> weights;                ///< per-frame time-axis confidence (stream weight column)
+  /// end-effector positions relative to the torso in the body frame (head, hands, feet), per frame
+  engine::core::Array2D<glm::vec3> effectors;  ///< frames x 5
+};
+
+/// Body height in metres estimated from the frames: head-neck + neck-torso + torso-hip centre +
+/// mean leg (hip-knee-foot), each the median over frames where both joints are present. Works on
+/// sensor streams and mocap alike, whatever the pose. Error when the joints never appear.
+engine::core::Result<double> stream_body_height(std::span<const BodyFrame> frames);
+
+/// Per-frame features of a stream. `height_m` normalises lengths (use stream_body_height).
+FrameFeatures frame_features(std::span<const BodyFrame> frames, double height_m);
+
+/// Time-axis confidence (eq. 3): intervals [begin_s, end_s] relative to the window start with a
+/// weight; elsewhere the stream's own per-frame weight (1 by default).
+struct TimeConfidence {
+  double begin_s = 0, end_s = 0;
+  float weight = 1;
+};
+
+struct WindowOptions {
+  Layout layout = Layout::motion;
+  std::vector<TimeConfidence> time_confidence;
+  bool literal_eq3 = false;  ///< the paper's printed (unnormalised) form of eq. 3
+};
+
+/// Features of the window of frames [first, first + count) (eq. 1 / eq. 3) and each feature's
+/// window confidence (eq. 4). Outputs sized feature_table(layout).size().
+void window_features(std::span<float> out_values, std::span<float> out_confidence, const FrameFeatures& ff,
+                     std::size_t first, std::size_t count, const WindowOptions& options);
+
+/// Eq. 4 per joint over a window: mean confidence (missing = 0), in [0, 1].
+std::array<float, kBodyJoints> window_joint_confidence(const FrameFeatures& ff, std::size_t first, std::size_t count);
+
+/// The same stream seen in a mirror: left and right swapped, x negated.
+std::vector<BodyFrame> mirror_frames(std::span<const BodyFrame> frames);
+
+}  // namespace motion_search

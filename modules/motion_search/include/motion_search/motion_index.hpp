@@ -1,0 +1,141 @@
+#pragma once
+// The motion index: database windows cut from every clip (eq. 2), their features, and the
+// weighted forest over them, with one class per clip. Leaves keep which windows reached them, so
+// a result names the clip and where in it the best-matching window starts (offset_s).
+//
+// Windows: a clip of length L gets N = alpha * floor(L / T) windows at random starts (seeded).
+// A clip shorter than T (every CMU run clip is 0.6-1.5 s) still gets alpha windows covering all of
+// it, so short clips can be found; the bootstrap draws every clip equally often, so long takes
+// with many windows do not win by size. Optionally the database is augmented with mirrored copies
+// of each window and with copies seen through the Kinect simulator (noise, occlusion, dropouts),
+// so that sensor queries meet sensor-like training data.
+//
+// File: one versioned binary with a magic number, format version, build settings and an FNV-1a
+// 64 checksum over everything before it; written atomically. Loading a truncated, corrupt or
+// foreign file is a clear error.
+
+#include <motion_search/feature_layout.hpp>
+#include <motion_search/forest.hpp>
+
+#include <engine/anim/clip.hpp>
+#include <engine/core/result.hpp>
+#include <engine/core/span2d.hpp>
+
+#include <array>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace motion_search {
+
+struct IndexSettings {
+  double window_s = 2.0;   ///< capture length T
+  int alpha = 5;           ///< windows per T of clip
+  double fps = 30.0;       ///< clips are resampled to the sensor rate before windows are cut
+  Layout layout = Layout::motion;
+  std::array<float, kParts> part_confidence{1, 1, 1, 1, 1, 1};  ///< preset, steers split sampling
+  std::vector<TimeConfidence> time_confidence;                 ///< applied to database windows
+  bool mirror = true;          ///< add mirrored windows
+  int sensor_copies = 1;       ///< add this many simulated-Kinect copies of each window
+  ForestParams forest;
+};
+
+struct IndexClip {
+  std::string name;      ///< unique within the index (file stem, or stem/animation)
+  std::string label;
+  std::string subject;
+  std::string path;
+  double duration_s = 0;
+  double height_m = 0;
+};
+
+struct IndexWindow {
+  std::uint32_t clip = 0;
+  float start_s = 0;
+  float length_s = 0;
+};
+
+struct MotionIndex {
+  IndexSettings settings;
+  std::vector<IndexClip> clips;
+  std::vector<IndexWindow> windows;
+  engine::core::Array2D<float> samples;      ///< training samples x features (windows + augmented copies)
+  std::vector<std::uint32_t> sample_window;  ///< the window each sample came from
+  std::vector<std::uint8_t> sample_kind;     ///< 0 original, 1 mirrored, 2 simulated sensor
+  Forest forest;
+  std::string build_info;                    ///< compiler and options that built the file
+};
+
+/// One database clip with its metadata.
+struct ClipSource {
+  engine::anim::Clip clip;
+  std::string label;
+  std::string subject;
+  std::string path;
+};
+
+struct BuildProgress {
+  std::function<void(const std::string& stage, std::size_t done, std::size_t total)> report;
+};
+
+engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, const IndexSettings& settings,
+                                              const BuildProgress& progress = {});
+
+/// The split-sampling weight of every feature from the preset part confidences (two-part: min).
+std::vector<float> feature_sampling_weights(Layout layout, const std::array<float, kParts>& part_confidence);
+
+engine::core::Status index_save(const std::filesystem::path& path, const MotionIndex& index);
+engine::core::Result<MotionIndex> index_load(const std::filesystem::path& path);
+/// Serialised bytes (what index_save writes) and parsing them back; `name` is used in errors.
+std::string index_serialize(const MotionIndex& index);
+engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, const std::string& name);
+
+// ---- queries ----------------------------------------------------------------------------------
+
+struct QueryOptions {
+  VoteOptions vote;
+  std::vector<TimeConfidence> time_confidence;  ///< searcher's schedule, relative to the window start
+  std::size_t top = 5;
+};
+
+struct QueryResultEntry {
+  std::uint32_t clip = 0;
+  double score = 0;      ///< summed vote / trees, in [0, 1]
+  double offset_s = 0;   ///< start of the best-matching window in that clip
+};
+
+struct QueryResult {
+  std::vector<QueryResultEntry> ranking;           ///< best first, at most `top`
+  std::array<float, kBodyJoints> joint_confidence{};  ///< eq. 4 per joint over the window
+  double window_start_s = 0, window_length_s = 0;
+  double elapsed_us = 0;  ///< from having the window's frames to having the ranked list
+};
+
+/// Features and confidences of a query window of a stream (the same table as the database).
+struct QueryFeatures {
+  std::vector<float> values, confidence;
+  std::array<float, kBodyJoints> joint_confidence{};
+};
+
+/// Window [start_s, start_s + T) of the stream; start_s < 0 means the last T seconds.
+/// Errors: too few frames (under 8, or under half of T covered), no confident joints.
+engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std::span<const BodyFrame> frames,
+                                                   double start_s, const QueryOptions& options,
+                                                   double* window_start = nullptr, double* window_length = nullptr);
+
+engine::core::Result<QueryResult> index_query(const MotionIndex& index, std::span<const BodyFrame> frames, double start_s,
+                                              const QueryOptions& options);
+
+/// Ranking from ready features (the forest part of a query).
+QueryResult index_rank(const MotionIndex& index, const QueryFeatures& q, const QueryOptions& options);
+
+/// Clip files (bvh, gltf/glb, DeepMimic) under the given files or folders, with labels from the
+/// given labels.csv files, else from the nearest labels.csv, else from the file name.
+engine::core::Result<std::vector<ClipSource>> load_clip_sources(const std::vector<std::filesystem::path>& inputs,
+                                                                const std::vector<std::filesystem::path>& label_files);
+
+/// A label from a file name: the stem without subject/take numbers ("p3_walk" -> "walk", "02_01" -> "02_01").
+std::string label_from_file_name(const std::filesystem::path& path);
+
+}  // namespace motion_search

@@ -1,0 +1,190 @@
+#include <motion_search/baselines.hpp>
+#include <motion_search/eval.hpp>
+
+#include <engine/anim/body_map.hpp>
+#include <engine/anim/kinect_sim.hpp>
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <map>
+#include <random>
+#include <set>
+
+namespace motion_search {
+namespace {
+
+using J = BodyJoint;
+
+std::vector<J> part_joints(Part p) {
+  switch (p) {
+    case Part::head: return {J::head};
+    case Part::torso: return {J::torso};
+    case Part::left_arm: return {J::left_elbow, J::left_hand};
+    case Part::right_arm: return {J::right_elbow, J::right_hand};
+    case Part::left_leg: return {J::left_knee, J::left_foot};
+    case Part::right_leg: return {J::right_knee, J::right_foot};
+  }
+  return {};
+}
+
+enum M { forest_w, forest_u, forest_paper, knn, dtw, kMethods };
+const char* kNames[kMethods] = {"forest (confidence-weighted)", "forest (unweighted baseline)",
+                                "forest (paper's missing rule)", "kNN on window features", "DTW on per-frame features"};
+
+struct Tally {
+  double top1 = 0, top5 = 0, n = 0, us = 0;
+};
+
+}  // namespace
+
+void force_part_missing(std::vector<BodyFrame>& frames, Part part, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> garbage(-50.0f, 50.0f);
+  for (auto& f : frames)
+    for (J j : part_joints(part)) {
+      f.confidence[std::size_t(j)] = 0.0f;
+      f.positions[std::size_t(j)] = glm::vec3(garbage(rng), garbage(rng), garbage(rng));
+    }
+}
+
+std::string EvalReport::table() const {
+  std::string out = fmt::format("{} queries over {} folds\n", queries, folds);
+  out += fmt::format("{:<32} {:>7} {:>7}   {:>7} {:>7}   {:>10}\n", "method", "top-1", "top-5", "top-1*", "top-5*", "query us");
+  for (const auto& m : methods)
+    out += fmt::format("{:<32} {:>7.3f} {:>7.3f}   {:>7.3f} {:>7.3f}   {:>10.1f}\n", m.method, m.top1, m.top5, m.top1_missing,
+                       m.top5_missing, m.mean_query_us);
+  out += "* with one limb forced missing (confidence 0, garbage positions)\n";
+  return out;
+}
+
+engine::core::Result<EvalReport> evaluate(const std::vector<ClipSource>& sources, const IndexSettings& settings,
+                                          const EvalOptions& options) {
+  std::set<std::string> subjects;
+  for (const auto& s : sources)
+    if (!s.subject.empty() && s.subject != "n/a" && s.subject.rfind("unknown", 0) != 0) subjects.insert(s.subject);
+  if (subjects.size() < 2 && options.real_queries.empty())
+    return engine::core::fail(engine::core::ErrorCode::invalid_argument,
+                              "eval: need clips of at least two subjects (labels.csv 'subject' column) or real query streams");
+  std::array<std::array<Tally, 2>, kMethods> tally{};
+  EvalReport report;
+  std::mt19937_64 rng(options.seed);
+
+  auto run_query = [&](const MotionIndex& index, const DtwDatabase* dtwdb, const std::vector<BodyFrame>& frames,
+                       const std::string& expected, double start, int missing) {
+    QueryOptions qo;
+    qo.top = 5;
+    auto qf = query_features(index, frames, start, qo);
+    if (!qf) return;
+    auto grade = [&](M m, const std::vector<std::uint32_t>& ranked, double us) {
+      auto& t = tally[m][std::size_t(missing)];
+      t.n += 1;
+      t.us += us;
+      for (std::size_t k = 0; k < ranked.size() && k < 5; ++k)
+        if (index.clips[ranked[k]].label == expected) {
+          t.top5 += 1;
+          if (k == 0) t.top1 += 1;
+          break;
+        }
+    };
+    for (M m : {forest_w, forest_u, forest_paper}) {
+      QueryOptions o = qo;
+      o.vote.weighted = m != forest_u;
+      o.vote.missing = m == forest_paper ? MissingRule::paper : MissingRule::both_children;
+      auto t0 = std::chrono::steady_clock::now();
+      auto r = index_rank(index, *qf, o);
+      double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+      std::vector<std::uint32_t> ranked;
+      for (const auto& e : r.ranking) ranked.push_back(e.clip);
+      grade(m, ranked, us);
+    }
+    {
+      auto t0 = std::chrono::steady_clock::now();
+      auto r = knn_rank(index, *qf);
+      double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+      std::vector<std::uint32_t> ranked;
+      for (std::size_t k = 0; k < 5 && k < r.size(); ++k) ranked.push_back(r[k].clip);
+      grade(knn, ranked, us);
+    }
+    if (dtwdb) {
+      // the same window as the others
+      double T = index.settings.window_s;
+      double s0 = start >= 0 ? start : frames.back().time_s - T;
+      std::vector<BodyFrame> win;
+      for (const auto& f : frames)
+        if (f.time_s >= s0 && f.time_s < s0 + T) win.push_back(f);
+      auto h = stream_body_height(win);
+      if (!h) return;
+      auto t0 = std::chrono::steady_clock::now();
+      auto r = dtw_rank(*dtwdb, frame_features(win, *h), index.clips.size());
+      double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+      std::vector<std::uint32_t> ranked;
+      for (std::size_t k = 0; k < 5 && k < r.size(); ++k) ranked.push_back(r[k].clip);
+      grade(dtw, ranked, us);
+    }
+    ++report.queries;
+  };
+
+  for (const auto& held : subjects) {
+    std::vector<ClipSource> db, test;
+    for (const auto& s : sources) (s.subject == held ? test : db).push_back(s);
+    if (db.empty()) continue;
+    if (options.log) options.log(fmt::format("fold: subject {} held out ({} database clips, {} query clips)", held, db.size(), test.size()));
+    auto index = index_build(db, settings);
+    if (!index) return engine::core::unexpected(index.error());
+    std::optional<DtwDatabase> dtwdb;
+    if (options.run_dtw) dtwdb = dtw_build(*index, db);
+    ++report.folds;
+    for (std::size_t ti = 0; ti < test.size(); ++ti) {
+      const auto& src = test[ti];
+      auto clip = engine::anim::clip_resample(src.clip, settings.fps);
+      auto mapping = engine::anim::body_map_auto(clip.skeleton);
+      if (!mapping) continue;
+      engine::anim::KinectSimOptions ko;
+      ko.seed = rng();
+      ko.yaw_deg = std::uniform_real_distribution<double>(-30, 30)(rng);
+      auto stream = engine::anim::kinect_simulate(clip, *mapping, ko);
+      double dur = stream.duration_s();
+      for (int q = 0; q < options.queries_per_clip; ++q) {
+        double start = dur > settings.window_s ? std::uniform_real_distribution<double>(0, dur - settings.window_s)(rng) : 0.0;
+        run_query(*index, dtwdb ? &*dtwdb : nullptr, stream.frames, src.label, start, 0);
+        auto broken = stream.frames;
+        force_part_missing(broken, options.missing_part, rng());
+        run_query(*index, dtwdb ? &*dtwdb : nullptr, broken, src.label, start, 1);
+      }
+    }
+  }
+  if (!options.real_queries.empty()) {
+    auto index = index_build(sources, settings);
+    if (!index) return engine::core::unexpected(index.error());
+    std::optional<DtwDatabase> dtwdb;
+    if (options.run_dtw) dtwdb = dtw_build(*index, sources);
+    ++report.folds;
+    for (const auto& s : options.real_queries) {
+      std::string label = s.meta_value("label");
+      double dur = s.duration_s();
+      for (int q = 0; q < options.queries_per_clip; ++q) {
+        double start = s.frames.front().time_s +
+                       (dur > settings.window_s ? std::uniform_real_distribution<double>(0, dur - settings.window_s)(rng) : 0.0);
+        run_query(*index, dtwdb ? &*dtwdb : nullptr, s.frames, label, start, 0);
+        auto broken = s.frames;
+        force_part_missing(broken, options.missing_part, rng());
+        run_query(*index, dtwdb ? &*dtwdb : nullptr, broken, label, start, 1);
+      }
+    }
+  }
+  report.queries /= 2;
+  for (int m = 0; m < kMethods; ++m) {
+    if (m == dtw && !options.run_dtw) continue;
+    MethodScore ms;
+    ms.method = kNames[m];
+    const auto& a = tally[std::size_t(m)][0];
+    const auto& b = tally[std::size_t(m)][1];
+    if (a.n > 0) ms.top1 = a.top1 / a.n, ms.top5 = a.top5 / a.n, ms.mean_query_us = a.us / a.n;
+    if (b.n > 0) ms.top1_missing = b.top1 / b.n, ms.top5_missing = b.top5 / b.n;
+    report.methods.push_back(ms);
+  }
+  return report;
+}
+
+}  // namespace motion_search

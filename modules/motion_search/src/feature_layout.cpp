@@ -1,0 +1,325 @@
+#include <motion_search/feature_layout.hpp>
+
+#include <engine/core/assert.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace motion_search {
+namespace {
+
+using J = BodyJoint;
+constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
+
+std::array<FeatureDef, kFrameFeatures> build_frame_table() {
+  std::array<FeatureDef, kFrameFeatures> t{};
+  std::size_t i = 0;
+  auto add = [&](std::string name, std::vector<J> joints, std::vector<Part> parts) {
+    t[i].name = std::move(name);
+    t[i].kind = FeatureKind::mean;
+    t[i].frame_feature = int(i);
+    t[i].joints = std::move(joints);
+    t[i].parts = std::move(parts);
+    ++i;
+  };
+  // Position (15): 3 + 3 + 3 + 3 + 3
+  for (const char* axis : {"x", "y", "z"}) add(std::string("lhand_pos_") + axis, {J::left_hand, J::left_shoulder}, {Part::left_arm});
+  for (const char* axis : {"x", "y", "z"}) add(std::string("rhand_pos_") + axis, {J::right_hand, J::right_shoulder}, {Part::right_arm});
+  for (const char* axis : {"x", "y", "z"}) add(std::string("lfoot_pos_") + axis, {J::left_foot, J::left_hip}, {Part::left_leg});
+  for (const char* axis : {"x", "y", "z"}) add(std::string("rfoot_pos_") + axis, {J::right_foot, J::right_hip}, {Part::right_leg});
+  for (const char* axis : {"x", "y", "z"}) add(std::string("head_pos_") + axis, {J::head, J::neck}, {Part::head});
+  // Distance (4)
+  add("hand_hand", {J::left_hand, J::right_hand}, {Part::left_arm, Part::right_arm});
+  add("foot_foot", {J::left_foot, J::right_foot}, {Part::left_leg, Part::right_leg});
+  add("elbow_elbow", {J::left_elbow, J::right_elbow}, {Part::left_arm, Part::right_arm});
+  add("knee_knee", {J::left_knee, J::right_knee}, {Part::left_leg, Part::right_leg});
+  // Tilt (6)
+  add("chest_tilt", {J::torso, J::neck}, {Part::torso});
+  add("head_tilt", {J::neck, J::head}, {Part::head});
+  add("lhand_tilt", {J::left_elbow, J::left_hand}, {Part::left_arm});
+  add("rhand_tilt", {J::right_elbow, J::right_hand}, {Part::right_arm});
+  add("lfoot_tilt", {J::left_knee, J::left_foot}, {Part::left_leg});
+  add("rfoot_tilt", {J::right_knee, J::right_foot}, {Part::right_leg});
+  ENGINE_ASSERT(i == kFrameFeatures, "frame feature table must have 25 entries");
+  return t;
+}
+
+constexpr std::array<J, 5> kEffectors = {J::head, J::left_hand, J::right_hand, J::left_foot, J::right_foot};
+constexpr std::array<Part, 5> kEffectorParts = {Part::head, Part::left_arm, Part::right_arm, Part::left_leg, Part::right_leg};
+
+std::vector<FeatureDef> build_table(Layout layout) {
+  const auto& base = frame_feature_table();
+  std::vector<FeatureDef> t(base.begin(), base.end());
+  if (layout == Layout::paper) return t;
+  for (const auto& b : base) {
+    FeatureDef d = b;
+    d.kind = FeatureKind::stddev;
+    d.name = b.name + "_std";
+    t.push_back(d);
+  }
+  for (const auto& b : base) {
+    FeatureDef d = b;
+    d.kind = FeatureKind::trend;
+    d.name = b.name + "_trend";
+    t.push_back(d);
+  }
+  for (std::size_t k = 0; k < kEffectors.size(); ++k) {
+    FeatureDef d;
+    d.kind = FeatureKind::speed;
+    d.name = std::string(engine::anim::body_joint_name(kEffectors[k])) + "_speed";
+    d.speed_joint = int(kEffectors[k]);
+    d.joints = {kEffectors[k], J::torso};
+    d.parts = {kEffectorParts[k]};
+    t.push_back(d);
+  }
+  return t;
+}
+
+float median(std::vector<float>& v) {
+  if (v.empty()) return kNan;
+  auto mid = v.begin() + long(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+bool present(const BodyFrame& f, J j) {
+  const auto& p = f[j];
+  return f.conf(j) > 0.0f && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+}
+
+}  // namespace
+
+std::string_view part_name(Part p) {
+  constexpr std::array<std::string_view, kParts> names = {"head", "torso", "left_arm", "right_arm", "left_leg", "right_leg"};
+  return names[std::size_t(p)];
+}
+
+std::optional<Part> part_parse(std::string_view name) {
+  for (std::size_t i = 0; i < kParts; ++i)
+    if (part_name(Part(i)) == name) return Part(i);
+  return std::nullopt;
+}
+
+std::string_view layout_name(Layout l) { return l == Layout::paper ? "paper" : "motion"; }
+std::optional<Layout> layout_parse(std::string_view s) {
+  if (s == "paper") return Layout::paper;
+  if (s == "motion") return Layout::motion;
+  return std::nullopt;
+}
+
+const std::array<FeatureDef, kFrameFeatures>& frame_feature_table() {
+  static const auto table = build_frame_table();
+  return table;
+}
+
+const std::vector<FeatureDef>& feature_table(Layout layout) {
+  static const auto paper = build_table(Layout::paper);
+  static const auto motion = build_table(Layout::motion);
+  return layout == Layout::paper ? paper : motion;
+}
+
+engine::core::Result<double> stream_body_height(std::span<const BodyFrame> frames) {
+  auto bone = [&](J a, J b) {
+    std::vector<float> lengths;
+    for (const auto& f : frames)
+      if (present(f, a) && present(f, b)) lengths.push_back(glm::length(f[a] - f[b]));
+    return median(lengths);
+  };
+  std::vector<float> trunk;
+  for (const auto& f : frames)
+    if (present(f, J::torso) && present(f, J::left_hip) && present(f, J::right_hip))
+      trunk.push_back(glm::length(f[J::torso] - 0.5f * (f[J::left_hip] + f[J::right_hip])));
+  float head = bone(J::head, J::neck), neck = bone(J::neck, J::torso), t = median(trunk);
+  float leg_l = bone(J::left_hip, J::left_knee) + bone(J::left_knee, J::left_foot);
+  float leg_r = bone(J::right_hip, J::right_knee) + bone(J::right_knee, J::right_foot);
+  float leg = std::isfinite(leg_l) && std::isfinite(leg_r) ? 0.5f * (leg_l + leg_r) : std::isfinite(leg_l) ? leg_l : leg_r;
+  double h = double(head) + double(neck) + double(t) + double(leg);
+  if (!std::isfinite(h) || h <= 0.1)
+    return engine::core::fail(engine::core::ErrorCode::invalid_argument,
+                              "cannot estimate body height: head, neck, torso, hips, knees and feet are never all tracked");
+  return h;
+}
+
+FrameFeatures frame_features(std::span<const BodyFrame> frames, double height_m) {
+  const std::size_t n = frames.size();
+  const auto& table = frame_feature_table();
+  FrameFeatures ff;
+  ff.values.resize(n, kFrameFeatures, kNan);
+  ff.confidence.resize(n, kFrameFeatures, 0.0f);
+  ff.joint_conf.resize(n, kBodyJoints, 0.0f);
+  ff.effectors.resize(n, kEffectors.size(), glm::vec3(kNan));
+  ff.times.resize(n);
+  ff.weights.resize(n);
+  const float inv_h = float(1.0 / height_m);
+  glm::vec3 right(1, 0, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const BodyFrame& f = frames[i];
+    ff.times[i] = f.time_s;
+    ff.weights[i] = f.weight;
+    for (std::size_t j = 0; j < kBodyJoints; ++j) ff.joint_conf(i, j) = present(f, J(j)) ? f.confidence[j] : 0.0f;
+    // Heading from hips and shoulders (whichever are there); kept from the last frame otherwise.
+    glm::vec3 r(0.0f);
+    if (present(f, J::left_hip) && present(f, J::right_hip)) r += f[J::right_hip] - f[J::left_hip];
+    if (present(f, J::left_shoulder) && present(f, J::right_shoulder)) r += f[J::right_shoulder] - f[J::left_shoulder];
+    r.y = 0.0f;
+    if (glm::length(r) > 1e-4f) right = glm::normalize(r);
+    const glm::vec3 fwd = glm::cross(glm::vec3(0, 1, 0), right);
+    auto body = [&](glm::vec3 v) { return glm::vec3(glm::dot(v, right), v.y, glm::dot(v, fwd)) * inv_h; };
+    auto tilt = [](glm::vec3 v) {
+      float len = glm::length(v);
+      return len > 1e-6f ? std::acos(std::clamp(v.y / len, -1.0f, 1.0f)) : kNan;
+    };
+    for (std::size_t k = 0; k < kFrameFeatures; ++k) {
+      const auto& d = table[k];
+      bool ok = true;
+      float c = 1.0f;
+      for (J j : d.joints) {
+        ok = ok && present(f, j);
+        c = std::min(c, f.conf(j));
+      }
+      if (!ok) continue;
+      ff.confidence(i, k) = c;
+      J a = d.joints[0], b = d.joints[1];
+      float v;
+      if (k < 15) {
+        v = body(f[a] - f[b])[int(k % 3)];
+      } else if (k < 19) {
+        v = glm::length(f[a] - f[b]) * inv_h;
+      } else {
+        // tilt: angle between +y and (second - first) for torso->neck, neck->head, elbow->hand, knee->foot
+        v = tilt(f[b] - f[a]);
+      }
+      ff.values(i, k) = v;
+    }
+    if (present(f, J::torso))
+      for (std::size_t e = 0; e < kEffectors.size(); ++e)
+        if (present(f, kEffectors[e])) ff.effectors(i, e) = body(f[kEffectors[e]] - f[J::torso]);
+  }
+  return ff;
+}
+
+std::array<float, kBodyJoints> window_joint_confidence(const FrameFeatures& ff, std::size_t first, std::size_t count) {
+  std::array<float, kBodyJoints> out{};
+  if (count == 0) return out;
+  for (std::size_t i = first; i < first + count; ++i)
+    for (std::size_t j = 0; j < kBodyJoints; ++j) out[j] += ff.joint_conf(i, j);
+  for (auto& c : out) c /= float(count);
+  return out;
+}
+
+void window_features(std::span<float> out_values, std::span<float> out_conf, const FrameFeatures& ff, std::size_t first,
+                     std::size_t count, const WindowOptions& options) {
+  const auto& table = feature_table(options.layout);
+  ENGINE_ASSERT(out_values.size() == table.size() && out_conf.size() == table.size(), "window_features: output size");
+  ENGINE_ASSERT(first + count <= ff.times.size() && count > 0, "window_features: window out of range");
+  const double t0 = ff.times[first];
+  // time weight of each frame (eq. 3): interval weight if inside one, else the stream's weight
+  std::vector<float> w(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    double t = ff.times[first + i] - t0;
+    float wi = ff.weights[first + i];
+    for (const auto& tc : options.time_confidence)
+      if (t >= tc.begin_s && t <= tc.end_s) wi = tc.weight;
+    w[i] = wi;
+  }
+  const std::size_t half = count / 2;
+  struct Stats {
+    double mean = 0, stddev = 0, trend = 0, conf = 0;
+    bool valid = false;
+  };
+  std::array<Stats, kFrameFeatures> stats{};
+  for (std::size_t k = 0; k < kFrameFeatures; ++k) {
+    double sw = 0, swv = 0, sw1 = 0, swv1 = 0, sw2 = 0, swv2 = 0, sc = 0;
+    double plain_sum = 0;
+    std::size_t plain_n = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+      float v = ff.values(first + i, k);
+      sc += ff.confidence(first + i, k);
+      if (!std::isfinite(v)) continue;
+      plain_sum += v;
+      ++plain_n;
+      sw += w[i];
+      swv += w[i] * v;
+      (i < half ? sw1 : sw2) += w[i];
+      (i < half ? swv1 : swv2) += w[i] * v;
+    }
+    Stats& s = stats[k];
+    s.conf = sc / double(count);
+    if (options.literal_eq3) {
+      // p~ = mean - sum_j (1 - w_j) * mean over interval j   (the printed, unnormalised form)
+      if (plain_n == 0) continue;
+      s.mean = plain_sum / double(plain_n);
+      for (const auto& tc : options.time_confidence) {
+        double isum = 0;
+        std::size_t in = 0;
+        for (std::size_t i = 0; i < count; ++i) {
+          double t = ff.times[first + i] - t0;
+          float v = ff.values(first + i, k);
+          if (t >= tc.begin_s && t <= tc.end_s && std::isfinite(v)) isum += v, ++in;
+        }
+        if (in > 0) s.mean -= (1.0 - tc.weight) * isum / double(in);
+      }
+      s.valid = true;
+    } else {
+      if (sw <= 0) continue;
+      s.mean = swv / sw;
+      s.valid = true;
+    }
+    double var = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+      float v = ff.values(first + i, k);
+      if (std::isfinite(v)) var += w[i] * (v - s.mean) * (v - s.mean);
+    }
+    s.stddev = sw > 0 ? std::sqrt(var / sw) : 0.0;
+    s.trend = (sw1 > 0 && sw2 > 0) ? swv2 / sw2 - swv1 / sw1 : 0.0;
+  }
+  for (std::size_t f = 0; f < table.size(); ++f) {
+    const auto& d = table[f];
+    if (d.kind == FeatureKind::speed) {
+      // median of three consecutive positions (jitter-robust), then mean speed in heights/s
+      std::size_t e = std::size_t(std::find(kEffectors.begin(), kEffectors.end(), J(d.speed_joint)) - kEffectors.begin());
+      auto filtered = [&](std::size_t i) {
+        glm::vec3 a = ff.effectors(i, e);
+        if (i == 0 || i + 1 >= ff.times.size()) return a;
+        glm::vec3 p = ff.effectors(i - 1, e), q = ff.effectors(i + 1, e), out;
+        for (int c = 0; c < 3; ++c) out[c] = std::max(std::min(p[c], q[c]), std::min(std::max(p[c], q[c]), a[c]));
+        return out;
+      };
+      double dist = 0, time = 0, sc = 0;
+      for (std::size_t i = first; i + 1 < first + count; ++i) {
+        glm::vec3 a = filtered(i), b = filtered(i + 1);
+        double dt = ff.times[i + 1] - ff.times[i];
+        float wi = w[i - first];
+        if (!std::isfinite(a.x) || !std::isfinite(b.x) || dt <= 0) continue;
+        dist += wi * glm::length(b - a);
+        time += wi * dt;
+      }
+      for (std::size_t i = first; i < first + count; ++i)
+        sc += std::min(ff.joint_conf(i, std::size_t(d.speed_joint)), ff.joint_conf(i, std::size_t(J::torso)));
+      out_values[f] = time > 0 ? float(dist / time) : 0.0f;
+      out_conf[f] = time > 0 ? float(sc / double(count)) : 0.0f;
+      continue;
+    }
+    const Stats& s = stats[std::size_t(d.frame_feature)];
+    out_conf[f] = s.valid ? float(s.conf) : 0.0f;
+    double v = d.kind == FeatureKind::mean ? s.mean : d.kind == FeatureKind::stddev ? s.stddev : s.trend;
+    out_values[f] = s.valid ? float(v) : 0.0f;
+  }
+}
+
+std::vector<BodyFrame> mirror_frames(std::span<const BodyFrame> frames) {
+  std::vector<BodyFrame> out(frames.begin(), frames.end());
+  for (auto& f : out) {
+    BodyFrame m = f;
+    for (std::size_t j = 0; j < kBodyJoints; ++j) {
+      auto src = std::size_t(engine::anim::body_joint_mirror(J(j)));
+      m.positions[j] = f.positions[src] * glm::vec3(-1, 1, 1);
+      m.confidence[j] = f.confidence[src];
+    }
+    f = m;
+  }
+  return out;
+}
+
+}  // namespace motion_search

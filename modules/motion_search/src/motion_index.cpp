@@ -1,0 +1,502 @@
+#include <motion_search/motion_index.hpp>
+
+#include <engine/anim/body_map.hpp>
+#include <engine/anim/kinect_sim.hpp>
+#include <engine/assets/labels.hpp>
+#include <engine/assets/motion_import.hpp>
+#include <engine/core/fs.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <numeric>
+#include <random>
+
+namespace motion_search {
+namespace {
+
+using engine::core::ErrorCode;
+using engine::core::fail;
+
+constexpr char kMagic[8] = {'M', 'O', 'S', 'R', 'C', 'H', 'I', 'X'};
+constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kEndianTag = 0x01020304;
+
+std::uint64_t fnv1a(std::string_view bytes) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+struct Streams {
+  FrameFeatures clean, mirrored;
+  std::vector<FrameFeatures> sensor;
+};
+
+}  // namespace
+
+std::vector<float> feature_sampling_weights(Layout layout, const std::array<float, kParts>& part_confidence) {
+  std::vector<float> w;
+  for (const auto& d : feature_table(layout)) {
+    float v = 1.0f;
+    for (Part p : d.parts) v = std::min(v, part_confidence[std::size_t(p)]);
+    w.push_back(std::max(0.0f, v));
+  }
+  return w;
+}
+
+engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, const IndexSettings& s,
+                                              const BuildProgress& progress) {
+  if (sources.empty()) return fail(ErrorCode::invalid_argument, "index: no clips to index");
+  if (!(s.window_s > 0.1)) return fail(ErrorCode::invalid_argument, "index: window length {} s is too short", s.window_s);
+  if (s.alpha < 1) return fail(ErrorCode::invalid_argument, "index: alpha must be >= 1");
+  MotionIndex index;
+  index.settings = s;
+  index.build_info = fmt::format("mosearch index v{}; gcc {}.{}; layout {}", kVersion, __GNUC__, __GNUC_MINOR__,
+                                 layout_name(s.layout));
+  const auto& table = feature_table(s.layout);
+  const std::size_t nf = table.size();
+  const auto wf = std::size_t(std::lround(s.window_s * s.fps));
+  std::mt19937_64 rng(s.forest.seed ^ 0x9e3779b97f4a7c15ull);
+  std::vector<float> rows;
+  std::vector<std::uint32_t> classes;
+  std::vector<float> v(nf), c(nf);
+  WindowOptions wo;
+  wo.layout = s.layout;
+  wo.time_confidence = s.time_confidence;
+
+  std::map<std::string, int> name_count;
+  for (std::size_t ci = 0; ci < sources.size(); ++ci) {
+    auto& src = sources[ci];
+    if (progress.report) progress.report("features", ci, sources.size());
+    if (auto st = engine::anim::clip_validate(src.clip); !st)
+      return fail(ErrorCode::invalid_argument, "{}: {}", src.path, st.error().message);
+    auto clip = engine::anim::clip_resample(src.clip, s.fps);
+    if (clip.frames() < 4) return fail(ErrorCode::invalid_argument, "{}: clip '{}' is too short ({} frames)", src.path, clip.name, clip.frames());
+    auto mapping = engine::anim::body_map_auto(clip.skeleton);
+    if (!mapping) return fail(ErrorCode::not_found, "{}: {}", src.path, mapping.error().message);
+    auto stream = engine::anim::clip_to_body_stream(clip, *mapping);
+    auto height = stream_body_height(stream.frames);
+    if (!height) return fail(ErrorCode::invalid_argument, "{}: {}", src.path, height.error().message);
+    Streams st;
+    st.clean = frame_features(stream.frames, *height);
+    if (s.mirror) st.mirrored = frame_features(mirror_frames(stream.frames), *height);
+    for (int k = 0; k < s.sensor_copies; ++k) {
+      engine::anim::KinectSimOptions ko;
+      ko.seed = s.forest.seed * 1000003ull + ci * 131ull + std::uint64_t(k);
+      ko.yaw_deg = std::uniform_real_distribution<double>(-35.0, 35.0)(rng);
+      ko.fps = s.fps;
+      auto sensed = engine::anim::kinect_simulate(clip, *mapping, ko);
+      sensed.frames.resize(std::min(sensed.frames.size(), stream.frames.size()));
+      auto h = stream_body_height(sensed.frames);
+      st.sensor.push_back(frame_features(sensed.frames, h ? *h : *height));
+    }
+
+    IndexClip ic;
+    ic.name = clip.name.empty() ? std::filesystem::path(src.path).stem().string() : clip.name;
+    if (int n = name_count[ic.name]++; n > 0) ic.name += fmt::format("#{}", n + 1);
+    ic.label = src.label;
+    ic.subject = src.subject;
+    ic.path = src.path;
+    ic.duration_s = src.clip.duration_s();
+    ic.height_m = *height;
+    const auto clip_id = std::uint32_t(index.clips.size());
+    index.clips.push_back(ic);
+
+    const std::size_t n = stream.frames.size();
+    std::vector<std::size_t> starts;
+    std::size_t len = std::min(wf, n);
+    if (n <= wf) {
+      starts.push_back(0);  // a clip shorter than T: one window over all of it
+    } else {
+      std::size_t count = std::size_t(s.alpha) * std::size_t(std::floor(double(n - 1) / double(wf)));
+      count = std::max<std::size_t>(count, 1);
+      std::uniform_int_distribution<std::size_t> pick(0, n - wf);
+      for (std::size_t k = 0; k < count; ++k) starts.push_back(pick(rng));
+    }
+    for (std::size_t start : starts) {
+      const auto window_id = std::uint32_t(index.windows.size());
+      index.windows.push_back({clip_id, float(double(start) / s.fps), float(double(len) / s.fps)});
+      auto add = [&](const FrameFeatures& ff, std::uint8_t kind) {
+        window_features(v, c, ff, start, len, wo);
+        rows.insert(rows.end(), v.begin(), v.end());
+        classes.push_back(clip_id);
+        index.sample_window.push_back(window_id);
+        index.sample_kind.push_back(kind);
+      };
+      add(st.clean, 0);
+      if (s.mirror) add(st.mirrored, 1);
+      for (const auto& sf : st.sensor) add(sf, 2);
+    }
+  }
+  index.samples.resize(classes.size(), nf);
+  std::copy(rows.begin(), rows.end(), index.samples.data());
+  ForestParams fp = s.forest;
+  fp.feature_weights = feature_sampling_weights(s.layout, s.part_confidence);
+  index.settings.forest.feature_weights.clear();
+  index.forest = forest_train(index.samples.view(), classes, std::uint32_t(index.clips.size()), fp, [&](int done) {
+    if (progress.report) progress.report("trees", std::size_t(done), std::size_t(fp.trees));
+  });
+  return index;
+}
+
+// ---- serialisation ------------------------------------------------------------------------------
+
+namespace {
+class Writer {
+ public:
+  template <typename T>
+  void put(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out.append(reinterpret_cast<const char*>(&v), sizeof(T));
+  }
+  void put_string(const std::string& s) {
+    put(std::uint32_t(s.size()));
+    out.append(s);
+  }
+  template <typename T>
+  void put_vector(const std::vector<T>& v) {
+    put(std::uint64_t(v.size()));
+    if (!v.empty()) out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+  std::string out;
+};
+
+class Reader {
+ public:
+  Reader(std::string_view b, std::string name) : bytes_(b), name_(std::move(name)) {}
+  template <typename T>
+  bool get(T& v) {
+    if (pos_ + sizeof(T) > bytes_.size()) return false;
+    std::memcpy(&v, bytes_.data() + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    return true;
+  }
+  bool get_string(std::string& s) {
+    std::uint32_t n;
+    if (!get(n) || pos_ + n > bytes_.size()) return false;
+    s.assign(bytes_.data() + pos_, n);
+    pos_ += n;
+    return true;
+  }
+  template <typename T>
+  bool get_vector(std::vector<T>& v, std::uint64_t max_elems = (1ull << 32)) {
+    std::uint64_t n;
+    if (!get(n) || n > max_elems || pos_ + n * sizeof(T) > bytes_.size()) return false;
+    v.resize(n);
+    if (n) std::memcpy(v.data(), bytes_.data() + pos_, n * sizeof(T));
+    pos_ += n * sizeof(T);
+    return true;
+  }
+  std::size_t pos() const { return pos_; }
+
+ private:
+  std::string_view bytes_;
+  std::string name_;
+  std::size_t pos_ = 0;
+};
+}  // namespace
+
+std::string index_serialize(const MotionIndex& idx) {
+  Writer w;
+  w.out.append(kMagic, sizeof(kMagic));
+  w.put(kVersion);
+  w.put(kEndianTag);
+  w.put_string(idx.build_info);
+  const auto& s = idx.settings;
+  w.put(s.window_s);
+  w.put(std::int32_t(s.alpha));
+  w.put(s.fps);
+  w.put(std::uint8_t(s.layout));
+  w.put(s.part_confidence);
+  w.put_vector(s.time_confidence);
+  w.put(std::uint8_t(s.mirror));
+  w.put(std::int32_t(s.sensor_copies));
+  w.put(std::int32_t(s.forest.trees));
+  w.put(std::int32_t(s.forest.candidates));
+  w.put(s.forest.seed);
+  w.put(std::int32_t(s.forest.max_depth));
+  w.put(std::uint8_t(s.forest.balance_classes));
+  w.put(std::uint64_t(idx.clips.size()));
+  for (const auto& c : idx.clips) {
+    w.put_string(c.name);
+    w.put_string(c.label);
+    w.put_string(c.subject);
+    w.put_string(c.path);
+    w.put(c.duration_s);
+    w.put(c.height_m);
+  }
+  w.put_vector(idx.windows);
+  w.put(std::uint64_t(idx.samples.rows()));
+  w.put(std::uint64_t(idx.samples.cols()));
+  w.put_vector(idx.samples.storage());
+  w.put_vector(idx.sample_window);
+  w.put_vector(idx.sample_kind);
+  w.put(idx.forest.num_features);
+  w.put(idx.forest.num_classes);
+  w.put_vector(idx.forest.roots);
+  w.put_vector(idx.forest.nodes);
+  w.put_vector(idx.forest.leaf_samples);
+  w.put_vector(idx.forest.sample_class);
+  std::uint64_t sum = fnv1a(w.out);
+  w.put(sum);
+  return std::move(w.out);
+}
+
+engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, const std::string& name) {
+  if (bytes.size() < sizeof(kMagic) + 8 || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0)
+    return fail(ErrorCode::parse_error, "{}: not a motion index (bad magic number)", name);
+  std::uint64_t stored;
+  std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
+  Reader r(bytes.substr(0, bytes.size() - 8), name);
+  std::string magic(8, '\0');
+  for (char& ch : magic) r.get(ch);
+  std::uint32_t version = 0, endian = 0;
+  r.get(version);
+  r.get(endian);
+  if (endian != kEndianTag) return fail(ErrorCode::unsupported, "{}: written on a machine of other byte order", name);
+  if (version != kVersion)
+    return fail(ErrorCode::unsupported, "{}: index format version {} (this build reads version {}); rebuild the index", name,
+                version, kVersion);
+  if (fnv1a(bytes.substr(0, bytes.size() - 8)) != stored)
+    return fail(ErrorCode::parse_error, "{}: checksum mismatch (the file is corrupt or truncated)", name);
+  MotionIndex idx;
+  auto& s = idx.settings;
+  std::int32_t alpha, copies, trees, cands, depth;
+  std::uint8_t layout, mirror, balance;
+  std::uint64_t nclips, rows, cols;
+  bool ok = r.get_string(idx.build_info) && r.get(s.window_s) && r.get(alpha) && r.get(s.fps) && r.get(layout) &&
+            r.get(s.part_confidence) && r.get_vector(s.time_confidence) && r.get(mirror) && r.get(copies) &&
+            r.get(trees) && r.get(cands) && r.get(s.forest.seed) && r.get(depth) && r.get(balance) && r.get(nclips);
+  if (!ok || layout > 1 || nclips > (1u << 24)) return fail(ErrorCode::parse_error, "{}: truncated or malformed settings", name);
+  s.alpha = alpha, s.sensor_copies = copies, s.forest.trees = trees, s.forest.candidates = cands, s.forest.max_depth = depth;
+  s.layout = Layout(layout), s.mirror = mirror != 0, s.forest.balance_classes = balance != 0;
+  for (std::uint64_t i = 0; i < nclips && ok; ++i) {
+    IndexClip c;
+    ok = r.get_string(c.name) && r.get_string(c.label) && r.get_string(c.subject) && r.get_string(c.path) &&
+         r.get(c.duration_s) && r.get(c.height_m);
+    idx.clips.push_back(std::move(c));
+  }
+  std::vector<float> flat;
+  ok = ok && r.get_vector(idx.windows) && r.get(rows) && r.get(cols) && r.get_vector(flat) &&
+       r.get_vector(idx.sample_window) && r.get_vector(idx.sample_kind) && r.get(idx.forest.num_features) &&
+       r.get(idx.forest.num_classes) && r.get_vector(idx.forest.roots) && r.get_vector(idx.forest.nodes) &&
+       r.get_vector(idx.forest.leaf_samples) && r.get_vector(idx.forest.sample_class);
+  if (!ok) return fail(ErrorCode::parse_error, "{}: truncated or malformed index data", name);
+  // structural checks: every reference must point inside its array
+  const std::size_t nf = feature_table(s.layout).size();
+  bool sane = cols == nf && rows * cols == flat.size() && idx.sample_window.size() == rows &&
+              idx.sample_kind.size() == rows && idx.forest.sample_class.size() == rows && idx.forest.num_features == nf &&
+              idx.forest.num_classes == idx.clips.size();
+  for (const auto& wdw : idx.windows) sane = sane && wdw.clip < idx.clips.size();
+  for (auto sw : idx.sample_window) sane = sane && sw < idx.windows.size();
+  for (auto sc : idx.forest.sample_class) sane = sane && sc < idx.clips.size();
+  for (auto root : idx.forest.roots) sane = sane && root < idx.forest.nodes.size();
+  for (const auto& n : idx.forest.nodes) {
+    if (n.feature >= 0)
+      sane = sane && std::size_t(n.feature) < nf && n.left >= 0 && n.right >= 0 &&
+             std::size_t(n.left) < idx.forest.nodes.size() && std::size_t(n.right) < idx.forest.nodes.size();
+    else
+      sane = sane && std::uint64_t(n.leaf_begin) + n.leaf_count <= idx.forest.leaf_samples.size();
+  }
+  for (auto ls : idx.forest.leaf_samples) sane = sane && ls < rows;
+  if (!sane) return fail(ErrorCode::parse_error, "{}: inconsistent index (references out of range)", name);
+  idx.samples.resize(rows, cols);
+  std::copy(flat.begin(), flat.end(), idx.samples.data());
+  return idx;
+}
+
+engine::core::Status index_save(const std::filesystem::path& path, const MotionIndex& index) {
+  return engine::core::write_file_atomic(path, index_serialize(index));
+}
+
+engine::core::Result<MotionIndex> index_load(const std::filesystem::path& path) {
+  auto bytes = engine::core::read_file(path);
+  if (!bytes) return engine::core::unexpected(bytes.error());
+  return index_deserialize(*bytes, path.string());
+}
+
+// ---- queries -------------------------------------------------------------------------------------
+
+engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std::span<const BodyFrame> frames,
+                                                   double start_s, const QueryOptions& options, double* window_start,
+                                                   double* window_length) {
+  const double T = index.settings.window_s;
+  if (frames.empty()) return fail(ErrorCode::invalid_argument, "query: the stream has no frames");
+  double start = start_s >= 0 ? start_s : frames.back().time_s - T + 1e-9;
+  start = std::max(start, frames.front().time_s);
+  std::size_t b = 0;
+  while (b < frames.size() && frames[b].time_s < start) ++b;
+  std::size_t e = b;
+  while (e < frames.size() && frames[e].time_s < start + T) ++e;
+  const std::size_t count = e - b;
+  double covered = count > 1 ? frames[e - 1].time_s - frames[b].time_s : 0.0;
+  if (count < 8 || covered < 0.5 * T)
+    return fail(ErrorCode::invalid_argument,
+                "query: the window [{:.2f}, {:.2f}) s has {} frames covering {:.2f} s; need at least 8 frames and {:.2f} s",
+                start, start + T, count, covered, 0.5 * T);
+  auto window = frames.subspan(b, count);
+  auto height = stream_body_height(window);
+  if (!height) height = stream_body_height(frames);
+  if (!height) return fail(ErrorCode::invalid_argument, "query: {}", height.error().message);
+  FrameFeatures ff = frame_features(window, *height);
+  QueryFeatures q;
+  const std::size_t nf = feature_table(index.settings.layout).size();
+  q.values.resize(nf);
+  q.confidence.resize(nf);
+  WindowOptions wo;
+  wo.layout = index.settings.layout;
+  wo.time_confidence = options.time_confidence;
+  window_features(q.values, q.confidence, ff, 0, count, wo);
+  q.joint_confidence = window_joint_confidence(ff, 0, count);
+  float best = *std::max_element(q.joint_confidence.begin(), q.joint_confidence.end());
+  if (best < 0.05f) return fail(ErrorCode::invalid_argument, "query: no joint is tracked with confidence in the window");
+  if (window_start) *window_start = frames[b].time_s;
+  if (window_length) *window_length = covered;
+  return q;
+}
+
+QueryResult index_rank(const MotionIndex& index, const QueryFeatures& q, const QueryOptions& options) {
+  QueryResult r;
+  std::vector<double> scores(index.clips.size(), 0.0);
+  std::vector<SampleVote> votes;
+  votes.reserve(256);
+  forest_vote(scores, &votes, index.forest, q.values, q.confidence, options.vote);
+  std::vector<std::uint32_t> order(scores.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::size_t top = std::min(options.top, order.size());
+  std::partial_sort(order.begin(), order.begin() + long(top), order.end(),
+                    [&](std::uint32_t a, std::uint32_t b) { return scores[a] > scores[b] || (scores[a] == scores[b] && a < b); });
+  const double trees = double(std::max<std::size_t>(1, index.forest.roots.size()));
+  // offset: the window of each ranked clip whose samples collected the most vote
+  std::sort(votes.begin(), votes.end(), [&](const SampleVote& a, const SampleVote& b) {
+    return index.sample_window[a.sample] < index.sample_window[b.sample];
+  });
+  std::vector<std::pair<double, std::uint32_t>> best_window(index.clips.size(), {-1.0, 0});
+  for (std::size_t i = 0; i < votes.size();) {
+    std::uint32_t wdw = index.sample_window[votes[i].sample];
+    double sum = 0;
+    for (; i < votes.size() && index.sample_window[votes[i].sample] == wdw; ++i) sum += votes[i].weight;
+    auto clip = index.windows[wdw].clip;
+    if (sum > best_window[clip].first) best_window[clip] = {sum, wdw};
+  }
+  for (std::size_t k = 0; k < top; ++k) {
+    std::uint32_t c = order[k];
+    QueryResultEntry e;
+    e.clip = c;
+    e.score = scores[c] / trees;
+    e.offset_s = best_window[c].first >= 0 ? index.windows[best_window[c].second].start_s : 0.0;
+    r.ranking.push_back(e);
+  }
+  r.joint_confidence = q.joint_confidence;
+  return r;
+}
+
+engine::core::Result<QueryResult> index_query(const MotionIndex& index, std::span<const BodyFrame> frames, double start_s,
+                                              const QueryOptions& options) {
+  double ws = 0, wl = 0;
+  auto t0 = std::chrono::steady_clock::now();
+  auto q = query_features(index, frames, start_s, options, &ws, &wl);
+  if (!q) return engine::core::unexpected(q.error());
+  QueryResult r = index_rank(index, *q, options);
+  r.elapsed_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  r.window_start_s = ws;
+  r.window_length_s = wl;
+  return r;
+}
+
+// ---- database sources ------------------------------------------------------------------------------
+
+std::string label_from_file_name(const std::filesystem::path& path) {
+  std::string stem = path.stem().string();
+  std::vector<std::string> keep;
+  std::string tok;
+  auto flush = [&] {
+    if (tok.empty()) return;
+    bool digits = std::all_of(tok.begin(), tok.end(), [](char ch) { return std::isdigit(static_cast<unsigned char>(ch)); });
+    bool subject = tok.size() >= 2 && (tok[0] == 'p' || tok[0] == 's' || tok[0] == 'P' || tok[0] == 'S') &&
+                   std::all_of(tok.begin() + 1, tok.end(), [](char ch) { return std::isdigit(static_cast<unsigned char>(ch)); });
+    if (!digits && !subject) {
+      std::string low;
+      for (char ch : tok) low += char(std::tolower(static_cast<unsigned char>(ch)));
+      keep.push_back(low);
+    }
+    tok.clear();
+  };
+  for (char ch : stem) {
+    if (ch == '_' || ch == '-' || ch == ' ' || ch == '.') flush();
+    else tok += ch;
+  }
+  flush();
+  if (keep.empty()) return stem;
+  std::string out;
+  for (const auto& k : keep) out += (out.empty() ? "" : "_") + k;
+  return out;
+}
+
+engine::core::Result<std::vector<ClipSource>> load_clip_sources(const std::vector<std::filesystem::path>& inputs,
+                                                                const std::vector<std::filesystem::path>& label_files) {
+  std::map<std::string, engine::assets::LabelRow> explicit_labels;
+  std::error_code ec;
+  for (const auto& lf : label_files) {
+    auto rows = engine::assets::labels_load(lf);
+    if (!rows) return engine::core::unexpected(rows.error());
+    for (auto& r : *rows) explicit_labels[std::filesystem::weakly_canonical(r.file, ec).string()] = r;
+  }
+  std::vector<std::filesystem::path> files;
+  for (const auto& in : inputs) {
+    if (std::filesystem::is_directory(in, ec)) {
+      std::vector<std::filesystem::path> found;
+      for (auto& e : std::filesystem::recursive_directory_iterator(in, ec))
+        if (e.is_regular_file() && engine::assets::motion_format_detect(e.path())) found.push_back(e.path());
+      std::sort(found.begin(), found.end());
+      files.insert(files.end(), found.begin(), found.end());
+    } else if (std::filesystem::exists(in, ec)) {
+      files.push_back(in);
+    } else {
+      return fail(ErrorCode::not_found, "{}: no such file or folder", in.string());
+    }
+  }
+  if (files.empty()) return fail(ErrorCode::not_found, "no motion files (bvh, gltf, glb, DeepMimic) in the inputs");
+  std::vector<ClipSource> out;
+  for (const auto& f : files) {
+    std::optional<engine::assets::LabelRow> row;
+    if (auto it = explicit_labels.find(std::filesystem::weakly_canonical(f, ec).string()); it != explicit_labels.end())
+      row = it->second;
+    else if (auto rows = engine::assets::labels_for_file(f); !rows.empty())
+      row = rows.front();
+    engine::assets::MotionLoadOptions o;
+    if (row) {
+      // a labels.csv that gives the true capture rate overrides a wrong Frame Time (CMU subject 16)
+      for (const char* col : {"capture_fps", "cmu_capture_fps"})
+        if (auto it = row->columns.find(col); it != row->columns.end() && !it->second.empty()) {
+          double fps = std::atof(it->second.c_str());
+          auto ft = row->columns.find("frame_time");
+          double file_fps = ft != row->columns.end() ? 1.0 / std::max(1e-9, std::atof(ft->second.c_str())) : fps;
+          if (fps > 0 && std::abs(fps - file_fps) > 0.05 * fps) o.bvh.fps = fps;
+        }
+    }
+    auto clips = engine::assets::motion_load(f, o);
+    if (!clips) return engine::core::unexpected(clips.error());
+    for (auto& c : *clips) {
+      ClipSource s;
+      s.path = f.string();
+      s.label = row ? row->label : (clips->size() > 1 ? label_from_file_name(c.name) : label_from_file_name(f));
+      if (row)
+        if (auto it = row->columns.find("subject"); it != row->columns.end()) s.subject = it->second;
+      if (clips->size() > 1) c.name = f.stem().string() + "/" + c.name;
+      s.clip = std::move(c);
+      out.push_back(std::move(s));
+    }
+  }
+  return out;
+}
+
+}  // namespace motion_search
