@@ -47,3 +47,14 @@ add_test(NAME Mosearch.UnknownFormatFails COMMAND mosearch convert ${PROJECT_SOU
 set_tests_properties(Mosearch.UnknownFormatFails PROPERTIES WILL_FAIL TRUE)
 add_test(NAME Mosearch.HelpOnSubcommand COMMAND mosearch convert --help)
 set_tests_properties(Mosearch.HelpOnSubcommand PROPERTIES PASS_REGULAR_EXPRESSION "--format")
+
+engine_add_test(NAME test_motion_search
+  SOURCES modules/motion_search/features_test.cpp modules/motion_search/forest_test.cpp
+          modules/motion_search/index_test.cpp
+  DEPS motion_search::motion_search)
+
+engine_add_test(NAME test_motion_search_real_data
+  SOURCES modules/motion_search/real_data_eval_test.cpp
+  DEPS motion_search::motion_search
+  LABELS "data;slow"
+  TIMEOUT 900)

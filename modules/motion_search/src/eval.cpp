@@ -49,7 +49,8 @@ void force_part_missing(std::vector<BodyFrame>& frames, Part part, std::uint64_t
 }
 
 std::string EvalReport::table() const {
-  std::string out = fmt::format("{} queries over {} folds\n", queries, folds);
+  std::string out = fmt::format("{} queries over {} folds ({} more skipped: their label is not in that fold's database)\n",
+                                queries, folds, unanswerable);
   out += fmt::format("{:<32} {:>7} {:>7}   {:>7} {:>7}   {:>10}\n", "method", "top-1", "top-5", "top-1*", "top-5*", "query us");
   for (const auto& m : methods)
     out += fmt::format("{:<32} {:>7.3f} {:>7.3f}   {:>7.3f} {:>7.3f}   {:>10.1f}\n", m.method, m.top1, m.top5, m.top1_missing,
@@ -72,6 +73,13 @@ engine::core::Result<EvalReport> evaluate(const std::vector<ClipSource>& sources
 
   auto run_query = [&](const MotionIndex& index, const DtwDatabase* dtwdb, const std::vector<BodyFrame>& frames,
                        const std::string& expected, double start, int missing) {
+    // a label the database does not hold cannot be retrieved: such a query measures nothing
+    bool answerable = false;
+    for (const auto& c : index.clips) answerable = answerable || c.label == expected;
+    if (!answerable) {
+      if (missing == 0) ++report.unanswerable;
+      return;
+    }
     QueryOptions qo;
     qo.top = 5;
     auto qf = query_features(index, frames, start, qo);
@@ -91,6 +99,7 @@ engine::core::Result<EvalReport> evaluate(const std::vector<ClipSource>& sources
       QueryOptions o = qo;
       o.vote.weighted = m != forest_u;
       o.vote.missing = m == forest_paper ? MissingRule::paper : MissingRule::both_children;
+      (void)index_rank(index, *qf, o);  // warm caches so the timing compares methods fairly
       auto t0 = std::chrono::steady_clock::now();
       auto r = index_rank(index, *qf, o);
       double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();

@@ -31,7 +31,7 @@ struct MethodScore {
 
 struct EvalReport {
   std::vector<MethodScore> methods;
-  std::size_t queries = 0, folds = 0;
+  std::size_t queries = 0, folds = 0, unanswerable = 0;
   std::string table() const;  ///< the printed table
 };
 

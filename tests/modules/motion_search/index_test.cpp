@@ -1,0 +1,180 @@
+#include <motion_search/motion_index.hpp>
+
+#include <engine/anim/body_map.hpp>
+#include <engine/anim/kinect_sim.hpp>
+#include <engine/assets/body_stream_io.hpp>
+#include <engine/core/fs.hpp>
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+using namespace motion_search;
+using namespace engine;
+
+namespace {
+std::filesystem::path library() { return test::source_dir() / "assets" / "motion"; }
+
+// An index over performers 1 and 2 of the embedded library (20 clips), built once.
+const MotionIndex& small_index() {
+  static MotionIndex index = [] {
+    auto sources = load_clip_sources({library() / "clips"}, {}).value();
+    std::vector<ClipSource> keep;
+    for (auto& s : sources)
+      if (s.subject == "1" || s.subject == "2") keep.push_back(std::move(s));
+    IndexSettings st;
+    st.forest.trees = 32;
+    return index_build(std::move(keep), st).value();
+  }();
+  return index;
+}
+
+anim::BodyStream clean_stream(const std::string& clip_file) {
+  auto sources = load_clip_sources({library() / "clips" / clip_file}, {}).value();
+  auto clip = anim::clip_resample(sources.front().clip, 30.0);
+  return anim::clip_to_body_stream(clip, anim::body_map_auto(clip.skeleton).value());
+}
+
+std::uint32_t clip_id(const MotionIndex& idx, const std::string& name) {
+  for (std::uint32_t i = 0; i < idx.clips.size(); ++i)
+    if (idx.clips[i].name == name) return i;
+  ADD_FAILURE() << "no clip " << name;
+  return 0;
+}
+}  // namespace
+
+TEST(MotionIndex, LabelsFromCsvAndFileNames) {
+  EXPECT_EQ(label_from_file_name("p3_walk.bvh"), "walk");
+  EXPECT_EQ(label_from_file_name("dataset-1_bow_happy_001.bvh"), "dataset_bow_happy");
+  EXPECT_EQ(label_from_file_name("02_01.bvh"), "02_01");
+  EXPECT_EQ(label_from_file_name("s3_jumping_jacks.bvh"), "jumping_jacks");
+  auto sources = load_clip_sources({library() / "clips"}, {}).value();
+  ASSERT_EQ(sources.size(), 40u);
+  for (const auto& s : sources) EXPECT_FALSE(s.subject.empty());  // from assets/motion/labels.csv
+}
+
+TEST(MotionIndex, WindowsFollowEq2AndShortClipsStillGetOne) {
+  const auto& idx = small_index();
+  for (std::uint32_t c = 0; c < idx.clips.size(); ++c) {
+    std::size_t n = 0;
+    for (const auto& w : idx.windows) n += w.clip == c;
+    double L = idx.clips[c].duration_s;
+    std::size_t expected = std::size_t(idx.settings.alpha) * std::size_t(std::floor(L / idx.settings.window_s + 1e-9));
+    EXPECT_NEAR(double(n), double(std::max<std::size_t>(expected, 1)), double(idx.settings.alpha)) << idx.clips[c].name;
+  }
+  // a clip shorter than T
+  auto sources = load_clip_sources({library() / "clips" / "p1_run.bvh", library() / "clips" / "p1_walk.bvh"}, {}).value();
+  sources[0].clip = anim::clip_slice(sources[0].clip, 0, 30);  // 1 s of running
+  IndexSettings st;
+  st.forest.trees = 8;
+  auto idx2 = index_build(sources, st).value();
+  std::size_t short_windows = 0;
+  for (const auto& w : idx2.windows) short_windows += w.clip == 0;
+  EXPECT_GE(short_windows, 1u);
+}
+
+TEST(MotionIndex, QueryCutFromDatabaseClipRanksItFirst) {
+  const auto& idx = small_index();
+  for (const char* name : {"p2_wave", "p1_kick", "p2_bow", "p1_run"}) {
+    auto stream = clean_stream(std::string(name) + ".bvh");
+    QueryOptions o;
+    auto r = index_query(idx, stream.frames, 1.0, o);
+    ASSERT_TRUE(r) << r.error().message;
+    ASSERT_FALSE(r->ranking.empty());
+    EXPECT_EQ(idx.clips[r->ranking[0].clip].name, name);
+    EXPECT_GE(r->ranking[0].offset_s, 0.0);
+    EXPECT_LE(r->ranking[0].offset_s, idx.clips[r->ranking[0].clip].duration_s);
+  }
+}
+
+TEST(MotionIndex, OffsetPointsAtTheMatchingPhase) {
+  const auto& idx = small_index();
+  auto stream = clean_stream("p2_bow.bvh");
+  auto id = clip_id(idx, "p2_bow");
+  // the window that starts closest to 2.0 s in the database: querying exactly it must return it
+  double target = -1;
+  for (const auto& w : idx.windows)
+    if (w.clip == id && (target < 0 || std::abs(w.start_s - 2.0) < std::abs(target - 2.0))) target = w.start_s;
+  auto r = index_query(idx, stream.frames, target, {}).value();
+  ASSERT_EQ(r.ranking[0].clip, id);
+  EXPECT_NEAR(r.ranking[0].offset_s, target, 0.35);
+}
+
+TEST(MotionIndex, MissingJointGarbageDoesNotChangeRanking) {
+  const auto& idx = small_index();
+  auto stream = clean_stream("p1_punch.bvh");
+  auto a = stream.frames, b = stream.frames;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> g(-100, 100);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    for (auto* f : {&a[i], &b[i]}) f->confidence[std::size_t(anim::BodyJoint::left_hand)] = 0.0f;
+    a[i][anim::BodyJoint::left_hand] = glm::vec3(g(rng), g(rng), g(rng));
+    b[i][anim::BodyJoint::left_hand] = glm::vec3(NAN, 1e6f, -3.0f);
+  }
+  auto ra = index_query(idx, a, 0.5, {}).value(), rb = index_query(idx, b, 0.5, {}).value();
+  ASSERT_EQ(ra.ranking.size(), rb.ranking.size());
+  for (std::size_t k = 0; k < ra.ranking.size(); ++k) {
+    EXPECT_EQ(ra.ranking[k].clip, rb.ranking[k].clip);
+    EXPECT_DOUBLE_EQ(ra.ranking[k].score, rb.ranking[k].score);
+  }
+  EXPECT_EQ(ra.joint_confidence[std::size_t(anim::BodyJoint::left_hand)], 0.0f);
+}
+
+TEST(MotionIndex, SaveLoadRoundTripGivesIdenticalResults) {
+  const auto& idx = small_index();
+  auto path = test::temp_dir() / "idx.bin";
+  ASSERT_TRUE(index_save(path, idx));
+  auto back = index_load(path);
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(index_serialize(*back), index_serialize(idx));
+  auto stream = clean_stream("p2_throw.bvh");
+  auto r1 = index_query(idx, stream.frames, 0.3, {}).value();
+  auto r2 = index_query(*back, stream.frames, 0.3, {}).value();
+  for (std::size_t k = 0; k < r1.ranking.size(); ++k) {
+    EXPECT_EQ(r1.ranking[k].clip, r2.ranking[k].clip);
+    EXPECT_DOUBLE_EQ(r1.ranking[k].score, r2.ranking[k].score);
+    EXPECT_DOUBLE_EQ(r1.ranking[k].offset_s, r2.ranking[k].offset_s);
+  }
+}
+
+TEST(MotionIndex, CorruptTruncatedAndForeignFilesRejected) {
+  const auto& idx = small_index();
+  std::string bytes = index_serialize(idx);
+  auto flipped = bytes;
+  flipped[bytes.size() / 2] ^= 0x40;
+  auto r = index_deserialize(flipped, "flipped.idx");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("checksum"), std::string::npos);
+  EXPECT_FALSE(index_deserialize(bytes.substr(0, bytes.size() - 100), "cut.idx"));
+  EXPECT_FALSE(index_deserialize(bytes.substr(0, 10), "tiny.idx"));
+  auto foreign = index_deserialize("HIERARCHY\nROOT Hips\n{ ... a BVH file, not an index ... }", "walk.bvh");
+  ASSERT_FALSE(foreign);
+  EXPECT_NE(foreign.error().message.find("magic"), std::string::npos);
+  EXPECT_FALSE(index_load("/no/such.idx"));
+}
+
+TEST(MotionIndex, TooShortOrUntrackedStreamsAreErrors) {
+  const auto& idx = small_index();
+  auto stream = clean_stream("p1_walk.bvh");
+  std::vector<anim::BodyFrame> few(stream.frames.begin(), stream.frames.begin() + 5);
+  auto r = index_query(idx, few, -1, {});
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("frames"), std::string::npos);
+  auto lost = stream.frames;
+  for (auto& f : lost) f.confidence.fill(0.0f);
+  EXPECT_FALSE(index_query(idx, lost, -1, {}));
+}
+
+TEST(MotionIndex, HeldOutPerformerSimulatedKinectFindsTheClass) {
+  const auto& idx = small_index();
+  int correct = 0, total = 0;
+  for (const char* cls : {"walk", "run", "jump", "crouch", "kick", "punch", "wave", "throw", "bow", "jumping_jacks"}) {
+    auto s = assets::body_stream_load(library() / "streams" / (std::string("p5_") + cls + ".csv")).value();
+    auto r = index_query(idx, s.frames, -1, {}).value();
+    correct += idx.clips[r.ranking[0].clip].label == cls;
+    ++total;
+  }
+  EXPECT_GE(correct, 8) << correct << "/" << total;
+}
