@@ -6,3 +6,7 @@ engine_set_warnings(bench_ecs)
 add_executable(bench_bvh bvh_parse_bench.cpp)
 target_link_libraries(bench_bvh PRIVATE engine::assets benchmark::benchmark)
 engine_set_warnings(bench_bvh)
+
+add_executable(bench_motion_search motion_search_bench.cpp)
+target_link_libraries(bench_motion_search PRIVATE motion_search::motion_search)
+engine_set_warnings(bench_motion_search)

@@ -28,9 +28,10 @@ std::vector<J> part_joints(Part p) {
   return {};
 }
 
-enum M { forest_w, forest_u, forest_paper, knn, dtw, kMethods };
-const char* kNames[kMethods] = {"forest (confidence-weighted)", "forest (unweighted baseline)",
-                                "forest (paper's missing rule)", "kNN on window features", "DTW on per-frame features"};
+enum M { forest_w, forest_clip, forest_u, forest_paper, knn, dtw, kMethods };
+const char* kNames[kMethods] = {"forest (weighted, label-ranked)", "forest (weighted, clip-ranked)",
+                                "forest (unweighted baseline)", "forest (paper's missing rule)", "kNN on window features",
+                                "DTW on per-frame features"};
 
 struct Tally {
   double top1 = 0, top5 = 0, n = 0, us = 0;
@@ -95,8 +96,9 @@ engine::core::Result<EvalReport> evaluate(const std::vector<ClipSource>& sources
           break;
         }
     };
-    for (M m : {forest_w, forest_u, forest_paper}) {
+    for (M m : {forest_w, forest_clip, forest_u, forest_paper}) {
       QueryOptions o = qo;
+      o.rank = m == forest_clip ? RankMode::clip : RankMode::label;
       o.vote.weighted = m != forest_u;
       o.vote.missing = m == forest_paper ? MissingRule::paper : MissingRule::both_children;
       (void)index_rank(index, *qf, o);  // warm caches so the timing compares methods fairly

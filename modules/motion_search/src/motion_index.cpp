@@ -144,7 +144,19 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
   index.forest = forest_train(index.samples.view(), classes, std::uint32_t(index.clips.size()), fp, [&](int done) {
     if (progress.report) progress.report("trees", std::size_t(done), std::size_t(fp.trees));
   });
+  index_finalize(index);
   return index;
+}
+
+void index_finalize(MotionIndex& index) {
+  index.labels.clear();
+  index.clip_label.clear();
+  std::map<std::string, std::uint32_t> ids;
+  for (const auto& c : index.clips) {
+    auto [it, added] = ids.emplace(c.label, std::uint32_t(index.labels.size()));
+    if (added) index.labels.push_back(c.label);
+    index.clip_label.push_back(it->second);
+  }
 }
 
 // ---- serialisation ------------------------------------------------------------------------------
@@ -310,6 +322,7 @@ engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, cons
   if (!sane) return fail(ErrorCode::parse_error, "{}: inconsistent index (references out of range)", name);
   idx.samples.resize(rows, cols);
   std::copy(flat.begin(), flat.end(), idx.samples.data());
+  index_finalize(idx);
   return idx;
 }
 
@@ -372,8 +385,26 @@ QueryResult index_rank(const MotionIndex& index, const QueryFeatures& q, const Q
   std::vector<std::uint32_t> order(scores.size());
   std::iota(order.begin(), order.end(), 0u);
   std::size_t top = std::min(options.top, order.size());
-  std::partial_sort(order.begin(), order.begin() + long(top), order.end(),
-                    [&](std::uint32_t a, std::uint32_t b) { return scores[a] > scores[b] || (scores[a] == scores[b] && a < b); });
+  auto by_score = [&](std::uint32_t a, std::uint32_t b) { return scores[a] > scores[b] || (scores[a] == scores[b] && a < b); };
+  if (options.rank == RankMode::clip) {
+    std::partial_sort(order.begin(), order.begin() + long(top), order.end(), by_score);
+  } else {
+    std::sort(order.begin(), order.end(), by_score);
+    std::vector<double> label_score(index.labels.size(), 0.0);
+    for (std::uint32_t c = 0; c < scores.size(); ++c) label_score[index.clip_label[c]] += scores[c];
+    std::vector<std::uint32_t> firsts, rest;
+    std::vector<bool> seen(index.labels.size(), false);
+    for (std::uint32_t c : order) {
+      bool first = !seen[index.clip_label[c]];
+      seen[index.clip_label[c]] = true;
+      (first ? firsts : rest).push_back(c);
+    }
+    std::stable_sort(firsts.begin(), firsts.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return label_score[index.clip_label[a]] > label_score[index.clip_label[b]];
+    });
+    firsts.insert(firsts.end(), rest.begin(), rest.end());
+    order = std::move(firsts);
+  }
   const double trees = double(std::max<std::size_t>(1, index.forest.roots.size()));
   // offset: the window of each ranked clip whose samples collected the most vote
   std::sort(votes.begin(), votes.end(), [&](const SampleVote& a, const SampleVote& b) {

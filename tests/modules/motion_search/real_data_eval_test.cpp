@@ -26,5 +26,5 @@ TEST(RealDataEval, CmuLeaveOneSubjectOut) {
   ASSERT_FALSE(report->methods.empty());
   // the weighted forest must beat chance by far (13 classes) and hold up with a limb missing
   EXPECT_GT(report->methods[0].top5, 0.5);
-  EXPECT_GE(report->methods[0].top1_missing + 0.05, report->methods[1].top1_missing);
+  EXPECT_GE(report->methods[0].top1_missing + 0.05, report->methods[2].top1_missing);  // weighted vs unweighted
 }

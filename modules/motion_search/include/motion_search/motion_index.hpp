@@ -65,7 +65,13 @@ struct MotionIndex {
   std::vector<std::uint8_t> sample_kind;     ///< 0 original, 1 mirrored, 2 simulated sensor
   Forest forest;
   std::string build_info;                    ///< compiler and options that built the file
+  // derived on build and load (not stored): dense label ids for ranking
+  std::vector<std::string> labels;           ///< distinct labels
+  std::vector<std::uint32_t> clip_label;     ///< label id of each clip
 };
+
+/// Fills the derived fields (labels, clip_label); index_build and index_load call it.
+void index_finalize(MotionIndex& index);
 
 /// One database clip with its metadata.
 struct ClipSource {
@@ -93,8 +99,16 @@ engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, cons
 
 // ---- queries ----------------------------------------------------------------------------------
 
+/// How the ranked list is ordered. `clip`: clips by their own score (the paper). `label`: the
+/// labels' summed scores pick the order, each label showing its best clip first, then the
+/// remaining clips by score. A label with many clips (fifteen walks) splits its votes between
+/// them; summing them back lets the action that the whole forest agrees on come first, and the
+/// top of the list shows distinct actions, as the paper's result lists do.
+enum class RankMode : std::uint8_t { clip, label };
+
 struct QueryOptions {
   VoteOptions vote;
+  RankMode rank = RankMode::label;
   std::vector<TimeConfidence> time_confidence;  ///< searcher's schedule, relative to the window start
   std::size_t top = 5;
 };
