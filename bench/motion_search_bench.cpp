@@ -71,20 +71,22 @@ int latency(int argc, char** argv) {
     o.seed = i;
     streams.push_back(engine::anim::kinect_simulate(clip, engine::anim::body_map_auto(clip.skeleton).value(), o));
   }
-  std::printf("| trees | median us (features + forest) | p99 us | median us (forest only) | p99 us |\n|---|---|---|---|---|\n");
+  std::printf("| trees | median us (features + forest) | p99 us | median us (features only) | median us (forest only) | p99 us |\n|---|---|---|---|---|---|\n");
   for (int trees : {64, 256}) {
     IndexSettings st;
     st.forest.trees = trees;
     auto index = index_build(src, st).value();
     std::mt19937 rng(1);
-    std::vector<double> full, forest_only;
+    std::vector<double> full, forest_only, features_only;
     for (int k = 0; k < 3000; ++k) {
       const auto& s = streams[std::size_t(k) % streams.size()];
       double start = std::uniform_real_distribution<double>(0, std::max(0.0, s.duration_s() - st.window_s))(rng);
       auto r = index_query(index, s.frames, start, {});
       if (!r) continue;
       full.push_back(r->elapsed_us);
+      auto tf = std::chrono::steady_clock::now();
       auto q = query_features(index, s.frames, start, {}).value();
+      features_only.push_back(seconds_since(tf) * 1e6);
       auto t0 = std::chrono::steady_clock::now();
       auto rr = index_rank(index, q, {});
       forest_only.push_back(seconds_since(t0) * 1e6);
@@ -94,8 +96,8 @@ int latency(int argc, char** argv) {
       std::sort(v.begin(), v.end());
       return v[std::min(v.size() - 1, std::size_t(p * double(v.size())))];
     };
-    std::printf("| %d | %.1f | %.1f | %.1f | %.1f |\n", trees, pct(full, 0.5), pct(full, 0.99), pct(forest_only, 0.5),
-                pct(forest_only, 0.99));
+    std::printf("| %d | %.1f | %.1f | %.1f | %.1f | %.1f |\n", trees, pct(full, 0.5), pct(full, 0.99), pct(features_only, 0.5),
+                pct(forest_only, 0.5), pct(forest_only, 0.99));
   }
   return 0;
 }

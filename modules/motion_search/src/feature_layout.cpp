@@ -157,11 +157,16 @@ FrameFeatures frame_features(std::span<const BodyFrame> frames, double height_m)
     const BodyFrame& f = frames[i];
     ff.times[i] = f.time_s;
     ff.weights[i] = f.weight;
-    for (std::size_t j = 0; j < kBodyJoints; ++j) ff.joint_conf(i, j) = present(f, J(j)) ? f.confidence[j] : 0.0f;
+    std::array<bool, kBodyJoints> here{};
+    for (std::size_t j = 0; j < kBodyJoints; ++j) {
+      here[j] = present(f, J(j));
+      ff.joint_conf(i, j) = here[j] ? f.confidence[j] : 0.0f;
+    }
+    auto has = [&](J j) { return here[std::size_t(j)]; };
     // Heading from hips and shoulders (whichever are there); kept from the last frame otherwise.
     glm::vec3 r(0.0f);
-    if (present(f, J::left_hip) && present(f, J::right_hip)) r += f[J::right_hip] - f[J::left_hip];
-    if (present(f, J::left_shoulder) && present(f, J::right_shoulder)) r += f[J::right_shoulder] - f[J::left_shoulder];
+    if (has(J::left_hip) && has(J::right_hip)) r += f[J::right_hip] - f[J::left_hip];
+    if (has(J::left_shoulder) && has(J::right_shoulder)) r += f[J::right_shoulder] - f[J::left_shoulder];
     r.y = 0.0f;
     if (glm::length(r) > 1e-4f) right = glm::normalize(r);
     const glm::vec3 fwd = glm::cross(glm::vec3(0, 1, 0), right);
@@ -175,7 +180,7 @@ FrameFeatures frame_features(std::span<const BodyFrame> frames, double height_m)
       bool ok = true;
       float c = 1.0f;
       for (J j : d.joints) {
-        ok = ok && present(f, j);
+        ok = ok && has(j);
         c = std::min(c, f.conf(j));
       }
       if (!ok) continue;
@@ -192,9 +197,9 @@ FrameFeatures frame_features(std::span<const BodyFrame> frames, double height_m)
       }
       ff.values(i, k) = v;
     }
-    if (present(f, J::torso))
+    if (has(J::torso))
       for (std::size_t e = 0; e < kEffectors.size(); ++e)
-        if (present(f, kEffectors[e])) ff.effectors(i, e) = body(f[kEffectors[e]] - f[J::torso]);
+        if (has(kEffectors[e])) ff.effectors(i, e) = body(f[kEffectors[e]] - f[J::torso]);
   }
   return ff;
 }

@@ -92,8 +92,7 @@ class TreeBuilder {
       }
       if (best_f < 0) {
         node.feature = -1;
-        node.leaf_begin = std::uint32_t(out.leaf_samples.size());
-        node.leaf_count = std::uint32_t(t.end - t.begin);
+        node.first = std::uint32_t(out.leaf_samples.size());
         for (std::size_t i = t.begin; i < t.end; ++i) out.leaf_samples.push_back(idx[i]);
         continue;
       }
@@ -106,8 +105,7 @@ class TreeBuilder {
       ForestNode& parent = out.nodes[std::size_t(t.node)];  // re-take: push_back may move
       parent.feature = best_f;
       parent.threshold = best_thr;
-      parent.left = left;
-      parent.right = right_node;
+      parent.first = std::uint32_t(left);
       stack.push_back({split, t.end, right_node, t.depth + 1});
       stack.push_back({t.begin, split, left, t.depth + 1});
     }
@@ -184,12 +182,7 @@ Forest forest_train(engine::core::Span2D<const float> samples, std::span<const s
     auto leaf_base = std::uint32_t(f.leaf_samples.size());
     f.roots.push_back(std::uint32_t(base));
     for (auto n : tb.nodes) {
-      if (n.feature >= 0) {
-        n.left += base;
-        n.right += base;
-      } else {
-        n.leaf_begin += leaf_base;
-      }
+      n.first += n.feature >= 0 ? std::uint32_t(base) : leaf_base;
       f.nodes.push_back(n);
     }
     f.leaf_samples.insert(f.leaf_samples.end(), tb.leaf_samples.begin(), tb.leaf_samples.end());
@@ -203,10 +196,10 @@ void descend(std::span<double> scores, std::vector<SampleVote>* votes, const For
   for (;;) {
     const ForestNode& n = f.nodes[node_index];
     if (n.feature < 0) {
-      if (n.leaf_count == 0 || weight <= 0) return;
-      double share = weight / double(n.leaf_count);
-      for (std::uint32_t k = 0; k < n.leaf_count; ++k) {
-        std::uint32_t s = f.leaf_samples[n.leaf_begin + k];
+      if (n.count == 0 || weight <= 0) return;
+      double share = weight / double(n.count);
+      for (std::uint32_t k = 0; k < n.count; ++k) {
+        std::uint32_t s = f.leaf_samples[n.first + k];
         scores[f.sample_class[s]] += share;
         if (votes) votes->push_back({s, float(share)});
       }
@@ -214,17 +207,17 @@ void descend(std::span<double> scores, std::vector<SampleVote>* votes, const For
     }
     float conf = o.weighted ? c[std::size_t(n.feature)] : 1.0f;
     if (o.weighted && o.missing == MissingRule::both_children && conf < o.missing_threshold) {
-      const ForestNode& l = f.nodes[std::size_t(n.left)];
-      const ForestNode& r = f.nodes[std::size_t(n.right)];
+      const ForestNode& l = f.nodes[n.first];
+      const ForestNode& r = f.nodes[n.first + 1];
       double total = double(l.count) + double(r.count);
       if (total > 0) {
-        descend(scores, votes, f, std::uint32_t(n.left), weight * double(l.count) / total, x, c, o);
-        descend(scores, votes, f, std::uint32_t(n.right), weight * double(r.count) / total, x, c, o);
+        descend(scores, votes, f, n.first, weight * double(l.count) / total, x, c, o);
+        descend(scores, votes, f, n.first + 1, weight * double(r.count) / total, x, c, o);
       }
       return;
     }
     weight *= conf;
-    node_index = std::uint32_t(x[std::size_t(n.feature)] < n.threshold ? n.left : n.right);
+    node_index = x[std::size_t(n.feature)] < n.threshold ? n.first : n.first + 1;
   }
 }
 }  // namespace

@@ -313,10 +313,9 @@ engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, cons
   for (auto root : idx.forest.roots) sane = sane && root < idx.forest.nodes.size();
   for (const auto& n : idx.forest.nodes) {
     if (n.feature >= 0)
-      sane = sane && std::size_t(n.feature) < nf && n.left >= 0 && n.right >= 0 &&
-             std::size_t(n.left) < idx.forest.nodes.size() && std::size_t(n.right) < idx.forest.nodes.size();
+      sane = sane && std::size_t(n.feature) < nf && std::uint64_t(n.first) + 1 < idx.forest.nodes.size();
     else
-      sane = sane && std::uint64_t(n.leaf_begin) + n.leaf_count <= idx.forest.leaf_samples.size();
+      sane = sane && n.feature == -1 && std::uint64_t(n.first) + n.count <= idx.forest.leaf_samples.size();
   }
   for (auto ls : idx.forest.leaf_samples) sane = sane && ls < rows;
   if (!sane) return fail(ErrorCode::parse_error, "{}: inconsistent index (references out of range)", name);

@@ -83,7 +83,7 @@ TEST(Forest, DeterministicWhateverTheThreadCount) {
   for (std::size_t i = 0; i < a.nodes.size(); ++i) {
     EXPECT_EQ(a.nodes[i].feature, b.nodes[i].feature);
     EXPECT_EQ(a.nodes[i].threshold, b.nodes[i].threshold);
-    EXPECT_EQ(a.nodes[i].left, b.nodes[i].left);
+    EXPECT_EQ(a.nodes[i].first, b.nodes[i].first);
   }
   EXPECT_EQ(a.leaf_samples, b.leaf_samples);
   p.seed = 2;

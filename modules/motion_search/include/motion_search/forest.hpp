@@ -32,13 +32,15 @@ struct ForestParams {
   bool balance_classes = true;
 };
 
+/// 16 bytes, so a query's walk touches as few cache lines as possible. The two children of a
+/// split are adjacent (right = first + 1).
 struct ForestNode {
-  std::int32_t feature = -1;   ///< -1: leaf
+  std::int32_t feature = -1;   ///< split feature, or -1 for a leaf
   float threshold = 0.0f;      ///< go left when value < threshold
-  std::int32_t left = -1, right = -1;  ///< absolute node indices
-  std::uint32_t count = 0;     ///< training samples (with bootstrap multiplicity) that reached it
-  std::uint32_t leaf_begin = 0, leaf_count = 0;  ///< range in Forest::leaf_samples
+  std::uint32_t first = 0;     ///< split: left child (absolute index); leaf: first entry in Forest::leaf_samples
+  std::uint32_t count = 0;     ///< training samples (with bootstrap multiplicity) that reached it; a leaf holds them all
 };
+static_assert(sizeof(ForestNode) == 16);
 
 struct Forest {
   std::uint32_t num_features = 0;
