@@ -6,6 +6,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <random>
 #include <thread>
@@ -17,6 +18,42 @@ struct TreeBuild {
   std::vector<ForestNode> nodes;          // indices local to the tree
   std::vector<std::uint32_t> leaf_samples;
 };
+
+// Float to an unsigned key with the same order (flip the sign bit of positives, all bits of negatives).
+inline std::uint32_t sortable(float f) {
+  std::uint32_t u;
+  std::memcpy(&u, &f, 4);
+  return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+}
+inline float unsortable(std::uint32_t k) {
+  std::uint32_t u = (k & 0x80000000u) ? (k & 0x7fffffffu) : ~k;
+  float f;
+  std::memcpy(&f, &u, 4);
+  return f;
+}
+
+// Sorts (key << 32 | class) words by key: LSD radix, three 11-bit digits, for large nodes (the
+// split search's hot spot); std::sort for small ones.
+void sort_keys(std::vector<std::uint64_t>& v, std::vector<std::uint64_t>& tmp) {
+  if (v.size() < 384) {
+    std::sort(v.begin(), v.end());
+    return;
+  }
+  tmp.resize(v.size());
+  for (int pass = 0; pass < 3; ++pass) {
+    const int shift = 32 + 11 * pass;
+    std::array<std::uint32_t, 2048> hist{};
+    for (auto x : v) ++hist[(x >> shift) & 2047u];
+    std::uint32_t sum = 0;
+    for (auto& h : hist) {
+      std::uint32_t c = h;
+      h = sum;
+      sum += c;
+    }
+    for (auto x : v) tmp[hist[(x >> shift) & 2047u]++] = x;
+    v.swap(tmp);
+  }
+}
 
 // n log n, with 0 log 0 = 0: entropy bookkeeping by sums of c log c keeps each split scan O(1) per step.
 inline double xlogx(double x) { return x > 0 ? x * std::log(x) : 0.0; }
@@ -45,7 +82,7 @@ class TreeBuilder {
     };
     out.nodes.push_back({});
     std::vector<Task> stack{{0, n, 0, 0}};
-    std::vector<std::pair<float, std::uint32_t>> column;
+    std::vector<std::uint64_t> column, scratch;
     std::vector<int> candidates;
     while (!stack.empty()) {
       Task t = stack.back();
@@ -65,27 +102,29 @@ class TreeBuilder {
         const double parent_h = std::log(nn) - parent_sum / nn;
         for (int f : candidates) {
           column.clear();
-          for (std::size_t i = t.begin; i < t.end; ++i) column.emplace_back(x_(idx[i], std::size_t(f)), y_[idx[i]]);
-          std::sort(column.begin(), column.end());
-          if (column.front().first == column.back().first) continue;
+          for (std::size_t i = t.begin; i < t.end; ++i)
+            column.push_back((std::uint64_t(sortable(x_(idx[i], std::size_t(f)))) << 32) | y_[idx[i]]);
+          sort_keys(column, scratch);
+          if ((column.front() >> 32) == (column.back() >> 32)) continue;
           std::fill(counts_l_.begin(), counts_l_.end(), 0);
           std::vector<std::uint32_t> right = counts_r_;
           double sum_l = 0, sum_r = parent_sum;
           for (std::size_t k = 0; k + 1 < column.size(); ++k) {
-            std::uint32_t c = column[k].second;
+            auto c = std::uint32_t(column[k] & 0xffffffffu);
             sum_l += xlogx(double(counts_l_[c] + 1)) - xlogx(double(counts_l_[c]));
             sum_r += xlogx(double(right[c] - 1)) - xlogx(double(right[c]));
             ++counts_l_[c];
             --right[c];
-            if (column[k].first == column[k + 1].first) continue;
+            if ((column[k] >> 32) == (column[k + 1] >> 32)) continue;
             double nl = double(k + 1), nr = nn - nl;
             double h = (nl * std::log(nl) - sum_l + nr * std::log(nr) - sum_r) / nn;
             double gain = parent_h - h;
             if (gain > best_gain) {
               best_gain = gain;
               best_f = f;
-              best_thr = 0.5f * (column[k].first + column[k + 1].first);
-              if (!(best_thr > column[k].first)) best_thr = column[k + 1].first;  // float midpoint rounding
+              float lo = unsortable(std::uint32_t(column[k] >> 32)), hi = unsortable(std::uint32_t(column[k + 1] >> 32));
+              best_thr = 0.5f * (lo + hi);
+              if (!(best_thr > lo)) best_thr = hi;  // float midpoint rounding
             }
           }
         }
