@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Quick start 1: install what is missing, build (Release, build/), run the main demo on the
-# project's own embedded data. Until the retrieval demo (samples/kinect_retrieval) exists, this runs
-# the most complete pieces there are: the engine loop, then the motion-data path on the embedded
-# library (import a clip, map it to the 15-joint body, simulate a Kinect capture of it, and read a
-# held-out performer's stream back). Outputs go to build/demo/.
+# project's own embedded data. Until the rendered retrieval demo (samples/kinect_retrieval) exists,
+# this runs the most complete path there is: index the embedded motion library with the
+# confidence-weighted forest, then query it with the simulated Kinect captures of a performer the
+# index has never seen, and show what comes back. Outputs go to build/demo/.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 engine_install_deps
 engine_build
@@ -11,13 +11,22 @@ cd "$ROOT"
 BIN="$BUILD_DIR/bin"
 OUT="$BUILD_DIR/demo"
 mkdir -p "$OUT"
-echo "== engine loop (samples/engine_tour)"
-"$BIN/engine_tour" "$@"
+echo "== index the embedded library (10 actions x 4 performers)"
+"$BIN/mosearch" index assets/motion/clips --out "$OUT/embedded.idx" "$@"
 echo
-echo "== an embedded clip, its 15-joint mapping and standing height"
-"$BIN/mosearch" inspect assets/motion/clips/p2_walk.bvh
+echo "== query with the held-out performer's simulated Kinect captures (last 2 s of each)"
+hits=0; total=0
+for s in assets/motion/streams/p5_*.csv; do
+  expected=$(sed -n 's/^# label: //p' "$s")
+  top=$("$BIN/mosearch" query --index "$OUT/embedded.idx" "$s" --top 3 | sed -n '2,4p' | awk '{printf "%s(%s) ", $3, $5}')
+  first=$("$BIN/mosearch" query --index "$OUT/embedded.idx" "$s" --top 1 | awk 'NR==2{print $3}')
+  total=$((total + 1)); [ "$first" = "$expected" ] && hits=$((hits + 1))
+  printf "%-14s -> %s\n" "$expected" "$top"
+done
+echo "top-1: $hits of $total held-out captures retrieved their action"
 echo
-echo "== what a Kinect v1 would have recorded of it (seeded), and the held-out performer's kick"
-"$BIN/mosearch" simulate assets/motion/clips/p2_walk.bvh --out "$OUT/p2_walk_kinect.csv" --seed 7
-"$BIN/mosearch" convert assets/motion/clips/p3_kick.bvh --out "$OUT/p3_kick_clean.csv"
-grep -c -v '^#' assets/motion/streams/p5_kick.csv | xargs -I{} echo "assets/motion/streams/p5_kick.csv: {} lines (header + frames)"
+echo "== one query in full, as JSON"
+"$BIN/mosearch" query --index "$OUT/embedded.idx" assets/motion/streams/p5_wave.csv --json
+echo
+echo "== the engine loop (samples/engine_tour)"
+"$BIN/engine_tour" 120

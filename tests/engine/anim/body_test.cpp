@@ -125,10 +125,10 @@ TEST(KinectSim, SensorSpaceNoiseAndConfidence) {
   KinectSimOptions o;
   o.dropout_rate_hz = 0.0;
   auto s = kinect_simulate(c, m, o);
-  // facing the sensor 2.6 m away: z about 2.6, the subject's left at smaller x... no: x toward
+  // facing the sensor 3 m away: z about 2.6, the subject's left at smaller x... no: x toward
   // the subject's right, so the left hand has the smaller x
   const auto& f0 = s.frames[0];
-  EXPECT_NEAR(f0[BodyJoint::torso].z, 2.6f, 0.15f);
+  EXPECT_NEAR(f0[BodyJoint::torso].z, 3.0f, 0.15f);
   EXPECT_LT(f0[BodyJoint::left_hand].x, f0[BodyJoint::right_hand].x);
   // noise: torso error against the clean clip, about 2 cm
   auto clean = clip_to_body_stream(clip_resample(c, 30.0), m);

@@ -16,7 +16,7 @@ namespace engine::anim {
 struct KinectSimOptions {
   std::uint64_t seed = 1;
   double fps = 30.0;
-  double distance_m = 2.6;          ///< sensor to the performer's start position
+  double distance_m = 3.0;          ///< sensor to the performer's start position (a raised hand stays in view)
   double sensor_height_m = 0.9;
   double yaw_deg = 0.0;             ///< performer's facing relative to looking straight at the sensor
   double noise_m = 0.02;            ///< std of positional noise at trunk joints
