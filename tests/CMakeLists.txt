@@ -58,3 +58,14 @@ engine_add_test(NAME test_motion_search_real_data
   DEPS motion_search::motion_search
   LABELS "data;slow"
   TIMEOUT 900)
+set(_idx ${CMAKE_CURRENT_BINARY_DIR}/cli_embedded.idx)
+add_test(NAME Mosearch.IndexThenQueryJson
+  COMMAND sh -c "$<TARGET_FILE:mosearch> index ${PROJECT_SOURCE_DIR}/assets/motion/clips --out ${_idx} --trees 16 && $<TARGET_FILE:mosearch> query --index ${_idx} ${PROJECT_SOURCE_DIR}/assets/motion/streams/p5_kick.csv --json")
+set_tests_properties(Mosearch.IndexThenQueryJson PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"results\":\\[\\{\"clip\":\"p[0-9]_kick\",\"label\":\"kick\",\"offset_s\":[0-9.]+,\"rank\":1")
+add_test(NAME Mosearch.QueryForeignIndexFails COMMAND mosearch query --index ${PROJECT_SOURCE_DIR}/README.md
+  ${PROJECT_SOURCE_DIR}/assets/motion/streams/p5_kick.csv)
+set_tests_properties(Mosearch.QueryForeignIndexFails PROPERTIES WILL_FAIL TRUE)
+add_test(NAME Mosearch.BadPartConfidenceFails COMMAND mosearch index ${PROJECT_SOURCE_DIR}/assets/motion/clips
+  --out ${CMAKE_CURRENT_BINARY_DIR}/never.idx --part-confidence elbow=2)
+set_tests_properties(Mosearch.BadPartConfidenceFails PROPERTIES WILL_FAIL TRUE)

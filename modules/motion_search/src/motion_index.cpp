@@ -371,7 +371,8 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
   float best = *std::max_element(q.joint_confidence.begin(), q.joint_confidence.end());
   if (best < 0.05f) return fail(ErrorCode::invalid_argument, "query: no joint is tracked with confidence in the window");
   if (window_start) *window_start = frames[b].time_s;
-  if (window_length) *window_length = covered;
+  // the frames span `count` sample periods: the window is as long as its frames cover plus one period
+  if (window_length) *window_length = covered * double(count) / double(count - 1);
   return q;
 }
 
