@@ -39,6 +39,7 @@ set(ENGINE_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PA
     "Real test data folder; ENGINE_DATA_DIR in the environment overrides it at run time")
 set(ENGINE_ASSETS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
 
+add_subdirectory(shaders)
 add_subdirectory(engine)
 add_subdirectory(modules)
 

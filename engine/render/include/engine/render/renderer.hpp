@@ -1,0 +1,112 @@
+#pragma once
+// The Vulkan renderer: skinned glTF models with GPU skinning, a lit material, a ground grid and
+// debug lines (body-stream skeletons), drawn into a headless offscreen target (read back to
+// memory) or a GLFW window's swapchain: the same renderer either way. Vulkan types stay in src/.
+//
+// Device choice: ENGINE_VK_DEVICE (or RendererDesc::device_name) picks a device whose name
+// contains the text; otherwise a discrete or integrated GPU, else lavapipe. Validation: the
+// Khronos layer is enabled when RendererDesc::validation or ENGINE_VK_VALIDATION=1, and every
+// warning or error it reports is counted (tests require zero).
+
+#include <engine/assets/gltf_model.hpp>
+#include <engine/core/result.hpp>
+#include <engine/platform/surface.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace engine::render {
+
+struct RendererDesc {
+  bool validation = false;
+  std::string device_name;                 ///< substring of the device to use (empty: auto)
+  glm::vec3 clear_color{0.11f, 0.12f, 0.16f};
+  std::uint32_t frames_in_flight = 2;
+};
+
+struct Camera {
+  glm::mat4 view{1.0f};
+  glm::mat4 proj{1.0f};  ///< Vulkan clip space (y down, depth 0..1)
+  /// Looks at the box [lo, hi] from `yaw_deg` around +y and a little above, filling the view.
+  static Camera frame_box(glm::vec3 lo, glm::vec3 hi, float aspect, float yaw_deg = 20.0f, float pitch_deg = 12.0f);
+  glm::mat4 view_proj() const { return proj * view; }
+};
+
+struct Light {
+  glm::vec3 direction{-0.35f, -1.0f, -0.45f};
+  glm::vec3 color{0.85f, 0.82f, 0.78f};
+  glm::vec3 ambient{0.28f, 0.29f, 0.33f};
+};
+
+struct LineVertex {
+  glm::vec3 position;
+  glm::vec3 color;
+};
+
+struct ModelHandle {
+  std::uint32_t id = ~0u;
+};
+
+/// Node globals and the concatenated joint palettes of a model in one pose (CPU animation work).
+struct ModelPose {
+  std::vector<glm::mat4> node_globals;
+  std::vector<glm::mat4> palette;
+  std::vector<std::uint32_t> skin_offsets;  ///< first palette entry of each skin
+};
+ModelPose model_pose_matrices(const assets::ModelData& model, std::span<const assets::ModelNode> nodes);
+
+struct DrawOptions {
+  bool unlit = false;             ///< flat base colour (silhouette tests)
+  glm::vec4 tint{1.0f};           ///< multiplies the material colour
+  bool override_color = false;    ///< use tint instead of the material
+};
+
+struct RgbaImage {
+  std::uint32_t width = 0, height = 0;
+  std::vector<std::uint8_t> pixels;  ///< row-major, 4 bytes a pixel, top row first
+};
+
+struct FrameStats {
+  double record_ms = 0;   ///< CPU time recording the last frame's commands
+  double wait_ms = 0;     ///< CPU time waiting for a frame slot (GPU still busy)
+  std::uint64_t frames = 0;
+};
+
+class Renderer {
+ public:
+  static core::Result<std::unique_ptr<Renderer>> create(platform::Surface& surface, const RendererDesc& desc = {});
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  core::Result<ModelHandle> upload_model(const assets::ModelData& model);
+
+  /// Starts a frame; false when there is nothing to draw into (minimised window).
+  core::Result<bool> begin_frame(const Camera& camera, const Light& light = {});
+  void draw_model(ModelHandle model, const ModelPose& pose, const DrawOptions& options = {});
+  void draw_lines(std::span<const LineVertex> lines);  ///< pairs of vertices
+  void draw_grid(float half_size_m = 3.0f, float step_m = 0.5f, glm::vec3 centre = glm::vec3(0.0f));
+  core::Status end_frame();
+
+  /// Headless: waits for the last submitted frame and returns its pixels.
+  core::Result<RgbaImage> read_pixels();
+
+  std::string device_name() const;
+  std::uint32_t validation_messages() const;
+  const FrameStats& stats() const;
+  platform::Extent extent() const;
+
+  struct Impl;
+
+ private:
+  explicit Renderer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+/// PNG file of an image (atomic write).
+core::Status write_png(const std::filesystem::path& path, const RgbaImage& image);
+
+}  // namespace engine::render

@@ -1,0 +1,127 @@
+// viewer: plays a glTF file's animation through the engine's Vulkan renderer.
+//   viewer FILE.glb [--animation NAME] [--headless --frames N --out DIR] [--width W --height H]
+// Headless writes numbered PNGs (and an mp4 when ffmpeg is on PATH); windowed runs until closed.
+// With no display the window cannot open: the viewer says so once and renders headless instead.
+
+#include <engine/assets/gltf_model.hpp>
+#include <engine/core/log.hpp>
+#include <engine/core/time.hpp>
+#include <engine/render/renderer.hpp>
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+using namespace engine;
+
+int main(int argc, char** argv) {
+  CLI::App app{"viewer: play a glTF file's animation (Vulkan; headless or in a window)"};
+  std::string file, animation, out_dir = "viewer_out";
+  bool headless = false, validation = false;
+  int frames = 60;
+  std::uint32_t width = 1280, height = 720;
+  double fps = 30.0;
+  app.add_option("FILE", file, "glTF or GLB file")->required();
+  app.add_option("--animation", animation, "animation name (default: the first)");
+  app.add_flag("--headless", headless, "render offscreen and write PNGs");
+  app.add_option("--frames", frames, "frames to render headless");
+  app.add_option("--out", out_dir, "output folder for PNGs/mp4");
+  app.add_option("--width", width, "image width");
+  app.add_option("--height", height, "image height");
+  app.add_option("--fps", fps, "animation frames per second");
+  app.add_flag("--validation", validation, "enable the Khronos validation layer");
+  CLI11_PARSE(app, argc, argv);
+
+  auto model = assets::gltf_load_model(file);
+  if (!model) {
+    std::fprintf(stderr, "viewer: error: %s\n", model.error().message.c_str());
+    return 1;
+  }
+  int anim = model->animations.empty() ? -1 : 0;
+  if (!animation.empty()) {
+    anim = assets::model_find_animation(*model, animation);
+    if (anim < 0) {
+      std::string names;
+      for (const auto& a : model->animations) names += " " + a.name;
+      std::fprintf(stderr, "viewer: error: %s has no animation '%s' (it has:%s)\n", file.c_str(), animation.c_str(), names.c_str());
+      return 1;
+    }
+  }
+
+  std::unique_ptr<platform::Surface> surface;
+  if (!headless) {
+    auto window = platform::GlfwSurface::create(width, height, "viewer: " + file);
+    if (window) surface = std::move(*window);
+    else {
+      std::fprintf(stderr, "viewer: %s; rendering headless into %s\n", window.error().message.c_str(), out_dir.c_str());
+      headless = true;
+    }
+  }
+  if (headless) surface = std::make_unique<platform::HeadlessSurface>(width, height);
+  render::RendererDesc desc;
+  desc.validation = validation;
+  auto renderer = render::Renderer::create(*surface, desc);
+  if (!renderer) {
+    std::fprintf(stderr, "viewer: error: %s\n", renderer.error().message.c_str());
+    return 1;
+  }
+  auto& r = **renderer;
+  auto handle = r.upload_model(*model);
+  if (!handle) {
+    std::fprintf(stderr, "viewer: error: %s\n", handle.error().message.c_str());
+    return 1;
+  }
+  // frame the camera on the animation's first pose
+  auto first = render::model_pose_matrices(*model, assets::model_pose(*model, anim, 0.0f));
+  glm::vec3 lo, hi;
+  assets::model_bounds(*model, first.node_globals, lo, hi);
+  const float duration = anim >= 0 ? model->animations[std::size_t(anim)].duration_s : 0.0f;
+  if (headless) std::filesystem::create_directories(out_dir);
+  std::printf("viewer: %s on %s, %zu nodes, animation %s (%.2f s)\n", file.c_str(), r.device_name().c_str(), model->nodes.size(),
+              anim >= 0 ? model->animations[std::size_t(anim)].name.c_str() : "none", duration);
+  auto clock = core::FrameClock::fixed_step(1.0 / fps);
+  auto real = core::FrameClock::real_time();
+  for (int f = 0; headless ? f < frames : !surface->should_close(); ++f) {
+    surface->poll_events();
+    double t = headless ? clock.tick().time_s : real.tick().time_s;
+    float ta = duration > 0 ? float(std::fmod(t, double(duration))) : 0.0f;
+    auto pose = render::model_pose_matrices(*model, assets::model_pose(*model, anim, ta));
+    auto ext = r.extent();
+    auto cam = render::Camera::frame_box(lo, hi, float(std::max(1u, ext.width)) / float(std::max(1u, ext.height)));
+    auto began = r.begin_frame(cam);
+    if (!began) {
+      std::fprintf(stderr, "viewer: error: %s\n", began.error().message.c_str());
+      return 1;
+    }
+    if (!*began) continue;  // minimised
+    float ground = lo.y, size = std::max(hi.x - lo.x, hi.z - lo.z);
+    r.draw_grid(size, size / 8.0f, glm::vec3(0.5f * (lo.x + hi.x), ground, 0.5f * (lo.z + hi.z)));
+    r.draw_model(*handle, pose);
+    if (auto s = r.end_frame(); !s) {
+      std::fprintf(stderr, "viewer: error: %s\n", s.error().message.c_str());
+      return 1;
+    }
+    if (headless) {
+      auto img = r.read_pixels();
+      if (!img) return 1;
+      auto path = std::filesystem::path(out_dir) / fmt::format("frame_{:04d}.png", f);
+      if (auto s = render::write_png(path, *img); !s) {
+        std::fprintf(stderr, "viewer: error: %s\n", s.error().message.c_str());
+        return 1;
+      }
+    }
+  }
+  if (headless) {
+    std::printf("viewer: wrote %d frames to %s\n", frames, out_dir.c_str());
+    if (std::system("command -v ffmpeg > /dev/null 2>&1") == 0 && width % 2 == 0 && height % 2 == 0) {
+      std::string cmd = fmt::format("ffmpeg -loglevel error -y -framerate {} -i '{}/frame_%04d.png' -c:v libx264 -pix_fmt yuv420p -crf 20 '{}/viewer.mp4'",
+                                    fps, out_dir, out_dir);
+      if (std::system(cmd.c_str()) == 0) std::printf("viewer: wrote %s/viewer.mp4\n", out_dir.c_str());
+    }
+  }
+  if (r.validation_messages() > 0) std::fprintf(stderr, "viewer: %u validation messages\n", r.validation_messages());
+  return 0;
+}
