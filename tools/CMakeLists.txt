@@ -5,3 +5,7 @@ engine_set_warnings(mosearch)
 add_executable(make_motion_library make_motion_library/main.cpp)
 target_link_libraries(make_motion_library PRIVATE engine::assets engine::anim)
 engine_set_warnings(make_motion_library)
+
+add_executable(make_character make_character/main.cpp)
+target_link_libraries(make_character PRIVATE engine::assets engine::anim TinyGLTF::TinyGLTF)
+engine_set_warnings(make_character)
