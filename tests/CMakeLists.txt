@@ -69,3 +69,28 @@ set_tests_properties(Mosearch.QueryForeignIndexFails PROPERTIES WILL_FAIL TRUE)
 add_test(NAME Mosearch.BadPartConfidenceFails COMMAND mosearch index ${PROJECT_SOURCE_DIR}/assets/motion/clips
   --out ${CMAKE_CURRENT_BINARY_DIR}/never.idx --part-confidence elbow=2)
 set_tests_properties(Mosearch.BadPartConfidenceFails PROPERTIES WILL_FAIL TRUE)
+
+# Render tests: headless on lavapipe, validation layer on (label gpu).
+engine_add_test(NAME test_render
+  SOURCES engine/render/render_test.cpp
+  DEPS engine::render
+  LABELS gpu
+  TIMEOUT 300)
+if(ENGINE_SANITIZE)
+  # lavapipe's unloaded driver module shows up as an LSan leak (TOOLCHAIN.md section 1)
+  set_property(TARGET test_render APPEND PROPERTY COMPILE_DEFINITIONS ENGINE_SANITIZER_BUILD)
+endif()
+add_test(NAME Viewer.HeadlessWritesFrames
+  COMMAND viewer ${PROJECT_SOURCE_DIR}/assets/characters/humanoid.glb --headless --frames 3
+          --width 320 --height 240 --validation --out ${CMAKE_CURRENT_BINARY_DIR}/viewer_out)
+set_tests_properties(Viewer.HeadlessWritesFrames PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "wrote 3 frames")
+add_test(NAME Viewer.BadFileFails COMMAND viewer ${PROJECT_SOURCE_DIR}/README.md --headless)
+set_tests_properties(Viewer.BadFileFails PROPERTIES WILL_FAIL TRUE)
+find_program(ENGINE_XVFB Xvfb)
+if(ENGINE_XVFB)
+  # the windowed path: a real GLFW window and swapchain under a private virtual X server
+  add_test(NAME Viewer.WindowedUnderXvfb
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh $<TARGET_FILE:viewer>
+            ${PROJECT_SOURCE_DIR}/assets/characters/humanoid.glb --frames 30 --validation)
+  set_tests_properties(Viewer.WindowedUnderXvfb PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "done, 30 frames" TIMEOUT 60)
+endif()

@@ -84,7 +84,9 @@ int main(int argc, char** argv) {
               anim >= 0 ? model->animations[std::size_t(anim)].name.c_str() : "none", duration);
   auto clock = core::FrameClock::fixed_step(1.0 / fps);
   auto real = core::FrameClock::real_time();
-  for (int f = 0; headless ? f < frames : !surface->should_close(); ++f) {
+  const bool frame_limit = headless || app.count("--frames") > 0;  // windowed: until closed, or N frames
+  for (int f = 0; frame_limit ? f < frames : !surface->should_close(); ++f) {
+    if (!headless && surface->should_close()) break;
     surface->poll_events();
     double t = headless ? clock.tick().time_s : real.tick().time_s;
     float ta = duration > 0 ? float(std::fmod(t, double(duration))) : 0.0f;
@@ -122,6 +124,11 @@ int main(int argc, char** argv) {
       if (std::system(cmd.c_str()) == 0) std::printf("viewer: wrote %s/viewer.mp4\n", out_dir.c_str());
     }
   }
-  if (r.validation_messages() > 0) std::fprintf(stderr, "viewer: %u validation messages\n", r.validation_messages());
+  if (r.validation_messages() > 0) {
+    std::fprintf(stderr, "viewer: error: %u validation messages\n", r.validation_messages());
+    return 1;
+  }
+  std::printf("viewer: done, %llu frames, last frame recorded in %.3f ms\n", static_cast<unsigned long long>(r.stats().frames),
+              r.stats().record_ms);
   return 0;
 }

@@ -1,3 +1,4 @@
+#include <engine/assets/gltf_model.hpp>
 #include <engine/assets/kinect_datasets.hpp>
 #include <engine/assets/labels.hpp>
 #include <engine/assets/motion_import.hpp>
@@ -56,6 +57,37 @@ TEST(Gltf, MalformedFilesAreRejected) {
   EXPECT_FALSE(assets::gltf_load_animations(dir / "trunc.glb"));
   ASSERT_TRUE(core::write_file_atomic(dir / "empty.gltf", ""));
   EXPECT_FALSE(assets::gltf_load_animations(dir / "empty.gltf"));
+}
+
+TEST(GltfModel, MalformedFilesAreRejected) {
+  auto dir = test::temp_dir();
+  // an index past the vertex count, and a JOINTS_0 accessor that reads past its buffer
+  const char* bad_index = R"({"asset":{"version":"2.0"},
+    "buffers":[{"byteLength":48,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAAAAAEAAAADAAAA"}],
+    "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":12}],
+    "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+                 {"bufferView":1,"componentType":5125,"count":3,"type":"SCALAR"}],
+    "meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],
+    "nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}]})";
+  ASSERT_TRUE(core::write_file_atomic(dir / "index.gltf", bad_index));
+  auto r = assets::gltf_load_model(dir / "index.gltf");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("out of range"), std::string::npos) << r.error().message;
+  ASSERT_TRUE(core::write_file_atomic(dir / "garbage.glb", "this is not a glb"));
+  EXPECT_FALSE(assets::gltf_load_model(dir / "garbage.glb"));
+  EXPECT_FALSE(assets::gltf_load_model(dir / "missing.glb"));
+}
+
+TEST(GltfModel, DefaultCharacterLoads) {
+  auto m = assets::gltf_load_model(test::source_dir() / "assets" / "characters" / "humanoid.glb");
+  ASSERT_TRUE(m) << m.error().message;
+  ASSERT_EQ(m->skins.size(), 1u);
+  EXPECT_EQ(m->skins[0].joints.size(), 21u);
+  EXPECT_GE(assets::model_find_animation(*m, "walk"), 0);
+  // standard bone names, so the humanoid mapping finds it
+  bool has_left_arm = false;
+  for (const auto& n : m->nodes) has_left_arm = has_left_arm || n.name == "LeftArm";
+  EXPECT_TRUE(has_left_arm);
 }
 
 TEST(KinectDatasets, MalformedFiles) {

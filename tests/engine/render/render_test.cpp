@@ -1,0 +1,228 @@
+// Render tests on lavapipe (ctest label `gpu`), always with the Khronos validation layer: any
+// validation message fails the test. GPU skinning is checked against silhouettes rasterised on the
+// CPU from CPU-skinned vertices with the same camera, so the GPU path does not check itself.
+
+#include <engine/render/renderer.hpp>
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+using namespace engine;
+
+#ifdef ENGINE_SANITIZER_BUILD
+// lavapipe's driver module is unloaded before LeakSanitizer runs and reports as a leak from an
+// "<unknown module>" (TOOLCHAIN.md section 1); suppressions cannot name it, so leak checking is
+// off for this one executable. ASan and UBSan errors still fail the tests.
+extern "C" const char* __asan_default_options() { return "detect_leaks=0"; }
+#endif
+
+namespace {
+
+std::filesystem::path character() { return test::source_dir() / "assets" / "characters" / "humanoid.glb"; }
+
+struct Headless {
+  platform::HeadlessSurface surface;
+  std::unique_ptr<render::Renderer> renderer;
+  explicit Headless(std::uint32_t w, std::uint32_t h, glm::vec3 clear = glm::vec3(0.0f)) : surface(w, h) {
+    render::RendererDesc d;
+    d.validation = true;
+    d.clear_color = clear;
+    auto r = render::Renderer::create(surface, d);
+    if (!r) ADD_FAILURE() << r.error().message;
+    else renderer = std::move(*r);
+  }
+};
+
+render::RgbaImage draw(render::Renderer& r, render::ModelHandle h, const assets::ModelData& m, int anim, float t,
+                       const render::Camera& cam, bool silhouette) {
+  auto pose = render::model_pose_matrices(m, assets::model_pose(m, anim, t));
+  EXPECT_TRUE(r.begin_frame(cam).value());
+  render::DrawOptions o;
+  o.unlit = silhouette;
+  o.override_color = silhouette;
+  if (!silhouette) r.draw_grid();
+  r.draw_model(h, pose, o);
+  EXPECT_TRUE(r.end_frame());
+  return r.read_pixels().value();
+}
+
+// Silhouette of the CPU-skinned triangles, rasterised at pixel centres.
+std::vector<std::uint8_t> cpu_silhouette(const assets::ModelData& m, int anim, float t, const glm::mat4& view_proj,
+                                         std::uint32_t w, std::uint32_t h) {
+  std::vector<std::uint8_t> mask(std::size_t(w) * h, 0);
+  auto pose = render::model_pose_matrices(m, assets::model_pose(m, anim, t));
+  for (std::size_t n = 0; n < m.nodes.size(); ++n) {
+    const auto& node = m.nodes[n];
+    if (node.mesh < 0) continue;
+    std::span<const glm::mat4> palette;
+    if (node.skin >= 0) palette = std::span<const glm::mat4>(pose.palette).subspan(pose.skin_offsets[std::size_t(node.skin)]);
+    for (const auto& prim : m.meshes[std::size_t(node.mesh)].primitives) {
+      auto world = assets::model_skin_positions(prim, prim.joints.empty() ? std::span<const glm::mat4>{} : palette,
+                                                pose.node_globals[n]);
+      std::vector<glm::vec2> px(world.size());
+      for (std::size_t v = 0; v < world.size(); ++v) {
+        glm::vec4 c = view_proj * glm::vec4(world[v], 1.0f);
+        px[v] = {(c.x / c.w * 0.5f + 0.5f) * float(w), (c.y / c.w * 0.5f + 0.5f) * float(h)};
+      }
+      for (std::size_t k = 0; k + 2 < prim.indices.size(); k += 3) {
+        glm::vec2 a = px[prim.indices[k]], b = px[prim.indices[k + 1]], c = px[prim.indices[k + 2]];
+        float area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+        if (std::abs(area) < 1e-12f) continue;
+        int x0 = std::max(0, int(std::floor(std::min({a.x, b.x, c.x})))), x1 = std::min(int(w) - 1, int(std::ceil(std::max({a.x, b.x, c.x}))));
+        int y0 = std::max(0, int(std::floor(std::min({a.y, b.y, c.y})))), y1 = std::min(int(h) - 1, int(std::ceil(std::max({a.y, b.y, c.y}))));
+        for (int y = y0; y <= y1; ++y)
+          for (int x = x0; x <= x1; ++x) {
+            glm::vec2 p(float(x) + 0.5f, float(y) + 0.5f);
+            float e0 = (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+            float e1 = (c.x - b.x) * (p.y - b.y) - (c.y - b.y) * (p.x - b.x);
+            float e2 = (a.x - c.x) * (p.y - c.y) - (a.y - c.y) * (p.x - c.x);
+            bool inside = area > 0 ? (e0 >= 0 && e1 >= 0 && e2 >= 0) : (e0 <= 0 && e1 <= 0 && e2 <= 0);
+            if (inside) mask[std::size_t(y) * w + std::size_t(x)] = 1;
+          }
+      }
+    }
+  }
+  return mask;
+}
+
+double iou(const render::RgbaImage& img, const std::vector<std::uint8_t>& cpu) {
+  std::size_t inter = 0, uni = 0;
+  for (std::size_t i = 0; i < cpu.size(); ++i) {
+    bool g = img.pixels[i * 4] > 127 || img.pixels[i * 4 + 1] > 127 || img.pixels[i * 4 + 2] > 127;
+    bool c = cpu[i] != 0;
+    inter += g && c;
+    uni += g || c;
+  }
+  return uni ? double(inter) / double(uni) : 1.0;
+}
+
+void check_gpu_matches_cpu(const std::filesystem::path& file) {
+  SCOPED_TRACE(file.string());
+  auto model = assets::gltf_load_model(file);
+  ASSERT_TRUE(model) << model.error().message;
+  const std::uint32_t W = 320, H = 240;
+  Headless hl(W, H);
+  ASSERT_TRUE(hl.renderer);
+  auto handle = hl.renderer->upload_model(*model);
+  ASSERT_TRUE(handle);
+  int anim = model->animations.empty() ? -1 : 0;
+  float dur = anim >= 0 ? model->animations[0].duration_s : 0.0f;
+  for (float frac : {0.0f, 0.37f, 0.81f}) {
+    float t = frac * dur;
+    auto pose = render::model_pose_matrices(*model, assets::model_pose(*model, anim, t));
+    glm::vec3 lo, hi;
+    assets::model_bounds(*model, pose.node_globals, lo, hi);
+    auto cam = render::Camera::frame_box(lo, hi, float(W) / float(H));
+    auto img = draw(*hl.renderer, *handle, *model, anim, t, cam, true);
+    auto cpu = cpu_silhouette(*model, anim, t, cam.view_proj(), W, H);
+    std::size_t covered = 0;
+    for (auto c : cpu) covered += c;
+    ASSERT_GT(covered, 200u) << "model does not fill the view";
+    EXPECT_GE(iou(img, cpu), 0.98) << "t = " << t;
+  }
+  EXPECT_EQ(hl.renderer->validation_messages(), 0u);
+}
+
+}  // namespace
+
+TEST(RenderSkinning, GpuMatchesCpuDefaultCharacter) { check_gpu_matches_cpu(character()); }
+
+TEST(RenderSkinning, GpuMatchesCpuCesiumMan) {
+  ENGINE_REQUIRE_DATA(dir, "gltf_khronos_samples/CesiumMan/glTF-Binary");
+  check_gpu_matches_cpu(dir / "CesiumMan.glb");
+}
+
+TEST(RenderSkinning, GpuMatchesCpuAssetGeneratorSkins) {
+  ENGINE_REQUIRE_DATA(dir, "gltf_asset_generator_skins");
+  int models = 0;
+  for (const char* sub : {"Animation_Skin", "Animation_SkinType"}) {
+    if (!std::filesystem::exists(dir / sub)) continue;
+    std::vector<std::filesystem::path> files;
+    for (auto& e : std::filesystem::directory_iterator(dir / sub))
+      if (e.path().extension() == ".gltf") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) {
+      check_gpu_matches_cpu(f);
+      ++models;
+    }
+  }
+  EXPECT_GE(models, 10);
+}
+
+TEST(RenderFrames, DifferOverTimeAndRepeatIdentically) {
+  auto model = assets::gltf_load_model(character()).value();
+  Headless hl(256, 192, glm::vec3(0.1f, 0.1f, 0.15f));
+  ASSERT_TRUE(hl.renderer);
+  auto h = hl.renderer->upload_model(model).value();
+  int walk = assets::model_find_animation(model, "walk");
+  ASSERT_GE(walk, 0);
+  auto pose0 = render::model_pose_matrices(model, assets::model_pose(model, walk, 0.0f));
+  glm::vec3 lo, hi;
+  assets::model_bounds(model, pose0.node_globals, lo, hi);
+  hi += glm::vec3(0.5f, 0.0f, 2.0f);  // room for the walk
+  auto cam = render::Camera::frame_box(lo, hi, 256.0f / 192.0f);
+  auto a = draw(*hl.renderer, h, model, walk, 0.2f, cam, false);
+  auto b = draw(*hl.renderer, h, model, walk, 0.9f, cam, false);
+  auto c = draw(*hl.renderer, h, model, walk, 0.2f, cam, false);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < a.pixels.size(); i += 4) differ += a.pixels[i] != b.pixels[i] || a.pixels[i + 1] != b.pixels[i + 1];
+  EXPECT_GT(differ, a.pixels.size() / 4 / 100) << "frames 0.7 s apart should differ in over 1% of pixels";
+  EXPECT_EQ(a.pixels, c.pixels) << "the same time must render identically";
+  EXPECT_EQ(hl.renderer->validation_messages(), 0u);
+}
+
+TEST(RenderFrames, ReadbackOrientationAndDepth) {
+  // a white unlit character in front of the grid: the head (top of the box) lands in the top rows
+  auto model = assets::gltf_load_model(character()).value();
+  Headless hl(200, 200);
+  ASSERT_TRUE(hl.renderer);
+  auto h = hl.renderer->upload_model(model).value();
+  auto pose = render::model_pose_matrices(model, assets::model_pose(model, -1, 0.0f));
+  glm::vec3 lo, hi;
+  assets::model_bounds(model, pose.node_globals, lo, hi);
+  auto cam = render::Camera::frame_box(lo, hi, 1.0f, 0.0f, 0.0f);
+  auto img = draw(*hl.renderer, h, model, -1, 0.0f, cam, true);
+  auto row_has = [&](std::uint32_t y) {
+    for (std::uint32_t x = 0; x < img.width; ++x)
+      if (img.pixels[(std::size_t(y) * img.width + x) * 4] > 127) return true;
+    return false;
+  };
+  std::uint32_t top = 0, bottom = img.height - 1;
+  while (top < img.height && !row_has(top)) ++top;
+  while (bottom > 0 && !row_has(bottom)) --bottom;
+  ASSERT_LT(top, bottom);
+  // the head is narrower than the shoulders: the first lit row is narrow, a row a quarter down is wide
+  auto width_at = [&](std::uint32_t y) {
+    int n = 0;
+    for (std::uint32_t x = 0; x < img.width; ++x) n += img.pixels[(std::size_t(y) * img.width + x) * 4] > 127;
+    return n;
+  };
+  EXPECT_LT(width_at(top + 2), width_at(top + (bottom - top) / 4));
+}
+
+TEST(RenderPlatform, NoDisplayIsAClearError) {
+  const char* old = std::getenv("DISPLAY");
+  std::string saved = old ? old : "";
+  ::unsetenv("DISPLAY");
+  const char* way = std::getenv("WAYLAND_DISPLAY");
+  std::string saved_way = way ? way : "";
+  ::unsetenv("WAYLAND_DISPLAY");
+  auto w = platform::GlfwSurface::create(320, 240, "test");
+  if (!saved.empty()) ::setenv("DISPLAY", saved.c_str(), 1);
+  if (!saved_way.empty()) ::setenv("WAYLAND_DISPLAY", saved_way.c_str(), 1);
+  ASSERT_FALSE(w);
+  EXPECT_NE(w.error().message.find("display"), std::string::npos);
+}
+
+TEST(RenderDevice, UnknownDeviceNameIsAnError) {
+  platform::HeadlessSurface s(64, 64);
+  render::RendererDesc d;
+  d.device_name = "no-such-gpu-4000";
+  auto r = render::Renderer::create(s, d);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("no-such-gpu-4000"), std::string::npos);
+  EXPECT_NE(r.error().message.find("llvmpipe"), std::string::npos);  // lists what it found
+}
