@@ -10,3 +10,7 @@ engine_set_warnings(bench_bvh)
 add_executable(bench_motion_search motion_search_bench.cpp)
 target_link_libraries(bench_motion_search PRIVATE motion_search::motion_search)
 engine_set_warnings(bench_motion_search)
+
+add_executable(bench_render render_bench.cpp)
+target_link_libraries(bench_render PRIVATE engine::render)
+engine_set_warnings(bench_render)

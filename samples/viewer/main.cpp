@@ -3,6 +3,7 @@
 // Headless writes numbered PNGs (and an mp4 when ffmpeg is on PATH); windowed runs until closed.
 // With no display the window cannot open: the viewer says so once and renders headless instead.
 
+#include <engine/assets/body_stream_io.hpp>
 #include <engine/assets/gltf_model.hpp>
 #include <engine/core/log.hpp>
 #include <engine/core/time.hpp>
@@ -14,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 
 using namespace engine;
 
@@ -33,6 +35,8 @@ int main(int argc, char** argv) {
   app.add_option("--height", height, "image height");
   app.add_option("--fps", fps, "animation frames per second");
   app.add_flag("--validation", validation, "enable the Khronos validation layer");
+  std::string stream_file;
+  app.add_option("--stream", stream_file, "body stream CSV to draw as a skeleton beside the character");
   CLI11_PARSE(app, argc, argv);
 
   auto model = assets::gltf_load_model(file);
@@ -51,6 +55,15 @@ int main(int argc, char** argv) {
     }
   }
 
+  std::optional<anim::BodyStream> stream;
+  if (!stream_file.empty()) {
+    auto st = assets::body_stream_load(stream_file);
+    if (!st) {
+      std::fprintf(stderr, "viewer: error: %s\n", st.error().message.c_str());
+      return 1;
+    }
+    stream = std::move(*st);
+  }
   std::unique_ptr<platform::Surface> surface;
   if (!headless) {
     auto window = platform::GlfwSurface::create(width, height, "viewer: " + file);
@@ -102,6 +115,19 @@ int main(int argc, char** argv) {
     float ground = lo.y, size = std::max(hi.x - lo.x, hi.z - lo.z);
     r.draw_grid(size, size / 8.0f, glm::vec3(0.5f * (lo.x + hi.x), ground, 0.5f * (lo.z + hi.z)));
     r.draw_model(*handle, pose);
+    if (stream && !stream->frames.empty()) {
+      // the stream's frame at this time, its torso placed one body-width to the character's right
+      const auto& frames_s = stream->frames;
+      double ts = frames_s.front().time_s + std::fmod(t, std::max(1e-3, stream->duration_s()));
+      auto it = std::lower_bound(frames_s.begin(), frames_s.end(), ts, [](const anim::BodyFrame& a, double v) { return a.time_s < v; });
+      const auto& bf = it == frames_s.end() ? frames_s.back() : *it;
+      glm::vec3 torso = bf[anim::BodyJoint::torso];
+      float feet = std::min(bf[anim::BodyJoint::left_foot].y, bf[anim::BodyJoint::right_foot].y);
+      if (!std::isfinite(feet)) feet = torso.y - 1.0f;
+      glm::vec3 place(hi.x + 0.5f * (hi.x - lo.x), ground, 0.5f * (lo.z + hi.z));
+      glm::mat4 xf = glm::translate(glm::mat4(1.0f), place - glm::vec3(torso.x, feet, torso.z));
+      r.draw_lines(render::body_skeleton_lines(bf, xf));
+    }
     if (auto s = r.end_frame(); !s) {
       std::fprintf(stderr, "viewer: error: %s\n", s.error().message.c_str());
       return 1;

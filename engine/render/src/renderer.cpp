@@ -1115,6 +1115,20 @@ std::uint32_t Renderer::validation_messages() const { return impl_->validation_c
 const FrameStats& Renderer::stats() const { return impl_->stats; }
 platform::Extent Renderer::extent() const { return {impl_->extent.width, impl_->extent.height}; }
 
+std::vector<LineVertex> body_skeleton_lines(const anim::BodyFrame& frame, const glm::mat4& transform, glm::vec3 color,
+                                            glm::vec3 inferred_color) {
+  std::vector<LineVertex> out;
+  for (auto [a, b] : anim::body_bones()) {
+    float ca = frame.conf(a), cb = frame.conf(b);
+    if (ca <= 0.0f || cb <= 0.0f) continue;
+    glm::vec3 pa = glm::vec3(transform * glm::vec4(frame[a], 1.0f)), pb = glm::vec3(transform * glm::vec4(frame[b], 1.0f));
+    glm::vec3 c = (ca < 1.0f || cb < 1.0f) ? inferred_color : color;
+    out.push_back({pa, c});
+    out.push_back({pb, c});
+  }
+  return out;
+}
+
 core::Status write_png(const std::filesystem::path& path, const RgbaImage& image) {
   std::string bytes;
   auto sink = [](void* ctx, void* data, int size) { static_cast<std::string*>(ctx)->append(static_cast<char*>(data), std::size_t(size)); };

@@ -8,6 +8,7 @@
 // Khronos layer is enabled when RendererDesc::validation or ENGINE_VK_VALIDATION=1, and every
 // warning or error it reports is counted (tests require zero).
 
+#include <engine/anim/body.hpp>
 #include <engine/assets/gltf_model.hpp>
 #include <engine/core/result.hpp>
 #include <engine/platform/surface.hpp>
@@ -105,6 +106,12 @@ class Renderer {
   explicit Renderer(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
+
+/// Debug lines of a 15-joint body (bones between tracked joints), placed by `transform`. Joints
+/// with confidence 0 are left out; inferred ones (below 1) are drawn in `inferred_color`.
+std::vector<LineVertex> body_skeleton_lines(const anim::BodyFrame& frame, const glm::mat4& transform,
+                                            glm::vec3 color = {0.2f, 0.9f, 0.4f},
+                                            glm::vec3 inferred_color = {0.95f, 0.75f, 0.2f});
 
 /// PNG file of an image (atomic write).
 core::Status write_png(const std::filesystem::path& path, const RgbaImage& image);
