@@ -226,3 +226,27 @@ TEST(RenderDevice, UnknownDeviceNameIsAnError) {
   EXPECT_NE(r.error().message.find("no-such-gpu-4000"), std::string::npos);
   EXPECT_NE(r.error().message.find("llvmpipe"), std::string::npos);  // lists what it found
 }
+
+TEST(RenderModels, RealCharactersRenderWithoutValidationMessages) {
+  ENGINE_REQUIRE_DATA(dir, "gltf_khronos_samples/Fox/glTF-Binary");
+  std::vector<std::filesystem::path> files = {dir / "Fox.glb", test::data_dir() / "gltf_khronos_samples/Fox/glTF/Fox.gltf",
+                                              test::data_dir() / "gltf_humanoids/RobotExpressive/RobotExpressive.glb"};
+  Headless hl(320, 240, glm::vec3(0.0f));
+  ASSERT_TRUE(hl.renderer);
+  for (const auto& f : files) {
+    if (!std::filesystem::exists(f)) continue;
+    SCOPED_TRACE(f.string());
+    auto model = assets::gltf_load_model(f);
+    ASSERT_TRUE(model) << model.error().message;
+    auto h = hl.renderer->upload_model(*model);
+    ASSERT_TRUE(h);
+    auto pose = render::model_pose_matrices(*model, assets::model_pose(*model, 0, 0.5f));
+    glm::vec3 lo, hi;
+    assets::model_bounds(*model, pose.node_globals, lo, hi);
+    auto img = draw(*hl.renderer, *h, *model, 0, 0.5f, render::Camera::frame_box(lo, hi, 320.0f / 240.0f), false);
+    std::size_t lit = 0;
+    for (std::size_t i = 0; i < img.pixels.size(); i += 4) lit += img.pixels[i] > 40 || img.pixels[i + 1] > 40;
+    EXPECT_GT(lit, 2000u);  // the model (textured or not) covers a good part of the view
+  }
+  EXPECT_EQ(hl.renderer->validation_messages(), 0u);
+}

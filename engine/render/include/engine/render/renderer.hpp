@@ -22,7 +22,11 @@
 namespace engine::render {
 
 struct RendererDesc {
+#ifdef NDEBUG
   bool validation = false;
+#else
+  bool validation = true;   ///< on by default in debug builds
+#endif
   std::string device_name;                 ///< substring of the device to use (empty: auto)
   glm::vec3 clear_color{0.11f, 0.12f, 0.16f};
   std::uint32_t frames_in_flight = 2;
