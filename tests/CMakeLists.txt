@@ -20,6 +20,10 @@ engine_add_test(NAME test_ecs
 engine_add_test(NAME test_anim
   SOURCES engine/anim/fk_test.cpp engine/anim/body_test.cpp
   DEPS engine::anim)
+# blending and retargeting, on clips of the embedded library (so it also needs the BVH importer)
+engine_add_test(NAME test_anim_retarget
+  SOURCES engine/anim/blend_retarget_test.cpp
+  DEPS engine::anim engine::assets)
 
 engine_add_test(NAME test_assets
   SOURCES engine/assets/bvh_test.cpp engine/assets/body_stream_test.cpp engine/assets/formats_test.cpp

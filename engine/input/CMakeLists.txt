@@ -1,0 +1,3 @@
+engine_add_library(NAME engine_input ALIAS engine::input
+  SOURCES src/body_source.cpp
+  DEPS engine::anim engine::core)

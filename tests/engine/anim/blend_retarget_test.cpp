@@ -1,0 +1,136 @@
+#include <engine/anim/blend.hpp>
+#include <engine/anim/retarget.hpp>
+
+#include "test_support.hpp"
+
+#include <engine/assets/bvh.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace engine::anim;
+
+namespace {
+Skeleton arm() {
+  SkeletonDesc d;
+  d.names = {"root", "upper", "lower"};
+  d.parents = {-1, 0, 1};
+  d.offsets = {{0, 1, 0}, {0.3f, 0, 0}, {0.3f, 0, 0}};
+  return Skeleton::create(d).value();
+}
+Pose arm_pose(float a, float b) {
+  Pose p = Pose::rest(arm());
+  p.local_rotations[1] = glm::angleAxis(a, glm::vec3(0, 0, 1));
+  p.local_rotations[2] = glm::angleAxis(b, glm::vec3(0, 0, 1));
+  return p;
+}
+float max_angle_deg(const Pose& a, const Pose& b) {
+  float worst = 0;
+  for (std::size_t j = 0; j < a.size(); ++j) {
+    float d = std::min(1.0f, std::abs(glm::dot(a.local_rotations[j], b.local_rotations[j])));
+    worst = std::max(worst, glm::degrees(2.0f * std::acos(d)));
+  }
+  return worst;
+}
+}  // namespace
+
+TEST(Inertialize, NoJumpAtTransitionAndConvergesWithinFiveHalfLives) {
+  // source: joint turning at 1 rad/s; destination: 90 degrees away, turning the other way
+  const float dt = 1.0f / 60.0f, halflife = 0.1f;
+  auto src = [&](float t) { return arm_pose(1.0f * t, 0.2f); };
+  auto dst = [&](float t) { return arm_pose(1.6f - 0.5f * t, -0.4f); };
+  float t0 = 1.0f;
+  InertializeState s;
+  inertialize_transition(s, src(t0), src(t0 - dt), dst(0.0f), dst(-dt), dt);
+  Pose prev = src(t0);
+  float worst_step = 0;
+  Pose out;
+  int frames = int(std::ceil(5 * halflife / dt));
+  for (int k = 1; k <= frames; ++k) {
+    out = inertialize_update(s, dst(float(k) * dt), halflife, dt);
+    worst_step = std::max(worst_step, max_angle_deg(prev, out) / dt);  // degrees per second
+    prev = out;
+  }
+  // a hard switch would jump ~80 degrees in one frame (4800 deg/s); inertialization stays near the
+  // clips' own speeds plus the decaying offset
+  EXPECT_LT(worst_step, 1000.0f);
+  EXPECT_LT(max_angle_deg(out, dst(float(frames) * dt)), 1.0f);  // converged below 1 degree
+}
+
+TEST(Inertialize, FirstFrameContinuesTheSourcePose) {
+  InertializeState s;
+  const float dt = 1.0f / 30.0f;
+  inertialize_transition(s, arm_pose(0.5f, 0.5f), arm_pose(0.5f, 0.5f), arm_pose(-1.0f, 0.0f), arm_pose(-1.0f, 0.0f), dt);
+  Pose out = inertialize_update(s, arm_pose(-1.0f, 0.0f), 0.2f, 0.0f);
+  EXPECT_LT(max_angle_deg(out, arm_pose(0.5f, 0.5f)), 0.01f);
+}
+
+TEST(Crossfade, SmoothstepWeights) {
+  EXPECT_FLOAT_EQ(crossfade_weight(0.0f, 0.5f), 0.0f);
+  EXPECT_FLOAT_EQ(crossfade_weight(0.25f, 0.5f), 0.5f);
+  EXPECT_FLOAT_EQ(crossfade_weight(1.0f, 0.5f), 1.0f);
+}
+
+TEST(ScaledAxis, RoundTrip) {
+  glm::quat q = glm::angleAxis(2.5f, glm::normalize(glm::vec3(1, 2, -0.5f)));
+  glm::quat r = quat_from_scaled_axis(quat_to_scaled_axis(q));
+  EXPECT_GT(std::abs(glm::dot(q, r)), 1.0f - 1e-6f);
+}
+
+namespace {
+std::filesystem::path clip_path(const std::string& name) { return engine::test::source_dir() / "assets" / "motion" / "clips" / name; }
+}  // namespace
+
+TEST(Retarget, BoneDirectionsFollowTheSourceOnAnotherRig) {
+  // source performer 4 (1.93 m) onto performer 1's skeleton (1.62 m): different proportions
+  auto src = engine::assets::bvh_load(clip_path("p4_kick.bvh")).value();
+  auto tgt = engine::assets::bvh_load(clip_path("p1_walk.bvh")).value();
+  auto rt = retarget_prepare(tgt.skeleton).value();
+  RetargetOptions o;
+  o.origin = glm::vec3(2.0f, 0.0f, -1.0f);
+  o.heading_rad = 1.0f;
+  auto out = retarget_clip(rt, src, o).value();
+  ASSERT_EQ(out.frames(), src.frames());
+  auto sm = body_map_auto(src.skeleton).value();
+  auto stream_src = clip_to_body_stream(src, sm);
+  auto stream_out = clip_to_body_stream(out, rt.target_map);
+  float yaw = o.heading_rad - body_heading(stream_src.frames[0].positions);
+  glm::quat align = glm::angleAxis(yaw, glm::vec3(0, 1, 0));
+  float worst = 0;
+  for (std::size_t f = 0; f < out.frames(); f += 5) {
+    for (auto [a, b] : {std::pair{BodyJoint::left_elbow, BodyJoint::left_hand}, std::pair{BodyJoint::right_knee, BodyJoint::right_foot},
+                        std::pair{BodyJoint::right_hip, BodyJoint::right_knee}, std::pair{BodyJoint::torso, BodyJoint::neck}}) {
+      glm::vec3 ds = align * glm::normalize(stream_src.frames[f][b] - stream_src.frames[f][a]);
+      glm::vec3 dt = glm::normalize(stream_out.frames[f][b] - stream_out.frames[f][a]);
+      worst = std::max(worst, glm::degrees(std::acos(std::clamp(glm::dot(ds, dt), -1.0f, 1.0f))));
+    }
+  }
+  EXPECT_LT(worst, 3.0f);
+  // starts where the character stands, facing where it faces: no teleport, no spin
+  const auto& b0 = stream_out.frames[0];
+  glm::vec3 hip = 0.5f * (b0[BodyJoint::left_hip] + b0[BodyJoint::right_hip]);
+  EXPECT_NEAR(hip.x, o.origin.x, 0.02f);
+  EXPECT_NEAR(hip.z, o.origin.z, 0.02f);
+  EXPECT_NEAR(body_heading(b0.positions), o.heading_rad, 0.05f);
+}
+
+TEST(Retarget, RootMotionScaledByLegLength) {
+  auto src = engine::assets::bvh_load(clip_path("p4_walk.bvh")).value();  // tall performer walking
+  auto tgt = engine::assets::bvh_load(clip_path("p1_walk.bvh")).value();  // short one's skeleton
+  auto rt = retarget_prepare(tgt.skeleton).value();
+  auto out = retarget_clip(rt, src, {}).value();
+  auto leg = [](const BodyStream& s) {
+    const auto& b = s.frames[0];
+    return glm::length(b[BodyJoint::left_knee] - b[BodyJoint::left_hip]) + glm::length(b[BodyJoint::left_foot] - b[BodyJoint::left_knee]);
+  };
+  auto travel = [](const BodyStream& s) {
+    auto hip = [](const BodyFrame& b) { return 0.5f * (b[BodyJoint::left_hip] + b[BodyJoint::right_hip]); };
+    glm::vec3 d = hip(s.frames.back()) - hip(s.frames.front());
+    return std::sqrt(d.x * d.x + d.z * d.z);
+  };
+  auto s_src = clip_to_body_stream(src, body_map_auto(src.skeleton).value());
+  auto s_out = clip_to_body_stream(out, rt.target_map);
+  ASSERT_GT(travel(s_src), 1.0f);
+  EXPECT_NEAR(travel(s_out) / travel(s_src), leg(s_out) / leg(s_src), 0.03f);
+}
