@@ -1,0 +1,173 @@
+#include <motion_search/module.hpp>
+
+#include <engine/assets/body_stream_io.hpp>
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace motion_search;
+using namespace engine;
+
+namespace {
+std::filesystem::path library() { return test::source_dir() / "assets" / "motion"; }
+
+std::shared_ptr<const MotionIndex> embedded_index() {
+  static std::shared_ptr<const MotionIndex> idx = [] {
+    IndexSettings s;
+    s.forest.trees = 24;
+    auto sources = load_clip_sources({library() / "clips"}, {}).value();
+    return std::make_shared<const MotionIndex>(index_build(std::move(sources), s).value());
+  }();
+  return idx;
+}
+
+anim::BodyStream stream(const std::string& cls) {
+  return assets::body_stream_load(library() / "streams" / ("p5_" + cls + ".csv")).value();
+}
+
+// A sensor that goes away after `lifetime_s`.
+class FlakySource final : public input::BodySource {
+ public:
+  FlakySource(anim::BodyStream s, double lifetime) : player_(std::move(s), true), lifetime_(lifetime) {}
+  core::Result<std::size_t> poll(double now, std::vector<anim::BodyFrame>& out) override {
+    if (now > lifetime_) {
+      gone_ = true;
+      return core::fail(core::ErrorCode::device_error, "USB cable pulled");
+    }
+    return player_.poll(now, out);
+  }
+  bool connected() const override { return !gone_; }
+  std::string describe() const override { return "flaky"; }
+
+ private:
+  input::RecordedSource player_;
+  double lifetime_;
+  bool gone_ = false;
+};
+
+struct World {
+  ecs::Registry reg;
+  ecs::Schedule schedule;
+  std::vector<RetrievalEvent> events;
+  World() {
+    EXPECT_TRUE(install(reg, schedule, ModuleConfig{embedded_index(), {}}));
+    EXPECT_TRUE(schedule.add_system("animation", "collect", [this](ecs::Registry& r, const core::FrameTime&) {
+      r.events<RetrievalEvent>().drain([this](RetrievalEvent& e) { events.push_back(e); });
+    }));
+  }
+  core::FrameClock clock = core::FrameClock::fixed_step(1.0 / 30.0);
+  void run(double seconds) {
+    for (int f = 0; f < int(std::lround(seconds * 30.0)); ++f) schedule.run(reg, clock.tick());
+  }
+};
+}  // namespace
+
+TEST(RecordedSource, RealTimeDeliveryAndLooping) {
+  auto s = stream("walk");
+  const double dur = s.duration_s();
+  input::RecordedSource src(s, true);
+  std::vector<anim::BodyFrame> out;
+  ASSERT_TRUE(src.poll(0.0, out));
+  EXPECT_EQ(out.size(), 1u);  // only the first frame is due at t = 0
+  out.clear();
+  ASSERT_TRUE(src.poll(1.0, out));
+  EXPECT_NEAR(double(out.size()), 30.0, 1.0);
+  out.clear();
+  ASSERT_TRUE(src.poll(dur * 2.5, out));  // looped twice more
+  for (std::size_t i = 1; i < out.size(); ++i) ASSERT_GT(out[i].time_s, out[i - 1].time_s);
+  EXPECT_GT(out.back().time_s, dur * 2.0);
+  input::RecordedSource once(s, false);
+  out.clear();
+  ASSERT_TRUE(once.poll(1e6, out));
+  EXPECT_EQ(out.size(), s.frames.size());
+  EXPECT_TRUE(once.finished());
+}
+
+TEST(Module, InstallRegistersThreeSystemsInPhases) {
+  World w;
+  auto order = w.schedule.order();
+  ASSERT_GE(order.size(), 4u);
+  EXPECT_EQ(order[0], "input/motion_search.poll");
+  EXPECT_EQ(order[1], "capture/motion_search.capture");
+  EXPECT_EQ(order[2], "search/motion_search.search");
+  ecs::Schedule no_phases(std::vector<std::string>{"update"});
+  ecs::Registry r2;
+  EXPECT_FALSE(install(r2, no_phases, ModuleConfig{embedded_index(), {}}));
+}
+
+TEST(Module, TimerWindowQueriesOnTheFrameItClosesAndFindsTheAction) {
+  World w;
+  auto e = w.reg.create();
+  w.reg.emplace<BodyInput>(e, BodyInput{std::make_unique<input::RecordedSource>(stream("kick"), true), {}, false, {}});
+  CaptureWindow cw;
+  cw.trigger = Trigger::timer;
+  w.reg.emplace<CaptureWindow>(e, std::move(cw));
+  w.run(4.5);
+  ASSERT_GE(w.events.size(), 2u);
+  const double T = embedded_index()->settings.window_s;
+  EXPECT_NEAR(w.events[0].time_s, T, 1.0 / 30.0 + 1e-9);
+  int kicks = 0;
+  for (const auto& ev : w.events) {
+    ASSERT_FALSE(ev.error) << ev.error->message;
+    ASSERT_FALSE(ev.labels.empty());
+    kicks += ev.labels[0] == "kick";
+  }
+  EXPECT_GE(kicks, int(w.events.size()) - 1);
+  EXPECT_LT(w.reg.ctx().get<MotionSearchContext>().last_query_us, 1000.0);  // answered within the frame budget
+}
+
+TEST(Module, RequestTriggerAndHeldKeyLowConfidenceIsRecorded) {
+  World w;
+  auto e = w.reg.create();
+  w.reg.emplace<BodyInput>(e, BodyInput{std::make_unique<input::RecordedSource>(stream("wave"), true), {}, false, {}});
+  CaptureWindow cw;
+  cw.trigger = Trigger::request;
+  cw.record_to = test::temp_dir() / "session.csv";
+  w.reg.emplace<CaptureWindow>(e, std::move(cw));
+  w.run(0.5);
+  EXPECT_TRUE(w.events.empty());  // nothing until the key is pressed
+  auto& win = w.reg.get<CaptureWindow>(e);
+  win.start_requested = true;
+  win.low_confidence_held = true;
+  w.run(1.0);
+  w.reg.get<CaptureWindow>(e).low_confidence_held = false;
+  w.run(1.5);
+  ASSERT_EQ(w.events.size(), 1u);
+  const auto& rec = w.reg.get<CaptureWindow>(e).recorded;
+  ASSERT_FALSE(rec.empty());
+  int held = 0;
+  for (const auto& f : rec) held += f.weight == 0.0f;
+  EXPECT_NEAR(double(held), 30.0, 2.0);  // the second of holding the key
+  ASSERT_TRUE(capture_save_recording(w.reg.get<CaptureWindow>(e), *w.reg.get<CaptureWindow>(e).record_to));
+  auto back = assets::body_stream_load(*w.reg.get<CaptureWindow>(e).record_to);
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->frames.size(), rec.size());
+}
+
+TEST(Module, SensorLostMidCaptureEndsItCleanlyAndTheEngineRuns) {
+  World w;
+  auto e = w.reg.create();
+  w.reg.emplace<BodyInput>(e, BodyInput{std::make_unique<FlakySource>(stream("walk"), 1.0), {}, false, {}});
+  CaptureWindow cw;
+  cw.trigger = Trigger::timer;
+  w.reg.emplace<CaptureWindow>(e, std::move(cw));
+  w.run(3.0);  // keeps running after the loss
+  ASSERT_EQ(w.events.size(), 1u);
+  ASSERT_TRUE(w.events[0].error.has_value());
+  EXPECT_NE(w.events[0].error->message.find("capture ended"), std::string::npos);
+  EXPECT_TRUE(w.reg.get<BodyInput>(e).lost);
+}
+
+TEST(Module, SlidingWindowQueriesEverySlide) {
+  World w;
+  auto e = w.reg.create();
+  w.reg.emplace<BodyInput>(e, BodyInput{std::make_unique<input::RecordedSource>(stream("jumping_jacks"), true), {}, false, {}});
+  CaptureWindow cw;
+  cw.trigger = Trigger::sliding;
+  cw.slide_s = 0.5;
+  w.reg.emplace<CaptureWindow>(e, std::move(cw));
+  w.run(4.0);
+  EXPECT_GE(w.events.size(), 5u);
+  EXPECT_EQ(w.events.back().labels.at(0), "jumping_jacks");
+}
