@@ -5,3 +5,8 @@ engine_set_warnings(engine_tour)
 add_executable(viewer viewer/main.cpp)
 target_link_libraries(viewer PRIVATE engine::render engine::assets CLI11::CLI11)
 engine_set_warnings(viewer)
+
+add_executable(kinect_retrieval kinect_retrieval/main.cpp)
+target_link_libraries(kinect_retrieval PRIVATE motion_search::motion_search engine::render engine::assets engine::input
+  CLI11::CLI11 nlohmann_json::nlohmann_json)
+engine_set_warnings(kinect_retrieval)

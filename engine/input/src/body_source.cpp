@@ -2,8 +2,8 @@
 
 namespace engine::input {
 
-RecordedSource::RecordedSource(anim::BodyStream stream, bool loop, std::string name)
-    : stream_(std::move(stream)), loop_(loop), name_(std::move(name)) {
+RecordedSource::RecordedSource(anim::BodyStream stream, bool loop, std::string name, double start_s)
+    : stream_(std::move(stream)), loop_(loop), name_(std::move(name)), cycle_offset_(start_s) {
   if (stream_.frames.size() > 1) {
     const auto& f = stream_.frames;
     double dt = (f.back().time_s - f.front().time_s) / double(f.size() - 1);

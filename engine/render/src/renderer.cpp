@@ -1130,6 +1130,7 @@ std::vector<LineVertex> body_skeleton_lines(const anim::BodyFrame& frame, const 
 }
 
 core::Status write_png(const std::filesystem::path& path, const RgbaImage& image) {
+  stbi_write_png_compression_level = 2;  // frame sequences: speed over the last few percent of size
   std::string bytes;
   auto sink = [](void* ctx, void* data, int size) { static_cast<std::string*>(ctx)->append(static_cast<char*>(data), std::size_t(size)); };
   if (!stbi_write_png_to_func(sink, &bytes, int(image.width), int(image.height), 4, image.pixels.data(), int(image.width * 4)))

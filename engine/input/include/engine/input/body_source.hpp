@@ -27,10 +27,11 @@ class BodySource {
   virtual std::string describe() const = 0;
 };
 
-/// Plays a body stream: frame k is due at (frame k time - first frame time) on the caller's clock.
+/// Plays a body stream: frame k is due at start_s + (frame k time - first frame time) on the
+/// caller's clock (real time, or the stepped frame clock), looping or not.
 class RecordedSource final : public BodySource {
  public:
-  RecordedSource(anim::BodyStream stream, bool loop, std::string name = "recording");
+  RecordedSource(anim::BodyStream stream, bool loop, std::string name = "recording", double start_s = 0.0);
   core::Result<std::size_t> poll(double now_s, std::vector<anim::BodyFrame>& out) override;
   bool connected() const override { return true; }
   bool finished() const override { return !loop_ && next_ >= stream_.frames.size(); }
@@ -42,7 +43,7 @@ class RecordedSource final : public BodySource {
   bool loop_;
   std::string name_;
   std::size_t next_ = 0;
-  double cycle_offset_ = 0.0;  // added to stream time after each loop
+  double cycle_offset_ = 0.0;  // start_s, plus one period per completed loop
   double period_ = 0.0;
 };
 
