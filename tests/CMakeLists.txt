@@ -98,3 +98,12 @@ if(ENGINE_XVFB)
             ${PROJECT_SOURCE_DIR}/assets/characters/humanoid.glb --frames 30 --validation)
   set_tests_properties(Viewer.WindowedUnderXvfb PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "done, 30 frames" TIMEOUT 60)
 endif()
+
+# End-to-end: the main demo, headless on lavapipe
+engine_add_test(NAME test_kinect_retrieval
+  SOURCES samples/kinect_retrieval_test.cpp
+  DEPS motion_search::motion_search nlohmann_json::nlohmann_json
+  LABELS "gpu;slow"
+  TIMEOUT 300)
+target_compile_definitions(test_kinect_retrieval PRIVATE ENGINE_KINECT_RETRIEVAL="$<TARGET_FILE:kinect_retrieval>")
+add_dependencies(test_kinect_retrieval kinect_retrieval)

@@ -59,6 +59,7 @@ struct Character {
 
 struct QueryRecord {
   double time_s;
+  double window_start_s = 0, window_length_s = 0;  ///< in the stream file's own time
   std::string stream, expected;
   std::vector<nlohmann::json> results;
   double latency_ms = 0;
@@ -235,7 +236,9 @@ int main(int argc, char** argv) {
   if (auto s = ms::install(world, schedule, ms::ModuleConfig{index, {}}); !s) return die(s.error().message);
   auto performer = world.create();
   std::size_t input_index = 0;
+  double input_started_at = 0.0;
   auto start_input = [&](double now) {
+    input_started_at = now;
     world.emplace<ms::BodyInput>(performer, ms::BodyInput{std::make_unique<input::RecordedSource>(
                                                               inputs[input_index].second, false, inputs[input_index].first, now),
                                                           {}, false, {}});
@@ -262,6 +265,17 @@ int main(int argc, char** argv) {
           rec.time_s = ev.time_s;
           rec.stream = inputs[input_index].first;
           rec.expected = inputs[input_index].second.meta_value("label");
+          {
+            // the window's first frame, in the stream file's own time (exactly, so a standalone
+            // `mosearch query --start-s` on the file selects the same frames)
+            const auto& sf = inputs[input_index].second.frames;
+            double approx = ev.result.window_start_s - input_started_at + sf.front().time_s;
+            auto best = std::min_element(sf.begin(), sf.end(), [&](const anim::BodyFrame& a, const anim::BodyFrame& b) {
+              return std::abs(a.time_s - approx) < std::abs(b.time_s - approx);
+            });
+            rec.window_start_s = best->time_s;
+          }
+          rec.window_length_s = ev.result.window_length_s;
           std::vector<std::uint32_t> row;
           std::vector<double> offs;
           for (std::size_t k = 0; k < ev.result.ranking.size(); ++k) {
@@ -407,7 +421,8 @@ int main(int argc, char** argv) {
     nlohmann::json j;
     j["queries"] = nlohmann::json::array();
     for (const auto& rec : records) {
-      nlohmann::json q{{"time_s", rec.time_s}, {"stream", rec.stream}, {"results", rec.results}, {"latency_ms", rec.latency_ms}};
+      nlohmann::json q{{"time_s", rec.time_s}, {"stream", rec.stream}, {"results", rec.results}, {"latency_ms", rec.latency_ms},
+                       {"window", {{"start_s", rec.window_start_s}, {"length_s", rec.window_length_s}}}};
       if (!rec.expected.empty()) q["expected"] = rec.expected;
       j["queries"].push_back(q);
     }

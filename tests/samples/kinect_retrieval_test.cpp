@@ -1,0 +1,52 @@
+// End to end, headless: recorded streams of the held-out performer go into the main demo; the
+// expected class is retrieved, rendered frames change over time, the character moves, and the
+// run's results.json matches a standalone query of the index on the same window.
+
+#include <motion_search/motion_index.hpp>
+
+#include <engine/assets/body_stream_io.hpp>
+#include <engine/core/fs.hpp>
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+
+using namespace engine;
+
+TEST(KinectRetrievalDemo, HeadlessRunRetrievesAndMatchesStandaloneQueries) {
+  auto out = test::temp_dir() / "run";
+  auto streams = test::source_dir() / "assets" / "motion" / "streams";
+  std::string cmd = std::string(ENGINE_KINECT_RETRIEVAL) + " --headless --validation --width 320 --height 240 --png-every 10 --out " +
+                    out.string() + " --stream " + (streams / "p5_kick.csv").string() + " --stream " +
+                    (streams / "p5_bow.csv").string() + " > " + (out.parent_path() / "log.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << core::read_file(out.parent_path() / "log.txt").value_or("");
+  auto text = core::read_file(out / "results.json");
+  ASSERT_TRUE(text);
+  auto j = nlohmann::json::parse(*text);
+  ASSERT_GE(j["queries"].size(), 3u);
+  auto index = motion_search::index_load(out / "embedded.idx");
+  ASSERT_TRUE(index) << index.error().message;
+  int correct = 0;
+  for (const auto& q : j["queries"]) {
+    ASSERT_FALSE(q["results"].empty());
+    correct += q["results"][0]["label"] == q["expected"];
+    // the same window through the library gives the same ranking
+    auto s = assets::body_stream_load(q["stream"].get<std::string>()).value();
+    auto r = motion_search::index_query(*index, s.frames, q["window"]["start_s"].get<double>(), {}).value();
+    ASSERT_EQ(r.ranking.size(), q["results"].size());
+    for (std::size_t k = 0; k < r.ranking.size(); ++k) {
+      EXPECT_EQ(index->clips[r.ranking[k].clip].name, q["results"][k]["clip"].get<std::string>());
+      EXPECT_NEAR(r.ranking[k].score, q["results"][k]["score"].get<double>(), 1e-9);
+    }
+    EXPECT_LT(q["latency_ms"].get<double>(), 50.0);
+  }
+  EXPECT_GE(correct, int(j["queries"].size()) - 1);
+  // rendered frames change over time
+  auto a = core::read_file(out / "frame_00000.png"), b = core::read_file(out / "frame_00100.png");
+  ASSERT_TRUE(a && b);
+  EXPECT_NE(*a, *b);
+  EXPECT_TRUE(std::filesystem::exists(out / "contact_sheet.png"));
+}
