@@ -293,10 +293,13 @@ int main(int argc, char** argv) {
           sheet_rows.push_back(row);
           sheet_offsets.push_back(offs);
           if (!ev.result.ranking.empty()) {
+            // latency counts from the window closing: the query's own time, then starting the clip
+            // (load + retarget on first use) and rendering the frame that shows it
+            pending_since = std::chrono::steady_clock::now() -
+                            std::chrono::microseconds(std::int64_t(std::llround(ev.result.elapsed_us)));
             if (auto st = start_clip(ch, *index, ev.result.ranking[0].clip, ev.result.ranking[0].offset_s); !st)
               core::log_warn("cannot play {}: {}", ev.clip_names[0], st.error().message);
             pending_latency = true;
-            pending_since = std::chrono::steady_clock::now();
           }
           last_event = std::move(ev);
         });

@@ -15,7 +15,8 @@ core::Result<tinygltf::Model> load_model(const std::filesystem::path& path) {
   tinygltf::TinyGLTF loader;
   tinygltf::Model model;
   std::string err, warn;
-  bool binary = path.extension() == ".glb" || path.extension() == ".GLB";
+  auto ext = path.extension().string();
+  bool binary = ext == ".glb" || ext == ".GLB" || ext == ".vrm" || ext == ".VRM";
   bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path.string())
                    : loader.LoadASCIIFromFile(&model, &err, &warn, path.string());
   if (!ok) return core::fail(core::ErrorCode::parse_error, "{}: invalid glTF: {}", path.string(), err.empty() ? warn : err);
@@ -222,7 +223,7 @@ std::optional<MotionFormat> motion_format_detect(const std::filesystem::path& pa
   auto ext = path.extension().string();
   for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
   if (ext == ".bvh") return MotionFormat::bvh;
-  if (ext == ".gltf" || ext == ".glb") return MotionFormat::gltf;
+  if (ext == ".gltf" || ext == ".glb" || ext == ".vrm") return MotionFormat::gltf;
   if (ext == ".txt" || ext == ".json") {
     std::FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) return std::nullopt;

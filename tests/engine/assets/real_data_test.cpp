@@ -190,3 +190,22 @@ TEST(RealData, Msrc12TagsAndEmptyRows) {
     EXPECT_GE(tags, 2);
   }
 }
+
+TEST(RealData, VrmHumanoidsMapOntoTheBody) {
+  ENGINE_REQUIRE_DATA(dir, "gltf_humanoids/vrm_samples");
+  int files = 0;
+  for (auto& e : std::filesystem::recursive_directory_iterator(dir)) {
+    if (e.path().extension() != ".vrm") continue;
+    SCOPED_TRACE(e.path().string());
+    auto s = assets::gltf_load_skeleton(e.path());
+    ASSERT_TRUE(s) << s.error().message;
+    auto m = anim::body_map_auto(*s);
+    ASSERT_TRUE(m) << m.error().message;
+    // left is left: the VRM rest pose faces +z, so the performer's left shoulder has the larger x
+    auto g = anim::global_positions(*s, anim::Pose::rest(*s));
+    EXPECT_GT(g[std::size_t(m->sources[std::size_t(anim::BodyJoint::left_shoulder)].joint)].x,
+              g[std::size_t(m->sources[std::size_t(anim::BodyJoint::right_shoulder)].joint)].x);
+    ++files;
+  }
+  EXPECT_EQ(files, 2);
+}
