@@ -10,6 +10,8 @@
 
 #include <engine/anim/body_map.hpp>
 #include <engine/anim/kinect_sim.hpp>
+#include <engine/anim/retarget.hpp>
+#include <engine/assets/bvh.hpp>
 #include <engine/assets/body_stream_io.hpp>
 #include <engine/assets/kinect_datasets.hpp>
 #include <engine/assets/motion_import.hpp>
@@ -165,6 +167,50 @@ int cmd_simulate(const MotionArgs& a, const std::string& out, const engine::anim
   return save(out, s);
 }
 
+
+// ---- export ----------------------------------------------------------------------------------
+
+struct ExportArgs {
+  std::string index, clip, character, out;
+  double offset_s = 0.0, length_s = 0.0;
+};
+
+int cmd_export(const ExportArgs& a) {
+  auto index = motion_search::index_load(a.index);
+  if (!index) return fail(index.error());
+  const motion_search::IndexClip* ic = nullptr;
+  for (const auto& c : index->clips)
+    if (c.name == a.clip) ic = &c;
+  if (!ic) return fail(engine::core::Error{engine::core::ErrorCode::not_found, a.index + ": no clip named '" + a.clip + "'"});
+  auto clips = engine::assets::motion_load(ic->path);
+  if (!clips) return fail(clips.error());
+  const engine::anim::Clip* src = &clips->front();
+  for (const auto& c : *clips)
+    if (ic->name.size() >= c.name.size() && ic->name.compare(ic->name.size() - c.name.size(), c.name.size(), c.name) == 0) src = &c;
+  double len = a.length_s > 0 ? a.length_s : src->duration_s() - a.offset_s;
+  if (a.offset_s < 0 || a.offset_s >= src->duration_s() || len <= 0)
+    return fail(engine::core::Error{engine::core::ErrorCode::invalid_argument,
+                                    fmt::format("--offset-s {} / --length-s {} outside the clip ({:.2f} s)", a.offset_s, a.length_s, src->duration_s())});
+  auto first = std::size_t(std::lround(a.offset_s * src->fps));
+  auto count = std::min(src->frames() - first, std::size_t(std::lround(len * src->fps)) + 1);
+  auto piece = engine::anim::clip_slice(*src, first, count);
+  auto skeleton = engine::assets::gltf_load_skeleton(a.character);
+  if (!skeleton) return fail(skeleton.error());
+  auto rt = engine::anim::retarget_prepare(*skeleton);
+  if (!rt) return fail(engine::core::Error{rt.error().code, a.character + ": " + rt.error().message});
+  auto out = engine::anim::retarget_clip(*rt, piece, {});
+  if (!out) return fail(out.error());
+  std::filesystem::path op(a.out);
+  auto ext = op.extension().string();
+  engine::core::Status st;
+  if (ext == ".bvh") st = engine::assets::bvh_save(op, *out);
+  else if (ext == ".glb") st = engine::assets::gltf_write_with_animation(a.character, *out, ic->name, op);
+  else return fail(engine::core::Error{engine::core::ErrorCode::invalid_argument, "--out must end in .glb or .bvh"});
+  if (!st) return fail(st.error());
+  std::printf("wrote %s: %s (%s) %.2f-%.2f s retargeted onto %s, %zu frames\n", a.out.c_str(), ic->name.c_str(), ic->label.c_str(),
+              a.offset_s, a.offset_s + double(count - 1) / src->fps, a.character.c_str(), out->frames());
+  return 0;
+}
 
 // ---- index / query / eval / features ---------------------------------------------------------------
 
@@ -440,6 +486,15 @@ int main(int argc, char** argv) {
   eval_cmd->add_flag("--no-dtw", no_dtw, "skip the (slow) DTW baseline");
   eval_cmd->add_option("--missing-part", missing_part, "the limb forced missing in the second columns");
 
+  ExportArgs ea;
+  auto* export_cmd = app.add_subcommand("export", "write a retrieved clip retargeted onto a character, as GLB or BVH");
+  export_cmd->add_option("--index", ea.index, "index file")->required();
+  export_cmd->add_option("--clip", ea.clip, "clip name (as in query results)")->required();
+  export_cmd->add_option("--offset-s", ea.offset_s, "start within the clip");
+  export_cmd->add_option("--length-s", ea.length_s, "length (default: to the end)");
+  export_cmd->add_option("--character", ea.character, "glTF/GLB character")->required();
+  export_cmd->add_option("--out", ea.out, "OUT.glb or OUT.bvh")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -451,6 +506,7 @@ int main(int argc, char** argv) {
   if (*index_cmd) return cmd_index(index_args, index_out);
   if (*query_cmd) return cmd_query(qa);
   if (*features_cmd) return cmd_features(feat_index, feat_out);
+  if (*export_cmd) return cmd_export(ea);
   if (*eval_cmd) return cmd_eval(eval_args, queries_per_clip, eval_streams, no_dtw, missing_part);
   return 2;
 }

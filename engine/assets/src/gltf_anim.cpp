@@ -262,3 +262,91 @@ core::Result<std::vector<anim::Clip>> motion_load(const std::filesystem::path& p
 }
 
 }  // namespace engine::assets
+
+namespace engine::assets {
+
+core::Status gltf_write_with_animation(const std::filesystem::path& character_path, const anim::Clip& clip,
+                                       const std::string& animation_name, const std::filesystem::path& out_path) {
+  auto loaded = load_model(character_path);
+  if (!loaded) return core::unexpected(loaded.error());
+  tinygltf::Model g = std::move(*loaded);
+  if (g.buffers.empty()) g.buffers.emplace_back();
+  auto& buf = g.buffers[0];
+  buf.uri.clear();  // written as the GLB's BIN chunk, not a data URI
+  auto append = [&](const void* data, std::size_t bytes, int component, int type, std::size_t count, bool minmax_scalar) {
+    while (buf.data.size() % 4) buf.data.push_back(0);
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = buf.data.size();
+    view.byteLength = bytes;
+    const auto* p = static_cast<const unsigned char*>(data);
+    buf.data.insert(buf.data.end(), p, p + bytes);
+    g.bufferViews.push_back(view);
+    tinygltf::Accessor acc;
+    acc.bufferView = int(g.bufferViews.size() - 1);
+    acc.componentType = component;
+    acc.type = type;
+    acc.count = count;
+    if (minmax_scalar && count > 0) {
+      const float* f = static_cast<const float*>(data);
+      acc.minValues = {double(*std::min_element(f, f + count))};
+      acc.maxValues = {double(*std::max_element(f, f + count))};
+    }
+    g.accessors.push_back(acc);
+    return int(g.accessors.size() - 1);
+  };
+  std::vector<float> times(clip.frames());
+  for (std::size_t f = 0; f < clip.frames(); ++f) times[f] = float(double(f) / clip.fps);
+  int input = append(times.data(), times.size() * 4, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, times.size(), true);
+  tinygltf::Animation a;
+  a.name = animation_name;
+  int matched = 0;
+  for (std::size_t j = 0; j < clip.skeleton.size(); ++j) {
+    int node = -1;
+    for (std::size_t n = 0; n < g.nodes.size(); ++n)
+      if (g.nodes[n].name == clip.skeleton.name(j)) node = int(n);
+    if (node < 0 || g.nodes[std::size_t(node)].mesh >= 0) continue;  // TRS of a skinned mesh's node has no effect
+    ++matched;
+    std::vector<float> rot(clip.frames() * 4);
+    for (std::size_t f = 0; f < clip.frames(); ++f) {
+      glm::quat q = clip.local_rotations(f, j);
+      rot[f * 4] = q.x, rot[f * 4 + 1] = q.y, rot[f * 4 + 2] = q.z, rot[f * 4 + 3] = q.w;
+    }
+    tinygltf::AnimationSampler s;
+    s.input = input;
+    s.interpolation = "LINEAR";
+    s.output = append(rot.data(), rot.size() * 4, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, clip.frames(), false);
+    a.samplers.push_back(s);
+    tinygltf::AnimationChannel ch;
+    ch.sampler = int(a.samplers.size() - 1);
+    ch.target_node = node;
+    ch.target_path = "rotation";
+    a.channels.push_back(ch);
+    if (clip.skeleton.parent(j) < 0) {
+      std::vector<float> pos(clip.frames() * 3);
+      for (std::size_t f = 0; f < clip.frames(); ++f) {
+        glm::vec3 p = clip.local_positions(f, j);
+        pos[f * 3] = p.x, pos[f * 3 + 1] = p.y, pos[f * 3 + 2] = p.z;
+      }
+      s.output = append(pos.data(), pos.size() * 4, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, clip.frames(), false);
+      a.samplers.push_back(s);
+      ch.sampler = int(a.samplers.size() - 1);
+      ch.target_path = "translation";
+      a.channels.push_back(ch);
+    }
+  }
+  if (matched == 0)
+    return core::fail(core::ErrorCode::not_found, "{}: no node is named like a joint of clip '{}'", character_path.string(), clip.name);
+  g.animations.push_back(std::move(a));
+  auto tmp = out_path;
+  tmp += ".tmp";
+  tinygltf::TinyGLTF writer;
+  if (!writer.WriteGltfSceneToFile(&g, tmp.string(), true, true, false, true))
+    return core::fail(core::ErrorCode::io_error, "{}: cannot write", tmp.string());
+  std::error_code ec;
+  std::filesystem::rename(tmp, out_path, ec);
+  if (ec) return core::fail(core::ErrorCode::io_error, "{}: {}", out_path.string(), ec.message());
+  return {};
+}
+
+}  // namespace engine::assets

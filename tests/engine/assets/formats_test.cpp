@@ -1,3 +1,4 @@
+#include <engine/anim/clip.hpp>
 #include <engine/assets/gltf_model.hpp>
 #include <engine/assets/kinect_datasets.hpp>
 #include <engine/assets/labels.hpp>
@@ -111,4 +112,26 @@ TEST(MotionLoad, UnknownFormatIsAnError) {
   auto r = assets::motion_load(dir / "x.xyz");
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, core::ErrorCode::unsupported);
+}
+
+TEST(GltfModel, AnimationWrittenIntoACharacterReadsBack) {
+  auto character = test::source_dir() / "assets" / "characters" / "humanoid.glb";
+  auto clips = assets::gltf_load_animations(character).value();
+  anim::Clip clip = clips.front();  // "walk", on the character's own node skeleton
+  clip.name = "walk_copy";
+  auto out = test::temp_dir() / "with_anim.glb";
+  ASSERT_TRUE(assets::gltf_write_with_animation(character, clip, "walk_copy", out));
+  auto m = assets::gltf_load_model(out);
+  ASSERT_TRUE(m) << m.error().message;
+  int a = assets::model_find_animation(*m, "walk_copy");
+  ASSERT_GE(a, 0);
+  // the written animation's pose equals the clip's at a key time
+  auto nodes = assets::model_pose(*m, a, float(10.0 / clip.fps));
+  int spine = -1;
+  for (std::size_t n = 0; n < nodes.size(); ++n)
+    if (nodes[n].name == "LeftForeArm") spine = int(n);
+  ASSERT_GE(spine, 0);
+  glm::quat want = clip.local_rotations(10, std::size_t(clip.skeleton.find("LeftForeArm")));
+  EXPECT_GT(std::abs(glm::dot(nodes[std::size_t(spine)].rotation, want)), 1.0f - 1e-5f);
+  EXPECT_FALSE(assets::gltf_write_with_animation(test::source_dir() / "README.md", clip, "x", out));
 }

@@ -48,3 +48,11 @@ struct MotionLoadOptions {
 core::Result<std::vector<anim::Clip>> motion_load(const std::filesystem::path& path, const MotionLoadOptions& options = {});
 
 }  // namespace engine::assets
+
+namespace engine::assets {
+/// Writes `character_path` (a glTF/GLB) to `out_path` (GLB) with `clip` added as an animation named
+/// `animation_name`. The clip's joints are matched to the character's nodes by name; the root joint
+/// animates translation and rotation, every other joint rotation. Written atomically.
+core::Status gltf_write_with_animation(const std::filesystem::path& character_path, const anim::Clip& clip,
+                                       const std::string& animation_name, const std::filesystem::path& out_path);
+}  // namespace engine::assets
