@@ -7,6 +7,8 @@ target_compile_definitions(engine_test_support PRIVATE ENGINE_TEST_SOURCE_DIR="$
                                                        ENGINE_TEST_DATA_DIR="${ENGINE_SHARED_DATA_DIR}")
 engine_set_warnings(engine_test_support)
 
+add_subdirectory(openni_synth)
+
 engine_add_test(NAME test_core
   SOURCES engine/core/result_test.cpp engine/core/span2d_test.cpp engine/core/log_test.cpp
           engine/core/time_test.cpp engine/core/fs_test.cpp
@@ -111,3 +113,15 @@ add_dependencies(test_kinect_retrieval kinect_retrieval)
 add_test(NAME Mosearch.ExportGlbAndBvh
   COMMAND sh -c "$<TARGET_FILE:mosearch> index ${PROJECT_SOURCE_DIR}/assets/motion/clips --out ${CMAKE_CURRENT_BINARY_DIR}/export.idx --trees 8 && $<TARGET_FILE:mosearch> export --index ${CMAKE_CURRENT_BINARY_DIR}/export.idx --clip p2_kick --offset-s 0.5 --length-s 2 --character ${PROJECT_SOURCE_DIR}/assets/characters/humanoid.glb --out ${CMAKE_CURRENT_BINARY_DIR}/kick.glb && $<TARGET_FILE:mosearch> export --index ${CMAKE_CURRENT_BINARY_DIR}/export.idx --clip p2_kick --character ${PROJECT_SOURCE_DIR}/assets/characters/humanoid.glb --out ${CMAKE_CURRENT_BINARY_DIR}/kick.bvh && $<TARGET_FILE:mosearch> inspect ${CMAKE_CURRENT_BINARY_DIR}/kick.glb && $<TARGET_FILE:mosearch> inspect ${CMAKE_CURRENT_BINARY_DIR}/kick.bvh")
 set_tests_properties(Mosearch.ExportGlbAndBvh PROPERTIES PASS_REGULAR_EXPRESSION "clip p2_kick: 22 joints, 61 frames.*clip kick: 22 joints")
+
+# OpenNI2: the real library with the synthetic driver, from a private folder (no /usr changes)
+add_executable(test_openni engine/input/openni_test.cpp)
+target_link_libraries(test_openni PRIVATE engine::input engine_test_support GTest::gtest_main)
+engine_set_warnings(test_openni)
+add_dependencies(test_openni SynthDepth)
+add_test(NAME OpenNi.SyntheticDeviceAndRecording COMMAND test_openni --gtest_filter=OpenNi.*)
+add_test(NAME OpenNi.Unplugged COMMAND test_openni --gtest_filter=OpenNiUnplug.*)
+set_tests_properties(OpenNi.SyntheticDeviceAndRecording PROPERTIES
+  ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
+set_tests_properties(OpenNi.Unplugged PROPERTIES
+  ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib;SYNTH_DEPTH_DISCONNECT_AFTER=10" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)

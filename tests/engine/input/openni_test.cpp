@@ -1,0 +1,85 @@
+// OpenNI2 through the real library, with the synthetic driver loaded from a private folder
+// (LD_LIBRARY_PATH set by ctest) and Debian's file driver for the real .oni recording.
+
+#include <engine/input/openni_source.hpp>
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+using namespace engine;
+
+namespace {
+void pump(input::OpenNiSource& s, double seconds) {
+  std::vector<anim::BodyFrame> out;
+  auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    if (!s.poll(0.0, out)) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+}  // namespace
+
+TEST(OpenNi, EnumeratesOpensAndStreamsTheSyntheticDevice) {
+  auto devices = input::openni_devices();
+  ASSERT_TRUE(devices) << devices.error().message;
+  bool found = false;
+  for (const auto& d : *devices) found = found || d.uri == "synth://depth";
+  ASSERT_TRUE(found) << "the synthetic driver did not load (LD_LIBRARY_PATH must point at the private OpenNI2 folder)";
+  auto src = input::OpenNiSource::open("");  // any device
+  ASSERT_TRUE(src) << src.error().message;
+  pump(**src, 0.6);
+  EXPECT_GE((*src)->depth_frames(), 8u);
+  EXPECT_EQ((*src)->depth_width(), 320);
+  EXPECT_EQ((*src)->depth_height(), 240);
+  auto c = (*src)->last_centre_depth_mm();
+  EXPECT_TRUE(c == 1500 || c == 2000 + 10 * 120) << c;  // the square or the ramp under it
+  EXPECT_TRUE((*src)->connected());
+  EXPECT_FALSE((*src)->has_skeleton_tracker());  // no NiTE2 in Debian: depth only, said once
+  std::vector<anim::BodyFrame> bodies;
+  EXPECT_TRUE((*src)->poll(0.0, bodies));
+  EXPECT_TRUE(bodies.empty());
+}
+
+TEST(OpenNi, MissingRecordingOrDeviceIsAClearError) {
+  auto r = input::OpenNiSource::open("/no/such/recording.oni");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("/no/such/recording.oni"), std::string::npos);
+  EXPECT_FALSE(input::OpenNiSource::open("usb://no-such-device"));
+}
+
+TEST(OpenNi, RealOniRecordingPlaysEveryDepthFrame) {
+  ENGINE_REQUIRE_DATA(dir, "openni_oni");
+  std::filesystem::path oni;
+  for (auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().extension() == ".oni") oni = e.path();
+  ASSERT_FALSE(oni.empty());
+  auto src = input::OpenNiSource::open(oni.string());
+  ASSERT_TRUE(src) << src.error().message;
+  std::vector<anim::BodyFrame> out;
+  for (int k = 0; k < 400 && !(*src)->finished(); ++k) {
+    ASSERT_TRUE((*src)->poll(0.0, out));
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  EXPECT_EQ((*src)->depth_frames(), 12u);  // the data README: 12 depth frames
+  EXPECT_EQ((*src)->depth_width(), 640);
+  EXPECT_TRUE((*src)->finished());
+}
+
+TEST(OpenNiUnplug, DisconnectIsReportedAndPollFails) {
+  // run with SYNTH_DEPTH_DISCONNECT_AFTER set: the device vanishes after that many frames
+  auto src = input::OpenNiSource::open("synth://depth");
+  ASSERT_TRUE(src) << src.error().message;
+  std::vector<anim::BodyFrame> out;
+  bool failed = false;
+  for (int k = 0; k < 300 && !failed; ++k) {
+    failed = !(*src)->poll(0.0, out);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_TRUE(failed);
+  EXPECT_FALSE((*src)->connected());
+  EXPECT_GE((*src)->depth_frames(), 1u);
+}
