@@ -21,6 +21,7 @@
 #include <engine/ecs/registry.hpp>
 #include <engine/ecs/schedule.hpp>
 #include <engine/render/renderer.hpp>
+#include <engine/input/openni_source.hpp>
 #include <motion_search/module.hpp>
 
 #include <CLI/CLI.hpp>
@@ -63,6 +64,7 @@ struct QueryRecord {
   std::string stream, expected;
   std::vector<nlohmann::json> results;
   double latency_ms = 0;
+  double follow_error_deg = -1;  ///< character pose vs the clip's pose 1 s after the clip started
 };
 
 anim::Pose sample_rebased(const Playback& p, double t) {
@@ -156,7 +158,8 @@ render::ModelPose character_matrices(const Character& c) {
 int main(int argc, char** argv) {
   CLI::App app{"kinect_retrieval: perform a motion, retrieve the mocap clip, watch the character play it"};
   std::string index_path, character_path = (core::assets_dir() / "characters" / "humanoid.glb").string();
-  std::string out_dir = "kinect_retrieval_out", simulate;
+  std::string out_dir = "kinect_retrieval_out", simulate, openni_uri;
+  bool use_openni = false;
   std::vector<std::string> streams;
   bool headless = false, validation = false;
   std::uint32_t width = 1280, height = 720;
@@ -164,6 +167,7 @@ int main(int argc, char** argv) {
   app.add_option("--index", index_path, "motion index (default: index the embedded library into the output folder)");
   app.add_option("--stream", streams, "body stream CSV to replay (repeatable)");
   app.add_option("--simulate", simulate, "a motion clip to perform through the Kinect simulator");
+  auto* openni_opt = app.add_option("--openni", openni_uri, "an OpenNI2 device URI or .oni file ('' = any device)")->expected(0, 1);
   app.add_option("--character", character_path, "glTF character");
   app.add_flag("--headless", headless, "render offscreen: PNG frames, mp4, contact sheet, results.json");
   app.add_option("--out", out_dir, "output folder");
@@ -174,6 +178,7 @@ int main(int argc, char** argv) {
   app.add_option("--png-every", png_every, "headless: write every Nth frame as PNG (the mp4 gets every frame)");
   CLI11_PARSE(app, argc, argv);
   png_every = std::max(1, png_every);
+  use_openni = openni_opt->count() > 0;
   auto die = [](const std::string& msg) {
     std::fprintf(stderr, "kinect_retrieval: error: %s\n", msg.c_str());
     return 1;
@@ -216,6 +221,18 @@ int main(int argc, char** argv) {
     if (!st) return die(st.error().message);
     inputs.emplace_back(s, std::move(*st));
   }
+  std::unique_ptr<input::OpenNiSource> sensor;
+  if (use_openni) {
+    auto src = input::OpenNiSource::open(openni_uri);
+    if (!src) return die(src.error().message);
+    sensor = std::move(*src);
+    std::printf("kinect_retrieval: sensor %s%s\n", sensor->describe().c_str(),
+                sensor->has_skeleton_tracker() ? "" : " (depth only: no skeleton tracker, so no captures)");
+    inputs.clear();
+    anim::BodyStream empty;
+    empty.frames.resize(1);
+    inputs.emplace_back(sensor->describe(), std::move(empty));
+  }
   if (inputs.empty()) return die("no input streams");
 
   // the character
@@ -239,9 +256,10 @@ int main(int argc, char** argv) {
   double input_started_at = 0.0;
   auto start_input = [&](double now) {
     input_started_at = now;
-    world.emplace<ms::BodyInput>(performer, ms::BodyInput{std::make_unique<input::RecordedSource>(
-                                                              inputs[input_index].second, false, inputs[input_index].first, now),
-                                                          {}, false, {}});
+    std::unique_ptr<input::BodySource> src;
+    if (sensor) src = std::move(sensor);
+    else src = std::make_unique<input::RecordedSource>(inputs[input_index].second, false, inputs[input_index].first, now);
+    world.emplace<ms::BodyInput>(performer, ms::BodyInput{std::move(src), {}, false, {}});
     ms::CaptureWindow w;
     w.trigger = headless ? ms::Trigger::timer : ms::Trigger::request;
     w.last_close_s = now;
@@ -254,6 +272,8 @@ int main(int argc, char** argv) {
   std::chrono::steady_clock::time_point pending_since;
   bool pending_latency = false;
   int pick = -1;
+  double follow_check_at = -1;
+  std::size_t follow_record = 0;
   std::optional<ms::RetrievalEvent> last_event;
   if (auto s = schedule.add_system("animation", "demo.character", [&](ecs::Registry& reg, const core::FrameTime& t) {
         reg.events<ms::RetrievalEvent>().drain([&](ms::RetrievalEvent& ev) {
@@ -300,6 +320,8 @@ int main(int argc, char** argv) {
             if (auto st = start_clip(ch, *index, ev.result.ranking[0].clip, ev.result.ranking[0].offset_s); !st)
               core::log_warn("cannot play {}: {}", ev.clip_names[0], st.error().message);
             pending_latency = true;
+            follow_check_at = ev.time_s + 1.0;  // over 8 blend half-lives later
+            follow_record = records.size() - 1;
           }
           last_event = std::move(ev);
         });
@@ -309,6 +331,17 @@ int main(int argc, char** argv) {
           pick = -1;
         }
         advance(ch, t.dt_s);
+        if (follow_check_at > 0 && t.time_s >= follow_check_at && ch.play.clip) {
+          // does the character follow the clip? the largest joint-angle difference to the clip's own pose
+          anim::Pose want = sample_rebased(ch.play, ch.play.time_s);
+          double worst = 0;
+          for (std::size_t j = 0; j < want.size(); ++j) {
+            double d = std::min(1.0, double(std::abs(glm::dot(want.local_rotations[j], ch.pose.local_rotations[j]))));
+            worst = std::max(worst, glm::degrees(2.0 * std::acos(d)));
+          }
+          records[follow_record].follow_error_deg = worst;
+          follow_check_at = -1;
+        }
         const auto& in = reg.get<ms::BodyInput>(performer);
         skeleton_frames.insert(skeleton_frames.end(), in.recent.begin(), in.recent.end());
         if (skeleton_frames.size() > 2) skeleton_frames.erase(skeleton_frames.begin(), skeleton_frames.end() - 2);
@@ -366,6 +399,7 @@ int main(int argc, char** argv) {
     schedule.run(world, ft);
     // next input when this one ends
     auto& in = world.get<ms::BodyInput>(performer);
+    if (in.lost && use_openni && max_frames == 0) break;  // the sensor went away: stop cleanly
     if (in.source->finished() && !world.get<ms::CaptureWindow>(performer).capturing) {
       if (++input_index >= inputs.size()) break;
       start_input(ft.time_s);
@@ -424,7 +458,7 @@ int main(int argc, char** argv) {
     nlohmann::json j;
     j["queries"] = nlohmann::json::array();
     for (const auto& rec : records) {
-      nlohmann::json q{{"time_s", rec.time_s}, {"stream", rec.stream}, {"results", rec.results}, {"latency_ms", rec.latency_ms},
+      nlohmann::json q{{"time_s", rec.time_s}, {"stream", rec.stream}, {"results", rec.results}, {"latency_ms", rec.latency_ms}, {"follow_error_deg", rec.follow_error_deg},
                        {"window", {{"start_s", rec.window_start_s}, {"length_s", rec.window_length_s}}}};
       if (!rec.expected.empty()) q["expected"] = rec.expected;
       j["queries"].push_back(q);
@@ -466,6 +500,7 @@ int main(int argc, char** argv) {
           ch.clips.insert(tile.clips.begin(), tile.clips.end());
         }
       if (auto s = render::write_png(std::filesystem::path(out_dir) / "contact_sheet.png", sheet); !s) return die(s.error().message);
+      std::printf("wrote %s/contact_sheet.png\n", out_dir.c_str());
     }
     if (video && ::pclose(video) == 0) std::printf("wrote %s/kinect_retrieval.mp4\n", out_dir.c_str());
     video = nullptr;
@@ -482,7 +517,7 @@ int main(int argc, char** argv) {
               frame, records.size(), correct, labelled, frame_ms.empty() ? 0.0 : frame_ms[frame_ms.size() / 2],
               loop_ms.empty() ? (frame_ms.empty() ? 0.0 : frame_ms[frame_ms.size() / 2]) : loop_ms[loop_ms.size() / 2],
               latencies.empty() ? 0.0 : latencies[latencies.size() / 2]);
-  if (headless) std::printf("wrote %s/results.json and contact_sheet.png\n", out_dir.c_str());
+  if (headless) std::printf("wrote %s/results.json\n", out_dir.c_str());
   if (r.validation_messages() > 0) return die(fmt::format("{} Vulkan validation messages", r.validation_messages()));
   return 0;
 }

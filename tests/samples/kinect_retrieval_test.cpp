@@ -42,6 +42,10 @@ TEST(KinectRetrievalDemo, HeadlessRunRetrievesAndMatchesStandaloneQueries) {
       EXPECT_NEAR(r.ranking[k].score, q["results"][k]["score"].get<double>(), 1e-9);
     }
     EXPECT_LT(q["latency_ms"].get<double>(), 50.0);
+    // the character's pose follows the clip: within a degree a second after the transition
+    if (q["follow_error_deg"].get<double>() >= 0) {
+      EXPECT_LT(q["follow_error_deg"].get<double>(), 1.0);
+    }
   }
   EXPECT_GE(correct, int(j["queries"].size()) - 1);
   // rendered frames change over time
