@@ -38,6 +38,7 @@ engine_find_config(CLI11 libcli11-dev)         # CLI11::CLI11
 engine_find_config(fmt libfmt-dev)             # fmt::fmt
 engine_find_pkgconfig(STB stb libstb-dev)              # PkgConfig::STB
 engine_find_pkgconfig(OPENNI2 libopenni2 libopenni2-dev) # PkgConfig::OPENNI2
+engine_find_pkgconfig(IMGUI imgui libimgui-dev)          # PkgConfig::IMGUI (Dear ImGui + its GLFW/Vulkan backends)
 if(ENGINE_BUILD_TESTS)
   engine_find_module(GTest libgtest-dev)       # GTest::gtest_main, GTest::gmock
   include(GoogleTest)

@@ -8,5 +8,5 @@ engine_set_warnings(viewer)
 
 add_executable(kinect_retrieval kinect_retrieval/main.cpp)
 target_link_libraries(kinect_retrieval PRIVATE motion_search::motion_search engine::render engine::assets engine::input
-  CLI11::CLI11 nlohmann_json::nlohmann_json)
+  CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::IMGUI)
 engine_set_warnings(kinect_retrieval)

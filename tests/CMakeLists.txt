@@ -125,3 +125,9 @@ set_tests_properties(OpenNi.SyntheticDeviceAndRecording PROPERTIES
   ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
 set_tests_properties(OpenNi.Unplugged PROPERTIES
   ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib;SYNTH_DEPTH_DISCONNECT_AFTER=10" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
+if(ENGINE_XVFB)
+  add_test(NAME KinectRetrieval.WindowedUnderXvfb
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh $<TARGET_FILE:kinect_retrieval> --frames 60 --validation
+            --stream ${PROJECT_SOURCE_DIR}/assets/motion/streams/p5_wave.csv --out ${CMAKE_CURRENT_BINARY_DIR}/kr_window)
+  set_tests_properties(KinectRetrieval.WindowedUnderXvfb PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "kinect_retrieval: 60 frames" TIMEOUT 120)
+endif()

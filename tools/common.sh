@@ -13,7 +13,7 @@ ENGINE_PACKAGES=(
   glslang-tools glslang-dev libglfw3-dev xvfb xauth
   libglm-dev libtinygltf-dev libstb-dev nlohmann-json3-dev
   libopenni2-dev libopenni2-0
-  libcli11-dev libfmt-dev
+  libcli11-dev libfmt-dev libimgui-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   ffmpeg
 )

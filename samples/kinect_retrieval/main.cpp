@@ -25,6 +25,7 @@
 #include <motion_search/module.hpp>
 
 #include <CLI/CLI.hpp>
+#include <imgui.h>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -369,6 +370,7 @@ int main(int argc, char** argv) {
   auto& r = **renderer;
   auto handle = r.upload_model(ch.model);
   if (!handle) return die(handle.error().message);
+  if (auto s = r.enable_ui(window); !s) return die(s.error().message);
   std::printf("kinect_retrieval: %zu clips indexed, %zu input streams, character %s, %s on %s\n", index->clips.size(), inputs.size(),
               character_path.c_str(), headless ? "headless" : "windowed", r.device_name().c_str());
 
@@ -415,6 +417,31 @@ int main(int argc, char** argv) {
     auto began = r.begin_frame(cam);
     if (!began) return die(began.error().message);
     if (*began) {
+      // the panel: capture progress and confidence, the last query's top 5 (click to play one)
+      r.ui_new_frame(float(ft.dt_s));
+      ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_Always);
+      ImGui::SetNextWindowSize(ImVec2(330, 0), ImGuiCond_Always);
+      ImGui::Begin("mosearch", nullptr, ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse);
+      ImGui::Text("input: %s", std::filesystem::path(inputs[input_index].first).filename().c_str());
+      const auto& wcap = world.get<ms::CaptureWindow>(performer);
+      ImGui::ProgressBar(wcap.capturing ? wcap.progress : 0.0f, ImVec2(-1, 0), wcap.capturing ? "capturing" : "waiting");
+      if (!skeleton_frames.empty()) {
+        const auto& bf = skeleton_frames.back();
+        float mean = 0;
+        for (float c : bf.confidence) mean += c / float(anim::kBodyJoints);
+        ImGui::Text("joint confidence %.2f  time weight %.2f%s", mean, bf.weight, wcap.low_confidence_held ? " (held)" : "");
+      }
+      if (last_event) {
+        ImGui::Separator();
+        ImGui::Text("query at %.1f s (%.0f us)", last_event->time_s, last_event->result.elapsed_us);
+        for (std::size_t k = 0; k < last_event->result.ranking.size(); ++k) {
+          std::string row = fmt::format("{}. {:<14} {:<14} {:.3f} @{:.1f}s", k + 1, last_event->labels[k], last_event->clip_names[k],
+                                        last_event->result.ranking[k].score, last_event->result.ranking[k].offset_s);
+          if (ImGui::Selectable(row.c_str(), ch.play.clip_name == last_event->clip_names[k])) pick = int(k);
+        }
+      }
+      if (!headless) ImGui::TextDisabled("space: capture  hold L: low confidence  1-5: pick");
+      ImGui::End();
       r.draw_grid(6.0f, 0.5f, glm::vec3(std::round(centre.x), 0.0f, std::round(centre.z)));
       r.draw_model(*handle, pose);
       if (!skeleton_frames.empty()) {

@@ -11,6 +11,11 @@
 
 #include <stb_image_write.h>
 
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_vulkan.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -194,9 +199,17 @@ struct Renderer::Impl {
   std::vector<LineVertex> lines;
   std::vector<DrawCall> draws;
   FrameStats stats;
+  // UI overlay
+  bool ui = false, ui_glfw = false, ui_frame = false;
+  vk::Unique<VkDescriptorPool> ui_pool;
 
   ~Impl() {
     if (core.device) vkDeviceWaitIdle(core.device);
+    if (ui) {
+      ImGui_ImplVulkan_Shutdown();
+      if (ui_glfw) ImGui_ImplGlfw_Shutdown();
+      ImGui::DestroyContext();
+    }
   }
 
   VkDevice dev() const { return core.device; }
@@ -1041,6 +1054,11 @@ core::Status Renderer::end_frame() {
     vkCmdBindVertexBuffers(cmd, 0, 1, &lb, &off);
     vkCmdDraw(cmd, std::uint32_t(I.lines.size()), 1, 0, 0);
   }
+  if (I.ui && I.ui_frame) {
+    ImGui::Render();
+    ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd);
+    I.ui_frame = false;
+  }
   vkCmdEndRenderPass(cmd);
   if (!I.core.surface) {
     VkBufferImageCopy c{};
@@ -1108,6 +1126,59 @@ core::Result<RgbaImage> Renderer::read_pixels() {
   img.pixels.resize(std::size_t(img.width) * img.height * 4);
   std::memcpy(img.pixels.data(), s.readback.mapped, img.pixels.size());
   return img;
+}
+
+core::Status Renderer::enable_ui(platform::GlfwSurface* window) {
+  auto& I = *impl_;
+  if (I.ui) return {};
+  std::array<VkDescriptorPoolSize, 1> sizes = {VkDescriptorPoolSize{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 16}};
+  auto dpi = vk::make<VkDescriptorPoolCreateInfo>(VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO);
+  dpi.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
+  dpi.maxSets = 16;
+  dpi.poolSizeCount = 1;
+  dpi.pPoolSizes = sizes.data();
+  VkDescriptorPool dp;
+  ENGINE_VK_CHECK(vkCreateDescriptorPool(I.dev(), &dpi, nullptr, &dp));
+  I.ui_pool = own(I.dev(), dp, vkDestroyDescriptorPool);
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::StyleColorsDark();
+  ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini written into the working folder
+  if (window) {
+    if (!ImGui_ImplGlfw_InitForVulkan(static_cast<GLFWwindow*>(window->native_handle()), true))
+      return fail(ErrorCode::device_error, "ImGui GLFW backend failed to initialise");
+    I.ui_glfw = true;
+  }
+  ImGui_ImplVulkan_InitInfo info{};
+  info.Instance = I.core.instance;
+  info.PhysicalDevice = I.physical;
+  info.Device = I.dev();
+  info.QueueFamily = I.queue_family;
+  info.Queue = I.queue;
+  info.DescriptorPool = I.ui_pool;
+  info.MinImageCount = 2;
+  info.ImageCount = std::max<std::uint32_t>(2, std::uint32_t(std::max(I.swap_images.size(), I.slots.size())));
+  info.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
+  if (!ImGui_ImplVulkan_Init(&info, I.render_pass)) return fail(ErrorCode::device_error, "ImGui Vulkan backend failed to initialise");
+  I.one_shot([](VkCommandBuffer cmd) { ImGui_ImplVulkan_CreateFontsTexture(cmd); });
+  ImGui_ImplVulkan_DestroyFontUploadObjects();
+  I.ui = true;
+  return {};
+}
+
+void Renderer::ui_new_frame(float dt_s) {
+  auto& I = *impl_;
+  if (!I.ui) return;
+  ImGui_ImplVulkan_NewFrame();
+  if (I.ui_glfw) {
+    ImGui_ImplGlfw_NewFrame();
+  } else {
+    auto& io = ImGui::GetIO();
+    io.DisplaySize = ImVec2(float(I.extent.width), float(I.extent.height));
+    io.DeltaTime = dt_s > 0 ? dt_s : 1.0f / 60.0f;
+  }
+  ImGui::NewFrame();
+  I.ui_frame = true;
 }
 
 std::string Renderer::device_name() const { return impl_->props.deviceName; }

@@ -60,6 +60,8 @@ class GlfwSurface final : public Surface {
   /// Key state by GLFW key code (e.g. 32 = space), for samples.
   bool key_down(int glfw_key) const;
   void request_close();
+  /// The GLFWwindow*, for integrations that need it (the UI overlay); opaque here.
+  void* native_handle() const { return window_; }
 
  private:
   GlfwSurface() = default;

@@ -99,6 +99,12 @@ class Renderer {
   /// Headless: waits for the last submitted frame and returns its pixels.
   core::Result<RgbaImage> read_pixels();
 
+  /// A Dear ImGui overlay drawn on top of each frame. With a GLFW surface it takes the window's
+  /// input; headless it draws at the image size (so panels show in the written frames). After
+  /// ui_new_frame() the app calls ImGui:: functions (include <imgui.h>); end_frame draws them.
+  core::Status enable_ui(platform::GlfwSurface* window);
+  void ui_new_frame(float dt_s);
+
   std::string device_name() const;
   std::uint32_t validation_messages() const;
   const FrameStats& stats() const;
