@@ -87,12 +87,9 @@ core::Status start_clip(Character& c, const ms::MotionIndex& index, std::uint32_
   const auto& ic = index.clips[clip_id];
   auto it = c.clips.find(ic.name);
   if (it == c.clips.end()) {
-    auto loaded = assets::motion_load(ic.path);
+    auto loaded = ms::load_index_clip(ic);
     if (!loaded) return core::unexpected(loaded.error());
-    const anim::Clip* src = nullptr;
-    for (const auto& cl : *loaded)
-      if (ic.name.size() >= cl.name.size() && ic.name.compare(ic.name.size() - cl.name.size(), cl.name.size(), cl.name) == 0) src = &cl;
-    if (!src) src = &loaded->front();
+    const anim::Clip* src = &*loaded;
     anim::RetargetOptions o;
     o.fps = 30.0;
     auto rt = anim::retarget_clip(c.retargeter, *src, o);

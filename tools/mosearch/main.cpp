@@ -182,11 +182,9 @@ int cmd_export(const ExportArgs& a) {
   for (const auto& c : index->clips)
     if (c.name == a.clip) ic = &c;
   if (!ic) return fail(engine::core::Error{engine::core::ErrorCode::not_found, a.index + ": no clip named '" + a.clip + "'"});
-  auto clips = engine::assets::motion_load(ic->path);
-  if (!clips) return fail(clips.error());
-  const engine::anim::Clip* src = &clips->front();
-  for (const auto& c : *clips)
-    if (ic->name.size() >= c.name.size() && ic->name.compare(ic->name.size() - c.name.size(), c.name.size(), c.name) == 0) src = &c;
+  auto loaded = motion_search::load_index_clip(*ic);
+  if (!loaded) return fail(loaded.error());
+  const engine::anim::Clip* src = &*loaded;
   double len = a.length_s > 0 ? a.length_s : src->duration_s() - a.offset_s;
   if (a.offset_s < 0 || a.offset_s >= src->duration_s() || len <= 0)
     return fail(engine::core::Error{engine::core::ErrorCode::invalid_argument,

@@ -235,6 +235,15 @@ struct Renderer::Impl {
     return std::uint32_t(t);
   }
 
+  vk::Unique<VkDeviceMemory> allocate(const VkMemoryRequirements& req, vk::MemoryDomain domain) {
+    auto ai = vk::make<VkMemoryAllocateInfo>(VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO);
+    ai.allocationSize = req.size;
+    ai.memoryTypeIndex = memory_type(req.memoryTypeBits, domain);
+    VkDeviceMemory mem;
+    ENGINE_VK_CHECK(vkAllocateMemory(dev(), &ai, nullptr, &mem));
+    return own(dev(), mem, vkFreeMemory);
+  }
+
   vk::Buffer create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, vk::MemoryDomain domain) {
     vk::Buffer b;
     auto bi = vk::make<VkBufferCreateInfo>(VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO);
@@ -246,15 +255,10 @@ struct Renderer::Impl {
     b.buffer = own(dev(), buf, vkDestroyBuffer);
     VkMemoryRequirements req;
     vkGetBufferMemoryRequirements(dev(), buf, &req);
-    auto ai = vk::make<VkMemoryAllocateInfo>(VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO);
-    ai.allocationSize = req.size;
-    ai.memoryTypeIndex = memory_type(req.memoryTypeBits, domain);
-    VkDeviceMemory mem;
-    ENGINE_VK_CHECK(vkAllocateMemory(dev(), &ai, nullptr, &mem));
-    b.memory = own(dev(), mem, vkFreeMemory);
-    ENGINE_VK_CHECK(vkBindBufferMemory(dev(), buf, mem, 0));
+    b.memory = allocate(req, domain);
+    ENGINE_VK_CHECK(vkBindBufferMemory(dev(), buf, b.memory, 0));
     b.size = bi.size;
-    if (domain != vk::MemoryDomain::device) ENGINE_VK_CHECK(vkMapMemory(dev(), mem, 0, VK_WHOLE_SIZE, 0, &b.mapped));
+    if (domain != vk::MemoryDomain::device) ENGINE_VK_CHECK(vkMapMemory(dev(), b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
     return b;
   }
 
@@ -275,13 +279,8 @@ struct Renderer::Impl {
     im.image = own(dev(), img, vkDestroyImage);
     VkMemoryRequirements req;
     vkGetImageMemoryRequirements(dev(), img, &req);
-    auto ai = vk::make<VkMemoryAllocateInfo>(VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO);
-    ai.allocationSize = req.size;
-    ai.memoryTypeIndex = memory_type(req.memoryTypeBits, vk::MemoryDomain::device);
-    VkDeviceMemory mem;
-    ENGINE_VK_CHECK(vkAllocateMemory(dev(), &ai, nullptr, &mem));
-    im.memory = own(dev(), mem, vkFreeMemory);
-    ENGINE_VK_CHECK(vkBindImageMemory(dev(), img, mem, 0));
+    im.memory = allocate(req, vk::MemoryDomain::device);
+    ENGINE_VK_CHECK(vkBindImageMemory(dev(), img, im.memory, 0));
     auto vi = vk::make<VkImageViewCreateInfo>(VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO);
     vi.image = img;
     vi.viewType = VK_IMAGE_VIEW_TYPE_2D;

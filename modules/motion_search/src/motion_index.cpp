@@ -531,3 +531,19 @@ engine::core::Result<std::vector<ClipSource>> load_clip_sources(const std::vecto
 }
 
 }  // namespace motion_search
+
+namespace motion_search {
+
+engine::core::Result<engine::anim::Clip> load_index_clip(const IndexClip& ic) {
+  auto clips = engine::assets::motion_load(ic.path);
+  if (!clips) return engine::core::unexpected(clips.error());
+  // index names are "stem" for one-clip files and "stem/animation" for several
+  for (auto& c : *clips)
+    if (ic.name == c.name || (ic.name.size() > c.name.size() && ic.name.compare(ic.name.size() - c.name.size(), c.name.size(), c.name) == 0 &&
+                              ic.name[ic.name.size() - c.name.size() - 1] == '/'))
+      return std::move(c);
+  if (clips->size() == 1) return std::move(clips->front());
+  return engine::core::fail(engine::core::ErrorCode::not_found, "{}: no animation for index clip '{}'", ic.path, ic.name);
+}
+
+}  // namespace motion_search

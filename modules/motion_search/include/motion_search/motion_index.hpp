@@ -149,6 +149,10 @@ QueryResult index_rank(const MotionIndex& index, const QueryFeatures& q, const Q
 engine::core::Result<std::vector<ClipSource>> load_clip_sources(const std::vector<std::filesystem::path>& inputs,
                                                                 const std::vector<std::filesystem::path>& label_files);
 
+/// The source clip of an index entry, re-read from its file (the animation of that name for files
+/// holding several, as glTF does).
+engine::core::Result<engine::anim::Clip> load_index_clip(const IndexClip& clip);
+
 /// A label from a file name: the stem without subject/take numbers ("p3_walk" -> "walk", "02_01" -> "02_01").
 std::string label_from_file_name(const std::filesystem::path& path);
 
