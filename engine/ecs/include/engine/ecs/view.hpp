@@ -96,33 +96,32 @@ class View {
     for (std::size_t pos = 0; pos < n; ++pos) {
       Entity e = drive->slot_entity(pos);
       if (e.is_null()) continue;
-      if (!all_others<D>(e, std::index_sequence_for<Ts...>{})) continue;
-      invoke<D>(fn, e, pos, std::index_sequence_for<Ts...>{});
+      // one sparse lookup per other storage: it both tests membership and finds the component
+      std::tuple<std::remove_const_t<Ts>*...> ptrs{lookup<D, Ts>(e, pos)...};
+      if (!all_found(ptrs, std::index_sequence_for<Ts...>{})) continue;
+      invoke(fn, e, ptrs, std::index_sequence_for<Ts...>{});
     }
   }
 
-  template <std::size_t D, std::size_t... I>
-  bool all_others(Entity e, std::index_sequence<I...>) const {
-    return ((I == D || std::get<I>(storages_)->contains(e)) && ...);
-  }
-
-  template <std::size_t D, std::size_t I>
-  decltype(auto) component(Entity e, std::size_t pos) {
-    using T = std::tuple_element_t<I, std::tuple<Ts...>>;
+  template <std::size_t D, typename T>
+  std::remove_const_t<T>* lookup(Entity e, std::size_t pos) {
+    constexpr std::size_t I = index_of<std::remove_const_t<T>>();
     auto* s = std::get<I>(storages_);
-    if constexpr (I == D) {
-      return static_cast<T&>(s->slot_data(pos));
-    } else {
-      return static_cast<T&>(s->get_unchecked(e));
-    }
+    if constexpr (I == D) return &s->slot_data(pos);
+    else return s->find(e);
   }
 
-  template <std::size_t D, typename Fn, std::size_t... I>
-  void invoke(Fn& fn, Entity e, std::size_t pos, std::index_sequence<I...>) {
+  template <typename Tuple, std::size_t... I>
+  static bool all_found(const Tuple& ptrs, std::index_sequence<I...>) {
+    return ((std::get<I>(ptrs) != nullptr) && ...);
+  }
+
+  template <typename Fn, typename Tuple, std::size_t... I>
+  void invoke(Fn& fn, Entity e, const Tuple& ptrs, std::index_sequence<I...>) {
     if constexpr (std::is_invocable_v<Fn&, Entity, Ts&...>) {
-      fn(e, component<D, I>(e, pos)...);
+      fn(e, static_cast<std::tuple_element_t<I, std::tuple<Ts...>>&>(*std::get<I>(ptrs))...);
     } else {
-      fn(component<D, I>(e, pos)...);
+      fn(static_cast<std::tuple_element_t<I, std::tuple<Ts...>>&>(*std::get<I>(ptrs))...);
     }
   }
 
