@@ -118,11 +118,14 @@ set_tests_properties(Mosearch.ExportGlbAndBvh PROPERTIES PASS_REGULAR_EXPRESSION
 add_executable(test_openni engine/input/openni_test.cpp)
 target_link_libraries(test_openni PRIVATE engine::input engine_test_support GTest::gtest_main)
 engine_set_warnings(test_openni)
-add_dependencies(test_openni SynthDepth)
+add_dependencies(test_openni SynthDepth FakeNiTE2)
 add_test(NAME OpenNi.SyntheticDeviceAndRecording COMMAND test_openni --gtest_filter=OpenNi.*)
 add_test(NAME OpenNi.Unplugged COMMAND test_openni --gtest_filter=OpenNiUnplug.*)
 set_tests_properties(OpenNi.SyntheticDeviceAndRecording PROPERTIES
   ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
+add_test(NAME OpenNi.WithNiteUserTracker COMMAND test_openni --gtest_filter=OpenNiNite.*)
+set_tests_properties(OpenNi.WithNiteUserTracker PROPERTIES
+  ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib:${ENGINE_FAKE_NITE_DIR}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
 set_tests_properties(OpenNi.Unplugged PROPERTIES
   ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib;SYNTH_DEPTH_DISCONNECT_AFTER=10" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
 if(ENGINE_XVFB)

@@ -13,3 +13,9 @@ add_custom_command(TARGET SynthDepth POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:SynthDepth> ${ENGINE_OPENNI_PRIVATE}/lib/OpenNI2/Drivers/libSynthDepth.so.0
   COMMAND ${CMAKE_COMMAND} -E create_symlink ${_openni_dir}/OpenNI2/Drivers/libOniFile.so.0 ${ENGINE_OPENNI_PRIVATE}/lib/OpenNI2/Drivers/libOniFile.so.0
   VERBATIM)
+
+# A stand-in libNiTE2.so (separate folder: the other OpenNI2 tests must see no NiTE2)
+add_library(FakeNiTE2 SHARED fake_nite.cpp)
+target_link_libraries(FakeNiTE2 PRIVATE PkgConfig::OPENNI2)
+set_target_properties(FakeNiTE2 PROPERTIES OUTPUT_NAME NiTE2 LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/fake_nite)
+set(ENGINE_FAKE_NITE_DIR ${CMAKE_CURRENT_BINARY_DIR}/fake_nite CACHE INTERNAL "")

@@ -4,8 +4,11 @@
 
 #include <OpenNI.h>
 
+#include "nite_abi.hpp"
+
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <atomic>
 #include <mutex>
 
@@ -24,20 +27,48 @@ core::Status ensure_openni() {
   return {};
 }
 
-// NiTE2 is proprietary and not in Debian: look for it at run time only, and say once when absent.
-bool find_nite() {
-  static const bool found = [] {
-    void* h = dlopen("libNiTE2.so", RTLD_LAZY | RTLD_LOCAL);
-    if (!h) {
+// NiTE2 is proprietary and not in Debian: it is looked for at run time only, and its absence is
+// said once. Loaded symbols stay for the process (NiTE is initialised once, like OpenNI).
+struct Nite {
+  void* lib = nullptr;
+  nite_abi::FnInitialize initialize = nullptr;
+  nite_abi::FnInitTrackerByDevice init_tracker = nullptr;
+  nite_abi::FnShutdownTracker shutdown_tracker = nullptr;
+  nite_abi::FnStartSkeleton start_skeleton = nullptr;
+  nite_abi::FnReadFrame read_frame = nullptr;
+  nite_abi::FnReleaseFrame release_frame = nullptr;
+  bool ready = false;
+};
+
+Nite* find_nite() {
+  static Nite nite = [] {
+    Nite n;
+    n.lib = dlopen("libNiTE2.so", RTLD_NOW | RTLD_LOCAL);
+    if (!n.lib) {
       core::log_warn("no skeleton tracker: NiTE2 (libNiTE2.so) is not installed, so OpenNI2 devices give depth but no bodies; "
                      "use --stream or --simulate for body input");
-      return false;
+      return n;
     }
-    dlclose(h);
-    core::log_warn("NiTE2 found, but this build has no NiTE2 user-tracker binding yet: depth only");
-    return true;
+    auto sym = [&](const char* name) { return dlsym(n.lib, name); };
+    n.initialize = reinterpret_cast<nite_abi::FnInitialize>(sym("niteInitialize"));
+    n.init_tracker = reinterpret_cast<nite_abi::FnInitTrackerByDevice>(sym("niteInitializeUserTrackerByDevice"));
+    n.shutdown_tracker = reinterpret_cast<nite_abi::FnShutdownTracker>(sym("niteShutdownUserTracker"));
+    n.start_skeleton = reinterpret_cast<nite_abi::FnStartSkeleton>(sym("niteStartSkeletonTracking"));
+    n.read_frame = reinterpret_cast<nite_abi::FnReadFrame>(sym("niteReadUserTrackerFrame"));
+    n.release_frame = reinterpret_cast<nite_abi::FnReleaseFrame>(sym("niteUserTrackerFrameRelease"));
+    if (!n.initialize || !n.init_tracker || !n.shutdown_tracker || !n.start_skeleton || !n.read_frame || !n.release_frame) {
+      core::log_warn("libNiTE2.so lacks the user-tracker functions; depth only");
+      return n;
+    }
+    if (n.initialize() != 0) {
+      core::log_warn("NiTE2 failed to initialise; depth only");
+      return n;
+    }
+    n.ready = true;
+    core::log_info("NiTE2 user tracker loaded: bodies from the sensor");
+    return n;
   }();
-  return found;
+  return nite.ready ? &nite : nullptr;
 }
 
 class Listener : public openni::OpenNI::DeviceConnectedListener, public openni::OpenNI::DeviceDisconnectedListener {
@@ -69,8 +100,11 @@ struct OpenNiSource::Impl {
   std::uint64_t frames = 0;
   int width = 0, height = 0;
   std::uint16_t centre = 0;
-  bool nite = false;
+  Nite* nite = nullptr;
+  nite_abi::TrackerHandle tracker = nullptr;
+  std::uint64_t bodies = 0;
   ~Impl() {
+    if (tracker) nite->shutdown_tracker(tracker);
     if (listener) {
       openni::OpenNI::removeDeviceConnectedListener(listener.get());
       openni::OpenNI::removeDeviceDisconnectedListener(listener.get());
@@ -118,10 +152,14 @@ core::Result<std::unique_ptr<OpenNiSource>> OpenNiSource::open(const std::string
   openni::OpenNI::addDeviceConnectedListener(impl->listener.get());
   openni::OpenNI::addDeviceDisconnectedListener(impl->listener.get());
   impl->nite = find_nite();
+  if (impl->nite && impl->nite->init_tracker(impl->device._getHandle(), &impl->tracker) != 0) {
+    core::log_warn("NiTE2 could not start a user tracker on {}; depth only", impl->uri);
+    impl->tracker = nullptr;
+  }
   return std::unique_ptr<OpenNiSource>(new OpenNiSource(std::move(impl)));
 }
 
-core::Result<std::size_t> OpenNiSource::poll(double, std::vector<anim::BodyFrame>&) {
+core::Result<std::size_t> OpenNiSource::poll(double now_s, std::vector<anim::BodyFrame>& out) {
   auto& I = *impl_;
   if (!I.listener->connected) return core::fail(core::ErrorCode::device_error, "OpenNI2 device {} disconnected", I.uri);
   if (I.ended) return std::size_t(0);
@@ -146,7 +184,28 @@ core::Result<std::size_t> OpenNiSource::poll(double, std::vector<anim::BodyFrame
     if (px && I.width > 0 && I.height > 0)
       I.centre = px[(I.height / 2) * (f.getStrideInBytes() / int(sizeof(openni::DepthPixel))) + I.width / 2];
   }
-  return std::size_t(0);  // depth only: bodies need NiTE2
+  if (!I.tracker) return std::size_t(0);  // depth only: bodies need NiTE2
+  // bodies: the first tracked user of the latest user-tracker frame, in metres
+  nite_abi::UserTrackerFrame* frame = nullptr;
+  if (I.nite->read_frame(I.tracker, &frame) != 0 || !frame) return std::size_t(0);
+  std::size_t n = 0;
+  for (int u = 0; u < frame->user_count; ++u) {
+    const auto& user = frame->users[u];
+    if (user.state & nite_abi::kUserNew) I.nite->start_skeleton(I.tracker, user.id);
+    if (n > 0 || user.skeleton.state != nite_abi::kSkeletonTracked) continue;
+    anim::BodyFrame b;
+    b.time_s = now_s;
+    for (int j = 0; j < nite_abi::kJointCount; ++j) {
+      const auto& sj = user.skeleton.joints[j];
+      b.positions[std::size_t(j)] = glm::vec3(sj.position.x, sj.position.y, sj.position.z) * 0.001f;
+      b.confidence[std::size_t(j)] = std::clamp(sj.position_confidence, 0.0f, 1.0f);
+    }
+    out.push_back(b);
+    ++n;
+    ++I.bodies;
+  }
+  I.nite->release_frame(I.tracker, frame);
+  return n;
 }
 
 bool OpenNiSource::connected() const { return impl_->listener->connected; }
@@ -156,6 +215,6 @@ std::uint64_t OpenNiSource::depth_frames() const { return impl_->frames; }
 int OpenNiSource::depth_width() const { return impl_->width; }
 int OpenNiSource::depth_height() const { return impl_->height; }
 std::uint16_t OpenNiSource::last_centre_depth_mm() const { return impl_->centre; }
-bool OpenNiSource::has_skeleton_tracker() const { return impl_->nite; }
+bool OpenNiSource::has_skeleton_tracker() const { return impl_->tracker != nullptr; }
 
 }  // namespace engine::input

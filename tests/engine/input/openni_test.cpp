@@ -83,3 +83,19 @@ TEST(OpenNiUnplug, DisconnectIsReportedAndPollFails) {
   EXPECT_FALSE((*src)->connected());
   EXPECT_GE((*src)->depth_frames(), 1u);
 }
+
+TEST(OpenNiNite, BodiesFromTheUserTrackerWhenNiteIsInstalled) {
+  // run with a libNiTE2.so on the library path (CI: the test stand-in in tests/openni_synth)
+  auto src = input::OpenNiSource::open("synth://depth");
+  ASSERT_TRUE(src) << src.error().message;
+  ASSERT_TRUE((*src)->has_skeleton_tracker());
+  std::vector<anim::BodyFrame> out;
+  for (int k = 0; k < 5; ++k) ASSERT_TRUE((*src)->poll(double(k) / 30.0, out));
+  ASSERT_GE(out.size(), 3u);  // the first frame only starts tracking
+  const auto& b = out.back();
+  EXPECT_NEAR(b[anim::BodyJoint::head].y, 0.7f, 1e-5f);  // millimetres became metres
+  EXPECT_NEAR(b[anim::BodyJoint::torso].z, 2.5f, 1e-5f);
+  EXPECT_FLOAT_EQ(b.conf(anim::BodyJoint::left_hand), 0.5f);
+  EXPECT_LT(b[anim::BodyJoint::left_shoulder].x, b[anim::BodyJoint::right_shoulder].x);
+  EXPECT_NE(out[out.size() - 2][anim::BodyJoint::right_hand].x, b[anim::BodyJoint::right_hand].x);  // waving
+}
