@@ -107,8 +107,9 @@ engine_add_test(NAME test_kinect_retrieval
   DEPS motion_search::motion_search nlohmann_json::nlohmann_json
   LABELS "gpu;slow"
   TIMEOUT 300)
-target_compile_definitions(test_kinect_retrieval PRIVATE ENGINE_KINECT_RETRIEVAL="$<TARGET_FILE:kinect_retrieval>")
-add_dependencies(test_kinect_retrieval kinect_retrieval)
+target_compile_definitions(test_kinect_retrieval PRIVATE ENGINE_KINECT_RETRIEVAL="$<TARGET_FILE:kinect_retrieval>"
+                                                    ENGINE_MOSEARCH="$<TARGET_FILE:mosearch>")
+add_dependencies(test_kinect_retrieval kinect_retrieval mosearch)
 
 add_test(NAME Mosearch.ExportGlbAndBvh
   COMMAND sh -c "$<TARGET_FILE:mosearch> index ${PROJECT_SOURCE_DIR}/assets/motion/clips --out ${CMAKE_CURRENT_BINARY_DIR}/export.idx --trees 8 && $<TARGET_FILE:mosearch> export --index ${CMAKE_CURRENT_BINARY_DIR}/export.idx --clip p2_kick --offset-s 0.5 --length-s 2 --character ${PROJECT_SOURCE_DIR}/assets/characters/humanoid.glb --out ${CMAKE_CURRENT_BINARY_DIR}/kick.glb && $<TARGET_FILE:mosearch> export --index ${CMAKE_CURRENT_BINARY_DIR}/export.idx --clip p2_kick --character ${PROJECT_SOURCE_DIR}/assets/characters/humanoid.glb --out ${CMAKE_CURRENT_BINARY_DIR}/kick.bvh && $<TARGET_FILE:mosearch> inspect ${CMAKE_CURRENT_BINARY_DIR}/kick.glb && $<TARGET_FILE:mosearch> inspect ${CMAKE_CURRENT_BINARY_DIR}/kick.bvh")

@@ -12,6 +12,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <fmt/core.h>
+
 #include <cstdlib>
 
 using namespace engine;
@@ -48,6 +50,19 @@ TEST(KinectRetrievalDemo, HeadlessRunRetrievesAndMatchesStandaloneQueries) {
     }
   }
   EXPECT_GE(correct, int(j["queries"].size()) - 1);
+  // and the standalone command line on the first query's window agrees too
+  const auto& q0 = j["queries"][0];
+  std::string qcmd = std::string(ENGINE_MOSEARCH) + " query --index " + (out / "embedded.idx").string() + " " +
+                     q0["stream"].get<std::string>() + " --start-s " + fmt::format("{:.6f}", q0["window"]["start_s"].get<double>()) +
+                     " --json > " + (out.parent_path() / "q.json").string();
+  ASSERT_EQ(std::system(qcmd.c_str()), 0);
+  auto cli = nlohmann::json::parse(core::read_file(out.parent_path() / "q.json").value());
+  ASSERT_EQ(cli["results"].size(), q0["results"].size());
+  for (std::size_t k = 0; k < cli["results"].size(); ++k) {
+    EXPECT_EQ(cli["results"][k]["clip"], q0["results"][k]["clip"]);
+    EXPECT_NEAR(cli["results"][k]["score"].get<double>(), q0["results"][k]["score"].get<double>(), 1e-9);
+    EXPECT_NEAR(cli["results"][k]["offset_s"].get<double>(), q0["results"][k]["offset_s"].get<double>(), 1e-6);
+  }
   // rendered frames change over time
   auto a = core::read_file(out / "frame_00000.png"), b = core::read_file(out / "frame_00100.png");
   ASSERT_TRUE(a && b);
