@@ -732,6 +732,21 @@ struct Renderer::Impl {
     }
   }
 
+  // A colour + depth framebuffer of the render pass at the current extent.
+  vk::Unique<VkFramebuffer> framebuffer(VkImageView color, VkImageView depth) {
+    std::array<VkImageView, 2> views = {color, depth};
+    auto fi = vk::make<VkFramebufferCreateInfo>(VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO);
+    fi.renderPass = render_pass;
+    fi.attachmentCount = 2;
+    fi.pAttachments = views.data();
+    fi.width = extent.width;
+    fi.height = extent.height;
+    fi.layers = 1;
+    VkFramebuffer fb;
+    ENGINE_VK_CHECK(vkCreateFramebuffer(dev(), &fi, nullptr, &fb));
+    return own(dev(), fb, vkDestroyFramebuffer);
+  }
+
   void init_headless_targets() {
     auto e = surface->extent();
     extent = {std::max(1u, e.width), std::max(1u, e.height)};
@@ -739,17 +754,7 @@ struct Renderer::Impl {
       s.color = create_image(extent, color_format, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
                              VK_IMAGE_ASPECT_COLOR_BIT);
       s.depth = create_image(extent, depth_format, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, VK_IMAGE_ASPECT_DEPTH_BIT);
-      std::array<VkImageView, 2> views = {s.color.view.get(), s.depth.view.get()};
-      auto fi = vk::make<VkFramebufferCreateInfo>(VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO);
-      fi.renderPass = render_pass;
-      fi.attachmentCount = 2;
-      fi.pAttachments = views.data();
-      fi.width = extent.width;
-      fi.height = extent.height;
-      fi.layers = 1;
-      VkFramebuffer fb;
-      ENGINE_VK_CHECK(vkCreateFramebuffer(dev(), &fi, nullptr, &fb));
-      s.framebuffer = own(dev(), fb, vkDestroyFramebuffer);
+      s.framebuffer = framebuffer(s.color.view, s.depth.view);
       s.readback = create_buffer(VkDeviceSize(extent.width) * extent.height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                  vk::MemoryDomain::readback);
     }
@@ -798,17 +803,7 @@ struct Renderer::Impl {
       VkImageView v;
       ENGINE_VK_CHECK(vkCreateImageView(dev(), &vi, nullptr, &v));
       swap_views.push_back(own(dev(), v, vkDestroyImageView));
-      std::array<VkImageView, 2> views = {v, swap_depth.view.get()};
-      auto fi = vk::make<VkFramebufferCreateInfo>(VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO);
-      fi.renderPass = render_pass;
-      fi.attachmentCount = 2;
-      fi.pAttachments = views.data();
-      fi.width = extent.width;
-      fi.height = extent.height;
-      fi.layers = 1;
-      VkFramebuffer fb;
-      ENGINE_VK_CHECK(vkCreateFramebuffer(dev(), &fi, nullptr, &fb));
-      swap_framebuffers.push_back(own(dev(), fb, vkDestroyFramebuffer));
+      swap_framebuffers.push_back(framebuffer(v, swap_depth.view));
       auto sci = vk::make<VkSemaphoreCreateInfo>(VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO);
       VkSemaphore sem;
       ENGINE_VK_CHECK(vkCreateSemaphore(dev(), &sci, nullptr, &sem));
