@@ -129,7 +129,10 @@ void advance(Character& c, double dt) {
     auto end_body = body_of(c, c.pose);
     c.play.time_s = 0.0;
     auto start_body = body_of(c, anim::clip_sample(*c.play.clip, 0.0));
-    glm::vec3 a = 0.5f * (start_body[9] + start_body[10]), b = 0.5f * (end_body[9] + end_body[10]);
+    auto hip_centre = [](const std::array<glm::vec3, anim::kBodyJoints>& body) {
+      return 0.5f * (body[std::size_t(anim::BodyJoint::left_hip)] + body[std::size_t(anim::BodyJoint::right_hip)]);
+    };
+    glm::vec3 a = hip_centre(start_body), b = hip_centre(end_body);
     c.play.rebase_rot = glm::angleAxis(anim::body_heading(end_body) - anim::body_heading(start_body), glm::vec3(0, 1, 0));
     glm::vec3 m = c.play.rebase_rot * a;
     c.play.rebase_pos = glm::vec3(b.x - m.x, 0.0f, b.z - m.z);
@@ -503,17 +506,15 @@ int main(int argc, char** argv) {
       std::size_t first = sheet_rows.size() - rows;
       for (std::size_t ri = 0; ri < rows; ++ri)
         for (std::size_t ci = 0; ci < cols && ci < sheet_rows[first + ri].size(); ++ci) {
-          Character tile;
-          tile.model = ch.model;
-          tile.skeleton = ch.skeleton;
-          tile.retargeter = ch.retargeter;
-          tile.clips = ch.clips;
-          if (!start_clip(tile, *index, sheet_rows[first + ri][ci], sheet_offsets[first + ri][ci])) continue;
-          tile.pose = sample_rebased(tile.play, tile.play.time_s);
-          tile.has_pose = true;
-          auto tp = character_matrices(tile);
+          // the run is over: the character (and its cache of retargeted clips) poses for each tile,
+          // at the origin, without blending from the previous tile
+          ch.has_pose = false;
+          if (!start_clip(ch, *index, sheet_rows[first + ri][ci], sheet_offsets[first + ri][ci])) continue;
+          ch.pose = sample_rebased(ch.play, ch.play.time_s);
+          ch.has_pose = true;
+          auto tp = character_matrices(ch);
           glm::vec3 lo, hi;
-          assets::model_bounds(tile.model, tp.node_globals, lo, hi);
+          assets::model_bounds(ch.model, tp.node_globals, lo, hi);
           (void)(*tr)->begin_frame(render::Camera::frame_box(lo, hi, float(tw) / float(th)));
           (*tr)->draw_grid(1.5f, 0.5f, glm::vec3(0.5f * (lo.x + hi.x), 0.0f, 0.5f * (lo.z + hi.z)));
           (*tr)->draw_model(th_handle, tp);
@@ -521,7 +522,6 @@ int main(int argc, char** argv) {
           auto img = (*tr)->read_pixels().value();
           for (std::uint32_t y = 0; y < th; ++y)
             std::memcpy(&sheet.pixels[((ri * th + y) * sheet.width + ci * tw) * 4], &img.pixels[std::size_t(y) * tw * 4], tw * 4);
-          ch.clips.insert(tile.clips.begin(), tile.clips.end());
         }
       if (auto s = render::write_png(std::filesystem::path(out_dir) / "contact_sheet.png", sheet); !s) return die(s.error().message);
       std::printf("wrote %s/contact_sheet.png\n", out_dir.c_str());

@@ -7,14 +7,7 @@ namespace engine::test {
 
 std::filesystem::path source_dir() { return ENGINE_TEST_SOURCE_DIR; }
 
-std::filesystem::path data_dir() {
-  std::error_code ec;
-  if (const char* env = std::getenv("ENGINE_DATA_DIR"); env && *env)
-    return std::filesystem::is_directory(env, ec) ? std::filesystem::path(env) : std::filesystem::path();
-  std::filesystem::path configured = ENGINE_TEST_DATA_DIR;
-  return std::filesystem::is_directory(configured, ec) ? std::filesystem::weakly_canonical(configured, ec)
-                                                       : std::filesystem::path();
-}
+std::filesystem::path data_dir() { return core::shared_data_dir(ENGINE_TEST_DATA_DIR); }
 
 std::filesystem::path temp_dir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();

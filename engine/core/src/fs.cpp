@@ -46,16 +46,10 @@ Status write_file_atomic(const std::filesystem::path& path, std::string_view byt
   return {};
 }
 
-std::filesystem::path shared_data_dir() {
+std::filesystem::path shared_data_dir(const std::filesystem::path& fallback) {
   std::error_code ec;
-  for (const char* var : {"ENGINE_DATA_DIR", "ENGINE_DEFAULT_DATA_DIR"}) {
-    if (const char* env = std::getenv(var); env && *env) {
-      std::filesystem::path p(env);
-      if (std::filesystem::is_directory(p, ec)) return std::filesystem::weakly_canonical(p, ec);
-      if (std::string(var) == "ENGINE_DATA_DIR") return {};  // explicit override that does not exist
-    }
-  }
-  std::filesystem::path p = "../shared/data";
+  std::filesystem::path p = fallback;
+  if (const char* env = std::getenv("ENGINE_DATA_DIR"); env && *env) p = env;
   if (std::filesystem::is_directory(p, ec)) return std::filesystem::weakly_canonical(p, ec);
   return {};
 }

@@ -262,6 +262,17 @@ struct Renderer::Impl {
     return b;
   }
 
+  vk::Unique<VkImageView> image_view(VkImage image, VkFormat format, VkImageAspectFlags aspect) {
+    auto vi = vk::make<VkImageViewCreateInfo>(VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO);
+    vi.image = image;
+    vi.viewType = VK_IMAGE_VIEW_TYPE_2D;
+    vi.format = format;
+    vi.subresourceRange = {aspect, 0, 1, 0, 1};
+    VkImageView view;
+    ENGINE_VK_CHECK(vkCreateImageView(dev(), &vi, nullptr, &view));
+    return own(dev(), view, vkDestroyImageView);
+  }
+
   vk::Image create_image(VkExtent2D ext, VkFormat format, VkImageUsageFlags usage, VkImageAspectFlags aspect) {
     vk::Image im;
     auto ii = vk::make<VkImageCreateInfo>(VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO);
@@ -281,14 +292,7 @@ struct Renderer::Impl {
     vkGetImageMemoryRequirements(dev(), img, &req);
     im.memory = allocate(req, vk::MemoryDomain::device);
     ENGINE_VK_CHECK(vkBindImageMemory(dev(), img, im.memory, 0));
-    auto vi = vk::make<VkImageViewCreateInfo>(VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO);
-    vi.image = img;
-    vi.viewType = VK_IMAGE_VIEW_TYPE_2D;
-    vi.format = format;
-    vi.subresourceRange = {aspect, 0, 1, 0, 1};
-    VkImageView view;
-    ENGINE_VK_CHECK(vkCreateImageView(dev(), &vi, nullptr, &view));
-    im.view = own(dev(), view, vkDestroyImageView);
+    im.view = image_view(img, format, aspect);
     im.format = format;
     im.extent = ext;
     return im;
@@ -795,15 +799,8 @@ struct Renderer::Impl {
     vkGetSwapchainImagesKHR(dev(), sc, &n, swap_images.data());
     swap_depth = create_image(extent, depth_format, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, VK_IMAGE_ASPECT_DEPTH_BIT);
     for (VkImage img : swap_images) {
-      auto vi = vk::make<VkImageViewCreateInfo>(VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO);
-      vi.image = img;
-      vi.viewType = VK_IMAGE_VIEW_TYPE_2D;
-      vi.format = color_format;
-      vi.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-      VkImageView v;
-      ENGINE_VK_CHECK(vkCreateImageView(dev(), &vi, nullptr, &v));
-      swap_views.push_back(own(dev(), v, vkDestroyImageView));
-      swap_framebuffers.push_back(framebuffer(v, swap_depth.view));
+      swap_views.push_back(image_view(img, color_format, VK_IMAGE_ASPECT_COLOR_BIT));
+      swap_framebuffers.push_back(framebuffer(swap_views.back(), swap_depth.view));
       auto sci = vk::make<VkSemaphoreCreateInfo>(VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO);
       VkSemaphore sem;
       ENGINE_VK_CHECK(vkCreateSemaphore(dev(), &sci, nullptr, &sem));
