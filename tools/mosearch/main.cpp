@@ -19,6 +19,7 @@
 #include <engine/core/log.hpp>
 #include <engine/core/time.hpp>
 #include <motion_search/eval.hpp>
+#include <motion_search/eval_real.hpp>
 #include <motion_search/motion_index.hpp>
 
 #include <unistd.h>
@@ -228,8 +229,9 @@ struct IndexArgs {
   int sensor_copies = 1;
 };
 
-void add_index_options(CLI::App* cmd, IndexArgs& a) {
-  cmd->add_option("FILE_OR_DIR", a.inputs, "motion files or folders (bvh, gltf, glb, DeepMimic)")->required();
+void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true) {
+  auto* in = cmd->add_option("FILE_OR_DIR", a.inputs, "motion files or folders (bvh, gltf, glb, DeepMimic)");
+  if (inputs_required) in->required();
   cmd->add_option("--labels", a.labels, "labels.csv (columns file,class[,subject]); repeatable");
   cmd->add_option("--window-s", a.window_s, "capture length T in seconds");
   cmd->add_option("--alpha", a.alpha, "windows per T of clip (eq. 2)");
@@ -394,8 +396,55 @@ int cmd_features(const std::string& index_path, const std::string& out) {
   return 0;
 }
 
+struct EvalArgs {
+  std::string protocol = "loso";
+  std::string data_dir;
+  std::string split = "test";
+  bool steps = false;
+};
+
+int cmd_eval_real(IndexArgs a, const EvalArgs& e) {
+  auto settings = settings_from(a);
+  if (!settings) return fail(settings.error());
+  auto split = motion_search::real_split_parse(e.split);
+  if (!split) return fail(Error{engine::core::ErrorCode::invalid_argument, "--split: '" + e.split + "' is not validation, test or all"});
+  std::filesystem::path data = e.data_dir.empty() ? engine::core::shared_data_dir() : std::filesystem::path(e.data_dir);
+  if (a.inputs.empty())
+    for (const auto& f : motion_search::real_mocap_folders(data)) a.inputs.push_back(f.string());
+  if (a.inputs.empty())
+    return fail(Error{engine::core::ErrorCode::not_found, data.string() + ": no mocap folders (cmu_bvh_mb, ...); give --data or FILE_OR_DIR"});
+  auto sources = sources_from(a);
+  if (!sources) return fail(sources.error());
+  std::size_t skipped = 0;
+  auto windows = motion_search::real_windows_load(data, settings->window_s, *split, &skipped);
+  if (!windows) return fail(windows.error());
+  std::vector<motion_search::RealEvalConfig> configs;
+  if (e.steps) {
+    configs = motion_search::real_eval_steps();
+    for (auto& c : configs) c.settings.forest.threads = settings->forest.threads, c.settings.window_s = settings->window_s;
+  } else {
+    motion_search::RealEvalConfig c;
+    c.name = "these settings";
+    c.settings = *settings;
+    configs.push_back(c);
+  }
+  double t0 = engine::core::monotonic_seconds();
+  auto report = motion_search::evaluate_real(*sources, *windows, configs,
+                                             [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
+  if (!report) return fail(report.error());
+  report->split = std::string(motion_search::real_split_name(*split));
+  report->skipped_files = skipped;
+  std::printf("%s", report->table().c_str());
+  std::printf("(%zu database clips, %zu real windows, %.1f s)\n", sources->size(), windows->size(),
+              engine::core::monotonic_seconds() - t0);
+  return 0;
+}
+
 int cmd_eval(const IndexArgs& a, int queries_per_clip, const std::vector<std::string>& streams, bool no_dtw,
-             const std::string& missing_part) {
+             const std::string& missing_part, const EvalArgs& e) {
+  if (e.protocol == "real") return cmd_eval_real(a, e);
+  if (a.inputs.empty())
+    return fail(Error{engine::core::ErrorCode::invalid_argument, "eval: FILE_OR_DIR is required for --protocol loso"});
   auto settings = settings_from(a);
   if (!settings) return fail(settings.error());
   auto sources = sources_from(a);
@@ -478,7 +527,14 @@ int main(int argc, char** argv) {
   bool no_dtw = false;
   std::string missing_part = "right_arm";
   auto* eval_cmd = app.add_subcommand("eval", "leave-one-subject-out top-1/top-5 against unweighted, kNN and DTW");
-  add_index_options(eval_cmd, eval_args);
+  add_index_options(eval_cmd, eval_args, false);
+  EvalArgs eargs;
+  eval_cmd->add_option("--protocol", eargs.protocol,
+                       "loso: leave one mocap subject out (simulated queries); real: real Kinect recordings")
+      ->check(CLI::IsMember({"loso", "real"}));
+  eval_cmd->add_option("--data", eargs.data_dir, "real data folder (default: ../shared/data or ENGINE_DATA_DIR)");
+  eval_cmd->add_option("--split", eargs.split, "real protocol: validation, test or all subjects");
+  eval_cmd->add_flag("--steps", eargs.steps, "real protocol: the table from the paper's configuration to the default");
   eval_cmd->add_option("--queries-per-clip", queries_per_clip, "query windows per held-out clip");
   eval_cmd->add_option("--streams", eval_streams, "labelled real sensor streams to query as well");
   eval_cmd->add_flag("--no-dtw", no_dtw, "skip the (slow) DTW baseline");
@@ -505,6 +561,6 @@ int main(int argc, char** argv) {
   if (*query_cmd) return cmd_query(qa);
   if (*features_cmd) return cmd_features(feat_index, feat_out);
   if (*export_cmd) return cmd_export(ea);
-  if (*eval_cmd) return cmd_eval(eval_args, queries_per_clip, eval_streams, no_dtw, missing_part);
+  if (*eval_cmd) return cmd_eval(eval_args, queries_per_clip, eval_streams, no_dtw, missing_part, eargs);
   return 2;
 }

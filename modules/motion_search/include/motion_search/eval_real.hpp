@@ -1,0 +1,86 @@
+#pragma once
+// The real-sensor protocol: windows of real Kinect recordings of people (UTKinect-Action3D, MSR
+// Action3D, MSRC-12) whose action exists in the mocap database, queried against an index of the
+// real mocap. Action labels of the recordings are used here only to grade answers.
+//
+// Windows (one per labelled action instance, at most T long, centred on the instance):
+//  - UTKinect: each labelled segment (its start/end frames from labels.csv).
+//  - MSR Action3D: each sequence (one action each, about 3 s at 15 fps).
+//  - MSRC-12: each gesture tag (the moment the gesture is complete, one per repetition): the
+//    window that ends 0.4 s after the tag.
+// Split: per dataset, subjects sorted by id; the 1st, 3rd, 5th... are the validation split
+// (settings may be chosen on them), the others the test split (reported, never tuned on).
+
+#include <motion_search/motion_index.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace motion_search {
+
+enum class RealSplit : std::uint8_t { validation, test, all };
+std::string_view real_split_name(RealSplit s);
+std::optional<RealSplit> real_split_parse(std::string_view s);
+
+struct RealWindow {
+  std::string dataset;  ///< utkinect, msr3d, msrc12
+  std::string subject;
+  std::string label;
+  std::string file;
+  std::vector<BodyFrame> frames;  ///< the recording's frames around the window
+  double start_s = 0;             ///< window start (stream time)
+};
+
+/// The real mocap folders of `data_dir` that form the database (those present).
+std::vector<std::filesystem::path> real_mocap_folders(const std::filesystem::path& data_dir);
+
+/// Labelled windows of the three Kinect datasets under data_dir in the given split. Recordings
+/// that cannot be read (MSR's all-zero file) are skipped and counted in `skipped`.
+engine::core::Result<std::vector<RealWindow>> real_windows_load(const std::filesystem::path& data_dir, double window_s,
+                                                                RealSplit split, std::size_t* skipped = nullptr);
+
+/// One row of the table: how the index is built and how it is queried.
+struct RealEvalConfig {
+  std::string name;
+  IndexSettings settings;
+  QueryOptions query;
+};
+
+struct RealScore {
+  std::string name;  ///< dataset or class
+  std::size_t n = 0;
+  double top1 = 0, top3 = 0;
+};
+
+struct RealEvalRow {
+  std::string config;
+  RealScore all;                     ///< pooled over every window
+  double macro_top1 = 0;             ///< mean over classes
+  std::vector<RealScore> datasets;   ///< per dataset
+  std::vector<RealScore> classes;    ///< per class, pooled over datasets
+  std::size_t refused = 0;           ///< windows the query refused (counted as wrong)
+  double mean_query_us = 0;
+};
+
+struct RealEvalReport {
+  std::vector<RealEvalRow> rows;
+  std::size_t windows = 0, outside_database = 0, skipped_files = 0, labels = 0;
+  double chance_top1 = 0, chance_top3 = 0;       ///< uniform guess over the database's labels
+  double frequency_top1 = 0, frequency_top3 = 0; ///< always the database's most frequent labels
+  std::string split;
+  std::string table() const;       ///< markdown tables: overall, per dataset, per class
+};
+
+/// Builds one index per config over `sources` and queries every window whose label the
+/// database holds (others are counted in outside_database).
+engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>& sources,
+                                                   const std::vector<RealWindow>& windows,
+                                                   const std::vector<RealEvalConfig>& configs,
+                                                   const std::function<void(const std::string&)>& log = {});
+
+/// The named configurations of the step table: "paper" (the paper's literal configuration),
+/// then each change beyond it, the last being the shipped default.
+std::vector<RealEvalConfig> real_eval_steps();
+
+}  // namespace motion_search

@@ -1,0 +1,317 @@
+#include <motion_search/eval_real.hpp>
+
+#include <engine/assets/kinect_datasets.hpp>
+#include <engine/assets/labels.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace motion_search {
+namespace {
+
+using engine::core::ErrorCode;
+using engine::core::fail;
+
+/// How long after an MSRC-12 tag (the moment the gesture should be recognised) its window ends.
+constexpr double kMsrc12TagLead = 0.4;
+
+long subject_number(const std::string& s) {
+  long v = 0;
+  bool any = false;
+  for (char c : s)
+    if (std::isdigit(static_cast<unsigned char>(c))) v = v * 10 + (c - '0'), any = true;
+  return any ? v : -1;
+}
+
+/// Validation = the 1st, 3rd, ... subject of the dataset in id order.
+std::set<std::string> validation_subjects(const std::set<std::string>& subjects) {
+  std::vector<std::string> sorted(subjects.begin(), subjects.end());
+  std::sort(sorted.begin(), sorted.end(), [](const std::string& a, const std::string& b) {
+    return subject_number(a) < subject_number(b) || (subject_number(a) == subject_number(b) && a < b);
+  });
+  std::set<std::string> out;
+  for (std::size_t i = 0; i < sorted.size(); i += 2) out.insert(sorted[i]);
+  return out;
+}
+
+bool keep(RealSplit split, const std::set<std::string>& validation, const std::string& subject) {
+  if (split == RealSplit::all) return true;
+  return (validation.count(subject) > 0) == (split == RealSplit::validation);
+}
+
+std::vector<BodyFrame> frames_between(const std::vector<BodyFrame>& frames, double a, double b) {
+  std::vector<BodyFrame> out;
+  for (const auto& f : frames)
+    if (f.time_s >= a - 1e-9 && f.time_s <= b + 1e-9) out.push_back(f);
+  return out;
+}
+
+}  // namespace
+
+std::string_view real_split_name(RealSplit s) {
+  return s == RealSplit::validation ? "validation" : s == RealSplit::test ? "test" : "all";
+}
+
+std::optional<RealSplit> real_split_parse(std::string_view s) {
+  for (RealSplit r : {RealSplit::validation, RealSplit::test, RealSplit::all})
+    if (real_split_name(r) == s) return r;
+  return std::nullopt;
+}
+
+std::vector<std::filesystem::path> real_mocap_folders(const std::filesystem::path& data_dir) {
+  std::vector<std::filesystem::path> out;
+  std::error_code ec;
+  for (const char* d : {"cmu_bvh_mb", "cmu_bvh_daz", "cmu_bvh_asfnames", "cmu_bvh_more", "bandai_namco_motion",
+                        "deepmimic_motions"})
+    if (std::filesystem::is_directory(data_dir / d, ec)) out.push_back(data_dir / d);
+  return out;
+}
+
+engine::core::Result<std::vector<RealWindow>> real_windows_load(const std::filesystem::path& data_dir, double window_s,
+                                                                RealSplit split, std::size_t* skipped) {
+  namespace fs = std::filesystem;
+  using engine::assets::labels_load;
+  std::vector<RealWindow> out;
+  std::size_t skip = 0;
+  const double T = window_s;
+
+  // UTKinect: one window per labelled segment.
+  if (auto csv = data_dir / "utkinect_action3d" / "labels.csv"; fs::exists(csv)) {
+    auto rows = labels_load(csv);
+    if (!rows) return engine::core::unexpected(rows.error());
+    std::set<std::string> subjects, files;
+    for (const auto& r : *rows) subjects.insert(r.columns.at("subject")), files.insert(r.file.string());
+    auto val = validation_subjects(subjects);
+    for (const auto& file : files) {
+      auto s = engine::assets::utkinect_load(file);
+      if (!s) return engine::core::unexpected(s.error());
+      std::string subject = s->meta_value("subject");
+      if (!keep(split, val, subject)) continue;
+      for (const auto& [key, value] : s->meta) {
+        if (key != "segment") continue;
+        std::istringstream in(value);
+        std::string label;
+        double a = 0, b = 0;
+        if (!(in >> label >> a >> b) || b <= a) continue;
+        RealWindow w;
+        w.dataset = "utkinect";
+        w.subject = subject;
+        w.label = label;
+        w.file = fs::path(file).filename().string();
+        w.frames = frames_between(s->frames, a, b);
+        if (w.frames.empty()) continue;
+        w.start_s = b - a > T ? 0.5 * (a + b) - 0.5 * T : w.frames.front().time_s;
+        out.push_back(std::move(w));
+      }
+    }
+  }
+  // MSR Action3D: one window per sequence, centred.
+  if (auto csv = data_dir / "msr_action3d" / "labels.csv"; fs::exists(csv)) {
+    auto rows = labels_load(csv);
+    if (!rows) return engine::core::unexpected(rows.error());
+    std::set<std::string> subjects;
+    for (const auto& r : *rows) subjects.insert(r.columns.at("subject"));
+    auto val = validation_subjects(subjects);
+    for (const auto& r : *rows) {
+      const std::string subject = r.columns.at("subject");
+      if (!keep(split, val, subject)) continue;
+      auto s = engine::assets::msr3d_load(r.file);
+      if (!s) {
+        ++skip;  // a13_s09_e02 holds no skeleton at all
+        continue;
+      }
+      RealWindow w;
+      w.dataset = "msr3d";
+      w.subject = subject;
+      w.label = r.label;
+      w.file = r.file.filename().string();
+      w.frames = std::move(s->frames);
+      double d = w.frames.back().time_s - w.frames.front().time_s;
+      w.start_s = w.frames.front().time_s + std::max(0.0, 0.5 * (d - T));
+      out.push_back(std::move(w));
+    }
+  }
+  // MSRC-12: one window per gesture tag.
+  if (auto csv = data_dir / "msrc12_kinect_gestures" / "labels.csv"; fs::exists(csv)) {
+    auto rows = labels_load(csv);
+    if (!rows) return engine::core::unexpected(rows.error());
+    std::set<std::string> subjects;
+    for (const auto& r : *rows) subjects.insert(r.columns.at("subject"));
+    auto val = validation_subjects(subjects);
+    for (const auto& r : *rows) {
+      const std::string subject = r.columns.at("subject");
+      if (!keep(split, val, subject)) continue;
+      auto s = engine::assets::msrc12_load(r.file);
+      if (!s) return engine::core::unexpected(s.error());
+      for (const auto& [key, value] : s->meta) {
+        if (key != "tag") continue;
+        double tag = std::atof(value.c_str());
+        RealWindow w;
+        w.dataset = "msrc12";
+        w.subject = subject;
+        w.label = r.label;
+        w.file = r.file.filename().string();
+        double b = tag + kMsrc12TagLead, a = std::max(s->frames.front().time_s, b - T);
+        w.frames = frames_between(s->frames, a, b);
+        if (w.frames.size() < 2) continue;
+        w.start_s = w.frames.front().time_s;
+        out.push_back(std::move(w));
+      }
+    }
+  }
+  if (out.empty()) return fail(ErrorCode::not_found, "{}: no labelled Kinect recordings found", data_dir.string());
+  if (skipped) *skipped = skip;
+  return out;
+}
+
+std::vector<RealEvalConfig> real_eval_steps() {
+  std::vector<RealEvalConfig> out;
+  RealEvalConfig paper;
+  paper.name = "the paper: 25 window means, plain bootstrap, paper's missing rule, clip-ranked";
+  paper.settings.layout = Layout::paper;
+  paper.settings.mirror = false;
+  paper.settings.sensor_copies = 0;
+  paper.settings.forest.balance_classes = false;
+  paper.query.rank = RankMode::clip;
+  paper.query.vote.missing = MissingRule::paper;
+  out.push_back(paper);
+
+  RealEvalConfig c = paper;
+  c.name = "+ class-balanced bootstrap, both-children rule, label ranking";
+  c.settings.forest.balance_classes = true;
+  c.query.rank = RankMode::label;
+  c.query.vote.missing = MissingRule::both_children;
+  out.push_back(c);
+
+  c.name = "+ motion layout (spread, trend, speed)";
+  c.settings.layout = Layout::motion;
+  out.push_back(c);
+
+  c.name = "+ mirrored windows and one simulated-sensor copy (before this issue's work)";
+  c.settings.mirror = true;
+  c.settings.sensor_copies = 1;
+  out.push_back(c);
+
+  c.name = "default (shipped)";
+  c.settings = IndexSettings{};
+  c.query = QueryOptions{};
+  out.push_back(c);
+  return out;
+}
+
+engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>& sources,
+                                                   const std::vector<RealWindow>& windows,
+                                                   const std::vector<RealEvalConfig>& configs,
+                                                   const std::function<void(const std::string&)>& log) {
+  RealEvalReport report;
+  std::map<std::string, std::size_t> clips_per_label;
+  for (const auto& s : sources) ++clips_per_label[s.label];
+  report.labels = clips_per_label.size();
+  if (report.labels == 0) return fail(ErrorCode::invalid_argument, "eval: empty database");
+  std::vector<const RealWindow*> answerable;
+  for (const auto& w : windows) (clips_per_label.count(w.label) ? answerable.push_back(&w) : void(++report.outside_database));
+  report.windows = answerable.size();
+  if (answerable.empty()) return fail(ErrorCode::invalid_argument, "eval: no real window's action is in the database");
+  report.chance_top1 = 1.0 / double(report.labels);
+  report.chance_top3 = std::min(1.0, 3.0 / double(report.labels));
+  {
+    std::vector<std::pair<std::size_t, std::string>> by_count;
+    for (const auto& [l, n] : clips_per_label) by_count.emplace_back(n, l);
+    std::stable_sort(by_count.begin(), by_count.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    double f1 = 0, f3 = 0;
+    for (const auto* w : answerable) {
+      f1 += by_count[0].second == w->label;
+      for (std::size_t k = 0; k < 3 && k < by_count.size(); ++k) f3 += by_count[k].second == w->label;
+    }
+    report.frequency_top1 = f1 / double(answerable.size());
+    report.frequency_top3 = f3 / double(answerable.size());
+  }
+
+  for (const auto& cfg : configs) {
+    if (log) log(fmt::format("config: {}", cfg.name));
+    auto index = index_build(sources, cfg.settings);
+    if (!index) return engine::core::unexpected(index.error());
+    RealEvalRow row;
+    row.config = cfg.name;
+    std::map<std::string, RealScore> ds, cls;
+    double us = 0;
+    std::size_t timed = 0;
+    for (const auto* w : answerable) {
+      QueryOptions qo = cfg.query;
+      qo.top = std::max<std::size_t>(qo.top, 3);
+      auto t0 = std::chrono::steady_clock::now();
+      auto r = index_query(*index, w->frames, w->start_s, qo);
+      us += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+      ++timed;
+      bool hit1 = false, hit3 = false;
+      if (!r) {
+        ++row.refused;
+        if (log) log(fmt::format("  refused {} {} {}: {}", w->dataset, w->file, w->label, r.error().message));
+      } else {
+        for (std::size_t k = 0; k < r->ranking.size() && k < 3; ++k)
+          if (index->clips[r->ranking[k].clip].label == w->label) {
+            hit3 = true;
+            hit1 = k == 0;
+            break;
+          }
+      }
+      for (RealScore* s : {&row.all, &ds[w->dataset], &cls[w->label]}) {
+        s->n += 1;
+        s->top1 += hit1;
+        s->top3 += hit3;
+      }
+    }
+    auto finish = [](RealScore& s) {
+      if (s.n) s.top1 /= double(s.n), s.top3 /= double(s.n);
+    };
+    finish(row.all);
+    for (auto& [name, s] : ds) s.name = name, finish(s), row.datasets.push_back(s);
+    for (auto& [name, s] : cls) s.name = name, finish(s), row.classes.push_back(s), row.macro_top1 += s.top1;
+    row.macro_top1 /= double(std::max<std::size_t>(1, row.classes.size()));
+    row.mean_query_us = timed ? us / double(timed) : 0.0;
+    if (log) log(fmt::format("  top-1 {:.3f} top-3 {:.3f} macro top-1 {:.3f} refused {}", row.all.top1, row.all.top3,
+                             row.macro_top1, row.refused));
+    report.rows.push_back(std::move(row));
+  }
+  return report;
+}
+
+std::string RealEvalReport::table() const {
+  std::string out = fmt::format(
+      "Real Kinect windows, split `{}`: {} windows whose action is in the database ({} others are not; {} unreadable "
+      "files), {} database labels.\n\n",
+      split, windows, outside_database, skipped_files, labels);
+  std::vector<std::string> dnames;
+  if (!rows.empty())
+    for (const auto& d : rows.front().datasets) dnames.push_back(d.name);
+  out += "| configuration | top-1 | top-3 | macro top-1 |";
+  for (const auto& d : dnames) out += fmt::format(" {} top-1 | {} top-3 |", d, d);
+  out += " refused |\n|---|---|---|---|";
+  for (std::size_t i = 0; i < dnames.size(); ++i) out += "---|---|";
+  out += "---|\n";
+  out += fmt::format("| chance (uniform over {} labels) | {:.3f} | {:.3f} | | ", labels, chance_top1, chance_top3);
+  for (std::size_t i = 0; i < dnames.size(); ++i) out += " | |";
+  out += " |\n";
+  out += fmt::format("| frequency (the most common labels) | {:.3f} | {:.3f} | |", frequency_top1, frequency_top3);
+  for (std::size_t i = 0; i < dnames.size(); ++i) out += " | |";
+  out += " |\n";
+  for (const auto& r : rows) {
+    out += fmt::format("| {} | {:.3f} | {:.3f} | {:.3f} |", r.config, r.all.top1, r.all.top3, r.macro_top1);
+    for (const auto& d : r.datasets) out += fmt::format(" {:.3f} | {:.3f} |", d.top1, d.top3);
+    out += fmt::format(" {} |\n", r.refused);
+  }
+  if (!rows.empty()) {
+    const auto& last = rows.back();
+    out += fmt::format("\nPer class, `{}`:\n\n| class | windows | top-1 | top-3 |\n|---|---|---|---|\n", last.config);
+    for (const auto& c : last.classes) out += fmt::format("| {} | {} | {:.3f} | {:.3f} |\n", c.name, c.n, c.top1, c.top3);
+  }
+  return out;
+}
+
+}  // namespace motion_search
