@@ -51,6 +51,73 @@ bool occluded_by_torso(const std::array<glm::vec3, kBodyJoints>& p, J joint) {
   return hit_depth < joint_depth - 0.5f * radius;
 }
 
+// Two-state run process with stationary share p and mean run length L frames.
+struct RunChain {
+  double enter = 0.0, exit = 1.0, share = 0.0;
+  bool on = false;
+  RunChain() = default;
+  RunChain(double p, double mean_frames) : share(p) {
+    exit = std::clamp(1.0 / std::max(1.0, mean_frames), 0.0, 1.0);
+    enter = p >= 1.0 ? 1.0 : std::clamp(exit * p / (1.0 - p), 0.0, 1.0);
+  }
+  void start(std::mt19937_64& rng) { on = share > 0.0 && std::uniform_real_distribution<double>(0.0, 1.0)(rng) < share; }
+  bool step(std::mt19937_64& rng) {
+    double u = std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+    on = on ? u >= exit : u < enter;
+    return on;
+  }
+};
+
+void simulate_with_model(BodyStream& stream, const std::vector<std::array<glm::vec3, kBodyJoints>>& bodies,
+                         const SensorModel& m, const KinectSimOptions& o, const glm::mat3& world_to_sensor,
+                         glm::vec3 sensor, std::mt19937_64& rng) {
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  const double tan_h = std::tan(glm::radians(o.fov_h_deg / 2)), tan_v = std::tan(glm::radians(o.fov_v_deg / 2));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  RunChain body(m.body_loss_share, m.body_loss_mean_s * o.fps);
+  std::array<RunChain, kBodyJoints> loss, inferred;
+  std::array<double, kBodyJoints> coeff{};
+  std::array<glm::dvec3, kBodyJoints> noise{};
+  body.start(rng);
+  for (std::size_t b = 0; b < kBodyJoints; ++b) {
+    const auto& q = m.joints[b];
+    loss[b] = RunChain(q.loss_share, q.loss_mean_s * o.fps);
+    inferred[b] = RunChain(q.inferred_share, q.inferred_mean_s * o.fps);
+    loss[b].start(rng);
+    inferred[b].start(rng);
+    coeff[b] = m.jitter_coefficient(b, o.fps);
+    for (int k = 0; k < 3; ++k) noise[b][k] = q.jitter_m * gauss(rng);  // start stationary
+  }
+  for (std::size_t f = 0; f < bodies.size(); ++f) {
+    auto world = sensor_place(m.placement, bodies[f]);
+    std::array<glm::vec3, kBodyJoints> cam{};
+    for (std::size_t b = 0; b < kBodyJoints; ++b) cam[b] = world_to_sensor * (world[b] - sensor);
+    BodyFrame frame;
+    frame.time_s = double(f) / o.fps;
+    bool body_lost = f > 0 ? body.step(rng) : body.on;
+    for (std::size_t b = 0; b < kBodyJoints; ++b) {
+      const auto& q = m.joints[b];
+      bool lost = f > 0 ? loss[b].step(rng) : loss[b].on;
+      bool inf = f > 0 ? inferred[b].step(rng) : inferred[b].on;
+      const glm::vec3& p = cam[b];
+      bool in_view = p.z > o.min_range_m && p.z < o.max_range_m && std::abs(p.x / p.z) < tan_h &&
+                     std::abs(p.y / p.z) < tan_v;
+      inf = inf || occluded_by_torso(cam, J(b));
+      double a = coeff[b], innovation = std::sqrt(1.0 - a * a);
+      double sigma = q.jitter_m * (inf ? m.inferred_jitter_scale : 1.0);
+      for (int k = 0; k < 3; ++k) noise[b][k] = a * noise[b][k] + innovation * sigma * gauss(rng);
+      if (body_lost || lost || !in_view) {
+        frame.confidence[b] = 0.0f;
+        frame.positions[b] = glm::vec3(float(nan));
+      } else {
+        frame.confidence[b] = inf ? float(q.inferred_confidence) : 1.0f;
+        frame.positions[b] = p + glm::vec3(noise[b]);
+      }
+    }
+    stream.frames.push_back(frame);
+  }
+}
+
 }  // namespace
 
 BodyStream kinect_simulate(const Clip& clip, const BodyMapping& mapping, const KinectSimOptions& o) {
@@ -117,6 +184,11 @@ BodyStream kinect_simulate(const Clip& clip, const BodyMapping& mapping, const K
     glm::vec3 drift0 = drift[0];
     for (std::size_t f = 0; f < frames; ++f)
       for (auto& p : bodies[f]) p -= drift[f] - drift0;
+  }
+  if (o.model) {
+    stream.set_meta("sensor_model", o.model->name);
+    simulate_with_model(stream, bodies, *o.model, o, world_to_sensor, sensor, rng);
+    return stream;
   }
   for (std::size_t f = 0; f < frames; ++f) {
     double t = double(f) / o.fps;

@@ -4,10 +4,15 @@
 // is temporally correlated (about 2 cm, worse at hands and feet); NiTE-style confidence (1 tracked,
 // 0.5 inferred, 0 lost) from a self-occlusion test against the torso as seen from the sensor and
 // from the field of view; random dropouts. Seeded: the same inputs and seed give the same stream.
+// With a SensorModel (options.model) the hand-set placement, noise and dropout constants give way
+// to that model's placement offsets, per-joint AR(1) jitter (rescaled to options.fps), per-joint
+// loss and inferred runs and whole-body losses; the sensor geometry, field of view and torso
+// occlusion test stay. Without one the output is exactly the hand-set simulator's.
 
 #include <engine/anim/body.hpp>
 #include <engine/anim/body_map.hpp>
 #include <engine/anim/clip.hpp>
+#include <engine/anim/sensor_model.hpp>
 
 #include <cstdint>
 
@@ -28,6 +33,10 @@ struct KinectSimOptions {
   /// 1-second moving average of the torso's floor position), keeping sway and bounce.
   bool in_place = true;
   double fov_h_deg = 57.0, fov_v_deg = 43.0, min_range_m = 0.8, max_range_m = 4.0;
+  /// A fitted sensor (assets/sensors/*.sensor); replaces noise_m, extremity_noise_scale,
+  /// inferred_noise_scale, dropout_rate_hz and dropout_mean_s. Not owned; must outlive the call.
+  /// The stream is still produced at `fps` (a 15 Hz model's jitter and runs are rescaled to it).
+  const SensorModel* model = nullptr;
 };
 
 BodyStream kinect_simulate(const Clip& clip, const BodyMapping& mapping, const KinectSimOptions& options);
