@@ -9,3 +9,7 @@ engine_set_warnings(make_motion_library)
 add_executable(make_character make_character/main.cpp)
 target_link_libraries(make_character PRIVATE engine::assets engine::anim TinyGLTF::TinyGLTF)
 engine_set_warnings(make_character)
+
+add_executable(fit_sensor_models fit_sensor_models/main.cpp)
+target_link_libraries(fit_sensor_models PRIVATE engine::assets engine::anim)
+engine_set_warnings(fit_sensor_models)
