@@ -27,6 +27,20 @@ engine_add_test(NAME test_anim_retarget
   SOURCES engine/anim/blend_retarget_test.cpp
   DEPS engine::anim engine::assets)
 
+# sensor models: file format, simulator with a model, fit recovery, the shipped assets/sensors files
+engine_add_test(NAME test_anim_sensor
+  SOURCES engine/anim/sensor_model_test.cpp engine/anim/kinect_sim_reference.cpp
+  DEPS engine::anim engine::assets
+  TIMEOUT 120)
+# refit from ../shared/data reproduces assets/sensors byte for byte (skips when the data is absent)
+engine_add_test(NAME test_anim_sensor_real_data
+  SOURCES engine/anim/sensor_model_real_data_test.cpp
+  DEPS engine::anim
+  LABELS "data"
+  TIMEOUT 300)
+target_compile_definitions(test_anim_sensor_real_data PRIVATE ENGINE_FIT_SENSOR_MODELS="$<TARGET_FILE:fit_sensor_models>")
+add_dependencies(test_anim_sensor_real_data fit_sensor_models)
+
 engine_add_test(NAME test_assets
   SOURCES engine/assets/bvh_test.cpp engine/assets/body_stream_test.cpp engine/assets/formats_test.cpp
           engine/assets/motion_library_test.cpp
