@@ -224,9 +224,10 @@ struct IndexArgs {
   int threads = 0;
   std::string part_confidence;
   std::string time_confidence;
-  std::string layout = "motion";
+  std::string layout = "limbs";
   bool no_mirror = false;
   int sensor_copies = 1;
+  bool clip_balance = false;
 };
 
 void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true) {
@@ -241,8 +242,11 @@ void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true)
   cmd->add_option("--threads", a.threads, "training threads (0: all cores); the forest is the same for any count");
   cmd->add_option("--part-confidence", a.part_confidence, "preset part confidence, e.g. left_arm=0.5,head=1");
   cmd->add_option("--time-confidence", a.time_confidence, "time-axis confidence inside windows, e.g. 0.5-1.0=0");
-  cmd->add_option("--layout", a.layout, "features: paper (25 window means) or motion (+ spread, trend, speed)")
-      ->check(CLI::IsMember({"paper", "motion"}));
+  cmd->add_option("--layout", a.layout,
+                  "features: paper (25 window means over height), motion (+ spread, trend, speed) or limbs (lengths "
+                  "over each limb's length, + elbow and knee directions, spread, trend, speed)")
+      ->check(CLI::IsMember({"paper", "motion", "limbs"}));
+  cmd->add_flag("--clip-balance", a.clip_balance, "bootstrap draws every clip equally often (default: every label)");
   cmd->add_flag("--no-mirror", a.no_mirror, "do not add mirrored windows");
   cmd->add_option("--sensor-copies", a.sensor_copies, "simulated-Kinect copies of each window to train on");
 }
@@ -276,6 +280,7 @@ engine::core::Result<motion_search::IndexSettings> settings_from(const IndexArgs
   s.layout = *motion_search::layout_parse(a.layout);
   s.mirror = !a.no_mirror;
   s.sensor_copies = a.sensor_copies;
+  s.balance_labels = !a.clip_balance;
   if (a.trees < 1 || a.alpha < 1 || a.window_s <= 0.1 || a.sensor_copies < 0)
     return engine::core::fail(engine::core::ErrorCode::invalid_argument, "--trees, --alpha must be >= 1 and --window-s > 0.1");
   std::stringstream ss(a.part_confidence);

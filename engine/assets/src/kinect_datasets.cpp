@@ -24,6 +24,8 @@ constexpr std::array<int, kBodyJoints> kFromKinectSdk = {3, 2, 4, 8, 5, 9, 7, 11
 constexpr std::array<int, kBodyJoints> kFromMsr = {19, 2, 0, 1, 7, 8, 11, 12, 3, 4, 5, 13, 14, 15, 16};
 
 const float kNan = std::numeric_limits<float>::quiet_NaN();
+/// Confidence given to an MSR Action3D joint reported at 0 whose position is there.
+constexpr float kMsrInferredConfidence = 0.05f;
 
 // Whitespace-separated numbers of one line; NaN tokens allowed (returned as NaN) when nan_ok.
 core::Result<std::vector<float>> line_numbers(std::string_view line, const std::string& file, int line_no, bool nan_ok) {
@@ -163,7 +165,10 @@ core::Result<BodyStream> msr3d_load(const std::filesystem::path& path) {
       const auto& q = joints[f * 20 + std::size_t(kFromMsr[j])];
       if (q[3] < 0.0f || q[3] > 1.0f)
         return core::fail(core::ErrorCode::parse_error, "{}: frame {} confidence {} outside [0, 1]", file, f, q[3]);
-      set_joint(bf, j, q[0], q[1], q[2], q[3]);
+      // MSR's tracker reports 0 for joints it inferred rather than saw (neck, spine and feet in
+      // almost every frame); their positions are still its estimates, so they are kept, barely trusted.
+      float c = q[3] > 0.0f ? q[3] : kMsrInferredConfidence;
+      set_joint(bf, j, q[0], q[1], q[2], c);
     }
     stream.frames.push_back(bf);
   }

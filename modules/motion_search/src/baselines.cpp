@@ -51,12 +51,12 @@ DtwDatabase dtw_build(const MotionIndex& index, const std::vector<ClipSource>& s
     auto stream = engine::anim::clip_to_body_stream(clip, m.value());
     per_clip.push_back(frame_features(stream.frames, stream_body_height(stream.frames).value_or(1.7)));
   }
-  std::array<double, kFrameFeatures> sum{}, sq{};
+  std::array<double, kPaperFrameFeatures> sum{}, sq{};
   double count = 0;
   for (const auto& ff : per_clip)
     for (std::size_t i = 0; i < ff.values.rows(); ++i, ++count)
-      for (std::size_t k = 0; k < kFrameFeatures; ++k) sum[k] += ff.values(i, k), sq[k] += ff.values(i, k) * ff.values(i, k);
-  for (std::size_t k = 0; k < kFrameFeatures; ++k) {
+      for (std::size_t k = 0; k < kPaperFrameFeatures; ++k) sum[k] += ff.values(i, k), sq[k] += ff.values(i, k) * ff.values(i, k);
+  for (std::size_t k = 0; k < kPaperFrameFeatures; ++k) {
     db.mean[k] = float(sum[k] / count);
     double var = sq[k] / count - db.mean[k] * db.mean[k];
     db.inv_std[k] = var > 1e-12 ? float(1.0 / std::sqrt(var)) : 0.0f;
@@ -66,9 +66,9 @@ DtwDatabase dtw_build(const MotionIndex& index, const std::vector<ClipSource>& s
     auto first = std::size_t(std::lround(w.start_s * fps));
     auto len = std::size_t(std::lround(w.length_s * fps));
     len = std::min(len, ff.values.rows() - std::min(first, ff.values.rows()));
-    engine::core::Array2D<float> seq((len + 1) / 2, kFrameFeatures);
+    engine::core::Array2D<float> seq((len + 1) / 2, kPaperFrameFeatures);
     for (std::size_t i = 0; i < seq.rows(); ++i)
-      for (std::size_t k = 0; k < kFrameFeatures; ++k)
+      for (std::size_t k = 0; k < kPaperFrameFeatures; ++k)
         seq(i, k) = (ff.values(first + 2 * i, k) - db.mean[k]) * db.inv_std[k];
     db.sequences.push_back(std::move(seq));
     db.clip.push_back(w.clip);
@@ -78,11 +78,11 @@ DtwDatabase dtw_build(const MotionIndex& index, const std::vector<ClipSource>& s
 
 std::vector<ClipScore> dtw_rank(const DtwDatabase& db, const FrameFeatures& query, std::size_t num_clips) {
   const std::size_t n = (query.values.rows() + 1) / 2;
-  engine::core::Array2D<float> q(n, kFrameFeatures);
-  std::array<bool, kFrameFeatures> use{};
-  for (std::size_t k = 0; k < kFrameFeatures; ++k) use[k] = true;
+  engine::core::Array2D<float> q(n, kPaperFrameFeatures);
+  std::array<bool, kPaperFrameFeatures> use{};
+  for (std::size_t k = 0; k < kPaperFrameFeatures; ++k) use[k] = true;
   for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t k = 0; k < kFrameFeatures; ++k) {
+    for (std::size_t k = 0; k < kPaperFrameFeatures; ++k) {
       float v = query.values(2 * i, k);
       q(i, k) = std::isfinite(v) ? (v - db.mean[k]) * db.inv_std[k] : std::numeric_limits<float>::quiet_NaN();
     }
@@ -99,7 +99,7 @@ std::vector<ClipScore> dtw_rank(const DtwDatabase& db, const FrameFeatures& quer
       cur[0] = std::numeric_limits<double>::infinity();
       for (std::size_t j = 1; j <= m; ++j) {
         double d = 0;
-        for (std::size_t k = 0; k < kFrameFeatures; ++k) {
+        for (std::size_t k = 0; k < kPaperFrameFeatures; ++k) {
           float a = q(i - 1, k);
           if (!std::isfinite(a)) continue;  // a missing joint's feature is left out
           double z = double(a) - r(j - 1, k);

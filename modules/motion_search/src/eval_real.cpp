@@ -1,5 +1,7 @@
 #include <motion_search/eval_real.hpp>
 
+#include <motion_search/baselines.hpp>
+
 #include <engine/assets/kinect_datasets.hpp>
 #include <engine/assets/labels.hpp>
 
@@ -165,6 +167,18 @@ engine::core::Result<std::vector<RealWindow>> real_windows_load(const std::files
       }
     }
   }
+  // a window in which the sensor saw nobody (MSRC-12 P1_1_12A_p19 is empty from start to end)
+  // holds nothing to retrieve with: it is left out and counted
+  std::erase_if(out, [&](const RealWindow& w) {
+    for (const auto& f : w.frames) {
+      if (f.time_s < w.start_s) continue;
+      int seen = 0;
+      for (float c : f.confidence) seen += c > 0.0f;
+      if (seen >= 3) return false;
+    }
+    ++skip;
+    return true;
+  });
   if (out.empty()) return fail(ErrorCode::not_found, "{}: no labelled Kinect recordings found", data_dir.string());
   if (skipped) *skipped = skip;
   return out;
@@ -178,12 +192,13 @@ std::vector<RealEvalConfig> real_eval_steps() {
   paper.settings.mirror = false;
   paper.settings.sensor_copies = 0;
   paper.settings.forest.balance_classes = false;
+  paper.settings.balance_labels = false;
   paper.query.rank = RankMode::clip;
   paper.query.vote.missing = MissingRule::paper;
   out.push_back(paper);
 
   RealEvalConfig c = paper;
-  c.name = "+ class-balanced bootstrap, both-children rule, label ranking";
+  c.name = "+ clip-balanced bootstrap, both-children rule, label ranking";
   c.settings.forest.balance_classes = true;
   c.query.rank = RankMode::label;
   c.query.vote.missing = MissingRule::both_children;
@@ -191,12 +206,26 @@ std::vector<RealEvalConfig> real_eval_steps() {
 
   c.name = "+ motion layout (spread, trend, speed)";
   c.settings.layout = Layout::motion;
+  c.settings.balance_labels = false;
   out.push_back(c);
 
   c.name = "+ mirrored windows and one simulated-sensor copy (before this issue's work)";
   c.settings.mirror = true;
   c.settings.sensor_copies = 1;
   out.push_back(c);
+
+  c.name = "+ limb-normalised layout with elbow and knee directions";
+  c.settings.layout = Layout::limbs;
+  out.push_back(c);
+
+  c.name = "+ label-balanced bootstrap";
+  c.settings.balance_labels = true;
+  out.push_back(c);
+
+  c.name = "kNN on the limbs layout";
+  c.method = "knn";
+  out.push_back(c);
+  c.method = "forest";
 
   c.name = "default (shipped)";
   c.settings = IndexSettings{};
@@ -247,6 +276,12 @@ engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>
       qo.top = std::max<std::size_t>(qo.top, 3);
       auto t0 = std::chrono::steady_clock::now();
       auto r = index_query(*index, w->frames, w->start_s, qo);
+      if (r && cfg.method == "knn") {
+        auto qf = query_features(*index, w->frames, w->start_s, qo);
+        auto ranked = knn_rank(*index, *qf);
+        r->ranking.clear();
+        for (std::size_t k = 0; k < 5 && k < ranked.size(); ++k) r->ranking.push_back({ranked[k].clip, ranked[k].score, 0.0});
+      }
       us += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
       ++timed;
       bool hit1 = false, hit3 = false;
@@ -261,6 +296,8 @@ engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>
             break;
           }
       }
+      std::string answer = r && !r->ranking.empty() ? index->clips[r->ranking[0].clip].label : "(refused)";
+      ++row.confusion[w->label][answer];
       for (RealScore* s : {&row.all, &ds[w->dataset], &cls[w->label]}) {
         s->n += 1;
         s->top1 += hit1;
@@ -284,8 +321,8 @@ engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>
 
 std::string RealEvalReport::table() const {
   std::string out = fmt::format(
-      "Real Kinect windows, split `{}`: {} windows whose action is in the database ({} others are not; {} unreadable "
-      "files), {} database labels.\n\n",
+      "Real Kinect windows, split `{}`: {} windows whose action is in the database ({} others are not; {} left out: "
+      "no skeleton recorded), {} database labels.\n\n",
       split, windows, outside_database, skipped_files, labels);
   std::vector<std::string> dnames;
   if (!rows.empty())
@@ -308,8 +345,18 @@ std::string RealEvalReport::table() const {
   }
   if (!rows.empty()) {
     const auto& last = rows.back();
-    out += fmt::format("\nPer class, `{}`:\n\n| class | windows | top-1 | top-3 |\n|---|---|---|---|\n", last.config);
-    for (const auto& c : last.classes) out += fmt::format("| {} | {} | {:.3f} | {:.3f} |\n", c.name, c.n, c.top1, c.top3);
+    out += fmt::format("\nPer class, `{}`:\n", last.config);
+    out += "\n| class | windows | top-1 | top-3 | most frequent first answers |\n|---|---|---|---|---|\n";
+    for (const auto& c : last.classes) {
+      std::vector<std::pair<std::size_t, std::string>> answers;
+      if (auto it = last.confusion.find(c.name); it != last.confusion.end())
+        for (const auto& [label, n] : it->second) answers.emplace_back(n, label);
+      std::stable_sort(answers.begin(), answers.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+      std::string top;
+      for (std::size_t k = 0; k < answers.size() && k < 3; ++k)
+        top += fmt::format("{}{} {}", k ? ", " : "", answers[k].second, answers[k].first);
+      out += fmt::format("| {} | {} | {:.3f} | {:.3f} | {} |\n", c.name, c.n, c.top1, c.top3, top);
+    }
   }
   return out;
 }

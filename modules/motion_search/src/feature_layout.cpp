@@ -2,6 +2,8 @@
 
 #include <engine/core/assert.hpp>
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -41,7 +43,13 @@ std::array<FeatureDef, kFrameFeatures> build_frame_table() {
   add("rhand_tilt", {J::right_elbow, J::right_hand}, {Part::right_arm});
   add("lfoot_tilt", {J::left_knee, J::left_foot}, {Part::left_leg});
   add("rfoot_tilt", {J::right_knee, J::right_foot}, {Part::right_leg});
-  ENGINE_ASSERT(i == kFrameFeatures, "frame feature table must have 25 entries");
+  ENGINE_ASSERT(i == kPaperFrameFeatures, "the paper's frame feature table has 25 entries");
+  // Ours (12): elbows relative to their shoulder, knees relative to their hip
+  for (const char* axis : {"x", "y", "z"}) add(std::string("lelbow_pos_") + axis, {J::left_elbow, J::left_shoulder}, {Part::left_arm});
+  for (const char* axis : {"x", "y", "z"}) add(std::string("relbow_pos_") + axis, {J::right_elbow, J::right_shoulder}, {Part::right_arm});
+  for (const char* axis : {"x", "y", "z"}) add(std::string("lknee_pos_") + axis, {J::left_knee, J::left_hip}, {Part::left_leg});
+  for (const char* axis : {"x", "y", "z"}) add(std::string("rknee_pos_") + axis, {J::right_knee, J::right_hip}, {Part::right_leg});
+  ENGINE_ASSERT(i == kFrameFeatures, "frame feature table size");
   return t;
 }
 
@@ -49,7 +57,9 @@ constexpr std::array<J, 5> kEffectors = {J::head, J::left_hand, J::right_hand, J
 constexpr std::array<Part, 5> kEffectorParts = {Part::head, Part::left_arm, Part::right_arm, Part::left_leg, Part::right_leg};
 
 std::vector<FeatureDef> build_table(Layout layout) {
-  const auto& base = frame_feature_table();
+  const auto& all = frame_feature_table();
+  const std::size_t per_frame = layout == Layout::limbs ? kFrameFeatures : kPaperFrameFeatures;
+  std::vector<FeatureDef> base(all.begin(), all.begin() + long(per_frame));
   std::vector<FeatureDef> t(base.begin(), base.end());
   if (layout == Layout::paper) return t;
   for (const auto& b : base) {
@@ -72,6 +82,20 @@ std::vector<FeatureDef> build_table(Layout layout) {
     d.joints = {kEffectors[k], J::torso};
     d.parts = {kEffectorParts[k]};
     t.push_back(d);
+  }
+  if (layout == Layout::limbs) {
+    // which way each end effector moves: a punch goes forward, a wave sideways, a raise up
+    for (std::size_t k = 0; k < kEffectors.size(); ++k)
+      for (int axis = 0; axis < 3; ++axis) {
+        FeatureDef d;
+        d.kind = FeatureKind::speed;
+        d.name = fmt::format("{}_speed_{}", engine::anim::body_joint_name(kEffectors[k]), "xyz"[axis]);
+        d.speed_joint = int(kEffectors[k]);
+        d.speed_axis = axis;
+        d.joints = {kEffectors[k], J::torso};
+        d.parts = {kEffectorParts[k]};
+        t.push_back(d);
+      }
   }
   return t;
 }
@@ -101,12 +125,14 @@ std::optional<Part> part_parse(std::string_view name) {
   return std::nullopt;
 }
 
-std::string_view layout_name(Layout l) { return l == Layout::paper ? "paper" : "motion"; }
+std::string_view layout_name(Layout l) { return l == Layout::paper ? "paper" : l == Layout::motion ? "motion" : "limbs"; }
 std::optional<Layout> layout_parse(std::string_view s) {
-  if (s == "paper") return Layout::paper;
-  if (s == "motion") return Layout::motion;
+  for (Layout l : {Layout::paper, Layout::motion, Layout::limbs})
+    if (layout_name(l) == s) return l;
   return std::nullopt;
 }
+
+Normalise layout_normalise(Layout layout) { return layout == Layout::limbs ? Normalise::limbs : Normalise::height; }
 
 const std::array<FeatureDef, kFrameFeatures>& frame_feature_table() {
   static const auto table = build_frame_table();
@@ -116,10 +142,42 @@ const std::array<FeatureDef, kFrameFeatures>& frame_feature_table() {
 const std::vector<FeatureDef>& feature_table(Layout layout) {
   static const auto paper = build_table(Layout::paper);
   static const auto motion = build_table(Layout::motion);
-  return layout == Layout::paper ? paper : motion;
+  static const auto limbs = build_table(Layout::limbs);
+  return layout == Layout::paper ? paper : layout == Layout::motion ? motion : limbs;
 }
 
-engine::core::Result<double> stream_body_height(std::span<const BodyFrame> frames) {
+namespace {
+// Body proportions used only to fill a length that is never seen from one that is, as fractions
+// of the head-to-foot height that stream_body_height measures (medians of the CMU, Bandai and
+// Kinect skeletons in ../shared/data: legs 0.55-0.62, arms 0.32-0.38, upper arm 0.15-0.22,
+// thigh 0.26-0.35, neck-head 0.05-0.17).
+constexpr double kLegPerHeight = 0.58, kArmPerHeight = 0.35, kUpperArmPerArm = 0.57, kThighPerLeg = 0.49,
+                 kHeadPerHeight = 0.12, kTrunkPerHeight = 0.30;
+constexpr float kTracked = 0.5f;  ///< NiTE's 'inferred' is 0.5: lengths prefer frames better than that
+
+// Median length of a - b over frames where both are present, preferring tracked frames.
+double segment_length(std::span<const BodyFrame> frames, J a, J b) {
+  std::vector<float> good, any;
+  for (const auto& f : frames) {
+    if (!present(f, a) || !present(f, b)) continue;
+    float len = glm::length(f[a] - f[b]);
+    if (!(len > 1e-4f)) continue;
+    any.push_back(len);
+    if (f.conf(a) >= kTracked && f.conf(b) >= kTracked) good.push_back(len);
+  }
+  // a few tracked frames are worth more than many inferred ones
+  if (good.size() >= 3 || (good.size() > 0 && good.size() * 4 >= any.size())) return median(good);
+  return any.empty() ? kNan : median(any);
+}
+
+double first_finite(std::initializer_list<double> v) {
+  for (double x : v)
+    if (std::isfinite(x) && x > 0) return x;
+  return kNan;
+}
+
+// The paper's height chain: head-neck + neck-torso + torso-hip centre + mean leg; NaN when a piece is never seen.
+double chain_height(std::span<const BodyFrame> frames) {
   auto bone = [&](J a, J b) {
     std::vector<float> lengths;
     for (const auto& f : frames)
@@ -135,13 +193,82 @@ engine::core::Result<double> stream_body_height(std::span<const BodyFrame> frame
   float leg_r = bone(J::right_hip, J::right_knee) + bone(J::right_knee, J::right_foot);
   float leg = std::isfinite(leg_l) && std::isfinite(leg_r) ? 0.5f * (leg_l + leg_r) : std::isfinite(leg_l) ? leg_l : leg_r;
   double h = double(head) + double(neck) + double(t) + double(leg);
-  if (!std::isfinite(h) || h <= 0.1)
+  return std::isfinite(h) && h > 0.1 ? h : kNan;
+}
+}  // namespace
+
+engine::core::Result<BodyScale> body_scale_estimate(std::span<const BodyFrame> frames) {
+  BodyScale s;
+  for (const auto& f : frames) {
+    int seen = 0;
+    for (std::size_t j = 0; j < kBodyJoints; ++j) seen += present(f, J(j));
+    s.frames_used += seen >= 3;
+  }
+  const std::array<J, 2> sh = {J::left_shoulder, J::right_shoulder}, el = {J::left_elbow, J::right_elbow},
+                         ha = {J::left_hand, J::right_hand}, hi = {J::left_hip, J::right_hip},
+                         kn = {J::left_knee, J::right_knee}, fo = {J::left_foot, J::right_foot};
+  std::array<double, 2> fore{}, shank{};
+  for (int k = 0; k < 2; ++k) {
+    s.upper_arm[k] = segment_length(frames, sh[k], el[k]);
+    fore[k] = segment_length(frames, el[k], ha[k]);
+    s.thigh[k] = segment_length(frames, hi[k], kn[k]);
+    shank[k] = segment_length(frames, kn[k], fo[k]);
+  }
+  for (int k = 0; k < 2; ++k) {  // one side seen: the other is the same length
+    s.upper_arm[k] = first_finite({s.upper_arm[k], s.upper_arm[1 - k]});
+    fore[k] = first_finite({fore[k], fore[1 - k]});
+    s.thigh[k] = first_finite({s.thigh[k], s.thigh[1 - k]});
+    shank[k] = first_finite({shank[k], shank[1 - k]});
+  }
+  double trunk = first_finite({segment_length(frames, J::neck, J::torso) * 2.0,
+                               segment_length(frames, J::left_shoulder, J::left_hip),
+                               segment_length(frames, J::right_shoulder, J::right_hip)});
+  s.head = segment_length(frames, J::neck, J::head);
+  double h = chain_height(frames);
+  for (int k = 0; k < 2; ++k) {
+    s.arm[k] = s.upper_arm[k] + fore[k];
+    s.leg[k] = s.thigh[k] + shank[k];
+  }
+  double arm = first_finite({0.5 * (s.arm[0] + s.arm[1])}), leg = first_finite({0.5 * (s.leg[0] + s.leg[1])});
+  if (!std::isfinite(h)) h = first_finite({leg / kLegPerHeight, arm / kArmPerHeight, trunk / kTrunkPerHeight});
+  if (!std::isfinite(h) || h < 0.2)
     return engine::core::fail(engine::core::ErrorCode::invalid_argument,
-                              "cannot estimate body height: head, neck, torso, hips, knees and feet are never all tracked");
-  return h;
+                              "no usable body: no arm, leg or trunk is ever tracked in these {} frames", frames.size());
+  s.height = h;
+  // limbs never seen: from the height (their features are missing anyway; the length only scales them)
+  for (int k = 0; k < 2; ++k) {
+    if (!std::isfinite(s.arm[k]))
+      s.arm[k] = std::isfinite(s.upper_arm[k]) ? s.upper_arm[k] / kUpperArmPerArm : first_finite({arm, h * kArmPerHeight});
+    if (!std::isfinite(s.leg[k]))
+      s.leg[k] = std::isfinite(s.thigh[k]) ? s.thigh[k] / kThighPerLeg : first_finite({leg, h * kLegPerHeight});
+    if (!std::isfinite(s.upper_arm[k])) s.upper_arm[k] = s.arm[k] * kUpperArmPerArm;
+    if (!std::isfinite(s.thigh[k])) s.thigh[k] = s.leg[k] * kThighPerLeg;
+  }
+  if (!std::isfinite(s.head)) s.head = h * kHeadPerHeight;
+  return s;
+}
+
+BodyScale body_scale_mirror(const BodyScale& s) {
+  BodyScale m = s;
+  for (auto* a : {&m.arm, &m.leg, &m.upper_arm, &m.thigh}) std::swap((*a)[0], (*a)[1]);
+  return m;
+}
+
+engine::core::Result<double> stream_body_height(std::span<const BodyFrame> frames) {
+  double h = chain_height(frames);
+  if (std::isfinite(h)) return h;
+  auto scale = body_scale_estimate(frames);
+  if (!scale) return engine::core::unexpected(scale.error());
+  return scale->height;
 }
 
 FrameFeatures frame_features(std::span<const BodyFrame> frames, double height_m) {
+  BodyScale s;
+  s.height = height_m;
+  return frame_features(frames, s, Normalise::height);
+}
+
+FrameFeatures frame_features(std::span<const BodyFrame> frames, const BodyScale& scale, Normalise normalise) {
   const std::size_t n = frames.size();
   const auto& table = frame_feature_table();
   FrameFeatures ff;
@@ -151,7 +278,30 @@ FrameFeatures frame_features(std::span<const BodyFrame> frames, double height_m)
   ff.effectors.resize(n, kEffectors.size(), glm::vec3(kNan));
   ff.times.resize(n);
   ff.weights.resize(n);
-  const float inv_h = float(1.0 / height_m);
+  ff.normalise = normalise;
+  const float inv_h = float(1.0 / scale.height);
+  // the length each per-frame feature is divided by, and each effector's
+  std::array<float, kFrameFeatures> inv_len{};
+  std::array<float, 5> inv_eff{};
+  inv_len.fill(inv_h);
+  inv_eff.fill(inv_h);
+  if (normalise == Normalise::limbs) {
+    const float arm_l = float(scale.arm[0]), arm_r = float(scale.arm[1]), leg_l = float(scale.leg[0]), leg_r = float(scale.leg[1]);
+    for (int a = 0; a < 3; ++a) {
+      inv_len[std::size_t(0 + a)] = 1.0f / arm_l;
+      inv_len[std::size_t(3 + a)] = 1.0f / arm_r;
+      inv_len[std::size_t(6 + a)] = 1.0f / leg_l;
+      inv_len[std::size_t(9 + a)] = 1.0f / leg_r;
+      inv_len[std::size_t(12 + a)] = float(1.0 / scale.head);
+      inv_len[std::size_t(25 + a)] = float(1.0 / scale.upper_arm[0]);
+      inv_len[std::size_t(28 + a)] = float(1.0 / scale.upper_arm[1]);
+      inv_len[std::size_t(31 + a)] = float(1.0 / scale.thigh[0]);
+      inv_len[std::size_t(34 + a)] = float(1.0 / scale.thigh[1]);
+    }
+    inv_len[15] = inv_len[17] = 1.0f / (arm_l + arm_r);  // hand-hand, elbow-elbow
+    inv_len[16] = inv_len[18] = 1.0f / (leg_l + leg_r);  // foot-foot, knee-knee
+    inv_eff = {2.0f / (arm_l + arm_r), 1.0f / arm_l, 1.0f / arm_r, 1.0f / leg_l, 1.0f / leg_r};
+  }
   glm::vec3 right(1, 0, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const BodyFrame& f = frames[i];
@@ -170,7 +320,7 @@ FrameFeatures frame_features(std::span<const BodyFrame> frames, double height_m)
     r.y = 0.0f;
     if (glm::length(r) > 1e-4f) right = glm::normalize(r);
     const glm::vec3 fwd = glm::cross(glm::vec3(0, 1, 0), right);
-    auto body = [&](glm::vec3 v) { return glm::vec3(glm::dot(v, right), v.y, glm::dot(v, fwd)) * inv_h; };
+    auto body = [&](glm::vec3 v) { return glm::vec3(glm::dot(v, right), v.y, glm::dot(v, fwd)); };
     auto tilt = [](glm::vec3 v) {
       float len = glm::length(v);
       return len > 1e-6f ? std::acos(std::clamp(v.y / len, -1.0f, 1.0f)) : kNan;
@@ -187,10 +337,10 @@ FrameFeatures frame_features(std::span<const BodyFrame> frames, double height_m)
       ff.confidence(i, k) = c;
       J a = d.joints[0], b = d.joints[1];
       float v;
-      if (k < 15) {
-        v = body(f[a] - f[b])[int(k % 3)];
+      if (k < 15 || k >= kPaperFrameFeatures) {
+        v = body(f[a] - f[b])[int((k - (k < 15 ? 0 : kPaperFrameFeatures)) % 3)] * inv_len[k];
       } else if (k < 19) {
-        v = glm::length(f[a] - f[b]) * inv_h;
+        v = glm::length(f[a] - f[b]) * inv_len[k];
       } else {
         // tilt: angle between +y and (second - first) for torso->neck, neck->head, elbow->hand, knee->foot
         v = tilt(f[b] - f[a]);
@@ -199,7 +349,7 @@ FrameFeatures frame_features(std::span<const BodyFrame> frames, double height_m)
     }
     if (has(J::torso))
       for (std::size_t e = 0; e < kEffectors.size(); ++e)
-        if (has(kEffectors[e])) ff.effectors(i, e) = body(f[kEffectors[e]] - f[J::torso]);
+        if (has(kEffectors[e])) ff.effectors(i, e) = body(f[kEffectors[e]] - f[J::torso]) * inv_eff[e];
   }
   return ff;
 }
@@ -218,6 +368,7 @@ void window_features(std::span<float> out_values, std::span<float> out_conf, con
   const auto& table = feature_table(options.layout);
   ENGINE_ASSERT(out_values.size() == table.size() && out_conf.size() == table.size(), "window_features: output size");
   ENGINE_ASSERT(first + count <= ff.times.size() && count > 0, "window_features: window out of range");
+  ENGINE_ASSERT(ff.normalise == layout_normalise(options.layout), "window_features: frame features normalised for another layout");
   const double t0 = ff.times[first];
   // time weight of each frame (eq. 3): interval weight if inside one, else the stream's weight
   std::vector<float> w(count);
@@ -234,7 +385,8 @@ void window_features(std::span<float> out_values, std::span<float> out_conf, con
     bool valid = false;
   };
   std::array<Stats, kFrameFeatures> stats{};
-  for (std::size_t k = 0; k < kFrameFeatures; ++k) {
+  const std::size_t per_frame = options.layout == Layout::limbs ? kFrameFeatures : kPaperFrameFeatures;
+  for (std::size_t k = 0; k < per_frame; ++k) {
     double sw = 0, swv = 0, sw1 = 0, swv1 = 0, sw2 = 0, swv2 = 0, sc = 0;
     double plain_sum = 0;
     std::size_t plain_n = 0;
@@ -297,7 +449,7 @@ void window_features(std::span<float> out_values, std::span<float> out_conf, con
         double dt = ff.times[i + 1] - ff.times[i];
         float wi = w[i - first];
         if (!std::isfinite(a.x) || !std::isfinite(b.x) || dt <= 0) continue;
-        dist += wi * glm::length(b - a);
+        dist += wi * (d.speed_axis < 0 ? glm::length(b - a) : std::abs(b[d.speed_axis] - a[d.speed_axis]));
         time += wi * dt;
       }
       for (std::size_t i = first; i < first + count; ++i)

@@ -180,13 +180,16 @@ Forest forest_train(engine::core::Span2D<const float> samples, std::span<const s
   int m = params.candidates > 0 ? params.candidates : std::max(1, int(std::lround(std::sqrt(double(nf)))));
   m = std::min(m, std::max(positive, 1));
 
+  ENGINE_ASSERT(params.class_draw_weight.empty() || params.class_draw_weight.size() == num_classes,
+                "forest_train: one draw weight per class");
   // bootstrap draw distribution: uniform over samples, or uniform over classes
   std::vector<double> cdf(samples.rows());
   std::vector<std::uint32_t> per_class(num_classes, 0);
   for (auto c : classes) ++per_class[c];
   double acc = 0;
   for (std::size_t i = 0; i < samples.rows(); ++i) {
-    acc += params.balance_classes ? 1.0 / double(per_class[classes[i]]) : 1.0;
+    double w = params.class_draw_weight.empty() ? 1.0 : double(params.class_draw_weight[classes[i]]);
+    acc += params.balance_classes ? w / double(per_class[classes[i]]) : w;
     cdf[i] = acc;
   }
 

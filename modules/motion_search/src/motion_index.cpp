@@ -23,7 +23,7 @@ using engine::core::ErrorCode;
 using engine::core::fail;
 
 constexpr char kMagic[8] = {'M', 'O', 'S', 'R', 'C', 'H', 'I', 'X'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  // 2: layout limbs, balance_labels
 constexpr std::uint32_t kEndianTag = 0x01020304;
 
 std::uint64_t fnv1a(std::string_view bytes) {
@@ -83,11 +83,13 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
     auto mapping = engine::anim::body_map_auto(clip.skeleton);
     if (!mapping) return fail(ErrorCode::not_found, "{}: {}", src.path, mapping.error().message);
     auto stream = engine::anim::clip_to_body_stream(clip, *mapping);
-    auto height = stream_body_height(stream.frames);
-    if (!height) return fail(ErrorCode::invalid_argument, "{}: {}", src.path, height.error().message);
+    auto scale = body_scale_estimate(stream.frames);
+    if (!scale) return fail(ErrorCode::invalid_argument, "{}: {}", src.path, scale.error().message);
+    const auto height = &scale->height;
+    const Normalise norm = layout_normalise(s.layout);
     Streams st;
-    st.clean = frame_features(stream.frames, *height);
-    if (s.mirror) st.mirrored = frame_features(mirror_frames(stream.frames), *height);
+    st.clean = frame_features(stream.frames, *scale, norm);
+    if (s.mirror) st.mirrored = frame_features(mirror_frames(stream.frames), body_scale_mirror(*scale), norm);
     for (int k = 0; k < s.sensor_copies; ++k) {
       engine::anim::KinectSimOptions ko;
       ko.seed = s.forest.seed * 1000003ull + ci * 131ull + std::uint64_t(k);
@@ -95,8 +97,8 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
       ko.fps = s.fps;
       auto sensed = engine::anim::kinect_simulate(clip, *mapping, ko);
       sensed.frames.resize(std::min(sensed.frames.size(), stream.frames.size()));
-      auto h = stream_body_height(sensed.frames);
-      st.sensor.push_back(frame_features(sensed.frames, h ? *h : *height));
+      auto sensed_scale = body_scale_estimate(sensed.frames);
+      st.sensor.push_back(frame_features(sensed.frames, sensed_scale ? *sensed_scale : *scale, norm));
     }
 
     IndexClip ic;
@@ -140,6 +142,11 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
   std::copy(rows.begin(), rows.end(), index.samples.data());
   ForestParams fp = s.forest;
   fp.feature_weights = feature_sampling_weights(s.layout, s.part_confidence);
+  if (s.balance_labels) {
+    std::map<std::string, int> per_label;
+    for (const auto& c : index.clips) ++per_label[c.label];
+    for (const auto& c : index.clips) fp.class_draw_weight.push_back(1.0f / float(per_label[c.label]));
+  }
   index.settings.forest.feature_weights.clear();
   index.forest = forest_train(index.samples.view(), classes, std::uint32_t(index.clips.size()), fp, [&](int done) {
     if (progress.report) progress.report("trees", std::size_t(done), std::size_t(fp.trees));
@@ -236,6 +243,7 @@ std::string index_serialize(const MotionIndex& idx) {
   w.put(s.forest.seed);
   w.put(std::int32_t(s.forest.max_depth));
   w.put(std::uint8_t(s.forest.balance_classes));
+  w.put(std::uint8_t(s.balance_labels));
   w.put(std::uint64_t(idx.clips.size()));
   for (const auto& c : idx.clips) {
     w.put_string(c.name);
@@ -282,14 +290,15 @@ engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, cons
   MotionIndex idx;
   auto& s = idx.settings;
   std::int32_t alpha, copies, trees, cands, depth;
-  std::uint8_t layout, mirror, balance;
+  std::uint8_t layout, mirror, balance, balance_labels;
   std::uint64_t nclips, rows, cols;
   bool ok = r.get_string(idx.build_info) && r.get(s.window_s) && r.get(alpha) && r.get(s.fps) && r.get(layout) &&
             r.get(s.part_confidence) && r.get_vector(s.time_confidence) && r.get(mirror) && r.get(copies) &&
-            r.get(trees) && r.get(cands) && r.get(s.forest.seed) && r.get(depth) && r.get(balance) && r.get(nclips);
-  if (!ok || layout > 1 || nclips > (1u << 24)) return fail(ErrorCode::parse_error, "{}: truncated or malformed settings", name);
+            r.get(trees) && r.get(cands) && r.get(s.forest.seed) && r.get(depth) && r.get(balance) && r.get(balance_labels) && r.get(nclips);
+  if (!ok || layout > kLastLayout || nclips > (1u << 24)) return fail(ErrorCode::parse_error, "{}: truncated or malformed settings", name);
   s.alpha = alpha, s.sensor_copies = copies, s.forest.trees = trees, s.forest.candidates = cands, s.forest.max_depth = depth;
   s.layout = Layout(layout), s.mirror = mirror != 0, s.forest.balance_classes = balance != 0;
+  s.balance_labels = balance_labels != 0;
   for (std::uint64_t i = 0; i < nclips && ok; ++i) {
     IndexClip c;
     ok = r.get_string(c.name) && r.get_string(c.label) && r.get_string(c.subject) && r.get_string(c.path) &&
@@ -349,16 +358,26 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
   std::size_t e = b;
   while (e < frames.size() && frames[e].time_s < start + T) ++e;
   const std::size_t count = e - b;
-  double covered = count > 1 ? frames[e - 1].time_s - frames[b].time_s : 0.0;
-  if (count < 8 || covered < 0.5 * T)
-    return fail(ErrorCode::invalid_argument,
-                "query: the window [{:.2f}, {:.2f}) s has {} frames covering {:.2f} s; need at least 8 frames and {:.2f} s",
-                start, start + T, count, covered, 0.5 * T);
+  if (count == 0)
+    return fail(ErrorCode::invalid_argument, "query: no frame in the window [{:.2f}, {:.2f}) s (the stream spans {:.2f}-{:.2f} s)",
+                start, start + T, frames.front().time_s, frames.back().time_s);
+  // A short capture (a single kick lasts under a second) is answered with what it holds: its
+  // features are means, spreads and trends over the frames there are, as short database clips' are.
   auto window = frames.subspan(b, count);
-  auto height = stream_body_height(window);
-  if (!height) height = stream_body_height(frames);
-  if (!height) return fail(ErrorCode::invalid_argument, "query: {}", height.error().message);
-  FrameFeatures ff = frame_features(window, *height);
+  std::size_t with_body = 0;
+  for (const auto& f : window) {
+    int seen = 0;
+    for (std::size_t j = 0; j < kBodyJoints; ++j) seen += f.confidence[j] > 0.0f && std::isfinite(f.positions[j].x);
+    with_body += seen >= 3;
+  }
+  if (with_body == 0)
+    return fail(ErrorCode::invalid_argument, "query: no body in the window [{:.2f}, {:.2f}) s: {} frames, none with 3 or more tracked joints",
+                start, start + T, count);
+  engine::core::Result<BodyScale> scale = options.body_scale ? engine::core::Result<BodyScale>(*options.body_scale)
+                                                             : body_scale_estimate(window);
+  if (!scale) scale = body_scale_estimate(frames);
+  if (!scale) return fail(ErrorCode::invalid_argument, "query: {}", scale.error().message);
+  FrameFeatures ff = frame_features(window, *scale, layout_normalise(index.settings.layout));
   QueryFeatures q;
   const std::size_t nf = feature_table(index.settings.layout).size();
   q.values.resize(nf);
@@ -370,9 +389,19 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
   q.joint_confidence = window_joint_confidence(ff, 0, count);
   float best = *std::max_element(q.joint_confidence.begin(), q.joint_confidence.end());
   if (best < 0.05f) return fail(ErrorCode::invalid_argument, "query: no joint is tracked with confidence in the window");
-  if (window_start) *window_start = frames[b].time_s;
+  const double covered = count > 1 ? frames[e - 1].time_s - frames[b].time_s : 0.0;
   // the frames span `count` sample periods: the window is as long as its frames cover plus one period
-  if (window_length) *window_length = covered * double(count) / double(count - 1);
+  const double length = count > 1 ? covered * double(count) / double(count - 1) : 0.0;
+  q.usable.frames = count;
+  q.usable.body_frames = with_body;
+  q.usable.coverage = std::min(1.0, length / T);
+  q.usable.body_fraction = double(with_body) / double(count);
+  double sum = 0;
+  for (float c : q.joint_confidence) sum += c;
+  q.usable.mean_joint_confidence = sum / double(kBodyJoints);
+  q.usable.height_m = scale->height;
+  if (window_start) *window_start = frames[b].time_s;
+  if (window_length) *window_length = length;
   return q;
 }
 
@@ -427,6 +456,7 @@ QueryResult index_rank(const MotionIndex& index, const QueryFeatures& q, const Q
     r.ranking.push_back(e);
   }
   r.joint_confidence = q.joint_confidence;
+  r.usable = q.usable;
   return r;
 }
 

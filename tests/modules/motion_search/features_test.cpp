@@ -56,6 +56,7 @@ std::vector<float> features(const std::vector<BodyFrame>& frames, Layout layout 
 TEST(FeatureLayout, TablesHaveTheDocumentedSizes) {
   EXPECT_EQ(feature_table(Layout::paper).size(), 25u);
   EXPECT_EQ(feature_table(Layout::motion).size(), 80u);
+  EXPECT_EQ(feature_table(Layout::limbs).size(), 37u * 3 + 5 + 15);
   for (const auto& d : feature_table(Layout::motion)) {
     EXPECT_FALSE(d.joints.empty()) << d.name;
     EXPECT_GE(d.parts.size(), 1u);
@@ -159,4 +160,101 @@ TEST(Features, MirrorSwapsSides) {
   EXPECT_NEAR(m[3], -v[0], 1e-6f);  // right hand x of the mirror = -(left hand x)
   EXPECT_NEAR(m[4], v[1], 1e-6f);
   EXPECT_NEAR(m[22], v[21], 1e-6f);
+}
+
+namespace {
+std::vector<float> limb_features(const std::vector<BodyFrame>& frames) {
+  auto scale = body_scale_estimate(frames).value();
+  auto ff = frame_features(frames, scale, Normalise::limbs);
+  std::size_t n = feature_table(Layout::limbs).size();
+  std::vector<float> v(n), c(n);
+  WindowOptions o;
+  o.layout = Layout::limbs;
+  window_features(v, c, ff, 0, frames.size(), o);
+  return v;
+}
+// The same movement by a body with other proportions: legs (hips down) scaled about the hip centre.
+std::vector<BodyFrame> longer_legs(std::vector<BodyFrame> frames, float k) {
+  for (auto& f : frames) {
+    for (J j : {J::left_knee, J::right_knee, J::left_foot, J::right_foot}) {
+      J hip = (j == J::left_knee || j == J::left_foot) ? J::left_hip : J::right_hip;
+      f[j] = f[hip] + (f[j] - f[hip]) * k;
+    }
+  }
+  return frames;
+}
+}  // namespace
+
+TEST(BodyScale, LimbLengthsFromTrackedJoints) {
+  auto s = body_scale_estimate(repeat(tpose(), 5)).value();
+  EXPECT_NEAR(s.height, 1.55, 1e-6);
+  EXPECT_NEAR(s.arm[0], 0.6, 1e-6);
+  EXPECT_NEAR(s.arm[1], 0.6, 1e-6);
+  EXPECT_NEAR(s.leg[0], 0.8, 1e-6);
+  EXPECT_NEAR(s.upper_arm[1], 0.3, 1e-6);
+  EXPECT_NEAR(s.thigh[0], 0.4, 1e-6);
+  EXPECT_NEAR(s.head, 0.2, 1e-6);
+}
+
+TEST(BodyScale, MissingTrunkAndFeetStillGiveASize) {
+  auto frames = repeat(tpose(), 5);
+  for (auto& f : frames)
+    for (J j : {J::neck, J::torso, J::left_foot, J::right_foot}) f.confidence[std::size_t(j)] = 0.0f;
+  auto s = body_scale_estimate(frames);
+  ASSERT_TRUE(s) << s.error().message;
+  EXPECT_NEAR(s->arm[0], 0.6, 1e-6);  // still measured
+  // height from the arms by body proportions: 0.6 / 0.35
+  EXPECT_NEAR(s->height, 0.6 / 0.35, 1e-6);
+  EXPECT_NEAR(stream_body_height(frames).value(), 0.6 / 0.35, 1e-6);
+  auto none = repeat(tpose(), 5);
+  for (auto& f : none) f.confidence.fill(0.0f);
+  EXPECT_FALSE(body_scale_estimate(none));
+}
+
+TEST(BodyScale, LowConfidencePositionsCountWhenNothingBetterIsSeen) {
+  auto frames = repeat(tpose(), 6);
+  for (auto& f : frames) f.confidence[std::size_t(J::neck)] = 0.05f;  // MSR's inferred neck
+  auto s = body_scale_estimate(frames).value();
+  EXPECT_NEAR(s.head, 0.2, 1e-6);
+  EXPECT_NEAR(s.height, 1.55, 1e-6);
+}
+
+TEST(FeatureLayout, LimbsLayoutDoesNotDependOnProportions) {
+  // raise the left arm over 20 frames; the same movement with 1.3x longer legs
+  std::vector<BodyFrame> frames;
+  for (int i = 0; i < 20; ++i) {
+    auto f = tpose(float(i) * 4.0f);
+    f.time_s = i / 30.0;
+    frames.push_back(f);
+  }
+  auto tall = longer_legs(frames, 1.3f);
+  auto a = limb_features(frames), b = limb_features(tall);
+  const auto& table = feature_table(Layout::limbs);
+  ASSERT_EQ(a.size(), table.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    // foot-foot and knee-knee span the hips, whose width relative to the legs is a proportion of its own
+    if (table[k].name.rfind("foot_foot", 0) == 0 || table[k].name.rfind("knee_knee", 0) == 0) continue;
+    EXPECT_NEAR(a[k], b[k], 1e-4f) << table[k].name;
+  }
+  // the paper's height normalisation does change: the left hand over a taller body
+  auto pa = features(frames, Layout::paper), pb = features(tall, Layout::paper);
+  EXPECT_GT(std::abs(pa[0] - pb[0]), 0.02f);
+  // and a child (the whole body at 0.7x) gives the same limbs features too
+  auto child = frames;
+  for (auto& f : child)
+    for (auto& p : f.positions) p *= 0.7f;
+  auto c = limb_features(child);
+  for (std::size_t k = 0; k < a.size(); ++k) EXPECT_NEAR(a[k], c[k], 1e-4f) << table[k].name;
+}
+
+TEST(FeatureLayout, LimbsHandOverArmLength) {
+  auto v = limb_features(repeat(tpose(), 10));
+  // left hand 0.6 m to the performer's left: -1 arm length; right hand +1
+  EXPECT_NEAR(v[0], -1.0f, 1e-6f);
+  EXPECT_NEAR(v[3], 1.0f, 1e-6f);
+  EXPECT_NEAR(v[7], -1.0f, 1e-6f);   // foot one leg length below the hip
+  EXPECT_NEAR(v[13], 1.0f, 1e-6f);   // head one neck-head length above the neck
+  EXPECT_NEAR(v[15], 1.6f / 1.2f, 1e-6f);  // hand-hand over both arms
+  EXPECT_NEAR(v[25], -1.0f, 1e-6f);  // left elbow one upper arm to the left of the shoulder
+  EXPECT_NEAR(v[32], -1.0f, 1e-6f);  // left knee one thigh below the hip
 }

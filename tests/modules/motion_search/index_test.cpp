@@ -155,16 +155,41 @@ TEST(MotionIndex, CorruptTruncatedAndForeignFilesRejected) {
   EXPECT_FALSE(index_load("/no/such.idx"));
 }
 
-TEST(MotionIndex, TooShortOrUntrackedStreamsAreErrors) {
+TEST(MotionIndex, ShortWindowsAreAnsweredAndReportHowMuchWasUsable) {
   const auto& idx = small_index();
   auto stream = clean_stream("p1_walk.bvh");
+  // 5 frames at 30 Hz: a sixth of a 2 s window
   std::vector<anim::BodyFrame> few(stream.frames.begin(), stream.frames.begin() + 5);
   auto r = index_query(idx, few, -1, {});
-  ASSERT_FALSE(r);
-  EXPECT_NE(r.error().message.find("frames"), std::string::npos);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_FALSE(r->ranking.empty());
+  EXPECT_EQ(r->usable.frames, 5u);
+  EXPECT_EQ(r->usable.body_frames, 5u);
+  EXPECT_NEAR(r->usable.coverage, 5.0 / 30.0 / idx.settings.window_s, 1e-3);
+  // half of the frames without a body
+  auto gappy = std::vector<anim::BodyFrame>(stream.frames.begin(), stream.frames.begin() + 60);
+  for (std::size_t i = 0; i < gappy.size(); i += 2) gappy[i].confidence.fill(0.0f);
+  auto g = index_query(idx, gappy, 0.0, {});
+  ASSERT_TRUE(g) << g.error().message;
+  EXPECT_NEAR(g->usable.body_fraction, 0.5, 1e-9);
+}
+
+TEST(MotionIndex, OnlyAWindowWithNoBodyIsRefused) {
+  const auto& idx = small_index();
+  auto stream = clean_stream("p1_walk.bvh");
   auto lost = stream.frames;
   for (auto& f : lost) f.confidence.fill(0.0f);
-  EXPECT_FALSE(index_query(idx, lost, -1, {}));
+  auto r = index_query(idx, lost, -1, {});
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("no body"), std::string::npos) << r.error().message;
+  // MSR Action3D's tracker: neck, torso and feet never tracked; the rest is enough
+  auto partial = stream.frames;
+  for (auto& f : partial)
+    for (auto j : {anim::BodyJoint::neck, anim::BodyJoint::torso, anim::BodyJoint::left_foot, anim::BodyJoint::right_foot})
+      f.confidence[std::size_t(j)] = 0.0f;
+  auto p = index_query(idx, partial, -1, {});
+  ASSERT_TRUE(p) << p.error().message;
+  EXPECT_GT(p->usable.height_m, 0.5);
 }
 
 TEST(MotionIndex, HeldOutPerformerSimulatedKinectFindsTheClass) {

@@ -22,7 +22,7 @@ std::vector<ClipScore> knn_rank(const MotionIndex& index, const QueryFeatures& q
 struct DtwDatabase {
   std::vector<engine::core::Array2D<float>> sequences;  ///< one per window: frames x 25, z-scored
   std::vector<std::uint32_t> clip;
-  std::array<float, kFrameFeatures> mean{}, inv_std{};
+  std::array<float, kPaperFrameFeatures> mean{}, inv_std{};
 };
 
 DtwDatabase dtw_build(const MotionIndex& index, const std::vector<ClipSource>& sources);

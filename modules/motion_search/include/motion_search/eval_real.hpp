@@ -14,6 +14,7 @@
 #include <motion_search/motion_index.hpp>
 
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -36,13 +37,15 @@ struct RealWindow {
 std::vector<std::filesystem::path> real_mocap_folders(const std::filesystem::path& data_dir);
 
 /// Labelled windows of the three Kinect datasets under data_dir in the given split. Recordings
-/// that cannot be read (MSR's all-zero file) are skipped and counted in `skipped`.
+/// that hold no skeleton (MSR's all-zero file) and windows in which nobody is tracked (an empty
+/// MSRC-12 recording) are left out and counted in `skipped`.
 engine::core::Result<std::vector<RealWindow>> real_windows_load(const std::filesystem::path& data_dir, double window_s,
                                                                 RealSplit split, std::size_t* skipped = nullptr);
 
 /// One row of the table: how the index is built and how it is queried.
 struct RealEvalConfig {
   std::string name;
+  std::string method = "forest";  ///< forest, or knn (nearest window on the same features)
   IndexSettings settings;
   QueryOptions query;
 };
@@ -61,6 +64,7 @@ struct RealEvalRow {
   std::vector<RealScore> classes;    ///< per class, pooled over datasets
   std::size_t refused = 0;           ///< windows the query refused (counted as wrong)
   double mean_query_us = 0;
+  std::map<std::string, std::map<std::string, std::size_t>> confusion;  ///< true label -> first answer -> count
 };
 
 struct RealEvalReport {

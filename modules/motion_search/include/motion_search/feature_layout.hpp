@@ -41,10 +41,19 @@ inline constexpr std::size_t kParts = 6;
 std::string_view part_name(Part p);
 std::optional<Part> part_parse(std::string_view name);
 
-inline constexpr std::size_t kFrameFeatures = 25;
+/// Per-frame features: the paper's 25, then 12 of ours (elbow and knee directions: upper arm
+/// relative to the shoulder, thigh relative to the hip), used by layout `limbs`.
+inline constexpr std::size_t kPaperFrameFeatures = 25;
+inline constexpr std::size_t kFrameFeatures = 37;
 
 enum class FeatureKind : std::uint8_t { mean, stddev, trend, speed };
-enum class Layout : std::uint8_t { paper = 0, motion = 1 };
+/// paper: the 25 window means of Table 1, lengths over body height. motion: + spread, trend and
+/// speed (80). limbs (default): every length over the length of the limb it lies along (hand
+/// over arm, foot over leg, head over the neck-head bone, elbow over upper arm, knee over thigh),
+/// so a child, a tall adult and two rigs that put joints in different places give the same
+/// numbers for the same movement; + elbow and knee directions; spread, trend and speed (116).
+enum class Layout : std::uint8_t { paper = 0, motion = 1, limbs = 2 };
+inline constexpr std::uint8_t kLastLayout = 2;
 std::string_view layout_name(Layout l);
 std::optional<Layout> layout_parse(std::string_view s);
 
@@ -53,14 +62,36 @@ struct FeatureDef {
   FeatureKind kind = FeatureKind::mean;
   int frame_feature = -1;               ///< which per-frame feature (mean/stddev/trend), or -1
   int speed_joint = -1;                 ///< BodyJoint for speed features
+  int speed_axis = -1;                  ///< speed: -1 the speed, 0/1/2 its body-frame x/y/z part
   std::vector<BodyJoint> joints;        ///< joints the value depends on (confidence = their minimum)
   std::vector<Part> parts;              ///< one or two parts
 };
 
 /// The table for a layout; the same table builds database windows and queries.
 const std::vector<FeatureDef>& feature_table(Layout layout);
-/// Per-frame feature definitions (names, joints, parts) of the 25 paper features.
+/// Per-frame feature definitions (names, joints, parts): the 25 paper features, then ours.
 const std::array<FeatureDef, kFrameFeatures>& frame_feature_table();
+
+/// How a layout makes lengths comparable across people: over body height (the paper) or over
+/// each limb's own length.
+enum class Normalise : std::uint8_t { height, limbs };
+Normalise layout_normalise(Layout layout);
+
+/// A performer's size: body height and the limb lengths features are divided by (metres).
+/// Each length is the median over frames where both of its joints are tracked (confidence >= 0.5;
+/// frames with lower confidence when it is never tracked better), missing ones filled from the
+/// other side or from the others by body proportions, so any body with one arm or one leg seen
+/// gets a size.
+struct BodyScale {
+  double height = 0;
+  std::array<double, 2> arm{}, leg{}, upper_arm{}, thigh{};  ///< [0] left, [1] right
+  double head = 0;                                          ///< neck to head joint
+  std::size_t frames_used = 0;                              ///< frames that held a tracked body
+};
+/// Error only when no frame holds a usable body (no limb and no trunk ever seen).
+engine::core::Result<BodyScale> body_scale_estimate(std::span<const BodyFrame> frames);
+/// The scale of the mirrored body (left and right swapped).
+BodyScale body_scale_mirror(const BodyScale& s);
 
 /// Per-frame values and per-frame confidences of one body stream, height-normalised.
 struct FrameFeatures {
@@ -71,15 +102,19 @@ struct FrameFeatures {
   std::vector<float> weights;                ///< per-frame time-axis confidence (stream weight column)
   /// end-effector positions relative to the torso in the body frame (head, hands, feet), per frame
   engine::core::Array2D<glm::vec3> effectors;  ///< frames x 5
+  Normalise normalise = Normalise::height;
 };
 
 /// Body height in metres estimated from the frames: head-neck + neck-torso + torso-hip centre +
 /// mean leg (hip-knee-foot), each the median over frames where both joints are present. Works on
-/// sensor streams and mocap alike, whatever the pose. Error when the joints never appear.
+/// sensor streams and mocap alike, whatever the pose. When part of that chain is never tracked,
+/// the height comes from the limbs that are (body_scale_estimate). Error when no body is usable.
 engine::core::Result<double> stream_body_height(std::span<const BodyFrame> frames);
 
 /// Per-frame features of a stream. `height_m` normalises lengths (use stream_body_height).
 FrameFeatures frame_features(std::span<const BodyFrame> frames, double height_m);
+/// Per-frame features with lengths normalised the layout's way.
+FrameFeatures frame_features(std::span<const BodyFrame> frames, const BodyScale& scale, Normalise normalise);
 
 /// Time-axis confidence (eq. 3): intervals [begin_s, end_s] relative to the window start with a
 /// weight; elsewhere the stream's own per-frame weight (1 by default).

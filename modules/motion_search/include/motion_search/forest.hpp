@@ -30,6 +30,10 @@ struct ForestParams {
   /// Bootstrap draws each class equally often (a clip's windows share its draw probability), so
   /// long clips with many windows do not swamp short ones.
   bool balance_classes = true;
+  /// Per class, how much more or less often its samples are drawn (empty: all 1). The index
+  /// gives each clip 1 / (clips with its label), so every action is drawn equally often however
+  /// many clips of it the database holds (fifteen walks do not make walk the answer to everything).
+  std::vector<float> class_draw_weight;
 };
 
 /// 16 bytes, so a query's walk touches as few cache lines as possible. The two children of a

@@ -33,11 +33,14 @@ struct IndexSettings {
   double window_s = 2.0;   ///< capture length T
   int alpha = 5;           ///< windows per T of clip
   double fps = 30.0;       ///< clips are resampled to the sensor rate before windows are cut
-  Layout layout = Layout::motion;
+  Layout layout = Layout::limbs;
   std::array<float, kParts> part_confidence{1, 1, 1, 1, 1, 1};  ///< preset, steers split sampling
   std::vector<TimeConfidence> time_confidence;                 ///< applied to database windows
   bool mirror = true;          ///< add mirrored windows
   int sensor_copies = 1;       ///< add this many simulated-Kinect copies of each window
+  /// the bootstrap draws every label equally often (clips of a label share its draws); false:
+  /// every clip equally often (forest.balance_classes) or every window (neither)
+  bool balance_labels = false;
   ForestParams forest;
 };
 
@@ -108,6 +111,9 @@ enum class RankMode : std::uint8_t { clip, label };
 
 struct QueryOptions {
   VoteOptions vote;
+  /// The performer's size measured over more than this window (the engine module keeps one per
+  /// performer); null: measured from the window itself, else from the whole stream.
+  const BodyScale* body_scale = nullptr;
   RankMode rank = RankMode::label;
   std::vector<TimeConfidence> time_confidence;  ///< searcher's schedule, relative to the window start
   std::size_t top = 5;
@@ -119,21 +125,33 @@ struct QueryResultEntry {
   double offset_s = 0;   ///< start of the best-matching window in that clip
 };
 
+/// How much of a query window could be used.
+struct WindowUsage {
+  std::size_t frames = 0, body_frames = 0;  ///< frames in the window; of them, with 3+ tracked joints
+  double coverage = 0;                      ///< window length over T, in [0, 1]
+  double body_fraction = 0;                 ///< body_frames / frames
+  double mean_joint_confidence = 0;         ///< eq. 4 averaged over the 15 joints
+  double height_m = 0;                      ///< the performer's estimated height
+};
+
 struct QueryResult {
   std::vector<QueryResultEntry> ranking;           ///< best first, at most `top`
   std::array<float, kBodyJoints> joint_confidence{};  ///< eq. 4 per joint over the window
   double window_start_s = 0, window_length_s = 0;
   double elapsed_us = 0;  ///< from having the window's frames to having the ranked list
+  WindowUsage usable;
 };
 
 /// Features and confidences of a query window of a stream (the same table as the database).
 struct QueryFeatures {
   std::vector<float> values, confidence;
   std::array<float, kBodyJoints> joint_confidence{};
+  WindowUsage usable;
 };
 
-/// Window [start_s, start_s + T) of the stream; start_s < 0 means the last T seconds.
-/// Errors: too few frames (under 8, or under half of T covered), no confident joints.
+/// Window [start_s, start_s + T) of the stream; start_s < 0 means the last T seconds. A window
+/// shorter than T is answered with the frames it holds. Errors only when it holds no body: no
+/// frame, no frame with three tracked joints, or no joint tracked with confidence.
 engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std::span<const BodyFrame> frames,
                                                    double start_s, const QueryOptions& options,
                                                    double* window_start = nullptr, double* window_length = nullptr);
