@@ -406,6 +406,7 @@ struct EvalArgs {
   std::string data_dir;
   std::string split = "test";
   bool steps = false;
+  int seeds = 1;
 };
 
 int cmd_eval_real(IndexArgs a, const EvalArgs& e) {
@@ -426,7 +427,9 @@ int cmd_eval_real(IndexArgs a, const EvalArgs& e) {
   std::vector<motion_search::RealEvalConfig> configs;
   if (e.steps) {
     configs = motion_search::real_eval_steps();
-    for (auto& c : configs) c.settings.forest.threads = settings->forest.threads, c.settings.window_s = settings->window_s;
+    for (auto& c : configs)
+      c.settings.forest.threads = settings->forest.threads, c.settings.window_s = settings->window_s,
+      c.settings.forest.seed = settings->forest.seed, c.settings.forest.trees = settings->forest.trees;
   } else {
     motion_search::RealEvalConfig c;
     c.name = "these settings";
@@ -434,11 +437,13 @@ int cmd_eval_real(IndexArgs a, const EvalArgs& e) {
     configs.push_back(c);
   }
   double t0 = engine::core::monotonic_seconds();
-  auto report = motion_search::evaluate_real(*sources, *windows, configs,
+  if (e.seeds < 1 || e.seeds > 100) return fail(Error{engine::core::ErrorCode::invalid_argument, "--seeds must be 1 to 100"});
+  auto report = motion_search::evaluate_real(*sources, *windows, configs, e.seeds,
                                              [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
   if (!report) return fail(report.error());
   report->split = std::string(motion_search::real_split_name(*split));
   report->skipped_files = skipped;
+  report->seeds = e.seeds;
   std::printf("%s", report->table().c_str());
   std::printf("(%zu database clips, %zu real windows, %.1f s)\n", sources->size(), windows->size(),
               engine::core::monotonic_seconds() - t0);
@@ -539,6 +544,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"loso", "real"}));
   eval_cmd->add_option("--data", eargs.data_dir, "real data folder (default: ../shared/data or ENGINE_DATA_DIR)");
   eval_cmd->add_option("--split", eargs.split, "real protocol: validation, test or all subjects");
+  eval_cmd->add_option("--seeds", eargs.seeds, "real protocol: forests per configuration (seed, seed+1, ...), scores averaged");
   eval_cmd->add_flag("--steps", eargs.steps, "real protocol: the table from the paper's configuration to the default");
   eval_cmd->add_option("--queries-per-clip", queries_per_clip, "query windows per held-out clip");
   eval_cmd->add_option("--streams", eval_streams, "labelled real sensor streams to query as well");

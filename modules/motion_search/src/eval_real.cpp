@@ -218,14 +218,30 @@ std::vector<RealEvalConfig> real_eval_steps() {
   c.settings.layout = Layout::limbs;
   out.push_back(c);
 
-  c.name = "+ label-balanced bootstrap";
-  c.settings.balance_labels = true;
-  out.push_back(c);
+  {
+    RealEvalConfig v = c;
+    v.name = "(variant) label-balanced bootstrap";
+    v.settings.balance_labels = true;
+    out.push_back(v);
+  }
 
-  c.name = "kNN on the limbs layout";
-  c.method = "knn";
-  out.push_back(c);
-  c.method = "forest";
+  if (auto models = shipped_sensor_models()) {
+    for (int copies : {1, 2, 4, 8}) {
+      RealEvalConfig v = c;
+      v.name = fmt::format("(variant) sensor copies from the hand-set simulator and {} fitted models, {} copies",
+                           models->size(), copies);
+      v.settings.sensor_models = *models;
+      v.settings.sensor_copies = copies;
+      out.push_back(v);
+    }
+  }
+
+  {
+    RealEvalConfig v = c;
+    v.name = "(variant) kNN on the same features";
+    v.method = "knn";
+    out.push_back(v);
+  }
 
   c.name = "default (shipped)";
   c.settings = IndexSettings{};
@@ -236,7 +252,7 @@ std::vector<RealEvalConfig> real_eval_steps() {
 
 engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>& sources,
                                                    const std::vector<RealWindow>& windows,
-                                                   const std::vector<RealEvalConfig>& configs,
+                                                   const std::vector<RealEvalConfig>& configs, int seeds,
                                                    const std::function<void(const std::string&)>& log) {
   RealEvalReport report;
   std::map<std::string, std::size_t> clips_per_label;
@@ -264,13 +280,16 @@ engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>
 
   for (const auto& cfg : configs) {
     if (log) log(fmt::format("config: {}", cfg.name));
-    auto index = index_build(sources, cfg.settings);
-    if (!index) return engine::core::unexpected(index.error());
     RealEvalRow row;
     row.config = cfg.name;
     std::map<std::string, RealScore> ds, cls;
     double us = 0;
     std::size_t timed = 0;
+    for (int seed = 0; seed < std::max(1, seeds); ++seed) {
+    IndexSettings settings = cfg.settings;
+    settings.forest.seed = cfg.settings.forest.seed + std::uint64_t(seed);
+    auto index = index_build(sources, settings);
+    if (!index) return engine::core::unexpected(index.error());
     for (const auto* w : answerable) {
       QueryOptions qo = cfg.query;
       qo.top = std::max<std::size_t>(qo.top, 3);
@@ -304,8 +323,13 @@ engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>
         s->top3 += hit3;
       }
     }
-    auto finish = [](RealScore& s) {
-      if (s.n) s.top1 /= double(s.n), s.top3 /= double(s.n);
+    }
+    row.all.n /= std::size_t(std::max(1, seeds));
+    for (auto& [name, sc] : ds) sc.n /= std::size_t(std::max(1, seeds));
+    for (auto& [name, sc] : cls) sc.n /= std::size_t(std::max(1, seeds));
+    row.refused /= std::size_t(std::max(1, seeds));
+    auto finish = [&](RealScore& s) {
+      if (s.n) s.top1 /= double(s.n * std::size_t(std::max(1, seeds))), s.top3 /= double(s.n * std::size_t(std::max(1, seeds)));
     };
     finish(row.all);
     for (auto& [name, s] : ds) s.name = name, finish(s), row.datasets.push_back(s);

@@ -52,6 +52,25 @@ std::vector<float> feature_sampling_weights(Layout layout, const std::array<floa
   return w;
 }
 
+engine::core::Result<std::vector<engine::anim::SensorModel>> shipped_sensor_models() {
+  const auto dir = engine::core::assets_dir() / "sensors";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec))
+    return fail(ErrorCode::not_found, "{}: no sensor models folder (set ENGINE_ASSETS_DIR)", dir.string());
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+    if (e.is_regular_file() && e.path().extension() == ".sensor") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  std::vector<engine::anim::SensorModel> out;
+  for (const auto& f : files) {
+    auto m = engine::anim::sensor_model_load(f);
+    if (!m) return engine::core::unexpected(m.error());
+    out.push_back(std::move(*m));
+  }
+  if (out.empty()) return fail(ErrorCode::not_found, "{}: no .sensor files", dir.string());
+  return out;
+}
+
 engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, const IndexSettings& s,
                                               const BuildProgress& progress) {
   if (sources.empty()) return fail(ErrorCode::invalid_argument, "index: no clips to index");
@@ -92,6 +111,8 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
     if (s.mirror) st.mirrored = frame_features(mirror_frames(stream.frames), body_scale_mirror(*scale), norm);
     for (int k = 0; k < s.sensor_copies; ++k) {
       engine::anim::KinectSimOptions ko;
+      const std::size_t which = std::size_t(k) % (1 + s.sensor_models.size());
+      ko.model = which == 0 ? nullptr : &s.sensor_models[which - 1];
       ko.seed = s.forest.seed * 1000003ull + ci * 131ull + std::uint64_t(k);
       ko.yaw_deg = std::uniform_real_distribution<double>(-35.0, 35.0)(rng);
       ko.fps = s.fps;
@@ -244,6 +265,9 @@ std::string index_serialize(const MotionIndex& idx) {
   w.put(std::int32_t(s.forest.max_depth));
   w.put(std::uint8_t(s.forest.balance_classes));
   w.put(std::uint8_t(s.balance_labels));
+  // the models' names (the samples they made are stored; the models are not needed to query)
+  w.put(std::uint32_t(s.sensor_models.size()));
+  for (const auto& m : s.sensor_models) w.put_string(m.name);
   w.put(std::uint64_t(idx.clips.size()));
   for (const auto& c : idx.clips) {
     w.put_string(c.name);
@@ -294,7 +318,15 @@ engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, cons
   std::uint64_t nclips, rows, cols;
   bool ok = r.get_string(idx.build_info) && r.get(s.window_s) && r.get(alpha) && r.get(s.fps) && r.get(layout) &&
             r.get(s.part_confidence) && r.get_vector(s.time_confidence) && r.get(mirror) && r.get(copies) &&
-            r.get(trees) && r.get(cands) && r.get(s.forest.seed) && r.get(depth) && r.get(balance) && r.get(balance_labels) && r.get(nclips);
+            r.get(trees) && r.get(cands) && r.get(s.forest.seed) && r.get(depth) && r.get(balance) && r.get(balance_labels);
+  std::uint32_t nmodels = 0;
+  ok = ok && r.get(nmodels) && nmodels < 1024;
+  for (std::uint32_t i = 0; ok && i < nmodels; ++i) {
+    engine::anim::SensorModel m;
+    ok = r.get_string(m.name);
+    s.sensor_models.push_back(std::move(m));
+  }
+  ok = ok && r.get(nclips);
   if (!ok || layout > kLastLayout || nclips > (1u << 24)) return fail(ErrorCode::parse_error, "{}: truncated or malformed settings", name);
   s.alpha = alpha, s.sensor_copies = copies, s.forest.trees = trees, s.forest.candidates = cands, s.forest.max_depth = depth;
   s.layout = Layout(layout), s.mirror = mirror != 0, s.forest.balance_classes = balance != 0;

@@ -73,14 +73,16 @@ struct RealEvalReport {
   double chance_top1 = 0, chance_top3 = 0;       ///< uniform guess over the database's labels
   double frequency_top1 = 0, frequency_top3 = 0; ///< always the database's most frequent labels
   std::string split;
+  int seeds = 1;
   std::string table() const;       ///< markdown tables: overall, per dataset, per class
 };
 
-/// Builds one index per config over `sources` and queries every window whose label the
-/// database holds (others are counted in outside_database).
+/// Builds `seeds` indexes per config (forest seeds seed, seed + 1, ...) over `sources` and
+/// queries every window whose label the database holds (others are counted in
+/// outside_database); scores are averaged over the seeds.
 engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>& sources,
                                                    const std::vector<RealWindow>& windows,
-                                                   const std::vector<RealEvalConfig>& configs,
+                                                   const std::vector<RealEvalConfig>& configs, int seeds = 1,
                                                    const std::function<void(const std::string&)>& log = {});
 
 /// The named configurations of the step table: "paper" (the paper's literal configuration),

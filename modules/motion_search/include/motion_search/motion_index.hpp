@@ -18,6 +18,7 @@
 #include <motion_search/forest.hpp>
 
 #include <engine/anim/clip.hpp>
+#include <engine/anim/sensor_model.hpp>
 #include <engine/core/result.hpp>
 #include <engine/core/span2d.hpp>
 
@@ -38,6 +39,9 @@ struct IndexSettings {
   std::vector<TimeConfidence> time_confidence;                 ///< applied to database windows
   bool mirror = true;          ///< add mirrored windows
   int sensor_copies = 1;       ///< add this many simulated-Kinect copies of each window
+  /// Sensor models (fitted from real recordings, assets/sensors) the copies are seen through:
+  /// copy k uses the hand-set simulator when k % (1 + models) == 0, else model k % (1 + models) - 1.
+  std::vector<engine::anim::SensorModel> sensor_models;
   /// the bootstrap draws every label equally often (clips of a label share its draws); false:
   /// every clip equally often (forest.balance_classes) or every window (neither)
   bool balance_labels = false;
@@ -90,6 +94,9 @@ struct BuildProgress {
 
 engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, const IndexSettings& settings,
                                               const BuildProgress& progress = {});
+
+/// The sensor models shipped in assets/sensors (ENGINE_ASSETS_DIR), in file-name order.
+engine::core::Result<std::vector<engine::anim::SensorModel>> shipped_sensor_models();
 
 /// The split-sampling weight of every feature from the preset part confidences (two-part: min).
 std::vector<float> feature_sampling_weights(Layout layout, const std::array<float, kParts>& part_confidence);
