@@ -437,56 +437,84 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
   return q;
 }
 
-QueryResult index_rank(const MotionIndex& index, const QueryFeatures& q, const QueryOptions& options) {
-  QueryResult r;
-  std::vector<double> scores(index.clips.size(), 0.0);
+namespace {
+// Per-thread buffers of index_rank, kept between queries so a warm query allocates nothing but its
+// result. window_vote is all zero between calls (only the touched windows are reset).
+struct RankScratch {
+  std::vector<double> scores, label_score, key, window_vote;
   std::vector<SampleVote> votes;
-  votes.reserve(256);
-  forest_vote(scores, &votes, index.forest, q.values, q.confidence, options.vote);
-  std::vector<std::uint32_t> order(scores.size());
-  std::iota(order.begin(), order.end(), 0u);
-  std::size_t top = std::min(options.top, order.size());
-  auto by_score = [&](std::uint32_t a, std::uint32_t b) { return scores[a] > scores[b] || (scores[a] == scores[b] && a < b); };
-  if (options.rank == RankMode::clip) {
-    std::partial_sort(order.begin(), order.begin() + long(top), order.end(), by_score);
-  } else {
-    std::sort(order.begin(), order.end(), by_score);
-    std::vector<double> label_score(index.labels.size(), 0.0);
-    for (std::uint32_t c = 0; c < scores.size(); ++c) label_score[index.clip_label[c]] += scores[c];
-    std::vector<std::uint32_t> firsts, rest;
-    std::vector<bool> seen(index.labels.size(), false);
-    for (std::uint32_t c : order) {
-      bool first = !seen[index.clip_label[c]];
-      seen[index.clip_label[c]] = true;
-      (first ? firsts : rest).push_back(c);
-    }
-    std::stable_sort(firsts.begin(), firsts.end(), [&](std::uint32_t a, std::uint32_t b) {
-      return label_score[index.clip_label[a]] > label_score[index.clip_label[b]];
-    });
-    firsts.insert(firsts.end(), rest.begin(), rest.end());
-    order = std::move(firsts);
-  }
+  std::vector<std::uint32_t> order, label_best, touched, best_window;
+  std::vector<std::uint8_t> first;
+};
+}  // namespace
+
+QueryResult index_rank(const MotionIndex& index, const QueryFeatures& q, const QueryOptions& options) {
+  thread_local RankScratch sc;
+  const std::size_t nclips = index.clips.size(), nlabels = index.labels.size();
+  QueryResult r;
+  sc.scores.assign(nclips, 0.0);
+  sc.votes.clear();
+  forest_vote(sc.scores, &sc.votes, index.forest, q.values, q.confidence, options.vote);
+  const auto& scores = sc.scores;
   const double trees = double(std::max<std::size_t>(1, index.forest.roots.size()));
-  // offset: the window of each ranked clip whose samples collected the most vote
-  std::sort(votes.begin(), votes.end(), [&](const SampleVote& a, const SampleVote& b) {
-    return index.sample_window[a.sample] < index.sample_window[b.sample];
-  });
-  std::vector<std::pair<double, std::uint32_t>> best_window(index.clips.size(), {-1.0, 0});
-  for (std::size_t i = 0; i < votes.size();) {
-    std::uint32_t wdw = index.sample_window[votes[i].sample];
-    double sum = 0;
-    for (; i < votes.size() && index.sample_window[votes[i].sample] == wdw; ++i) sum += votes[i].weight;
-    auto clip = index.windows[wdw].clip;
-    if (sum > best_window[clip].first) best_window[clip] = {sum, wdw};
+  // per label: summed vote and best clip (highest score, ties: lower id)
+  sc.label_score.assign(nlabels, 0.0);
+  sc.label_best.assign(nlabels, std::uint32_t(-1));
+  for (std::uint32_t c = 0; c < nclips; ++c) {
+    const std::uint32_t l = index.clip_label[c];
+    sc.label_score[l] += scores[c];
+    if (sc.label_best[l] == std::uint32_t(-1) || scores[c] > scores[sc.label_best[l]]) sc.label_best[l] = c;
   }
+  // the sort key of every clip (RankMode in the header): label mode puts a label's best clip at its label's score
+  sc.key.assign(scores.begin(), scores.end());
+  sc.first.assign(nclips, 0);
+  if (options.rank == RankMode::label)
+    for (std::size_t l = 0; l < nlabels; ++l)
+      if (sc.label_best[l] != std::uint32_t(-1)) sc.key[sc.label_best[l]] = sc.label_score[l], sc.first[sc.label_best[l]] = 1;
+  sc.order.resize(nclips);
+  std::iota(sc.order.begin(), sc.order.end(), 0u);
+  const std::size_t top = std::min(options.top, nclips);
+  const auto& key = sc.key;
+  const auto& first = sc.first;
+  auto before = [&](std::uint32_t a, std::uint32_t b) {
+    if (key[a] != key[b]) return key[a] > key[b];
+    if (first[a] != first[b]) return first[a] > first[b];
+    if (scores[a] != scores[b]) return scores[a] > scores[b];
+    return a < b;
+  };
+  std::partial_sort(sc.order.begin(), sc.order.begin() + long(top), sc.order.end(), before);
+  // offset: the window of each ranked clip whose samples collected the most vote (ties: the
+  // earlier window); votes are summed per window in place, no sort
+  sc.window_vote.resize(index.windows.size(), 0.0);
+  sc.touched.clear();
+  for (const auto& v : sc.votes) {
+    const std::uint32_t w = index.sample_window[v.sample];
+    if (sc.window_vote[w] == 0.0) sc.touched.push_back(w);
+    sc.window_vote[w] += v.weight;
+  }
+  // best window of the ranked clips only: mark them (best_window holds a window + 1, 0: none)
+  sc.best_window.assign(nclips, std::uint32_t(-1));
+  for (std::size_t k = 0; k < top; ++k) sc.best_window[sc.order[k]] = 0;
+  for (std::uint32_t w : sc.touched) {
+    const std::uint32_t c = index.windows[w].clip;
+    std::uint32_t& best = sc.best_window[c];
+    if (best != std::uint32_t(-1) &&
+        (best == 0 || sc.window_vote[w] > sc.window_vote[best - 1] || (sc.window_vote[w] == sc.window_vote[best - 1] && w + 1 < best)))
+      best = w + 1;
+  }
+  r.ranking.reserve(top);
   for (std::size_t k = 0; k < top; ++k) {
-    std::uint32_t c = order[k];
+    const std::uint32_t c = sc.order[k];
     QueryResultEntry e;
     e.clip = c;
-    e.score = scores[c] / trees;
-    e.offset_s = best_window[c].first >= 0 ? index.windows[best_window[c].second].start_s : 0.0;
+    e.score = key[c] / trees;
+    e.clip_score = scores[c] / trees;
+    e.label_score = sc.label_score[index.clip_label[c]] / trees;
+    const std::uint32_t best = sc.best_window[c];
+    e.offset_s = best != 0 ? index.windows[best - 1].start_s : 0.0;
     r.ranking.push_back(e);
   }
+  for (std::uint32_t w : sc.touched) sc.window_vote[w] = 0.0;
   r.joint_confidence = q.joint_confidence;
   r.usable = q.usable;
   return r;

@@ -109,11 +109,21 @@ engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, cons
 
 // ---- queries ----------------------------------------------------------------------------------
 
-/// How the ranked list is ordered. `clip`: clips by their own score (the paper). `label`: the
-/// labels' summed scores pick the order, each label showing its best clip first, then the
-/// remaining clips by score. A label with many clips (fifteen walks) splits its votes between
-/// them; summing them back lets the action that the whole forest agrees on come first, and the
-/// top of the list shows distinct actions, as the paper's result lists do.
+/// How the ranked list is ordered; in both modes the list is sorted by the entries' `score`, which
+/// is therefore non-increasing down the list (ties: see below).
+///
+/// `clip`: every entry's score is its clip's own vote (clip_score), the paper's order.
+///
+/// `label`: a label with many clips (fifteen walks) splits its votes between them; summing them
+/// back lets the action the whole forest agrees on come first, and the top of the list shows
+/// distinct actions, as the paper's result lists do. The best clip of each label (highest
+/// clip_score, ties: lower clip id) stands for its label: its score is the label's label_score.
+/// Every other clip's score is its own clip_score. All clips are sorted by that score, ties: a
+/// label's best clip before other clips, then the higher clip_score, then the lower clip id. As a
+/// label's label_score is at least any of its clips' clip_score, a label's best clip always comes
+/// before its other clips, and another label's second clip comes before a label's best clip only
+/// when that one clip has more vote than the whole other label (a label the forest hardly voted
+/// for). The first entry is the best clip of the label with the most vote.
 enum class RankMode : std::uint8_t { clip, label };
 
 struct QueryOptions {
@@ -128,8 +138,10 @@ struct QueryOptions {
 
 struct QueryResultEntry {
   std::uint32_t clip = 0;
-  double score = 0;      ///< summed vote / trees, in [0, 1]
-  double offset_s = 0;   ///< start of the best-matching window in that clip
+  double score = 0;        ///< what the list is ordered by (RankMode): label_score or clip_score, in [0, 1]
+  double offset_s = 0;     ///< start of the best-matching window in that clip
+  double label_score = 0;  ///< summed vote of all the clip's label's clips in the database / trees
+  double clip_score = 0;   ///< the clip's own summed vote / trees
 };
 
 /// How much of a query window could be used.
@@ -142,7 +154,7 @@ struct WindowUsage {
 };
 
 struct QueryResult {
-  std::vector<QueryResultEntry> ranking;           ///< best first, at most `top`
+  std::vector<QueryResultEntry> ranking;           ///< best first (score non-increasing), at most `top`
   std::array<float, kBodyJoints> joint_confidence{};  ///< eq. 4 per joint over the window
   double window_start_s = 0, window_length_s = 0;
   double elapsed_us = 0;  ///< from having the window's frames to having the ranked list
@@ -166,7 +178,8 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
 engine::core::Result<QueryResult> index_query(const MotionIndex& index, std::span<const BodyFrame> frames, double start_s,
                                               const QueryOptions& options);
 
-/// Ranking from ready features (the forest part of a query).
+/// Ranking from ready features (the forest part of a query). Reuses per-thread scratch buffers, so
+/// a warm query allocates only the returned ranking; safe to call from several threads at once.
 QueryResult index_rank(const MotionIndex& index, const QueryFeatures& q, const QueryOptions& options);
 
 /// Clip files (bvh, gltf/glb, DeepMimic) under the given files or folders, with labels from the
