@@ -83,7 +83,14 @@ set(_idx ${CMAKE_CURRENT_BINARY_DIR}/cli_embedded.idx)
 add_test(NAME Mosearch.IndexThenQueryJson
   COMMAND sh -c "$<TARGET_FILE:mosearch> index ${PROJECT_SOURCE_DIR}/assets/motion/clips --out ${_idx} --trees 16 && $<TARGET_FILE:mosearch> query --index ${_idx} ${PROJECT_SOURCE_DIR}/assets/motion/streams/p5_kick.csv --json")
 set_tests_properties(Mosearch.IndexThenQueryJson PROPERTIES
-  PASS_REGULAR_EXPRESSION "\"results\":\\[\\{\"clip\":\"p[0-9]_kick\",\"label\":\"kick\",\"offset_s\":[0-9.]+,\"rank\":1")
+  PASS_REGULAR_EXPRESSION "\"results\":\\[\\{\"clip\":\"p[0-9]_kick\",\"clip_score\":[0-9.e-]+,\"label\":\"kick\",\"label_score\":[0-9.e-]+,\"offset_s\":[0-9.]+,\"rank\":1")
+# mosearch query over several streams (JSON Lines, a bad stream among good ones), run without a shell
+engine_add_test(NAME test_mosearch_query
+  SOURCES modules/motion_search/query_cli_test.cpp
+  DEPS engine::core nlohmann_json::nlohmann_json
+  TIMEOUT 120)
+target_compile_definitions(test_mosearch_query PRIVATE ENGINE_MOSEARCH="$<TARGET_FILE:mosearch>")
+add_dependencies(test_mosearch_query mosearch)
 add_test(NAME Mosearch.QueryForeignIndexFails COMMAND mosearch query --index ${PROJECT_SOURCE_DIR}/README.md
   ${PROJECT_SOURCE_DIR}/assets/motion/streams/p5_kick.csv)
 set_tests_properties(Mosearch.QueryForeignIndexFails PROPERTIES WILL_FAIL TRUE)

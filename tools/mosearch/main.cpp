@@ -3,7 +3,7 @@
 //   convert FILE --out STREAM.csv [--format]   any motion or Kinect dataset file to a body stream
 //   simulate FILE --out STREAM.csv [--seed N]  the Kinect v1 + NiTE simulator
 //   index FILE_OR_DIR... --out INDEX           build the motion index (weighted random forest)
-//   query --index INDEX STREAM.csv [--json]    rank clips for a window of a body stream
+//   query --index INDEX STREAM.csv... [--json] rank clips for a window of each body stream
 //   eval FILE_OR_DIR...                        leave-one-subject-out accuracy against peers
 //   features --index INDEX --out CSV           the window feature matrix, for peers
 // Exit 0 on success; otherwise one line "mosearch: error: ..." and exit 1 (2 for usage errors).
@@ -333,7 +333,8 @@ int cmd_index(const IndexArgs& a, const std::string& out) {
 }
 
 struct QueryArgs {
-  std::string index, stream;
+  std::string index;
+  std::vector<std::string> streams;
   double start_s = -1.0;
   std::size_t top = 5;
   bool json = false, unweighted = false;
@@ -341,11 +342,57 @@ struct QueryArgs {
   std::string time_confidence;
 };
 
+// One stream of a query run: its JSON object (one line) or its text block; an error names the file.
+engine::core::Result<nlohmann::json> query_one(const motion_search::MotionIndex& index, const std::string& path,
+                                               double start_s, const motion_search::QueryOptions& o) {
+  const double t0 = engine::core::monotonic_seconds();
+  auto stream = engine::assets::body_stream_load(path);
+  if (!stream) return engine::core::unexpected(stream.error());
+  const double load_us = (engine::core::monotonic_seconds() - t0) * 1e6;
+  auto r = motion_search::index_query(index, stream->frames, start_s, o);
+  if (!r) return engine::core::unexpected(Error{r.error().code, path + ": " + r.error().message});
+  nlohmann::json j;
+  j["stream"] = path;
+  j["results"] = nlohmann::json::array();
+  for (std::size_t k = 0; k < r->ranking.size(); ++k) {
+    const auto& e = r->ranking[k];
+    const auto& c = index.clips[e.clip];
+    j["results"].push_back({{"rank", k + 1}, {"clip", c.name}, {"label", c.label}, {"score", e.score},
+                            {"label_score", e.label_score}, {"clip_score", e.clip_score}, {"offset_s", e.offset_s}});
+  }
+  j["elapsed_us"] = r->elapsed_us;
+  j["load_us"] = load_us;
+  j["window"] = {{"start_s", r->window_start_s}, {"length_s", r->window_length_s}};
+  const auto& u = r->usable;
+  j["usable"] = {{"frames", u.frames},         {"body_frames", u.body_frames},
+                 {"coverage", u.coverage},     {"body_fraction", u.body_fraction},
+                 {"mean_joint_confidence", u.mean_joint_confidence}, {"height_m", u.height_m}};
+  nlohmann::json conf;
+  for (std::size_t i = 0; i < engine::anim::kBodyJoints; ++i)
+    conf[std::string(engine::anim::body_joint_name(i))] = r->joint_confidence[i];
+  j["confidence"] = conf;
+  return j;
+}
+
+void print_query_text(const nlohmann::json& j, bool with_path) {
+  if (with_path) std::printf("%s\n", j["stream"].get<std::string>().c_str());
+  const double ws = j["window"]["start_s"].get<double>(), wl = j["window"]["length_s"].get<double>();
+  const auto& u = j["usable"];
+  std::printf("window %.2f-%.2f s, %.1f us (%zu frames, %zu with a body, coverage %.2f, joint confidence %.2f, height %.2f m)\n", ws,
+              ws + wl, j["elapsed_us"].get<double>(), u["frames"].get<std::size_t>(), u["body_frames"].get<std::size_t>(),
+              u["coverage"].get<double>(), u["mean_joint_confidence"].get<double>(), u["height_m"].get<double>());
+  for (const auto& e : j["results"])
+    std::printf("%2d. %-32s %-14s score %.3f (label %.3f, clip %.3f)  from %.2f s\n", e["rank"].get<int>(),
+                e["clip"].get<std::string>().c_str(), e["label"].get<std::string>().c_str(), e["score"].get<double>(),
+                e["label_score"].get<double>(), e["clip_score"].get<double>(), e["offset_s"].get<double>());
+}
+
+// The index is loaded once; the streams are queried in argument order (so a batch is timed warm).
+// A bad stream reports `mosearch: error: FILE: ...` (and, with --json, an error line naming the
+// file) and the others still run; the exit status is 1 when any failed.
 int cmd_query(const QueryArgs& a) {
   auto index = motion_search::index_load(a.index);
   if (!index) return fail(index.error());
-  auto stream = engine::assets::body_stream_load(a.stream);
-  if (!stream) return fail(stream.error());
   motion_search::QueryOptions o;
   o.top = a.top;
   o.vote.weighted = !a.unweighted;
@@ -353,32 +400,22 @@ int cmd_query(const QueryArgs& a) {
   auto tc = parse_time_confidence(a.time_confidence);
   if (!tc) return fail(tc.error());
   o.time_confidence = *tc;
-  auto r = motion_search::index_query(*index, stream->frames, a.start_s, o);
-  if (!r) return fail(engine::core::Error{r.error().code, a.stream + ": " + r.error().message});
-  if (a.json) {
-    nlohmann::json j;
-    j["results"] = nlohmann::json::array();
-    for (std::size_t k = 0; k < r->ranking.size(); ++k) {
-      const auto& e = r->ranking[k];
-      const auto& c = index->clips[e.clip];
-      j["results"].push_back({{"rank", k + 1}, {"clip", c.name}, {"label", c.label}, {"score", e.score}, {"offset_s", e.offset_s}});
+  int status = 0;
+  for (std::size_t i = 0; i < a.streams.size(); ++i) {
+    const auto& path = a.streams[i];
+    auto j = query_one(*index, path, a.start_s, o);
+    if (!j) {
+      status = fail(j.error());
+      if (a.json) std::printf("%s\n", nlohmann::json{{"stream", path}, {"error", j.error().message}}.dump().c_str());
+    } else if (a.json) {
+      std::printf("%s\n", j->dump().c_str());
+    } else {
+      if (i > 0) std::printf("\n");
+      print_query_text(*j, a.streams.size() > 1);
     }
-    j["elapsed_us"] = r->elapsed_us;
-    j["window"] = {{"start_s", r->window_start_s}, {"length_s", r->window_length_s}};
-    nlohmann::json conf;
-    for (std::size_t i = 0; i < engine::anim::kBodyJoints; ++i)
-      conf[std::string(engine::anim::body_joint_name(i))] = r->joint_confidence[i];
-    j["confidence"] = conf;
-    std::printf("%s\n", j.dump().c_str());
-    return 0;
+    std::fflush(stdout);
   }
-  std::printf("window %.2f-%.2f s, %.1f us\n", r->window_start_s, r->window_start_s + r->window_length_s, r->elapsed_us);
-  for (std::size_t k = 0; k < r->ranking.size(); ++k) {
-    const auto& e = r->ranking[k];
-    const auto& c = index->clips[e.clip];
-    std::printf("%2zu. %-32s %-14s score %.3f  from %.2f s\n", k + 1, c.name.c_str(), c.label.c_str(), e.score, e.offset_s);
-  }
-  return 0;
+  return status;
 }
 
 int cmd_features(const std::string& index_path, const std::string& out) {
@@ -518,10 +555,10 @@ int main(int argc, char** argv) {
   QueryArgs qa;
   auto* query_cmd = app.add_subcommand("query", "rank the indexed clips for a window of a body stream");
   query_cmd->add_option("--index", qa.index, "index file")->required();
-  query_cmd->add_option("STREAM", qa.stream, "body stream CSV")->required();
+  query_cmd->add_option("STREAM", qa.streams, "body stream CSVs, queried in turn with the index loaded once")->required();
   query_cmd->add_option("--start-s", qa.start_s, "window start (default: the last T seconds)");
   query_cmd->add_option("--top", qa.top, "results to list");
-  query_cmd->add_flag("--json", qa.json, "one JSON object");
+  query_cmd->add_flag("--json", qa.json, "one JSON object per stream and line (JSON Lines)");
   query_cmd->add_flag("--unweighted", qa.unweighted, "ignore confidences (baseline)");
   query_cmd->add_option("--missing", qa.missing, "missing-joint rule: both (descend both children) or paper")
       ->check(CLI::IsMember({"both", "paper"}));

@@ -1,0 +1,167 @@
+// `mosearch query` with several streams: the index loaded once, one JSON line per stream in
+// argument order, a bad stream reported as an error line naming the file (and on stderr as one
+// `mosearch: error:` line) while the others still run, exit status 1 when any failed.
+
+#include <engine/core/fs.hpp>
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <fcntl.h>
+
+#include <sstream>
+
+using namespace engine;
+
+extern char** environ;
+
+namespace {
+
+struct Run {
+  int rc = -1;
+  std::string out, err;
+};
+
+// Runs mosearch with an argument vector (no shell), stdout and stderr to files.
+Run mosearch(const std::vector<std::string>& args) {
+  auto dir = test::temp_dir();
+  auto out = dir / "out.txt", err = dir / "err.txt";
+  std::vector<std::string> argv_s{ENGINE_MOSEARCH};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = 0;
+  Run r;
+  if (posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) {
+    posix_spawn_file_actions_destroy(&fa);
+    ADD_FAILURE() << "cannot run " << ENGINE_MOSEARCH;
+    return r;
+  }
+  posix_spawn_file_actions_destroy(&fa);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = core::read_file(out).value_or("");
+  r.err = core::read_file(err).value_or("");
+  return r;
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);)
+    if (!l.empty()) out.push_back(l);
+  return out;
+}
+
+std::string streams(const char* name) { return (test::source_dir() / "assets" / "motion" / "streams" / name).string(); }
+
+const std::string& index_file() {
+  static std::string path = [] {
+    auto dir = std::filesystem::temp_directory_path() / ("engine_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    auto p = (dir / "query_cli.idx").string();
+    auto r = mosearch({"index", (test::source_dir() / "assets" / "motion" / "clips").string(), "--out", p, "--trees", "12"});
+    EXPECT_EQ(r.rc, 0) << r.err;
+    return p;
+  }();
+  return path;
+}
+
+void expect_readable_result(const nlohmann::json& j, const std::string& stream) {
+  EXPECT_EQ(j["stream"], stream);
+  ASSERT_TRUE(j.contains("results"));
+  ASSERT_FALSE(j["results"].empty());
+  EXPECT_GT(j["elapsed_us"].get<double>(), 0.0);
+  for (const char* k : {"frames", "body_frames", "coverage", "body_fraction", "mean_joint_confidence", "height_m"})
+    EXPECT_TRUE(j["usable"].contains(k)) << k;
+  EXPECT_GT(j["usable"]["frames"].get<int>(), 0);
+  EXPECT_GT(j["usable"]["height_m"].get<double>(), 1.0);
+  double prev = 2.0;
+  for (const auto& e : j["results"]) {
+    EXPECT_LE(e["score"].get<double>(), prev);
+    prev = e["score"].get<double>();
+    EXPECT_GE(e["label_score"].get<double>() + 1e-12, e["clip_score"].get<double>());
+    EXPECT_TRUE(e["score"] == e["label_score"] || e["score"] == e["clip_score"]);
+  }
+}
+
+}  // namespace
+
+TEST(MosearchQueryCli, SeveralStreamsOneJsonLineEachInArgumentOrder) {
+  const auto kick = streams("p5_kick.csv"), bow = streams("p5_bow.csv"), wave = streams("p5_wave.csv");
+  auto r = mosearch({"query", "--index", index_file(), kick, bow, wave, "--json"});
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  auto ls = lines(r.out);
+  ASSERT_EQ(ls.size(), 3u) << r.out;
+  const std::vector<std::string> want{kick, bow, wave}, labels{"kick", "bow", "wave"};
+  for (std::size_t i = 0; i < 3; ++i) {
+    auto j = nlohmann::json::parse(ls[i]);
+    expect_readable_result(j, want[i]);
+    EXPECT_EQ(j["results"][0]["label"], labels[i]);
+    // the batch answers as a run on that stream alone
+    auto single = mosearch({"query", "--index", index_file(), want[i], "--json"});
+    ASSERT_EQ(single.rc, 0) << single.err;
+    auto s = nlohmann::json::parse(lines(single.out).at(0));
+    ASSERT_EQ(s["results"].size(), j["results"].size());
+    for (std::size_t k = 0; k < s["results"].size(); ++k) {
+      EXPECT_EQ(s["results"][k]["clip"], j["results"][k]["clip"]);
+      EXPECT_EQ(s["results"][k]["score"], j["results"][k]["score"]);
+      EXPECT_EQ(s["results"][k]["offset_s"], j["results"][k]["offset_s"]);
+    }
+  }
+}
+
+TEST(MosearchQueryCli, ABadStreamAmongSeveralIsAnErrorLineAndTheOthersStillRun) {
+  const auto kick = streams("p5_kick.csv"), bow = streams("p5_bow.csv");
+  const std::string missing = "/no/such/stream.csv";
+  const std::string malformed = (test::source_dir() / "README.md").string();
+  auto r = mosearch({"query", "--index", index_file(), kick, missing, bow, malformed, "--json"});
+  EXPECT_EQ(r.rc, 1);
+  auto ls = lines(r.out);
+  ASSERT_EQ(ls.size(), 4u) << r.out;
+  expect_readable_result(nlohmann::json::parse(ls[0]), kick);
+  expect_readable_result(nlohmann::json::parse(ls[2]), bow);
+  for (auto [line, file] : {std::pair{ls[1], missing}, std::pair{ls[3], malformed}}) {
+    auto e = nlohmann::json::parse(line);
+    EXPECT_EQ(e["stream"], file);
+    EXPECT_FALSE(e.contains("results"));
+    EXPECT_NE(e["error"].get<std::string>().find(file), std::string::npos) << e.dump();
+  }
+  auto errs = lines(r.err);
+  ASSERT_EQ(errs.size(), 2u) << r.err;
+  EXPECT_EQ(errs[0].rfind("mosearch: error: " + missing, 0), 0u) << errs[0];
+  EXPECT_EQ(errs[1].rfind("mosearch: error: " + malformed, 0), 0u) << errs[1];
+}
+
+TEST(MosearchQueryCli, TextOutputPerStreamAndExitStatus) {
+  const auto kick = streams("p5_kick.csv"), bow = streams("p5_bow.csv");
+  auto ok = mosearch({"query", "--index", index_file(), kick, bow, "--top", "3"});
+  ASSERT_EQ(ok.rc, 0) << ok.err;
+  auto a = ok.out.find(kick), b = ok.out.find(bow);
+  ASSERT_NE(a, std::string::npos) << ok.out;
+  ASSERT_NE(b, std::string::npos) << ok.out;
+  EXPECT_LT(a, b);
+  EXPECT_NE(ok.out.find("label "), std::string::npos);
+  auto bad = mosearch({"query", "--index", index_file(), "/no/such/stream.csv", kick});
+  EXPECT_EQ(bad.rc, 1);
+  EXPECT_EQ(lines(bad.err).size(), 1u) << bad.err;
+  EXPECT_EQ(bad.err.rfind("mosearch: error: /no/such/stream.csv", 0), 0u) << bad.err;
+  EXPECT_NE(bad.out.find(kick), std::string::npos) << "the good stream after the bad one still ran";
+  // a bad index is one error and nothing else
+  auto no_index = mosearch({"query", "--index", "/no/such.idx", kick, "--json"});
+  EXPECT_EQ(no_index.rc, 1);
+  EXPECT_EQ(no_index.out, "");
+  EXPECT_EQ(no_index.err.rfind("mosearch: error: ", 0), 0u);
+}
