@@ -227,7 +227,8 @@ struct IndexArgs {
   std::string layout = "limbs";
   bool no_mirror = false;
   int sensor_copies = 1;
-  bool clip_balance = false;
+  bool label_balance = false;
+  bool on_the_spot = false;
 };
 
 void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true) {
@@ -246,7 +247,8 @@ void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true)
                   "features: paper (25 window means over height), motion (+ spread, trend, speed) or limbs (lengths "
                   "over each limb's length, + elbow and knee directions, spread, trend, speed)")
       ->check(CLI::IsMember({"paper", "motion", "limbs"}));
-  cmd->add_flag("--clip-balance", a.clip_balance, "bootstrap draws every clip equally often (default: every label)");
+  cmd->add_flag("--on-the-spot", a.on_the_spot, "add on-the-spot copies of clips whose performer travels (walks, runs)");
+  cmd->add_flag("--label-balance", a.label_balance, "bootstrap draws every label equally often (default: every clip)");
   cmd->add_flag("--no-mirror", a.no_mirror, "do not add mirrored windows");
   cmd->add_option("--sensor-copies", a.sensor_copies, "simulated-Kinect copies of each window to train on");
 }
@@ -280,7 +282,8 @@ engine::core::Result<motion_search::IndexSettings> settings_from(const IndexArgs
   s.layout = *motion_search::layout_parse(a.layout);
   s.mirror = !a.no_mirror;
   s.sensor_copies = a.sensor_copies;
-  s.balance_labels = !a.clip_balance;
+  s.on_the_spot = a.on_the_spot;
+  s.balance_labels = a.label_balance;
   if (a.trees < 1 || a.alpha < 1 || a.window_s <= 0.1 || a.sensor_copies < 0)
     return engine::core::fail(engine::core::ErrorCode::invalid_argument, "--trees, --alpha must be >= 1 and --window-s > 0.1");
   std::stringstream ss(a.part_confidence);

@@ -28,7 +28,7 @@ std::vector<ClipScore> knn_rank(const MotionIndex& index, const QueryFeatures& q
   for (auto& v : inv) v = v > 0 ? 1.0 / std::sqrt(v / double(n)) : 0.0;
   std::vector<double> best(index.clips.size(), std::numeric_limits<double>::infinity());
   for (std::size_t i = 0; i < n; ++i) {
-    if (!all_samples && index.sample_kind[i] != 0) continue;
+    if (!all_samples && index.sample_kind[i] != std::uint8_t(SampleKind::original)) continue;
     double d = 0;
     for (std::size_t f = 0; f < nf; ++f) {
       if (q.confidence[f] < 0.1f) continue;

@@ -193,6 +193,7 @@ std::vector<RealEvalConfig> real_eval_steps() {
   paper.settings.sensor_copies = 0;
   paper.settings.forest.balance_classes = false;
   paper.settings.balance_labels = false;
+  paper.settings.on_the_spot = false;
   paper.query.rank = RankMode::clip;
   paper.query.vote.missing = MissingRule::paper;
   out.push_back(paper);
@@ -220,6 +221,13 @@ std::vector<RealEvalConfig> real_eval_steps() {
 
   {
     RealEvalConfig v = c;
+    v.name = "(variant) on-the-spot copies of travelling clips";
+    v.settings.on_the_spot = true;
+    out.push_back(v);
+  }
+
+  {
+    RealEvalConfig v = c;
     v.name = "(variant) label-balanced bootstrap";
     v.settings.balance_labels = true;
     out.push_back(v);
@@ -236,6 +244,20 @@ std::vector<RealEvalConfig> real_eval_steps() {
     }
   }
 
+  {
+    RealEvalConfig v = c;
+    v.name = "(variant) unweighted: every confidence counts as 1";
+    v.query.vote.weighted = false;
+    out.push_back(v);
+    v = c;
+    v.name = "(variant) clip-ranked (the paper's order)";
+    v.query.rank = RankMode::clip;
+    out.push_back(v);
+    v = c;
+    v.name = "(variant) the paper's missing-joint rule";
+    v.query.vote.missing = MissingRule::paper;
+    out.push_back(v);
+  }
   {
     RealEvalConfig v = c;
     v.name = "(variant) kNN on the same features";

@@ -1,5 +1,7 @@
 #include <motion_search/motion_index.hpp>
 
+#include <motion_search/augment.hpp>
+
 #include <engine/anim/body_map.hpp>
 #include <engine/anim/kinect_sim.hpp>
 #include <engine/assets/labels.hpp>
@@ -36,7 +38,8 @@ std::uint64_t fnv1a(std::string_view bytes) {
 }
 
 struct Streams {
-  FrameFeatures clean, mirrored;
+  FrameFeatures clean, mirrored, spot;
+  bool has_spot = false;
   std::vector<FrameFeatures> sensor;
 };
 
@@ -109,6 +112,11 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
     Streams st;
     st.clean = frame_features(stream.frames, *scale, norm);
     if (s.mirror) st.mirrored = frame_features(mirror_frames(stream.frames), body_scale_mirror(*scale), norm);
+    if (s.on_the_spot)
+      if (auto spot = on_the_spot(stream.frames); !spot.empty()) {
+        st.spot = frame_features(spot, *scale, norm);
+        st.has_spot = true;
+      }
     for (int k = 0; k < s.sensor_copies; ++k) {
       engine::anim::KinectSimOptions ko;
       const std::size_t which = std::size_t(k) % (1 + s.sensor_models.size());
@@ -147,16 +155,17 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
     for (std::size_t start : starts) {
       const auto window_id = std::uint32_t(index.windows.size());
       index.windows.push_back({clip_id, float(double(start) / s.fps), float(double(len) / s.fps)});
-      auto add = [&](const FrameFeatures& ff, std::uint8_t kind) {
+      auto add = [&](const FrameFeatures& ff, SampleKind kind) {
         window_features(v, c, ff, start, len, wo);
         rows.insert(rows.end(), v.begin(), v.end());
         classes.push_back(clip_id);
         index.sample_window.push_back(window_id);
-        index.sample_kind.push_back(kind);
+        index.sample_kind.push_back(std::uint8_t(kind));
       };
-      add(st.clean, 0);
-      if (s.mirror) add(st.mirrored, 1);
-      for (const auto& sf : st.sensor) add(sf, 2);
+      add(st.clean, SampleKind::original);
+      if (s.mirror) add(st.mirrored, SampleKind::mirrored);
+      for (const auto& sf : st.sensor) add(sf, SampleKind::sensor);
+      if (st.has_spot) add(st.spot, SampleKind::on_the_spot);
     }
   }
   index.samples.resize(classes.size(), nf);
@@ -265,6 +274,7 @@ std::string index_serialize(const MotionIndex& idx) {
   w.put(std::int32_t(s.forest.max_depth));
   w.put(std::uint8_t(s.forest.balance_classes));
   w.put(std::uint8_t(s.balance_labels));
+  w.put(std::uint8_t(s.on_the_spot));
   // the models' names (the samples they made are stored; the models are not needed to query)
   w.put(std::uint32_t(s.sensor_models.size()));
   for (const auto& m : s.sensor_models) w.put_string(m.name);
@@ -314,11 +324,11 @@ engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, cons
   MotionIndex idx;
   auto& s = idx.settings;
   std::int32_t alpha, copies, trees, cands, depth;
-  std::uint8_t layout, mirror, balance, balance_labels;
+  std::uint8_t layout, mirror, balance, balance_labels, spot = 0;
   std::uint64_t nclips, rows, cols;
   bool ok = r.get_string(idx.build_info) && r.get(s.window_s) && r.get(alpha) && r.get(s.fps) && r.get(layout) &&
             r.get(s.part_confidence) && r.get_vector(s.time_confidence) && r.get(mirror) && r.get(copies) &&
-            r.get(trees) && r.get(cands) && r.get(s.forest.seed) && r.get(depth) && r.get(balance) && r.get(balance_labels);
+            r.get(trees) && r.get(cands) && r.get(s.forest.seed) && r.get(depth) && r.get(balance) && r.get(balance_labels) && r.get(spot);
   std::uint32_t nmodels = 0;
   ok = ok && r.get(nmodels) && nmodels < 1024;
   for (std::uint32_t i = 0; ok && i < nmodels; ++i) {
@@ -331,6 +341,7 @@ engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, cons
   s.alpha = alpha, s.sensor_copies = copies, s.forest.trees = trees, s.forest.candidates = cands, s.forest.max_depth = depth;
   s.layout = Layout(layout), s.mirror = mirror != 0, s.forest.balance_classes = balance != 0;
   s.balance_labels = balance_labels != 0;
+  s.on_the_spot = spot != 0;
   for (std::uint64_t i = 0; i < nclips && ok; ++i) {
     IndexClip c;
     ok = r.get_string(c.name) && r.get_string(c.label) && r.get_string(c.subject) && r.get_string(c.path) &&

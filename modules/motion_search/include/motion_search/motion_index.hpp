@@ -45,8 +45,15 @@ struct IndexSettings {
   /// the bootstrap draws every label equally often (clips of a label share its draws); false:
   /// every clip equally often (forest.balance_classes) or every window (neither)
   bool balance_labels = false;
+  /// add on-the-spot copies of clips whose performer travels (augment.hpp), so that a walk or
+  /// run performed in front of a sensor finds them (off by default: on the real-sensor validation
+  /// split it helps walks and costs other classes more; docs/RETRIEVAL.md)
+  bool on_the_spot = false;
   ForestParams forest;
 };
+
+/// Where a training sample came from.
+enum class SampleKind : std::uint8_t { original = 0, mirrored = 1, sensor = 2, on_the_spot = 3 };
 
 struct IndexClip {
   std::string name;      ///< unique within the index (file stem, or stem/animation)
@@ -69,7 +76,7 @@ struct MotionIndex {
   std::vector<IndexWindow> windows;
   engine::core::Array2D<float> samples;      ///< training samples x features (windows + augmented copies)
   std::vector<std::uint32_t> sample_window;  ///< the window each sample came from
-  std::vector<std::uint8_t> sample_kind;     ///< 0 original, 1 mirrored, 2 simulated sensor
+  std::vector<std::uint8_t> sample_kind;     ///< SampleKind of each sample
   Forest forest;
   std::string build_info;                    ///< compiler and options that built the file
   // derived on build and load (not stored): dense label ids for ranking
