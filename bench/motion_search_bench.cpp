@@ -1,5 +1,11 @@
 // bench_motion_search: timed measurements of the retrieval core (figures in docs/BENCHMARKS.md).
 //   bench_motion_search latency [DIR...]     query latency median/p99 at 64 and 256 trees, one thread
+//   bench_motion_search warm [DIR...]        warm query latency, 64 trees, one thread: each window queried
+//                                            10 times in a row, the first left out; features, forest, total
+//   bench_motion_search cold MOSEARCH INDEX STREAM [N]
+//                                            a whole `MOSEARCH query --index INDEX STREAM --json` process
+//                                            (exec'd with an argument vector, no shell) N times (default
+//                                            30): load index + one query, median/p90/min wall time
 //   bench_motion_search build [DIR...]       index build time with 1 and 2 threads
 //   bench_motion_search scaling [DIR...]     build time and memory as the database grows 1x, 4x, 16x
 //   bench_motion_search peer FEATURES.csv HOLDOUT_SUBJECT TREES MTRY
@@ -18,16 +24,22 @@
 
 #include <fmt/core.h>
 
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <random>
 #include <string>
 
 using namespace motion_search;
+
+extern char** environ;
 
 namespace {
 
@@ -99,6 +111,104 @@ int latency(int argc, char** argv) {
     std::printf("| %d | %.1f | %.1f | %.1f | %.1f | %.1f |\n", trees, pct(full, 0.5), pct(full, 0.99), pct(features_only, 0.5),
                 pct(forest_only, 0.5), pct(forest_only, 0.99));
   }
+  return 0;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, std::size_t(p * double(v.size())))];
+}
+
+// Warm: the same process, the same window repeated back to back (caches hold the window's tree
+// paths), 64 trees, one thread. Features = query_features, forest = index_rank (votes, label sums,
+// offsets, the ranked list), total = both.
+int warm(int argc, char** argv) {
+  auto src = sources(argc, argv);
+  std::vector<engine::anim::BodyStream> streams;
+  for (std::size_t i = 0; i < src.size(); i += 3) {
+    auto clip = engine::anim::clip_resample(src[i].clip, 30.0);
+    engine::anim::KinectSimOptions o;
+    o.seed = i;
+    streams.push_back(engine::anim::kinect_simulate(clip, engine::anim::body_map_auto(clip.skeleton).value(), o));
+  }
+  IndexSettings st;
+  st.forest.trees = 64;
+  st.forest.threads = 1;
+  auto index = index_build(src, st).value();
+  std::vector<BodyScale> scales;
+  for (const auto& s : streams) scales.push_back(body_scale_estimate(s.frames).value());
+  std::printf("%zu query windows, each queried %d times in a row (the first left out), 64 trees, one thread\n", std::size_t(300), 10);
+  std::printf("| body scale | part | median us | p99 us |\n|---|---|---|---|\n");
+  // with the window's own size estimate (mosearch query), and with the performer's size known
+  // beforehand (the engine module's running per-performer estimate, QueryOptions::body_scale)
+  for (bool known_scale : {false, true}) {
+    std::mt19937 rng(1);
+    std::vector<double> features, forest, total;
+    const int repeats = 10;
+    for (int k = 0; k < 300; ++k) {
+      const std::size_t si = std::size_t(k) % streams.size();
+      const auto& s = streams[si];
+      QueryOptions qo;
+      if (known_scale) qo.body_scale = &scales[si];
+      double start = std::uniform_real_distribution<double>(0, std::max(0.0, s.duration_s() - st.window_s))(rng);
+      for (int rep = 0; rep < repeats; ++rep) {
+        auto t0 = std::chrono::steady_clock::now();
+        auto q = query_features(index, s.frames, start, qo);
+        auto t1 = std::chrono::steady_clock::now();
+        if (!q) break;
+        auto r = index_rank(index, *q, qo);
+        auto t2 = std::chrono::steady_clock::now();
+        if (r.ranking.empty()) std::abort();
+        if (rep == 0) continue;  // the first of each window pays its cache misses
+        features.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+        forest.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
+        total.push_back(std::chrono::duration<double, std::micro>(t2 - t0).count());
+      }
+    }
+    const char* how = known_scale ? "performer's (module)" : "window's own (CLI)";
+    std::printf("| %s | features (query_features) | %.1f | %.1f |\n", how, percentile(features, 0.5), percentile(features, 0.99));
+    std::printf("| %s | forest (index_rank) | %.1f | %.1f |\n", how, percentile(forest, 0.5), percentile(forest, 0.99));
+    std::printf("| %s | total | %.1f | %.1f |\n", how, percentile(total, 0.5), percentile(total, 0.99));
+  }
+  return 0;
+}
+
+// Cold: one whole mosearch process per run (exec, load the index, read the stream, one query,
+// print), timed from spawn to exit.
+int cold(int argc, char** argv) {
+  if (argc < 5) {
+    std::fprintf(stderr, "usage: bench_motion_search cold MOSEARCH INDEX STREAM [N]\n");
+    return 2;
+  }
+  const int n = argc > 5 ? std::max(1, std::atoi(argv[5])) : 30;
+  std::vector<std::string> args{argv[2], "query", "--index", argv[3], argv[4], "--json"};
+  std::vector<char*> av;
+  for (auto& a : args) av.push_back(a.data());
+  av.push_back(nullptr);
+  std::vector<double> wall;
+  for (int i = 0; i < n; ++i) {
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    pid_t pid = 0;
+    auto t0 = std::chrono::steady_clock::now();
+    int err = posix_spawn(&pid, av[0], &fa, nullptr, av.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (err != 0) {
+      std::fprintf(stderr, "bench_motion_search: error: cannot run %s: %s\n", av[0], std::strerror(err));
+      return 1;
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    wall.push_back(seconds_since(t0) * 1e3);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      std::fprintf(stderr, "bench_motion_search: error: %s query exited with status %d\n", av[0], status);
+      return 1;
+    }
+  }
+  std::printf("cold process (%s query --index %s %s --json), %d runs: median %.2f ms, p90 %.2f ms, min %.2f ms\n", av[0], av[3],
+              av[4], n, percentile(wall, 0.5), percentile(wall, 0.9), *std::min_element(wall.begin(), wall.end()));
   return 0;
 }
 
@@ -202,9 +312,11 @@ int peer(int argc, char** argv) {
 int main(int argc, char** argv) {
   std::string mode = argc > 1 ? argv[1] : "latency";
   if (mode == "latency") return latency(argc, argv);
+  if (mode == "warm") return warm(argc, argv);
+  if (mode == "cold") return cold(argc, argv);
   if (mode == "build") return build(argc, argv);
   if (mode == "scaling") return scaling(argc, argv);
   if (mode == "peer") return peer(argc, argv);
-  std::fprintf(stderr, "usage: bench_motion_search latency|build|scaling [DIR...] | peer FEATURES.csv SUBJECT TREES MTRY\n");
+  std::fprintf(stderr, "usage: bench_motion_search latency|warm|build|scaling [DIR...] | cold MOSEARCH INDEX STREAM [N] | peer FEATURES.csv SUBJECT TREES MTRY\n");
   return 2;
 }
