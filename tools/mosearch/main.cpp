@@ -490,9 +490,67 @@ int cmd_eval_real(IndexArgs a, const EvalArgs& e) {
   return 0;
 }
 
+// Cross-sensor: leave one mocap subject out, training copies through some sensor models and the
+// held-out subject's queries through another.
+int cmd_eval_cross(IndexArgs a, int queries_per_clip) {
+  auto settings = settings_from(a);
+  if (!settings) return fail(settings.error());
+  if (a.inputs.empty())
+    for (const auto& f : motion_search::real_mocap_folders(engine::core::shared_data_dir())) a.inputs.push_back(f.string());
+  auto sources = sources_from(a);
+  if (!sources) return fail(sources.error());
+  auto models = motion_search::shipped_sensor_models();
+  if (!models) return fail(models.error());
+  struct Row {
+    std::string train, query;
+    std::vector<engine::anim::SensorModel> train_models;
+    const engine::anim::SensorModel* query_model;
+  };
+  std::vector<Row> rows;
+  rows.push_back({"hand-set", "hand-set (same sensor)", {}, nullptr});
+  for (const auto& m : *models) rows.push_back({"hand-set", m.name, {}, &m});
+  for (const auto& m : *models) {
+    Row r{"hand-set", m.name, {}, &m};
+    for (const auto& o : *models)
+      if (o.name != m.name) r.train_models.push_back(o), r.train += " + " + o.name;
+    rows.push_back(std::move(r));
+  }
+  std::printf("| training copies | queries through | top-1 | top-5 | macro top-1 | queries |\n|---|---|---|---|---|---|\n");
+  for (const auto& r : rows) {
+    motion_search::IndexSettings s = *settings;
+    s.sensor_models = r.train_models;
+    s.sensor_copies = std::max(settings->sensor_copies, int(1 + r.train_models.size()));
+    motion_search::EvalOptions o;
+    o.queries_per_clip = queries_per_clip;
+    o.run_dtw = false;
+    o.query_model = r.query_model;
+    auto report = motion_search::evaluate(*sources, s, o);
+    if (!report) return fail(report.error());
+    const auto& m = report->methods.front();
+    std::printf("| %s | %s | %.3f | %.3f | %.3f | %zu |\n", r.train.c_str(), r.query.c_str(), m.top1, m.top5, m.macro_top1,
+                report->queries);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 int cmd_eval(const IndexArgs& a, int queries_per_clip, const std::vector<std::string>& streams, bool no_dtw,
              const std::string& missing_part, const EvalArgs& e) {
   if (e.protocol == "real") return cmd_eval_real(a, e);
+  if (e.protocol == "cross-sensor") return cmd_eval_cross(a, queries_per_clip);
+  if (e.protocol == "stand-in") {
+    auto settings = settings_from(a);
+    if (!settings) return fail(settings.error());
+    IndexArgs b = a;
+    if (b.inputs.empty())
+      for (const auto& f : motion_search::real_mocap_folders(engine::core::shared_data_dir())) b.inputs.push_back(f.string());
+    auto sources = sources_from(b);
+    if (!sources) return fail(sources.error());
+    auto report = motion_search::evaluate_stand_in(*sources, *settings);
+    if (!report) return fail(report.error());
+    std::printf("%s", report->table().c_str());
+    return 0;
+  }
   if (a.inputs.empty())
     return fail(Error{engine::core::ErrorCode::invalid_argument, "eval: FILE_OR_DIR is required for --protocol loso"});
   auto settings = settings_from(a);
@@ -580,8 +638,10 @@ int main(int argc, char** argv) {
   add_index_options(eval_cmd, eval_args, false);
   EvalArgs eargs;
   eval_cmd->add_option("--protocol", eargs.protocol,
-                       "loso: leave one mocap subject out (simulated queries); real: real Kinect recordings")
-      ->check(CLI::IsMember({"loso", "real"}));
+                       "loso: leave one mocap subject out (simulated queries); real: real Kinect recordings; "
+                       "cross-sensor: loso with queries through a sensor model training did not use; "
+                       "stand-in: moves the searcher cannot do, marked at time confidence 0")
+      ->check(CLI::IsMember({"loso", "real", "cross-sensor", "stand-in"}));
   eval_cmd->add_option("--data", eargs.data_dir, "real data folder (default: ../shared/data or ENGINE_DATA_DIR)");
   eval_cmd->add_option("--split", eargs.split, "real protocol: validation, test or all subjects");
   eval_cmd->add_option("--seeds", eargs.seeds, "real protocol: forests per configuration (seed, seed+1, ...), scores averaged");

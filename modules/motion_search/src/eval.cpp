@@ -35,6 +35,7 @@ const char* kNames[kMethods] = {"forest (weighted, label-ranked)", "forest (weig
 
 struct Tally {
   double top1 = 0, top5 = 0, n = 0, us = 0;
+  std::map<std::string, std::pair<double, double>> per_label;  ///< label -> (top-1 hits, queries)
 };
 
 }  // namespace
@@ -89,10 +90,11 @@ engine::core::Result<EvalReport> evaluate(const std::vector<ClipSource>& sources
       auto& t = tally[m][std::size_t(missing)];
       t.n += 1;
       t.us += us;
+      t.per_label[expected].second += 1;
       for (std::size_t k = 0; k < ranked.size() && k < 5; ++k)
         if (index.clips[ranked[k]].label == expected) {
           t.top5 += 1;
-          if (k == 0) t.top1 += 1;
+          if (k == 0) t.top1 += 1, t.per_label[expected].first += 1;
           break;
         }
     };
@@ -152,6 +154,7 @@ engine::core::Result<EvalReport> evaluate(const std::vector<ClipSource>& sources
       auto mapping = engine::anim::body_map_auto(clip.skeleton);
       if (!mapping) continue;
       engine::anim::KinectSimOptions ko;
+      ko.model = options.query_model;
       ko.seed = rng();
       ko.yaw_deg = std::uniform_real_distribution<double>(-30, 30)(rng);
       auto stream = engine::anim::kinect_simulate(clip, *mapping, ko);
@@ -192,6 +195,8 @@ engine::core::Result<EvalReport> evaluate(const std::vector<ClipSource>& sources
     const auto& a = tally[std::size_t(m)][0];
     const auto& b = tally[std::size_t(m)][1];
     if (a.n > 0) ms.top1 = a.top1 / a.n, ms.top5 = a.top5 / a.n, ms.mean_query_us = a.us / a.n;
+    for (const auto& [label, hits] : a.per_label) ms.macro_top1 += hits.first / hits.second;
+    if (!a.per_label.empty()) ms.macro_top1 /= double(a.per_label.size());
     if (b.n > 0) ms.top1_missing = b.top1 / b.n, ms.top5_missing = b.top5 / b.n;
     report.methods.push_back(ms);
   }

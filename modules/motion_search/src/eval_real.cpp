@@ -2,6 +2,8 @@
 
 #include <motion_search/baselines.hpp>
 
+#include <engine/anim/body_map.hpp>
+#include <engine/anim/kinect_sim.hpp>
 #include <engine/assets/kinect_datasets.hpp>
 #include <engine/assets/labels.hpp>
 
@@ -363,6 +365,117 @@ engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>
     report.rows.push_back(std::move(row));
   }
   return report;
+}
+
+namespace {
+// The stretch of frames [a, b] the searcher cannot perform, or nullopt.
+std::optional<std::pair<std::size_t, std::size_t>> impossible_stretch(const std::vector<BodyFrame>& frames) {
+  using J = BodyJoint;
+  if (frames.size() < 4) return std::nullopt;
+  std::vector<float> low(frames.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) low[i] = std::min(frames[i][J::left_foot].y, frames[i][J::right_foot].y);
+  std::vector<float> sorted = low;
+  std::nth_element(sorted.begin(), sorted.begin() + long(sorted.size() / 10), sorted.end());
+  const float ground = sorted[sorted.size() / 10];
+  std::optional<std::size_t> a, b;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const auto& f = frames[i];
+    float hips = 0.5f * (f[J::left_hip].y + f[J::right_hip].y);
+    bool airborne = low[i] > ground + 0.10f, inverted = f[J::head].y < hips;
+    if (airborne || inverted) {
+      if (!a) a = i;
+      b = i;
+    }
+  }
+  if (!a) return std::nullopt;
+  return std::make_pair(*a, *b);
+}
+}  // namespace
+
+engine::core::Result<StandInReport> evaluate_stand_in(const std::vector<ClipSource>& sources, const IndexSettings& settings,
+                                                      std::uint64_t seed) {
+  auto index = index_build(sources, settings);
+  if (!index) return engine::core::unexpected(index.error());
+  StandInReport report;
+  const char* names[3] = {"unweighted (no time confidence)", "weighted, forest only (database unweighted)",
+                          "weighted, re-ranked (database weighted the same way)"};
+  std::array<StandInScore, 3> sc;
+  for (int m = 0; m < 3; ++m) sc[std::size_t(m)].method = names[m];
+  const double T = settings.window_s;
+  for (std::size_t ci = 0; ci < sources.size(); ++ci) {
+    const auto& src = sources[ci];
+    auto clip = engine::anim::clip_resample(src.clip, settings.fps);
+    auto mapping = engine::anim::body_map_auto(clip.skeleton);
+    if (!mapping) continue;
+    auto truth = engine::anim::clip_to_body_stream(clip, *mapping);
+    auto stretch = impossible_stretch(truth.frames);
+    if (!stretch) continue;
+    double ta = truth.frames[stretch->first].time_s, tb = truth.frames[stretch->second].time_s;
+    double window = std::min(T, truth.duration_s());
+    if (tb - ta < 0.2 || tb - ta > 0.7 * window) continue;
+    engine::anim::KinectSimOptions ko;
+    ko.seed = seed * 7919ull + ci;
+    ko.fps = settings.fps;
+    auto sensed = engine::anim::kinect_simulate(clip, *mapping, ko);
+    // the stand-in: the pose at the stretch's start, held through it
+    std::optional<BodyFrame> held;
+    for (auto& f : sensed.frames) {
+      if (f.time_s < ta || f.time_s > tb) continue;
+      if (!held) held = f;
+      double t = f.time_s;
+      f = *held;
+      f.time_s = t;
+    }
+    double start = std::clamp(0.5 * (ta + tb) - 0.5 * T, 0.0, std::max(0.0, truth.duration_s() - T));
+    QueryOptions plain;
+    plain.top = 3;
+    QueryOptions weighted = plain;
+    weighted.time_confidence.push_back({ta - start - 0.05, tb - start + 0.05, 0.0f});
+    QueryOptions forest_only = weighted;
+    forest_only.rerank_time_weighted = false;
+    const std::array<const QueryOptions*, 3> opts = {&plain, &forest_only, &weighted};
+    bool any = false;
+    for (std::size_t m = 0; m < 3; ++m) {
+      auto r = index_query(*index, sensed.frames, start, *opts[m]);
+      if (!r) continue;
+      any = true;
+      for (std::size_t k = 0; k < r->ranking.size() && k < 3; ++k) {
+        const auto& c = index->clips[r->ranking[k].clip];
+        if (c.label == src.label) {
+          sc[m].class_top3 += 1;
+          if (k == 0) sc[m].class_top1 += 1;
+          break;
+        }
+      }
+      for (std::size_t k = 0; k < r->ranking.size() && k < 3; ++k)
+        if (r->ranking[k].clip == ci) {
+          sc[m].clip_top3 += 1;
+          if (k == 0) sc[m].clip_top1 += 1;
+          break;
+        }
+    }
+    if (any) {
+      ++report.queries;
+      report.clips.push_back(index->clips[ci].name + " (" + src.label + ")");
+    }
+  }
+  if (report.queries == 0)
+    return fail(ErrorCode::invalid_argument, "stand-in protocol: no clip has an airborne or inverted stretch");
+  for (auto& s : sc) {
+    const double n = double(report.queries);
+    s.class_top1 /= n, s.class_top3 /= n, s.clip_top1 /= n, s.clip_top3 /= n;
+    report.methods.push_back(s);
+  }
+  return report;
+}
+
+std::string StandInReport::table() const {
+  std::string out = fmt::format("{} stand-in queries (clips: ", queries);
+  for (std::size_t i = 0; i < clips.size(); ++i) out += (i ? ", " : "") + clips[i];
+  out += ")\n\n| query | class top-1 | class top-3 | clip top-1 | clip top-3 |\n|---|---|---|---|---|\n";
+  for (const auto& m : methods)
+    out += fmt::format("| {} | {:.3f} | {:.3f} | {:.3f} | {:.3f} |\n", m.method, m.class_top1, m.class_top3, m.clip_top1, m.clip_top3);
+  return out;
 }
 
 std::string RealEvalReport::table() const {

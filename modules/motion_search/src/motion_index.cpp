@@ -1,6 +1,7 @@
 #include <motion_search/motion_index.hpp>
 
 #include <motion_search/augment.hpp>
+#include <motion_search/rerank.hpp>
 
 #include <engine/anim/body_map.hpp>
 #include <engine/anim/kinect_sim.hpp>
@@ -25,7 +26,7 @@ using engine::core::ErrorCode;
 using engine::core::fail;
 
 constexpr char kMagic[8] = {'M', 'O', 'S', 'R', 'C', 'H', 'I', 'X'};
-constexpr std::uint32_t kVersion = 2;  // 2: layout limbs, balance_labels
+constexpr std::uint32_t kVersion = 2;  // 2: layout limbs, balance_labels, sensor models, on-the-spot, clip bodies
 constexpr std::uint32_t kEndianTag = 0x01020304;
 
 std::uint64_t fnv1a(std::string_view bytes) {
@@ -119,8 +120,10 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
       }
     for (int k = 0; k < s.sensor_copies; ++k) {
       engine::anim::KinectSimOptions ko;
-      const std::size_t which = std::size_t(k) % (1 + s.sensor_models.size());
-      ko.model = which == 0 ? nullptr : &s.sensor_models[which - 1];
+      const bool handset = s.handset_sensor_copies || s.sensor_models.empty();
+      const std::size_t cycle = (handset ? 1 : 0) + s.sensor_models.size();
+      const std::size_t which = std::size_t(k) % cycle;
+      ko.model = handset && which == 0 ? nullptr : &s.sensor_models[which - (handset ? 1 : 0)];
       ko.seed = s.forest.seed * 1000003ull + ci * 131ull + std::uint64_t(k);
       ko.yaw_deg = std::uniform_real_distribution<double>(-35.0, 35.0)(rng);
       ko.fps = s.fps;
@@ -140,6 +143,10 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
     ic.height_m = *height;
     const auto clip_id = std::uint32_t(index.clips.size());
     index.clips.push_back(ic);
+    if (index.clip_frame_offset.empty()) index.clip_frame_offset.push_back(0);
+    for (const auto& f : stream.frames) index.clip_positions.insert(index.clip_positions.end(), f.positions.begin(), f.positions.end());
+    index.clip_frame_offset.push_back(index.clip_positions.size() / kBodyJoints);
+    index.clip_scale.push_back(*scale);
 
     const std::size_t n = stream.frames.size();
     std::vector<std::size_t> starts;
@@ -186,6 +193,14 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
 }
 
 void index_finalize(MotionIndex& index) {
+  const std::size_t nf = index.samples.cols(), ns = index.samples.rows();
+  index.feature_inv_std.assign(nf, 0.0f);
+  for (std::size_t f = 0; f < nf && ns > 1; ++f) {
+    double sum = 0, sq = 0;
+    for (std::size_t i = 0; i < ns; ++i) sum += index.samples(i, f), sq += double(index.samples(i, f)) * index.samples(i, f);
+    double mean = sum / double(ns), var = sq / double(ns) - mean * mean;
+    index.feature_inv_std[f] = var > 1e-12 ? float(1.0 / std::sqrt(var)) : 0.0f;
+  }
   index.labels.clear();
   index.clip_label.clear();
   std::map<std::string, std::uint32_t> ids;
@@ -276,6 +291,7 @@ std::string index_serialize(const MotionIndex& idx) {
   w.put(std::uint8_t(s.balance_labels));
   w.put(std::uint8_t(s.on_the_spot));
   // the models' names (the samples they made are stored; the models are not needed to query)
+  w.put(std::uint8_t(s.handset_sensor_copies));
   w.put(std::uint32_t(s.sensor_models.size()));
   for (const auto& m : s.sensor_models) w.put_string(m.name);
   w.put(std::uint64_t(idx.clips.size()));
@@ -299,6 +315,9 @@ std::string index_serialize(const MotionIndex& idx) {
   w.put_vector(idx.forest.nodes);
   w.put_vector(idx.forest.leaf_samples);
   w.put_vector(idx.forest.sample_class);
+  w.put_vector(idx.clip_positions);
+  w.put_vector(idx.clip_frame_offset);
+  w.put_vector(idx.clip_scale);
   std::uint64_t sum = fnv1a(w.out);
   w.put(sum);
   return std::move(w.out);
@@ -330,7 +349,9 @@ engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, cons
             r.get(s.part_confidence) && r.get_vector(s.time_confidence) && r.get(mirror) && r.get(copies) &&
             r.get(trees) && r.get(cands) && r.get(s.forest.seed) && r.get(depth) && r.get(balance) && r.get(balance_labels) && r.get(spot);
   std::uint32_t nmodels = 0;
-  ok = ok && r.get(nmodels) && nmodels < 1024;
+  std::uint8_t handset = 1;
+  ok = ok && r.get(handset) && r.get(nmodels) && nmodels < 1024;
+  s.handset_sensor_copies = handset != 0;
   for (std::uint32_t i = 0; ok && i < nmodels; ++i) {
     engine::anim::SensorModel m;
     ok = r.get_string(m.name);
@@ -352,7 +373,8 @@ engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, cons
   ok = ok && r.get_vector(idx.windows) && r.get(rows) && r.get(cols) && r.get_vector(flat) &&
        r.get_vector(idx.sample_window) && r.get_vector(idx.sample_kind) && r.get(idx.forest.num_features) &&
        r.get(idx.forest.num_classes) && r.get_vector(idx.forest.roots) && r.get_vector(idx.forest.nodes) &&
-       r.get_vector(idx.forest.leaf_samples) && r.get_vector(idx.forest.sample_class);
+       r.get_vector(idx.forest.leaf_samples) && r.get_vector(idx.forest.sample_class) &&
+       r.get_vector(idx.clip_positions) && r.get_vector(idx.clip_frame_offset) && r.get_vector(idx.clip_scale);
   if (!ok) return fail(ErrorCode::parse_error, "{}: truncated or malformed index data", name);
   // structural checks: every reference must point inside its array
   const std::size_t nf = feature_table(s.layout).size();
@@ -370,6 +392,11 @@ engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, cons
       sane = sane && n.feature == -1 && std::uint64_t(n.first) + n.count <= idx.forest.leaf_samples.size();
   }
   for (auto ls : idx.forest.leaf_samples) sane = sane && ls < rows;
+  sane = sane && idx.clip_frame_offset.size() == idx.clips.size() + 1 && idx.clip_scale.size() == idx.clips.size() &&
+         idx.clip_frame_offset.front() == 0 && idx.clip_frame_offset.back() * kBodyJoints == idx.clip_positions.size();
+  for (std::size_t c = 0; sane && c < idx.clips.size(); ++c) sane = idx.clip_frame_offset[c] < idx.clip_frame_offset[c + 1];
+  for (const auto& p : idx.clip_positions) sane = sane && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+  for (const auto& cs : idx.clip_scale) sane = sane && std::isfinite(cs.height) && cs.height > 0;
   if (!sane) return fail(ErrorCode::parse_error, "{}: inconsistent index (references out of range)", name);
   idx.samples.resize(rows, cols);
   std::copy(flat.begin(), flat.end(), idx.samples.data());
@@ -537,7 +564,8 @@ engine::core::Result<QueryResult> index_query(const MotionIndex& index, std::spa
   auto t0 = std::chrono::steady_clock::now();
   auto q = query_features(index, frames, start_s, options, &ws, &wl);
   if (!q) return engine::core::unexpected(q.error());
-  QueryResult r = index_rank(index, *q, options);
+  QueryResult r = !options.time_confidence.empty() && options.rerank_time_weighted ? index_rerank(index, *q, options)
+                                                                                   : index_rank(index, *q, options);
   r.elapsed_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   r.window_start_s = ws;
   r.window_length_s = wl;

@@ -19,6 +19,8 @@ struct EvalOptions {
   Part missing_part = Part::right_arm;  ///< the limb forced missing in the second half of the table
   bool run_dtw = true;
   std::vector<engine::anim::BodyStream> real_queries;  ///< labelled sensor streams (meta "label")
+  /// held-out clips become queries through this sensor model (null: the hand-set simulator)
+  const engine::anim::SensorModel* query_model = nullptr;
   std::function<void(const std::string&)> log;
 };
 
@@ -27,6 +29,7 @@ struct MethodScore {
   double top1 = 0, top5 = 0;                  ///< intact queries
   double top1_missing = 0, top5_missing = 0;  ///< one limb forced missing
   double mean_query_us = 0;
+  double macro_top1 = 0;                      ///< intact queries, mean over labels of top-1
 };
 
 struct EvalReport {

@@ -89,4 +89,23 @@ engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>
 /// then each change beyond it, the last being the shipped default.
 std::vector<RealEvalConfig> real_eval_steps();
 
+/// The time-confidence protocol (issue 9 item 6): for every database clip with one stretch the
+/// searcher cannot perform (airborne: both feet more than 10 cm above their standing level, or
+/// inverted: head below the hips) lasting 0.2 s to 70% of the window, a simulated-sensor query of
+/// the window centred on it in which that stretch is a standing stand-in (the pose at its start,
+/// held), marked at weight 0. Each query is graded for the class and for the exact clip, asked
+/// unweighted, weighted with the forest alone, and weighted with the re-ranking.
+struct StandInScore {
+  std::string method;
+  double class_top1 = 0, class_top3 = 0, clip_top1 = 0, clip_top3 = 0;
+};
+struct StandInReport {
+  std::size_t queries = 0;
+  std::vector<std::string> clips;  ///< the clips that made a query
+  std::vector<StandInScore> methods;
+  std::string table() const;
+};
+engine::core::Result<StandInReport> evaluate_stand_in(const std::vector<ClipSource>& sources, const IndexSettings& settings,
+                                                      std::uint64_t seed = 7);
+
 }  // namespace motion_search

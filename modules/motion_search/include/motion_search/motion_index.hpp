@@ -40,8 +40,9 @@ struct IndexSettings {
   bool mirror = true;          ///< add mirrored windows
   int sensor_copies = 1;       ///< add this many simulated-Kinect copies of each window
   /// Sensor models (fitted from real recordings, assets/sensors) the copies are seen through:
-  /// copy k uses the hand-set simulator when k % (1 + models) == 0, else model k % (1 + models) - 1.
+  /// the copies cycle through [the hand-set simulator if handset_sensor_copies] + sensor_models.
   std::vector<engine::anim::SensorModel> sensor_models;
+  bool handset_sensor_copies = true;
   /// the bootstrap draws every label equally often (clips of a label share its draws); false:
   /// every clip equally often (forest.balance_classes) or every window (neither)
   bool balance_labels = false;
@@ -79,12 +80,19 @@ struct MotionIndex {
   std::vector<std::uint8_t> sample_kind;     ///< SampleKind of each sample
   Forest forest;
   std::string build_info;                    ///< compiler and options that built the file
-  // derived on build and load (not stored): dense label ids for ranking
+  /// Every clip's 15-joint body at settings.fps, for features recomputed at query time (the
+  /// time-weighted re-ranking, rerank.hpp): frames x 15 positions, clip c's frames from
+  /// clip_frame_offset[c] to clip_frame_offset[c + 1]; and each clip's body scale.
+  std::vector<glm::vec3> clip_positions;
+  std::vector<std::uint64_t> clip_frame_offset;
+  std::vector<BodyScale> clip_scale;
+  // derived on build and load (not stored): dense label ids for ranking, feature spreads
   std::vector<std::string> labels;           ///< distinct labels
   std::vector<std::uint32_t> clip_label;     ///< label id of each clip
+  std::vector<float> feature_inv_std;        ///< 1 / standard deviation of each feature over the samples (0 if constant)
 };
 
-/// Fills the derived fields (labels, clip_label); index_build and index_load call it.
+/// Fills the derived fields (labels, clip_label, feature_inv_std); index_build and index_load call it.
 void index_finalize(MotionIndex& index);
 
 /// One database clip with its metadata.
@@ -141,6 +149,9 @@ struct QueryOptions {
   RankMode rank = RankMode::label;
   std::vector<TimeConfidence> time_confidence;  ///< searcher's schedule, relative to the window start
   std::size_t top = 5;
+  /// With time_confidence: re-rank the forest's candidates with the database windows weighted the
+  /// same way as the query (rerank.hpp); false: the forest's ranking (the database unweighted).
+  bool rerank_time_weighted = true;
 };
 
 struct QueryResultEntry {
