@@ -64,6 +64,8 @@ struct QueryRecord {
   double window_start_s = 0, window_length_s = 0;  ///< in the stream file's own time
   std::string stream, expected;
   std::vector<nlohmann::json> results;
+  nlohmann::json usable, body_scale;  ///< the window's usage; the performer's size the query used (null: the window's own)
+  std::uint64_t performer = 0;
   double latency_ms = 0;
   double follow_error_deg = -1;  ///< character pose vs the clip's pose 1 s after the clip started
 };
@@ -260,11 +262,16 @@ int main(int argc, char** argv) {
     std::unique_ptr<input::BodySource> src;
     if (sensor) src = std::move(sensor);
     else src = std::make_unique<input::RecordedSource>(inputs[input_index].second, false, inputs[input_index].first, now);
-    world.emplace<ms::BodyInput>(performer, ms::BodyInput{std::move(src), {}, false, {}});
-    ms::CaptureWindow w;
-    w.trigger = headless ? ms::Trigger::timer : ms::Trigger::request;
-    w.last_close_s = now;
-    world.emplace<ms::CaptureWindow>(performer, std::move(w));
+    ms::BodyInput in;
+    in.source = std::move(src);
+    world.emplace<ms::BodyInput>(performer, std::move(in));  // a new source: the module starts a new performer
+    // one capture window for the whole run: the module cuts a window at a performer switch
+    if (!world.try_get<ms::CaptureWindow>(performer)) {
+      ms::CaptureWindow w;
+      w.trigger = headless ? ms::Trigger::timer : ms::Trigger::request;
+      w.last_close_s = now;
+      world.emplace<ms::CaptureWindow>(performer, std::move(w));
+    }
   };
   std::vector<QueryRecord> records;
   std::vector<std::vector<std::uint32_t>> sheet_rows;
@@ -297,11 +304,21 @@ int main(int argc, char** argv) {
             rec.window_start_s = best->time_s;
           }
           rec.window_length_s = ev.result.window_length_s;
+          const auto& u = ev.result.usable;
+          rec.usable = {{"frames", u.frames}, {"body_frames", u.body_frames}, {"coverage", u.coverage},
+                        {"body_fraction", u.body_fraction}, {"mean_joint_confidence", u.mean_joint_confidence}, {"height_m", u.height_m}};
+          rec.performer = ev.performer_id;
+          if (ev.body_scale) {
+            const auto& b = *ev.body_scale;
+            rec.body_scale = {{"height", b.height}, {"arm", b.arm}, {"leg", b.leg}, {"upper_arm", b.upper_arm},
+                              {"thigh", b.thigh}, {"head", b.head}, {"frames_used", b.frames_used}};
+          }
           std::vector<std::uint32_t> row;
           std::vector<double> offs;
           for (std::size_t k = 0; k < ev.result.ranking.size(); ++k) {
             const auto& e = ev.result.ranking[k];
-            rec.results.push_back({{"rank", k + 1}, {"clip", ev.clip_names[k]}, {"label", ev.labels[k]}, {"score", e.score}, {"offset_s", e.offset_s}});
+            rec.results.push_back({{"rank", k + 1}, {"clip", ev.clip_names[k]}, {"label", ev.labels[k]}, {"score", e.score},
+                                   {"label_score", e.label_score}, {"clip_score", e.clip_score}, {"offset_s", e.offset_s}});
             row.push_back(e.clip);
             offs.push_back(e.offset_s);
           }
@@ -399,10 +416,11 @@ int main(int argc, char** argv) {
     }
     auto t0 = std::chrono::steady_clock::now();
     schedule.run(world, ft);
-    // next input when this one ends
     auto& in = world.get<ms::BodyInput>(performer);
     if (in.lost && use_openni && max_frames == 0) break;  // the sensor went away: stop cleanly
-    if (in.source->finished() && !world.get<ms::CaptureWindow>(performer).capturing) {
+    // next input when this one ends and its last window has closed (or holds nothing of it)
+    const auto& cap = world.get<ms::CaptureWindow>(performer);
+    if (in.source->finished() && (!cap.capturing || cap.frames.empty())) {
       if (++input_index >= inputs.size()) break;
       start_input(ft.time_s);
     }
@@ -488,6 +506,9 @@ int main(int argc, char** argv) {
       nlohmann::json q{{"time_s", rec.time_s}, {"stream", rec.stream}, {"results", rec.results}, {"latency_ms", rec.latency_ms}, {"follow_error_deg", rec.follow_error_deg},
                        {"window", {{"start_s", rec.window_start_s}, {"length_s", rec.window_length_s}}}};
       if (!rec.expected.empty()) q["expected"] = rec.expected;
+      q["usable"] = rec.usable;
+      q["performer"] = rec.performer;
+      q["body_scale"] = rec.body_scale;
       j["queries"].push_back(q);
     }
     if (auto s = core::write_file_atomic(std::filesystem::path(out_dir) / "results.json", j.dump(2)); !s) return die(s.error().message);

@@ -25,6 +25,10 @@ TEST(KinectRetrievalDemo, HeadlessRunRetrievesAndMatchesStandaloneQueries) {
                     out.string() + " --stream " + (streams / "p5_kick.csv").string() + " --stream " +
                     (streams / "p5_bow.csv").string() + " > " + (out.parent_path() / "log.txt").string() + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << core::read_file(out.parent_path() / "log.txt").value_or("");
+  // stream switches: no failed query, no warning
+  const auto log = core::read_file(out.parent_path() / "log.txt").value_or("");
+  EXPECT_EQ(log.find("query failed"), std::string::npos) << log;
+  EXPECT_EQ(log.find("[warn]"), std::string::npos) << log;
   auto text = core::read_file(out / "results.json");
   ASSERT_TRUE(text);
   auto j = nlohmann::json::parse(*text);
@@ -37,12 +41,34 @@ TEST(KinectRetrievalDemo, HeadlessRunRetrievesAndMatchesStandaloneQueries) {
     correct += q["results"][0]["label"] == q["expected"];
     // the same window through the library gives the same ranking
     auto s = assets::body_stream_load(q["stream"].get<std::string>()).value();
-    auto r = motion_search::index_query(*index, s.frames, q["window"]["start_s"].get<double>(), {}).value();
+    // the module measured the performer over every frame seen of them: the query used that size
+    ASSERT_FALSE(q["body_scale"].is_null());
+    motion_search::BodyScale bs;
+    const auto& jb = q["body_scale"];
+    bs.height = jb["height"].get<double>();
+    bs.arm = jb["arm"].get<std::array<double, 2>>();
+    bs.leg = jb["leg"].get<std::array<double, 2>>();
+    bs.upper_arm = jb["upper_arm"].get<std::array<double, 2>>();
+    bs.thigh = jb["thigh"].get<std::array<double, 2>>();
+    bs.head = jb["head"].get<double>();
+    bs.frames_used = jb["frames_used"].get<std::size_t>();
+    motion_search::QueryOptions qo;
+    qo.body_scale = &bs;
+    auto r = motion_search::index_query(*index, s.frames, q["window"]["start_s"].get<double>(), qo).value();
     ASSERT_EQ(r.ranking.size(), q["results"].size());
+    double prev = 2.0;
     for (std::size_t k = 0; k < r.ranking.size(); ++k) {
-      EXPECT_EQ(index->clips[r.ranking[k].clip].name, q["results"][k]["clip"].get<std::string>());
-      EXPECT_NEAR(r.ranking[k].score, q["results"][k]["score"].get<double>(), 1e-9);
+      const auto& e = q["results"][k];
+      EXPECT_EQ(index->clips[r.ranking[k].clip].name, e["clip"].get<std::string>());
+      EXPECT_NEAR(r.ranking[k].score, e["score"].get<double>(), 1e-9);
+      EXPECT_NEAR(r.ranking[k].label_score, e["label_score"].get<double>(), 1e-9);
+      EXPECT_NEAR(r.ranking[k].clip_score, e["clip_score"].get<double>(), 1e-9);
+      EXPECT_LE(e["score"].get<double>(), prev);
+      prev = e["score"].get<double>();
     }
+    EXPECT_EQ(q["usable"]["frames"].get<std::size_t>(), r.usable.frames);
+    EXPECT_NEAR(q["usable"]["height_m"].get<double>(), bs.height, 1e-9);
+    for (const char* key : {"body_frames", "coverage", "body_fraction", "mean_joint_confidence"}) EXPECT_TRUE(q["usable"].contains(key));
     EXPECT_LT(q["latency_ms"].get<double>(), 50.0);
     // the character's pose follows the clip: within a degree a second after the transition
     if (q["follow_error_deg"].get<double>() >= 0) {
@@ -50,18 +76,22 @@ TEST(KinectRetrievalDemo, HeadlessRunRetrievesAndMatchesStandaloneQueries) {
     }
   }
   EXPECT_GE(correct, int(j["queries"].size()) - 1);
-  // and the standalone command line on the first query's window agrees too
+  // and the standalone command line on the first query's window agrees with the library there (the
+  // CLI measures the body from the window itself: the library with no performer size)
   const auto& q0 = j["queries"][0];
   std::string qcmd = std::string(ENGINE_MOSEARCH) + " query --index " + (out / "embedded.idx").string() + " " +
                      q0["stream"].get<std::string>() + " --start-s " + fmt::format("{:.6f}", q0["window"]["start_s"].get<double>()) +
                      " --json > " + (out.parent_path() / "q.json").string();
   ASSERT_EQ(std::system(qcmd.c_str()), 0);
   auto cli = nlohmann::json::parse(core::read_file(out.parent_path() / "q.json").value());
-  ASSERT_EQ(cli["results"].size(), q0["results"].size());
+  auto s0 = assets::body_stream_load(q0["stream"].get<std::string>()).value();
+  auto lib = motion_search::index_query(*index, s0.frames, q0["window"]["start_s"].get<double>(), {}).value();
+  ASSERT_EQ(cli["results"].size(), lib.ranking.size());
+  EXPECT_EQ(cli["results"][0]["clip"], q0["results"][0]["clip"]);
   for (std::size_t k = 0; k < cli["results"].size(); ++k) {
-    EXPECT_EQ(cli["results"][k]["clip"], q0["results"][k]["clip"]);
-    EXPECT_NEAR(cli["results"][k]["score"].get<double>(), q0["results"][k]["score"].get<double>(), 1e-9);
-    EXPECT_NEAR(cli["results"][k]["offset_s"].get<double>(), q0["results"][k]["offset_s"].get<double>(), 1e-6);
+    EXPECT_EQ(cli["results"][k]["clip"], index->clips[lib.ranking[k].clip].name);
+    EXPECT_NEAR(cli["results"][k]["score"].get<double>(), lib.ranking[k].score, 1e-9);
+    EXPECT_NEAR(cli["results"][k]["offset_s"].get<double>(), lib.ranking[k].offset_s, 1e-6);
   }
   // rendered frames change over time
   auto a = core::read_file(out / "frame_00000.png"), b = core::read_file(out / "frame_00100.png");

@@ -4,8 +4,42 @@
 #include <engine/core/log.hpp>
 
 #include <chrono>
+#include <cmath>
 
 namespace motion_search {
+
+void PerformerScale::reset(std::uint64_t id) {
+  performer = id;
+  frames.clear();
+  stride = 1, offered = 0;
+  scale.reset();
+  stale = true;
+}
+
+void PerformerScale::add(const engine::anim::BodyFrame& f) {
+  int seen = 0;
+  for (std::size_t j = 0; j < engine::anim::kBodyJoints; ++j) seen += f.confidence[j] > 0.0f && std::isfinite(f.positions[j].x);
+  if (seen < 3) return;
+  if (offered++ % stride != 0) return;
+  if (frames.size() >= capacity) {  // keep every other frame, and from now on every 2*stride-th
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < frames.size(); i += 2) frames[k++] = frames[i];
+    frames.resize(k);
+    stride *= 2;
+  }
+  frames.push_back(f);
+  stale = true;
+}
+
+const BodyScale* PerformerScale::current() {
+  if (stale) {
+    auto s = body_scale_estimate(frames);
+    scale = s ? std::optional<BodyScale>(*s) : std::nullopt;
+    stale = false;
+  }
+  return scale ? &*scale : nullptr;
+}
+
 namespace {
 
 using engine::core::FrameTime;
@@ -13,14 +47,37 @@ using engine::ecs::Entity;
 using engine::ecs::Registry;
 
 void poll_inputs(Registry& reg, const FrameTime& t) {
+  auto* ctx = reg.ctx().find<MotionSearchContext>();
   reg.view<BodyInput>().each([&](BodyInput& in) {
     in.recent.clear();
+    in.recent_performer.clear();
     if (!in.source || in.lost) return;
     auto r = in.source->poll(t.time_s, in.recent);
     if (!r || !in.source->connected()) {
       in.lost = true;
       in.lost_reason = r ? "the sensor disconnected" : r.error().message;
       engine::core::log_warn("body input '{}' lost: {}", in.source->describe(), in.lost_reason);
+    }
+    // who is in front of the sensor: a new source, a new user id, time running backwards or a long gap
+    auto& p = in.performer;
+    const double gap = ctx ? ctx->performer_gap_s : 1.5;
+    for (const auto& f : in.recent) {
+      const char* why = p.performer == 0                  ? "first frames"
+                        : p.source != in.source.get()     ? "another source"
+                        : p.user != in.user               ? "another user id"
+                        : f.time_s < p.last_time_s - 1e-9 ? "time restarted"
+                        : f.time_s - p.last_time_s > gap  ? "a gap without frames"
+                                                          : nullptr;
+      if (why) {
+        const std::uint64_t id = ctx ? ++ctx->performers : p.performer + 1;
+        engine::core::log_debug("body input '{}': performer {} ({}) at {:.2f} s", in.source->describe(), id, why, f.time_s);
+        p.reset(id);
+        p.source = in.source.get();
+        p.user = in.user;
+      }
+      p.last_time_s = f.time_s;
+      p.add(f);
+      in.recent_performer.push_back(p.performer);
     }
   });
 }
@@ -51,10 +108,22 @@ void update_captures(Registry& reg, const FrameTime& t) {
     w.start_requested = false;
     if (start) {
       w.capturing = true;
+      w.cut = false;
       w.start_s = t.time_s;
       if (w.trigger != Trigger::sliding) w.frames.clear();
     }
-    for (auto f : in.recent) {
+    for (std::size_t i = 0; i < in.recent.size(); ++i) {
+      auto f = in.recent[i];
+      const std::uint64_t who = i < in.recent_performer.size() ? in.recent_performer[i] : in.performer.performer;
+      if (who != w.performer) {
+        // a window never mixes performers: drop the earlier one's frames, restart at the switch
+        if (w.performer != 0 && (w.capturing || !w.frames.empty())) {
+          engine::core::log_debug("capture window cut at {:.2f} s: performer {} -> {}", f.time_s, w.performer, who);
+          w.frames.clear();
+          if (w.capturing) w.start_s = f.time_s, w.cut = true;
+        }
+        w.performer = who;
+      }
       double rel = f.time_s - w.start_s;
       float weight = f.weight;
       for (const auto& s : w.schedule)
@@ -76,6 +145,7 @@ void run_searches(Registry& reg, const FrameTime& t) {
   if (!ctx || !ctx->index) return;
   const double T = ctx->index->settings.window_s;
   reg.view<CaptureWindow>().each([&](Entity e, CaptureWindow& w) {
+    BodyInput* in = reg.try_get<BodyInput>(e);
     if (!w.capturing) return;
     double span = w.trigger == Trigger::sliding ? w.slide_s : T;
     if (t.time_s - w.start_s + 1e-9 < span) return;
@@ -86,7 +156,29 @@ void run_searches(Registry& reg, const FrameTime& t) {
     RetrievalEvent ev;
     ev.performer = e;
     ev.time_s = t.time_s;
-    auto r = index_query(*ctx->index, w.frames, -1.0, ctx->query);
+    ev.performer_id = w.performer;
+    const bool ended = in && in->source && in->source->finished();
+    if (w.frames.empty() && (w.cut || ended)) {
+      // nobody left to query: the performer changed or the performance ended during the window
+      engine::core::log_debug("capture window closing at {:.2f} s skipped: {}", t.time_s, w.cut ? "cut at a performer switch" : "its source has ended");
+      ++ctx->skipped;
+      w.cut = false;
+      return;
+    }
+    QueryOptions qo = ctx->query;
+    qo.body_scale = nullptr;
+    if (ctx->performer_scale && in && in->performer.performer == w.performer)
+      if (const BodyScale* s = in->performer.current()) qo.body_scale = s;
+    if (qo.body_scale) ev.body_scale = *qo.body_scale;
+    auto r = index_query(*ctx->index, w.frames, -1.0, qo);
+    if (!r && w.cut) {
+      engine::core::log_debug("capture window cut at a performer switch skipped: {}", r.error().message);
+      ++ctx->skipped;
+      w.cut = false;
+      if (w.trigger != Trigger::sliding) w.frames.clear();
+      return;
+    }
+    w.cut = false;
     if (r) {
       ev.result = std::move(*r);
       ctx->last_query_us = ev.result.elapsed_us;
@@ -110,6 +202,8 @@ engine::core::Status install(Registry& registry, engine::ecs::Schedule& schedule
   auto& ctx = registry.ctx().emplace<MotionSearchContext>();
   ctx.index = std::move(config.index);
   ctx.query = config.query;
+  ctx.performer_gap_s = config.performer_gap_s;
+  ctx.performer_scale = config.performer_scale;
   registry.events<RetrievalEvent>();
   ENGINE_TRY_STATUS(schedule.add_system("input", "motion_search.poll", poll_inputs));
   ENGINE_TRY_STATUS(schedule.add_system("capture", "motion_search.capture", update_captures));

@@ -10,6 +10,17 @@
 //                                          frame it closes; the ranked result is posted as a
 //                                          RetrievalEvent for the animation system to pick from
 //
+// Performers: the poll system follows who is in front of each body input. A new performer starts
+// when the input's source object changes (the app switched streams or sensors), when
+// `BodyInput::user` changes (a sensor that reports user ids), when time runs backwards (a source
+// that restarts) or after a gap of ModuleConfig::performer_gap_s without frames. Each performer's
+// body size is measured over the frames seen of them so far (PerformerScale, bounded memory) and
+// passed to every query of their windows (QueryOptions::body_scale), so a person is measured once
+// and not again from every 2-second window. A capture window never mixes two performers: at a
+// switch it drops the earlier performer's frames and restarts its clock at the switch (debug log
+// only); a window left with nothing usable after a switch, or closing empty because its source
+// has ended, is skipped without an event.
+//
 // Time-axis confidence: a preset schedule, and/or `low_confidence_held` set by the app while the
 // searcher holds a key (the paper's hand switch); either is written into the frames' `weight`, so
 // a recorded capture keeps it.
@@ -27,12 +38,38 @@
 
 namespace motion_search {
 
+/// A performer's body size from the frames seen of them so far: at most `capacity` frames with a
+/// body, spread over the whole time they have been seen (when full, every other kept frame is
+/// dropped and from then on only every 2nd, then 4th, ... new frame is kept), so memory is
+/// bounded and an early frame counts as much as a late one. Module state; reset per performer.
+struct PerformerScale {
+  static constexpr std::size_t capacity = 256;
+  std::uint64_t performer = 0;                 ///< module-wide id of the current performer (0: none yet)
+  std::vector<engine::anim::BodyFrame> frames;  ///< the kept frames
+  std::size_t stride = 1, offered = 0;          ///< keep every stride-th frame offered
+  std::optional<BodyScale> scale;               ///< estimate over `frames` (refreshed when a window closes)
+  bool stale = true;                            ///< frames changed since `scale`
+  double last_time_s = 0;                       ///< the last frame's time
+  const engine::input::BodySource* source = nullptr;  ///< the source the performer came from
+  std::uint32_t user = 0;                       ///< BodyInput::user the performer came with
+
+  void reset(std::uint64_t id);
+  void add(const engine::anim::BodyFrame& frame);  ///< frames with under 3 tracked joints are ignored
+  const BodyScale* current();                      ///< refreshes if stale; null when no body was seen
+};
+
 /// A body input on an entity (the performer).
 struct BodyInput {
   std::unique_ptr<engine::input::BodySource> source;
   std::vector<engine::anim::BodyFrame> recent;  ///< frames polled this frame
   bool lost = false;                             ///< the source disconnected
   std::string lost_reason;
+  /// The performer's id as the source reports it (sensor user id), set by the app; a change
+  /// starts a new performer.
+  std::uint32_t user = 0;
+  // module state
+  std::vector<std::uint64_t> recent_performer{};  ///< the performer of each frame in `recent`
+  PerformerScale performer{};
 };
 
 enum class Trigger : std::uint8_t { request, timer, sliding };
@@ -49,6 +86,8 @@ struct CaptureWindow {
   bool capturing = false;
   double start_s = 0.0, last_close_s = -1e9;
   std::vector<engine::anim::BodyFrame> frames;
+  std::uint64_t performer = 0;      ///< whose frames `frames` holds
+  bool cut = false;                 ///< this window was cut at a performer switch
   std::optional<std::filesystem::path> record_to;  ///< every captured frame is also saved here
   std::vector<engine::anim::BodyFrame> recorded;
   float progress = 0.0f;            ///< 0..1 of the current window
@@ -60,18 +99,25 @@ struct RetrievalEvent {
   QueryResult result;
   std::vector<std::string> clip_names, labels;  ///< of result.ranking, for convenience
   std::optional<engine::core::Error> error;     ///< set when the window could not be queried
+  std::uint64_t performer_id = 0;               ///< module-wide id of the performer the window held
+  std::optional<BodyScale> body_scale;          ///< the performer's size the query used (none: the window's own)
 };
 
 struct ModuleConfig {
   std::shared_ptr<const MotionIndex> index;
-  QueryOptions query;
+  QueryOptions query;                 ///< its body_scale is ignored: each performer's own is used
+  double performer_gap_s = 1.5;       ///< no frames for this long: the next frame is a new performer
+  bool performer_scale = true;        ///< false: every window measures the body itself
 };
 
 /// Per-world state of the module (in registry.ctx()).
 struct MotionSearchContext {
   std::shared_ptr<const MotionIndex> index;
   QueryOptions query;
-  std::size_t queries = 0;
+  double performer_gap_s = 1.5;
+  bool performer_scale = true;
+  std::uint64_t performers = 0;  ///< performers seen so far (ids 1, 2, ...)
+  std::size_t queries = 0, skipped = 0;  ///< windows queried; windows skipped at performer switches
   double last_query_us = 0.0;
 };
 
