@@ -74,6 +74,12 @@ engine_add_test(NAME test_motion_search
           modules/motion_search/ranking_test.cpp modules/motion_search/performer_test.cpp
   DEPS motion_search::motion_search)
 
+engine_add_test(NAME test_motion_search_protocols
+  SOURCES modules/motion_search/rerank_augment_test.cpp
+  DEPS motion_search::motion_search
+  LABELS "data"
+  TIMEOUT 600)
+
 engine_add_test(NAME test_motion_search_real_data
   SOURCES modules/motion_search/real_data_eval_test.cpp
   DEPS motion_search::motion_search

@@ -193,7 +193,8 @@ int main(int argc, char** argv) {
   std::shared_ptr<const ms::MotionIndex> index;
   if (index_path.empty()) {
     index_path = (std::filesystem::path(out_dir) / "embedded.idx").string();
-    if (!std::filesystem::exists(index_path)) {
+    // the cached index is rebuilt when missing or unreadable (e.g. written by an older format version)
+    if (!std::filesystem::exists(index_path) || !ms::index_load(index_path)) {
       auto sources = ms::load_clip_sources({core::assets_dir() / "motion" / "clips"}, {});
       if (!sources) return die(sources.error().message);
       auto built = ms::index_build(std::move(*sources), {});

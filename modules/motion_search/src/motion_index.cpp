@@ -181,8 +181,8 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
   fp.feature_weights = feature_sampling_weights(s.layout, s.part_confidence);
   if (s.balance_labels) {
     std::map<std::string, int> per_label;
-    for (const auto& c : index.clips) ++per_label[c.label];
-    for (const auto& c : index.clips) fp.class_draw_weight.push_back(1.0f / float(per_label[c.label]));
+    for (const auto& ic : index.clips) ++per_label[ic.label];
+    for (const auto& ic : index.clips) fp.class_draw_weight.push_back(1.0f / float(per_label[ic.label]));
   }
   index.settings.forest.feature_weights.clear();
   index.forest = forest_train(index.samples.view(), classes, std::uint32_t(index.clips.size()), fp, [&](int done) {

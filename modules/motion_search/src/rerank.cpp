@@ -8,8 +8,8 @@
 
 namespace motion_search {
 
-QueryResult index_rerank(const MotionIndex& index, const QueryFeatures& q, const QueryOptions& options,
-                         const RerankOptions& rerank) {
+QueryResult index_rerank(const MotionIndex& index, const QueryFeatures& q, const QueryOptions& options) {
+  const RerankOptions& rerank = options.rerank;
   const std::size_t nclips = index.clips.size();
   std::vector<double> scores(nclips, 0.0);
   std::vector<SampleVote> votes;

@@ -141,6 +141,12 @@ engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, cons
 /// for). The first entry is the best clip of the label with the most vote.
 enum class RankMode : std::uint8_t { clip, label };
 
+/// How many of the forest's candidates the time-weighted re-ranking looks at (rerank.hpp).
+struct RerankOptions {
+  std::size_t candidate_clips = 24;   ///< the forest's best clips that are re-ranked
+  std::size_t windows_per_clip = 6;   ///< in each, the windows with the most vote
+};
+
 struct QueryOptions {
   VoteOptions vote;
   /// The performer's size measured over more than this window (the engine module keeps one per
@@ -152,6 +158,7 @@ struct QueryOptions {
   /// With time_confidence: re-rank the forest's candidates with the database windows weighted the
   /// same way as the query (rerank.hpp); false: the forest's ranking (the database unweighted).
   bool rerank_time_weighted = true;
+  RerankOptions rerank;
 };
 
 struct QueryResultEntry {

@@ -13,15 +13,9 @@
 
 namespace motion_search {
 
-struct RerankOptions {
-  std::size_t candidate_clips = 24;   ///< the forest's best clips that are re-ranked
-  std::size_t windows_per_clip = 6;   ///< in each, the windows with the most vote
-};
-
 /// Ranking of the forest's candidates by features recomputed under q's time weights
 /// (options.time_confidence, relative to the window start). Entries: score = 1 / (1 + distance),
 /// non-increasing; clip_score and label_score are the forest's.
-QueryResult index_rerank(const MotionIndex& index, const QueryFeatures& q, const QueryOptions& options,
-                         const RerankOptions& rerank = {});
+QueryResult index_rerank(const MotionIndex& index, const QueryFeatures& q, const QueryOptions& options);
 
 }  // namespace motion_search
