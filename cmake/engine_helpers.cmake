@@ -30,7 +30,11 @@ function(engine_add_test)
   engine_set_warnings(${ARG_NAME})
   set(_props TIMEOUT ${ARG_TIMEOUT})
   if(ARG_LABELS)
-    list(APPEND _props LABELS "${ARG_LABELS}")
+    # gtest_discover_tests flattens list-valued PROPERTIES (LABELS "data;slow" became "data" and a
+    # stray "slow" property), so several labels are joined into one, "data-slow": ctest's -L and
+    # -LE take regular expressions, so -L slow, -L data and -LE slow all select it as expected.
+    string(REPLACE ";" "-" _labels "${ARG_LABELS}")
+    list(APPEND _props LABELS "${_labels}")
   endif()
   gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES ${_props})
 endfunction()
