@@ -458,7 +458,7 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
   window_features(q.values, q.confidence, ff, 0, count, wo);
   q.joint_confidence = window_joint_confidence(ff, 0, count);
   float best = *std::max_element(q.joint_confidence.begin(), q.joint_confidence.end());
-  if (best < 0.05f) return fail(ErrorCode::invalid_argument, "query: no joint is tracked with confidence in the window");
+  if (!(best > 0.0f)) return fail(ErrorCode::invalid_argument, "query: no joint is tracked with confidence in the window");
   const double covered = count > 1 ? frames[e - 1].time_s - frames[b].time_s : 0.0;
   // the frames span `count` sample periods: the window is as long as its frames cover plus one period
   const double length = count > 1 ? covered * double(count) / double(count - 1) : 0.0;
