@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -155,11 +156,41 @@ constexpr double kLegPerHeight = 0.58, kArmPerHeight = 0.35, kUpperArmPerArm = 0
                  kHeadPerHeight = 0.12, kTrunkPerHeight = 0.30;
 constexpr float kTracked = 0.5f;  ///< NiTE's 'inferred' is 0.5: lengths prefer frames better than that
 
-// Median length of a - b over frames where both are present, preferring tracked frames.
-double segment_length(std::span<const BodyFrame> frames, J a, J b) {
+// Which joints of each frame are present (bit j: conf > 0 and a finite position), computed once
+// per body_scale_estimate / stream_body_height call.
+using Presence = std::uint16_t;
+Presence presence(const BodyFrame& f) {
+  Presence m = 0;
+  for (std::size_t j = 0; j < kBodyJoints; ++j) m = Presence(m | (Presence(present(f, J(j))) << j));
+  return m;
+}
+constexpr Presence bit(J j) { return Presence(Presence(1) << std::size_t(j)); }
+
+// Per-thread buffers of the body-size estimate, reused between calls (a warm query allocates none).
+struct ScaleScratch {
+  std::vector<Presence> mask;
   std::vector<float> good, any;
-  for (const auto& f : frames) {
-    if (!present(f, a) || !present(f, b)) continue;
+};
+ScaleScratch& scale_scratch() {
+  thread_local ScaleScratch s;
+  return s;
+}
+void fill_presence(std::span<const BodyFrame> frames, std::vector<Presence>& mask) {
+  mask.resize(frames.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) mask[i] = presence(frames[i]);
+}
+
+// Median length of a - b over frames where both are present, preferring tracked frames.
+double segment_length(std::span<const BodyFrame> frames, std::span<const Presence> mask, J a, J b) {
+  auto& sc = scale_scratch();
+  auto& good = sc.good;
+  auto& any = sc.any;
+  good.clear();
+  any.clear();
+  const Presence both = Presence(bit(a) | bit(b));
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    if ((mask[i] & both) != both) continue;
+    const auto& f = frames[i];
     float len = glm::length(f[a] - f[b]);
     if (!(len > 1e-4f)) continue;
     any.push_back(len);
@@ -177,42 +208,53 @@ double first_finite(std::initializer_list<double> v) {
 }
 
 // The paper's height chain: head-neck + neck-torso + torso-hip centre + mean leg; NaN when a piece is never seen.
-double chain_height(std::span<const BodyFrame> frames) {
+double chain_height(std::span<const BodyFrame> frames, std::span<const Presence> mask) {
+  auto& lengths = scale_scratch().good;
   auto bone = [&](J a, J b) {
-    std::vector<float> lengths;
-    for (const auto& f : frames)
-      if (present(f, a) && present(f, b)) lengths.push_back(glm::length(f[a] - f[b]));
+    lengths.clear();
+    const Presence both = Presence(bit(a) | bit(b));
+    for (std::size_t i = 0; i < frames.size(); ++i)
+      if ((mask[i] & both) == both) lengths.push_back(glm::length(frames[i][a] - frames[i][b]));
     return median(lengths);
   };
-  std::vector<float> trunk;
-  for (const auto& f : frames)
-    if (present(f, J::torso) && present(f, J::left_hip) && present(f, J::right_hip))
-      trunk.push_back(glm::length(f[J::torso] - 0.5f * (f[J::left_hip] + f[J::right_hip])));
-  float head = bone(J::head, J::neck), neck = bone(J::neck, J::torso), t = median(trunk);
+  lengths.clear();
+  const Presence trunk_joints = Presence(bit(J::torso) | bit(J::left_hip) | bit(J::right_hip));
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    if ((mask[i] & trunk_joints) == trunk_joints) {
+      const auto& f = frames[i];
+      lengths.push_back(glm::length(f[J::torso] - 0.5f * (f[J::left_hip] + f[J::right_hip])));
+    }
+  const float t = median(lengths);
+  float head = bone(J::head, J::neck), neck = bone(J::neck, J::torso);
   float leg_l = bone(J::left_hip, J::left_knee) + bone(J::left_knee, J::left_foot);
   float leg_r = bone(J::right_hip, J::right_knee) + bone(J::right_knee, J::right_foot);
   float leg = std::isfinite(leg_l) && std::isfinite(leg_r) ? 0.5f * (leg_l + leg_r) : std::isfinite(leg_l) ? leg_l : leg_r;
   double h = double(head) + double(neck) + double(t) + double(leg);
   return std::isfinite(h) && h > 0.1 ? h : kNan;
 }
+
+engine::core::Result<BodyScale> body_scale_from(std::span<const BodyFrame> frames, std::span<const Presence> mask);
 }  // namespace
 
 engine::core::Result<BodyScale> body_scale_estimate(std::span<const BodyFrame> frames) {
+  auto& mask = scale_scratch().mask;
+  fill_presence(frames, mask);
+  return body_scale_from(frames, mask);
+}
+
+namespace {
+engine::core::Result<BodyScale> body_scale_from(std::span<const BodyFrame> frames, std::span<const Presence> mask) {
   BodyScale s;
-  for (const auto& f : frames) {
-    int seen = 0;
-    for (std::size_t j = 0; j < kBodyJoints; ++j) seen += present(f, J(j));
-    s.frames_used += seen >= 3;
-  }
+  for (Presence m : mask) s.frames_used += std::popcount(m) >= 3;
   const std::array<J, 2> sh = {J::left_shoulder, J::right_shoulder}, el = {J::left_elbow, J::right_elbow},
                          ha = {J::left_hand, J::right_hand}, hi = {J::left_hip, J::right_hip},
                          kn = {J::left_knee, J::right_knee}, fo = {J::left_foot, J::right_foot};
   std::array<double, 2> fore{}, shank{};
   for (int k = 0; k < 2; ++k) {
-    s.upper_arm[k] = segment_length(frames, sh[k], el[k]);
-    fore[k] = segment_length(frames, el[k], ha[k]);
-    s.thigh[k] = segment_length(frames, hi[k], kn[k]);
-    shank[k] = segment_length(frames, kn[k], fo[k]);
+    s.upper_arm[k] = segment_length(frames, mask, sh[k], el[k]);
+    fore[k] = segment_length(frames, mask, el[k], ha[k]);
+    s.thigh[k] = segment_length(frames, mask, hi[k], kn[k]);
+    shank[k] = segment_length(frames, mask, kn[k], fo[k]);
   }
   for (int k = 0; k < 2; ++k) {  // one side seen: the other is the same length
     s.upper_arm[k] = first_finite({s.upper_arm[k], s.upper_arm[1 - k]});
@@ -220,11 +262,11 @@ engine::core::Result<BodyScale> body_scale_estimate(std::span<const BodyFrame> f
     s.thigh[k] = first_finite({s.thigh[k], s.thigh[1 - k]});
     shank[k] = first_finite({shank[k], shank[1 - k]});
   }
-  double trunk = first_finite({segment_length(frames, J::neck, J::torso) * 2.0,
-                               segment_length(frames, J::left_shoulder, J::left_hip),
-                               segment_length(frames, J::right_shoulder, J::right_hip)});
-  s.head = segment_length(frames, J::neck, J::head);
-  double h = chain_height(frames);
+  double trunk = first_finite({segment_length(frames, mask, J::neck, J::torso) * 2.0,
+                               segment_length(frames, mask, J::left_shoulder, J::left_hip),
+                               segment_length(frames, mask, J::right_shoulder, J::right_hip)});
+  s.head = segment_length(frames, mask, J::neck, J::head);
+  double h = chain_height(frames, mask);
   for (int k = 0; k < 2; ++k) {
     s.arm[k] = s.upper_arm[k] + fore[k];
     s.leg[k] = s.thigh[k] + shank[k];
@@ -247,6 +289,7 @@ engine::core::Result<BodyScale> body_scale_estimate(std::span<const BodyFrame> f
   if (!std::isfinite(s.head)) s.head = h * kHeadPerHeight;
   return s;
 }
+}  // namespace
 
 BodyScale body_scale_mirror(const BodyScale& s) {
   BodyScale m = s;
@@ -255,12 +298,34 @@ BodyScale body_scale_mirror(const BodyScale& s) {
 }
 
 engine::core::Result<double> stream_body_height(std::span<const BodyFrame> frames) {
-  double h = chain_height(frames);
+  auto& mask = scale_scratch().mask;
+  fill_presence(frames, mask);
+  double h = chain_height(frames, mask);
   if (std::isfinite(h)) return h;
-  auto scale = body_scale_estimate(frames);
+  auto scale = body_scale_from(frames, mask);
   if (!scale) return engine::core::unexpected(scale.error());
   return scale->height;
 }
+
+namespace {
+// The two joints of each per-frame feature (the table's `joints`: a, b), as plain values.
+struct JointPair {
+  J a, b;
+};
+std::array<JointPair, kFrameFeatures> build_pairs() {
+  std::array<JointPair, kFrameFeatures> p{};
+  const auto& t = frame_feature_table();
+  for (std::size_t k = 0; k < kFrameFeatures; ++k) {
+    ENGINE_ASSERT(t[k].joints.size() == 2, "each per-frame feature depends on two joints");
+    p[k] = {t[k].joints[0], t[k].joints[1]};
+  }
+  return p;
+}
+const std::array<JointPair, kFrameFeatures>& joint_pairs() {
+  static const auto p = build_pairs();
+  return p;
+}
+}  // namespace
 
 FrameFeatures frame_features(std::span<const BodyFrame> frames, double height_m) {
   BodyScale s;
@@ -270,7 +335,6 @@ FrameFeatures frame_features(std::span<const BodyFrame> frames, double height_m)
 
 FrameFeatures frame_features(std::span<const BodyFrame> frames, const BodyScale& scale, Normalise normalise) {
   const std::size_t n = frames.size();
-  const auto& table = frame_feature_table();
   FrameFeatures ff;
   ff.values.resize(n, kFrameFeatures, kNan);
   ff.confidence.resize(n, kFrameFeatures, 0.0f);
@@ -302,17 +366,17 @@ FrameFeatures frame_features(std::span<const BodyFrame> frames, const BodyScale&
     inv_len[16] = inv_len[18] = 1.0f / (leg_l + leg_r);  // foot-foot, knee-knee
     inv_eff = {2.0f / (arm_l + arm_r), 1.0f / arm_l, 1.0f / arm_r, 1.0f / leg_l, 1.0f / leg_r};
   }
+  const auto& pairs = joint_pairs();
+  const std::size_t stride = ff.values.cols();
   glm::vec3 right(1, 0, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const BodyFrame& f = frames[i];
     ff.times[i] = f.time_s;
     ff.weights[i] = f.weight;
-    std::array<bool, kBodyJoints> here{};
-    for (std::size_t j = 0; j < kBodyJoints; ++j) {
-      here[j] = present(f, J(j));
-      ff.joint_conf(i, j) = here[j] ? f.confidence[j] : 0.0f;
-    }
-    auto has = [&](J j) { return here[std::size_t(j)]; };
+    const Presence here = presence(f);
+    float* jc = ff.joint_conf.data() + i * kBodyJoints;
+    for (std::size_t j = 0; j < kBodyJoints; ++j) jc[j] = (here >> j) & 1u ? f.confidence[j] : 0.0f;
+    auto has = [&](J j) { return (here & bit(j)) != 0; };
     // Heading from hips and shoulders (whichever are there); kept from the last frame otherwise.
     glm::vec3 r(0.0f);
     if (has(J::left_hip) && has(J::right_hip)) r += f[J::right_hip] - f[J::left_hip];
@@ -325,27 +389,32 @@ FrameFeatures frame_features(std::span<const BodyFrame> frames, const BodyScale&
       float len = glm::length(v);
       return len > 1e-6f ? std::acos(std::clamp(v.y / len, -1.0f, 1.0f)) : kNan;
     };
-    for (std::size_t k = 0; k < kFrameFeatures; ++k) {
-      const auto& d = table[k];
-      bool ok = true;
-      float c = 1.0f;
-      for (J j : d.joints) {
-        ok = ok && has(j);
-        c = std::min(c, f.conf(j));
-      }
-      if (!ok) continue;
-      ff.confidence(i, k) = c;
-      J a = d.joints[0], b = d.joints[1];
-      float v;
+    float* values = ff.values.data() + i * stride;
+    float* conf = ff.confidence.data() + i * stride;
+    for (std::size_t k = 0; k < kFrameFeatures;) {
+      const J a = pairs[k].a, b = pairs[k].b;
+      const bool ok = has(a) && has(b);
+      // the confidence is the minimum of the joints' (and of 1)
+      const float c = std::min(std::min(1.0f, f.conf(a)), f.conf(b));
       if (k < 15 || k >= kPaperFrameFeatures) {
-        v = body(f[a] - f[b])[int((k - (k < 15 ? 0 : kPaperFrameFeatures)) % 3)] * inv_len[k];
-      } else if (k < 19) {
-        v = glm::length(f[a] - f[b]) * inv_len[k];
-      } else {
-        // tilt: angle between +y and (second - first) for torso->neck, neck->head, elbow->hand, knee->foot
-        v = tilt(f[b] - f[a]);
+        // position: three features (x, y, z) from one body-frame vector
+        if (ok) {
+          const glm::vec3 v = body(f[a] - f[b]);
+          for (std::size_t axis = 0; axis < 3; ++axis) {
+            values[k + axis] = v[int(axis)] * inv_len[k + axis];
+            conf[k + axis] = c;
+          }
+        }
+        k += 3;
+        continue;
       }
-      ff.values(i, k) = v;
+      if (ok) {
+        conf[k] = c;
+        // distance, or tilt: angle between +y and (second - first) for torso->neck, neck->head,
+        // elbow->hand, knee->foot
+        values[k] = k < 19 ? glm::length(f[a] - f[b]) * inv_len[k] : tilt(f[b] - f[a]);
+      }
+      ++k;
     }
     if (has(J::torso))
       for (std::size_t e = 0; e < kEffectors.size(); ++e)
@@ -357,11 +426,25 @@ FrameFeatures frame_features(std::span<const BodyFrame> frames, const BodyScale&
 std::array<float, kBodyJoints> window_joint_confidence(const FrameFeatures& ff, std::size_t first, std::size_t count) {
   std::array<float, kBodyJoints> out{};
   if (count == 0) return out;
-  for (std::size_t i = first; i < first + count; ++i)
-    for (std::size_t j = 0; j < kBodyJoints; ++j) out[j] += ff.joint_conf(i, j);
+  for (std::size_t i = first; i < first + count; ++i) {
+    const float* row = ff.joint_conf.data() + i * kBodyJoints;
+    for (std::size_t j = 0; j < kBodyJoints; ++j) out[j] += row[j];
+  }
   for (auto& c : out) c /= float(count);
   return out;
 }
+
+namespace {
+// Per-thread buffers of window_features, reused between calls (a warm query allocates none).
+struct WindowScratch {
+  std::vector<float> w;
+  std::vector<glm::vec3> filtered;
+};
+WindowScratch& window_scratch() {
+  thread_local WindowScratch s;
+  return s;
+}
+}  // namespace
 
 void window_features(std::span<float> out_values, std::span<float> out_conf, const FrameFeatures& ff, std::size_t first,
                      std::size_t count, const WindowOptions& options) {
@@ -369,9 +452,11 @@ void window_features(std::span<float> out_values, std::span<float> out_conf, con
   ENGINE_ASSERT(out_values.size() == table.size() && out_conf.size() == table.size(), "window_features: output size");
   ENGINE_ASSERT(first + count <= ff.times.size() && count > 0, "window_features: window out of range");
   ENGINE_ASSERT(ff.normalise == layout_normalise(options.layout), "window_features: frame features normalised for another layout");
+  auto& scratch = window_scratch();
   const double t0 = ff.times[first];
   // time weight of each frame (eq. 3): interval weight if inside one, else the stream's weight
-  std::vector<float> w(count);
+  auto& w = scratch.w;
+  w.resize(count);
   for (std::size_t i = 0; i < count; ++i) {
     double t = ff.times[first + i] - t0;
     float wi = ff.weights[first + i];
@@ -380,31 +465,45 @@ void window_features(std::span<float> out_values, std::span<float> out_conf, con
     w[i] = wi;
   }
   const std::size_t half = count / 2;
+  const std::size_t per_frame = options.layout == Layout::limbs ? kFrameFeatures : kPaperFrameFeatures;
+  const std::size_t stride = ff.values.cols();
+  const float* values = ff.values.data() + first * stride;
+  const float* confidence = ff.confidence.data() + first * stride;
+  // One walk along the frames (rows) for every feature's sums; each sum still adds its frames in
+  // time order, so the results are those of one feature at a time.
+  std::array<double, kFrameFeatures> sw{}, swv{}, sw1{}, swv1{}, sw2{}, swv2{}, sc{};
+  for (std::size_t i = 0; i < count; ++i) {
+    const float* v_row = values + i * stride;
+    const float* c_row = confidence + i * stride;
+    const float wi = w[i];
+    double* sw_half = i < half ? sw1.data() : sw2.data();
+    double* swv_half = i < half ? swv1.data() : swv2.data();
+    for (std::size_t k = 0; k < per_frame; ++k) {
+      sc[k] += c_row[k];
+      const float v = v_row[k];
+      if (!std::isfinite(v)) continue;
+      sw[k] += wi;
+      swv[k] += wi * v;
+      sw_half[k] += wi;
+      swv_half[k] += wi * v;
+    }
+  }
   struct Stats {
     double mean = 0, stddev = 0, trend = 0, conf = 0;
     bool valid = false;
   };
   std::array<Stats, kFrameFeatures> stats{};
-  const std::size_t per_frame = options.layout == Layout::limbs ? kFrameFeatures : kPaperFrameFeatures;
   for (std::size_t k = 0; k < per_frame; ++k) {
-    double sw = 0, swv = 0, sw1 = 0, swv1 = 0, sw2 = 0, swv2 = 0, sc = 0;
-    double plain_sum = 0;
-    std::size_t plain_n = 0;
-    for (std::size_t i = 0; i < count; ++i) {
-      float v = ff.values(first + i, k);
-      sc += ff.confidence(first + i, k);
-      if (!std::isfinite(v)) continue;
-      plain_sum += v;
-      ++plain_n;
-      sw += w[i];
-      swv += w[i] * v;
-      (i < half ? sw1 : sw2) += w[i];
-      (i < half ? swv1 : swv2) += w[i] * v;
-    }
     Stats& s = stats[k];
-    s.conf = sc / double(count);
+    s.conf = sc[k] / double(count);
     if (options.literal_eq3) {
       // p~ = mean - sum_j (1 - w_j) * mean over interval j   (the printed, unnormalised form)
+      double plain_sum = 0;
+      std::size_t plain_n = 0;
+      for (std::size_t i = 0; i < count; ++i) {
+        float v = values[i * stride + k];
+        if (std::isfinite(v)) plain_sum += v, ++plain_n;
+      }
       if (plain_n == 0) continue;
       s.mean = plain_sum / double(plain_n);
       for (const auto& tc : options.time_confidence) {
@@ -412,50 +511,80 @@ void window_features(std::span<float> out_values, std::span<float> out_conf, con
         std::size_t in = 0;
         for (std::size_t i = 0; i < count; ++i) {
           double t = ff.times[first + i] - t0;
-          float v = ff.values(first + i, k);
+          float v = values[i * stride + k];
           if (t >= tc.begin_s && t <= tc.end_s && std::isfinite(v)) isum += v, ++in;
         }
         if (in > 0) s.mean -= (1.0 - tc.weight) * isum / double(in);
       }
       s.valid = true;
     } else {
-      if (sw <= 0) continue;
-      s.mean = swv / sw;
+      if (sw[k] <= 0) continue;
+      s.mean = swv[k] / sw[k];
       s.valid = true;
     }
-    double var = 0;
+    s.trend = (sw1[k] > 0 && sw2[k] > 0) ? swv2[k] / sw2[k] - swv1[k] / sw1[k] : 0.0;
+  }
+  const bool spread = options.layout != Layout::paper;  // the paper layout has no stddev features
+  if (spread) {
+    std::array<double, kFrameFeatures> mean{}, var{};
+    for (std::size_t k = 0; k < per_frame; ++k) mean[k] = stats[k].mean;
     for (std::size_t i = 0; i < count; ++i) {
-      float v = ff.values(first + i, k);
-      if (std::isfinite(v)) var += w[i] * (v - s.mean) * (v - s.mean);
+      const float* v_row = values + i * stride;
+      const float wi = w[i];
+      for (std::size_t k = 0; k < per_frame; ++k) {
+        const float v = v_row[k];
+        if (std::isfinite(v)) var[k] += wi * (v - mean[k]) * (v - mean[k]);
+      }
     }
-    s.stddev = sw > 0 ? std::sqrt(var / sw) : 0.0;
-    s.trend = (sw1 > 0 && sw2 > 0) ? swv2 / sw2 - swv1 / sw1 : 0.0;
+    for (std::size_t k = 0; k < per_frame; ++k) stats[k].stddev = sw[k] > 0 ? std::sqrt(var[k] / sw[k]) : 0.0;
+  }
+  // Speeds: per effector, the median of three consecutive positions (jitter-robust; the stream's
+  // first and last frames as they are), then the mean speed and its x/y/z parts, in lengths/s.
+  struct Speed {
+    std::array<double, 4> dist{};  ///< [0] the speed, [1..3] its x/y/z parts
+    double time = 0, conf = 0;
+  };
+  std::array<Speed, kEffectors.size()> speeds{};
+  if (spread) {
+    auto& filt = scratch.filtered;
+    filt.resize(count);
+    const std::size_t n = ff.times.size();
+    for (std::size_t e = 0; e < kEffectors.size(); ++e) {
+      for (std::size_t i = first; i < first + count; ++i) {
+        glm::vec3 a = ff.effectors(i, e);
+        if (i == 0 || i + 1 >= n) {
+          filt[i - first] = a;
+          continue;
+        }
+        glm::vec3 p = ff.effectors(i - 1, e), q = ff.effectors(i + 1, e), out;
+        for (int c = 0; c < 3; ++c) out[c] = std::max(std::min(p[c], q[c]), std::min(std::max(p[c], q[c]), a[c]));
+        filt[i - first] = out;
+      }
+      Speed& sp = speeds[e];
+      for (std::size_t i = 0; i + 1 < count; ++i) {
+        const glm::vec3 a = filt[i], b = filt[i + 1];
+        double dt = ff.times[first + i + 1] - ff.times[first + i];
+        float wi = w[i];
+        if (!std::isfinite(a.x) || !std::isfinite(b.x) || dt <= 0) continue;
+        sp.dist[0] += wi * glm::length(b - a);
+        for (int axis = 0; axis < 3; ++axis) sp.dist[std::size_t(axis) + 1] += wi * std::abs(b[axis] - a[axis]);
+        sp.time += wi * dt;
+      }
+      const std::size_t joint = std::size_t(kEffectors[e]);
+      double c = 0;
+      for (std::size_t i = first; i < first + count; ++i)
+        c += std::min(ff.joint_conf(i, joint), ff.joint_conf(i, std::size_t(J::torso)));
+      sp.conf = c;
+    }
   }
   for (std::size_t f = 0; f < table.size(); ++f) {
     const auto& d = table[f];
     if (d.kind == FeatureKind::speed) {
-      // median of three consecutive positions (jitter-robust), then mean speed in heights/s
       std::size_t e = std::size_t(std::find(kEffectors.begin(), kEffectors.end(), J(d.speed_joint)) - kEffectors.begin());
-      auto filtered = [&](std::size_t i) {
-        glm::vec3 a = ff.effectors(i, e);
-        if (i == 0 || i + 1 >= ff.times.size()) return a;
-        glm::vec3 p = ff.effectors(i - 1, e), q = ff.effectors(i + 1, e), out;
-        for (int c = 0; c < 3; ++c) out[c] = std::max(std::min(p[c], q[c]), std::min(std::max(p[c], q[c]), a[c]));
-        return out;
-      };
-      double dist = 0, time = 0, sc = 0;
-      for (std::size_t i = first; i + 1 < first + count; ++i) {
-        glm::vec3 a = filtered(i), b = filtered(i + 1);
-        double dt = ff.times[i + 1] - ff.times[i];
-        float wi = w[i - first];
-        if (!std::isfinite(a.x) || !std::isfinite(b.x) || dt <= 0) continue;
-        dist += wi * (d.speed_axis < 0 ? glm::length(b - a) : std::abs(b[d.speed_axis] - a[d.speed_axis]));
-        time += wi * dt;
-      }
-      for (std::size_t i = first; i < first + count; ++i)
-        sc += std::min(ff.joint_conf(i, std::size_t(d.speed_joint)), ff.joint_conf(i, std::size_t(J::torso)));
-      out_values[f] = time > 0 ? float(dist / time) : 0.0f;
-      out_conf[f] = time > 0 ? float(sc / double(count)) : 0.0f;
+      const Speed& sp = speeds[e];
+      const double dist = sp.dist[std::size_t(d.speed_axis + 1)];
+      out_values[f] = sp.time > 0 ? float(dist / sp.time) : 0.0f;
+      out_conf[f] = sp.time > 0 ? float(sp.conf / double(count)) : 0.0f;
       continue;
     }
     const Stats& s = stats[std::size_t(d.frame_feature)];
