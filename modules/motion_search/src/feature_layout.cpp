@@ -471,23 +471,32 @@ void window_features(std::span<float> out_values, std::span<float> out_conf, con
   const float* confidence = ff.confidence.data() + first * stride;
   // One walk along the frames (rows) for every feature's sums; each sum still adds its frames in
   // time order, so the results are those of one feature at a time.
-  std::array<double, kFrameFeatures> sw{}, swv{}, sw1{}, swv1{}, sw2{}, swv2{}, sc{};
-  for (std::size_t i = 0; i < count; ++i) {
-    const float* v_row = values + i * stride;
-    const float* c_row = confidence + i * stride;
-    const float wi = w[i];
-    double* sw_half = i < half ? sw1.data() : sw2.data();
-    double* swv_half = i < half ? swv1.data() : swv2.data();
-    for (std::size_t k = 0; k < per_frame; ++k) {
-      sc[k] += c_row[k];
-      const float v = v_row[k];
-      if (!std::isfinite(v)) continue;
-      sw[k] += wi;
-      swv[k] += wi * v;
-      sw_half[k] += wi;
-      swv_half[k] += wi * v;
+  // Missing values add exactly 0 (a sum of non-negative weights never is -0), so the loops have
+  // no branch and vectorise.
+  alignas(16) std::array<double, kFrameFeatures> sw{}, swv{}, sw1{}, swv1{}, sw2{}, swv2{}, sc{};
+  auto sums = [&](std::size_t lo, std::size_t hi, double* __restrict sw_half, double* __restrict swv_half) {
+    double* __restrict sw_all = sw.data();
+    double* __restrict swv_all = swv.data();
+    double* __restrict sc_all = sc.data();
+    for (std::size_t i = lo; i < hi; ++i) {
+      const float* __restrict v_row = values + i * stride;
+      const float* __restrict c_row = confidence + i * stride;
+      const float wi = w[i];
+      for (std::size_t k = 0; k < per_frame; ++k) {
+        sc_all[k] += c_row[k];
+        const float v = v_row[k];
+        const bool finite = std::fabs(v) <= std::numeric_limits<float>::max();
+        const float wk = finite ? wi : 0.0f;
+        const float wv = finite ? wi * v : 0.0f;
+        sw_all[k] += wk;
+        swv_all[k] += wv;
+        sw_half[k] += wk;
+        swv_half[k] += wv;
+      }
     }
-  }
+  };
+  sums(0, half, sw1.data(), swv1.data());
+  sums(half, count, sw2.data(), swv2.data());
   struct Stats {
     double mean = 0, stddev = 0, trend = 0, conf = 0;
     bool valid = false;
@@ -533,7 +542,9 @@ void window_features(std::span<float> out_values, std::span<float> out_conf, con
       const float wi = w[i];
       for (std::size_t k = 0; k < per_frame; ++k) {
         const float v = v_row[k];
-        if (std::isfinite(v)) var[k] += wi * (v - mean[k]) * (v - mean[k]);
+        const bool finite = std::fabs(v) <= std::numeric_limits<float>::max();
+        const double d = finite ? double(v) - mean[k] : 0.0;
+        var[k] += finite ? wi * d * d : 0.0;
       }
     }
     for (std::size_t k = 0; k < per_frame; ++k) stats[k].stddev = sw[k] > 0 ? std::sqrt(var[k] / sw[k]) : 0.0;
