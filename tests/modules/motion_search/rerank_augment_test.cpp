@@ -8,6 +8,7 @@
 
 #include <engine/anim/body_map.hpp>
 #include <engine/anim/kinect_sim.hpp>
+#include <engine/assets/body_stream_io.hpp>
 
 #include "test_support.hpp"
 
@@ -174,4 +175,42 @@ TEST(RealKinectData, NoWindowIsRefused) {
   // every dataset answers, and better than guessing
   EXPECT_EQ(row.datasets.size(), 3u);
   EXPECT_GT(row.all.top1, 3.0 * report->chance_top1) << report->table();
+}
+
+namespace {
+// A performer with other proportions: each limb scaled about the joint it hangs from, the whole
+// body then scaled to `height_scale` (a child of about 1.2 m from a 1.7 m performer: 0.7).
+std::vector<anim::BodyFrame> reproportioned(std::vector<anim::BodyFrame> frames, float legs, float arms, float height_scale) {
+  for (auto& f : frames) {
+    auto scale_chain = [&](J root, J mid, J end, float k) {
+      glm::vec3 r = f[root], m = f[mid], e = f[end];
+      f[mid] = r + (m - r) * k;
+      f[end] = f[mid] + (e - m) * k;
+    };
+    scale_chain(J::left_hip, J::left_knee, J::left_foot, legs);
+    scale_chain(J::right_hip, J::right_knee, J::right_foot, legs);
+    scale_chain(J::left_shoulder, J::left_elbow, J::left_hand, arms);
+    scale_chain(J::right_shoulder, J::right_elbow, J::right_hand, arms);
+    for (auto& p : f.positions) p *= height_scale;
+  }
+  return frames;
+}
+}  // namespace
+
+TEST(People, ChildrenAndTallAdultsFindTheSameActions) {
+  const auto& idx = embedded_index();
+  int same = 0, total = 0;
+  for (const char* cls : {"walk", "run", "jump", "crouch", "kick", "punch", "wave", "throw", "bow", "jumping_jacks"}) {
+    auto s = assets::body_stream_load(library() / "streams" / (std::string("p5_") + cls + ".csv")).value();
+    auto adult = index_query(idx, s.frames, -1, {});
+    ASSERT_TRUE(adult) << adult.error().message;
+    // a child: shorter legs and arms for the body, 0.7x overall; a tall adult: longer legs, 1.15x
+    for (auto body : {reproportioned(s.frames, 0.75f, 0.8f, 0.7f), reproportioned(s.frames, 1.2f, 1.15f, 1.15f)}) {
+      auto r = index_query(idx, body, -1, {});
+      ASSERT_TRUE(r) << r.error().message;
+      same += idx.clips[r->ranking[0].clip].label == idx.clips[adult->ranking[0].clip].label;
+      ++total;
+    }
+  }
+  EXPECT_GE(same, total - 2) << same << "/" << total;
 }
