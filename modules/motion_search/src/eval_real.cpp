@@ -49,6 +49,30 @@ bool keep(RealSplit split, const std::set<std::string>& validation, const std::s
   return (validation.count(subject) > 0) == (split == RealSplit::validation);
 }
 
+// A dataset's labels.csv rows, each with a subject, and which subjects are the validation split;
+// nullopt when the dataset is not there.
+struct DatasetRows {
+  std::vector<engine::assets::LabelRow> rows;
+  std::set<std::string> validation;
+};
+engine::core::Result<std::optional<DatasetRows>> dataset_rows(const std::filesystem::path& csv) {
+  std::error_code ec;
+  if (!std::filesystem::exists(csv, ec)) return std::optional<DatasetRows>{};
+  auto rows = engine::assets::labels_load(csv);
+  if (!rows) return engine::core::unexpected(rows.error());
+  DatasetRows out;
+  std::set<std::string> subjects;
+  for (const auto& r : *rows) {
+    auto it = r.columns.find("subject");
+    if (it == r.columns.end() || it->second.empty())
+      return fail(ErrorCode::parse_error, "{}:{}: no 'subject' column (needed for the validation/test split)", csv.string(), r.line);
+    subjects.insert(it->second);
+  }
+  out.rows = std::move(*rows);
+  out.validation = validation_subjects(subjects);
+  return std::optional<DatasetRows>(std::move(out));
+}
+
 std::vector<BodyFrame> frames_between(const std::vector<BodyFrame>& frames, double a, double b) {
   std::vector<BodyFrame> out;
   for (const auto& f : frames)
@@ -80,18 +104,20 @@ std::vector<std::filesystem::path> real_mocap_folders(const std::filesystem::pat
 engine::core::Result<std::vector<RealWindow>> real_windows_load(const std::filesystem::path& data_dir, double window_s,
                                                                 RealSplit split, std::size_t* skipped) {
   namespace fs = std::filesystem;
-  using engine::assets::labels_load;
   std::vector<RealWindow> out;
   std::size_t skip = 0;
   const double T = window_s;
 
+  auto utk = dataset_rows(data_dir / "utkinect_action3d" / "labels.csv");
+  auto msr = dataset_rows(data_dir / "msr_action3d" / "labels.csv");
+  auto msrc = dataset_rows(data_dir / "msrc12_kinect_gestures" / "labels.csv");
+  for (const auto* d : {&utk, &msr, &msrc})
+    if (!*d) return engine::core::unexpected(d->error());
   // UTKinect: one window per labelled segment.
-  if (auto csv = data_dir / "utkinect_action3d" / "labels.csv"; fs::exists(csv)) {
-    auto rows = labels_load(csv);
-    if (!rows) return engine::core::unexpected(rows.error());
-    std::set<std::string> subjects, files;
-    for (const auto& r : *rows) subjects.insert(r.columns.at("subject")), files.insert(r.file.string());
-    auto val = validation_subjects(subjects);
+  if (*utk) {
+    std::set<std::string> files;
+    for (const auto& r : (*utk)->rows) files.insert(r.file.string());
+    const auto& val = (*utk)->validation;
     for (const auto& file : files) {
       auto s = engine::assets::utkinect_load(file);
       if (!s) return engine::core::unexpected(s.error());
@@ -116,14 +142,10 @@ engine::core::Result<std::vector<RealWindow>> real_windows_load(const std::files
     }
   }
   // MSR Action3D: one window per sequence, centred.
-  if (auto csv = data_dir / "msr_action3d" / "labels.csv"; fs::exists(csv)) {
-    auto rows = labels_load(csv);
-    if (!rows) return engine::core::unexpected(rows.error());
-    std::set<std::string> subjects;
-    for (const auto& r : *rows) subjects.insert(r.columns.at("subject"));
-    auto val = validation_subjects(subjects);
-    for (const auto& r : *rows) {
-      const std::string subject = r.columns.at("subject");
+  if (*msr) {
+    const auto& val = (*msr)->validation;
+    for (const auto& r : (*msr)->rows) {
+      const std::string& subject = r.columns.at("subject");
       if (!keep(split, val, subject)) continue;
       auto s = engine::assets::msr3d_load(r.file);
       if (!s) {
@@ -142,14 +164,10 @@ engine::core::Result<std::vector<RealWindow>> real_windows_load(const std::files
     }
   }
   // MSRC-12: one window per gesture tag.
-  if (auto csv = data_dir / "msrc12_kinect_gestures" / "labels.csv"; fs::exists(csv)) {
-    auto rows = labels_load(csv);
-    if (!rows) return engine::core::unexpected(rows.error());
-    std::set<std::string> subjects;
-    for (const auto& r : *rows) subjects.insert(r.columns.at("subject"));
-    auto val = validation_subjects(subjects);
-    for (const auto& r : *rows) {
-      const std::string subject = r.columns.at("subject");
+  if (*msrc) {
+    const auto& val = (*msrc)->validation;
+    for (const auto& r : (*msrc)->rows) {
+      const std::string& subject = r.columns.at("subject");
       if (!keep(split, val, subject)) continue;
       auto s = engine::assets::msrc12_load(r.file);
       if (!s) return engine::core::unexpected(s.error());
