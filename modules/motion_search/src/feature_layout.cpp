@@ -334,8 +334,13 @@ FrameFeatures frame_features(std::span<const BodyFrame> frames, double height_m)
 }
 
 FrameFeatures frame_features(std::span<const BodyFrame> frames, const BodyScale& scale, Normalise normalise) {
-  const std::size_t n = frames.size();
   FrameFeatures ff;
+  frame_features_into(ff, frames, scale, normalise);
+  return ff;
+}
+
+void frame_features_into(FrameFeatures& ff, std::span<const BodyFrame> frames, const BodyScale& scale, Normalise normalise) {
+  const std::size_t n = frames.size();
   ff.values.resize(n, kFrameFeatures, kNan);
   ff.confidence.resize(n, kFrameFeatures, 0.0f);
   ff.joint_conf.resize(n, kBodyJoints, 0.0f);
@@ -420,7 +425,6 @@ FrameFeatures frame_features(std::span<const BodyFrame> frames, const BodyScale&
       for (std::size_t e = 0; e < kEffectors.size(); ++e)
         if (has(kEffectors[e])) ff.effectors(i, e) = body(f[kEffectors[e]] - f[J::torso]) * inv_eff[e];
   }
-  return ff;
 }
 
 std::array<float, kBodyJoints> window_joint_confidence(const FrameFeatures& ff, std::size_t first, std::size_t count) {

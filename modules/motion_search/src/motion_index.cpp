@@ -447,7 +447,8 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
                                                              : body_scale_estimate(window);
   if (!scale) scale = body_scale_estimate(frames);
   if (!scale) return fail(ErrorCode::invalid_argument, "query: {}", scale.error().message);
-  FrameFeatures ff = frame_features(window, *scale, layout_normalise(index.settings.layout));
+  thread_local FrameFeatures ff;  // reused: a warm query does not allocate its per-frame arrays
+  frame_features_into(ff, window, *scale, layout_normalise(index.settings.layout));
   QueryFeatures q;
   const std::size_t nf = feature_table(index.settings.layout).size();
   q.values.resize(nf);

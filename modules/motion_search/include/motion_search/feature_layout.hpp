@@ -115,6 +115,8 @@ engine::core::Result<double> stream_body_height(std::span<const BodyFrame> frame
 FrameFeatures frame_features(std::span<const BodyFrame> frames, double height_m);
 /// Per-frame features with lengths normalised the layout's way.
 FrameFeatures frame_features(std::span<const BodyFrame> frames, const BodyScale& scale, Normalise normalise);
+/// The same into `out`, reusing its storage (a query path that must not allocate).
+void frame_features_into(FrameFeatures& out, std::span<const BodyFrame> frames, const BodyScale& scale, Normalise normalise);
 
 /// Time-axis confidence (eq. 3): intervals [begin_s, end_s] relative to the window start with a
 /// weight; elsewhere the stream's own per-frame weight (1 by default).
