@@ -197,7 +197,10 @@ int main(int argc, char** argv) {
     if (!std::filesystem::exists(index_path) || !ms::index_load(index_path)) {
       auto sources = ms::load_clip_sources({core::assets_dir() / "motion" / "clips"}, {});
       if (!sources) return die(sources.error().message);
-      auto built = ms::index_build(std::move(*sources), {});
+      std::string warning;
+      auto settings = ms::shipped_index_settings(&warning);
+      if (!warning.empty()) std::fprintf(stderr, "kinect_retrieval: warning: %s\n", warning.c_str());
+      auto built = ms::index_build(std::move(*sources), settings);
       if (!built) return die(built.error().message);
       if (auto s = ms::index_save(index_path, *built); !s) return die(s.error().message);
       std::printf("indexed the embedded library into %s\n", index_path.c_str());

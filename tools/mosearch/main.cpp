@@ -226,7 +226,8 @@ struct IndexArgs {
   std::string time_confidence;
   std::string layout = "limbs";
   bool no_mirror = false;
-  int sensor_copies = 1;
+  int sensor_copies = -1;  ///< -1: one per sensor model (hand-set + shipped)
+  std::string sensor_models = "shipped";
   bool label_balance = false;
   bool on_the_spot = false;
 };
@@ -250,7 +251,11 @@ void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true)
   cmd->add_flag("--on-the-spot", a.on_the_spot, "add on-the-spot copies of clips whose performer travels (walks, runs)");
   cmd->add_flag("--label-balance", a.label_balance, "bootstrap draws every label equally often (default: every clip)");
   cmd->add_flag("--no-mirror", a.no_mirror, "do not add mirrored windows");
-  cmd->add_option("--sensor-copies", a.sensor_copies, "simulated-Kinect copies of each window to train on");
+  cmd->add_option("--sensor-copies", a.sensor_copies,
+                  "simulated-sensor copies of each window to train on (default: one per sensor model)");
+  cmd->add_option("--sensor-models", a.sensor_models,
+                  "sensor models the copies cycle through after the hand-set simulator: shipped (assets/sensors), "
+                  "none, or a folder of .sensor files");
 }
 
 engine::core::Result<std::vector<motion_search::TimeConfidence>> parse_time_confidence(const std::string& text) {
@@ -273,6 +278,27 @@ engine::core::Result<std::vector<motion_search::TimeConfidence>> parse_time_conf
 
 engine::core::Result<motion_search::IndexSettings> settings_from(const IndexArgs& a) {
   motion_search::IndexSettings s;
+  if (a.sensor_models == "shipped") {
+    std::string warning;
+    s = motion_search::shipped_index_settings(&warning);
+    if (!warning.empty()) std::fprintf(stderr, "mosearch: warning: %s\n", warning.c_str());
+  } else if (a.sensor_models != "none") {
+    std::error_code ec;
+    std::vector<std::filesystem::path> files;
+    if (!std::filesystem::is_directory(a.sensor_models, ec))
+      return engine::core::fail(engine::core::ErrorCode::not_found, "--sensor-models: {} is not a folder", a.sensor_models);
+    for (const auto& e : std::filesystem::directory_iterator(a.sensor_models, ec))
+      if (e.is_regular_file() && e.path().extension() == ".sensor") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    if (files.empty())
+      return engine::core::fail(engine::core::ErrorCode::not_found, "--sensor-models: no .sensor files in {}", a.sensor_models);
+    for (const auto& f : files) {
+      auto m = engine::anim::sensor_model_load(f);
+      if (!m) return engine::core::unexpected(m.error());
+      s.sensor_models.push_back(std::move(*m));
+    }
+  }
+  const int default_copies = int(1 + s.sensor_models.size());
   s.window_s = a.window_s;
   s.alpha = a.alpha;
   s.forest.trees = a.trees;
@@ -281,10 +307,10 @@ engine::core::Result<motion_search::IndexSettings> settings_from(const IndexArgs
   s.forest.threads = a.threads;
   s.layout = *motion_search::layout_parse(a.layout);
   s.mirror = !a.no_mirror;
-  s.sensor_copies = a.sensor_copies;
+  s.sensor_copies = a.sensor_copies < 0 ? default_copies : a.sensor_copies;
   s.on_the_spot = a.on_the_spot;
   s.balance_labels = a.label_balance;
-  if (a.trees < 1 || a.alpha < 1 || a.window_s <= 0.1 || a.sensor_copies < 0)
+  if (a.trees < 1 || a.alpha < 1 || a.window_s <= 0.1 || a.sensor_copies < -1)
     return engine::core::fail(engine::core::ErrorCode::invalid_argument, "--trees, --alpha must be >= 1 and --window-s > 0.1");
   std::stringstream ss(a.part_confidence);
   std::string item;
@@ -519,7 +545,7 @@ int cmd_eval_cross(IndexArgs a, int queries_per_clip) {
   for (const auto& r : rows) {
     motion_search::IndexSettings s = *settings;
     s.sensor_models = r.train_models;
-    s.sensor_copies = std::max(settings->sensor_copies, int(1 + r.train_models.size()));
+    s.sensor_copies = int(1 + r.train_models.size());
     motion_search::EvalOptions o;
     o.queries_per_clip = queries_per_clip;
     o.run_dtw = false;

@@ -254,7 +254,7 @@ std::vector<RealEvalConfig> real_eval_steps() {
   }
 
   if (auto models = shipped_sensor_models()) {
-    for (int copies : {1, 2, 4, 8}) {
+    for (int copies : {2, 8}) {
       RealEvalConfig v = c;
       v.name = fmt::format("(variant) sensor copies from the hand-set simulator and {} fitted models, {} copies",
                            models->size(), copies);
@@ -285,8 +285,8 @@ std::vector<RealEvalConfig> real_eval_steps() {
     out.push_back(v);
   }
 
-  c.name = "default (shipped)";
-  c.settings = IndexSettings{};
+  c.name = "default (shipped): + one training copy through each fitted sensor model";
+  c.settings = shipped_index_settings();
   c.query = QueryOptions{};
   out.push_back(c);
   return out;

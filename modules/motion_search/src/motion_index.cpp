@@ -75,6 +75,18 @@ engine::core::Result<std::vector<engine::anim::SensorModel>> shipped_sensor_mode
   return out;
 }
 
+IndexSettings shipped_index_settings(std::string* warning) {
+  IndexSettings s;
+  auto models = shipped_sensor_models();
+  if (!models) {
+    if (warning) *warning = models.error().message + "; training copies through the hand-set simulator only";
+    return s;
+  }
+  s.sensor_models = std::move(*models);
+  s.sensor_copies = int(1 + s.sensor_models.size());
+  return s;
+}
+
 engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, const IndexSettings& s,
                                               const BuildProgress& progress) {
   if (sources.empty()) return fail(ErrorCode::invalid_argument, "index: no clips to index");

@@ -113,6 +113,11 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
 /// The sensor models shipped in assets/sensors (ENGINE_ASSETS_DIR), in file-name order.
 engine::core::Result<std::vector<engine::anim::SensorModel>> shipped_sensor_models();
 
+/// The settings the tools ship with: IndexSettings{} plus one training copy through the hand-set
+/// simulator and one through each shipped sensor model (several sensors, not one). Without the
+/// models folder: IndexSettings{} and `warning` says why.
+IndexSettings shipped_index_settings(std::string* warning = nullptr);
+
 /// The split-sampling weight of every feature from the preset part confidences (two-part: min).
 std::vector<float> feature_sampling_weights(Layout layout, const std::array<float, kParts>& part_confidence);
 
