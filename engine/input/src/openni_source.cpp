@@ -110,8 +110,18 @@ struct OpenNiSource::Impl {
       openni::OpenNI::removeDeviceDisconnectedListener(listener.get());
     }
     depth.stop();
-    depth.destroy();
-    device.close();
+    if (is_file) {
+      // OniFile's player thread (PlayerDevice::MainLoop) walks the driver's stream list without a
+      // lock, and destroying a stream first edits that list and frees the stream: a player thread
+      // preempted mid-walk then reads freed memory (SIGSEGV in libOniFile under load). Closing the
+      // device first joins that thread; OpenNI2 then destroys only its own side of the stream (it
+      // skips the driver call once the device handle is gone; the player's stream object is left).
+      device.close();
+      depth.destroy();
+    } else {
+      depth.destroy();  // live drivers must stop and free their stream threads before the device goes
+      device.close();
+    }
   }
 };
 
