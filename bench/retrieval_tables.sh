@@ -22,6 +22,7 @@ loso_markdown() {
   awk 'NR == 1 { print; print ""; next }
        /^method/ { print "| method | top-1 | top-5 | top-1* | top-5* |"; print "|---|---|---|---|---|"; next }
        /^\*/ { print ""; print; next }
+       /^\(/ { next }
        NF >= 6 { n = NF; name = $1; for (i = 2; i <= n - 5; ++i) name = name " " $i;
                  printf "| %s | %s | %s | %s | %s |\n", name, $(n-4), $(n-3), $(n-2), $(n-1) }'
 }

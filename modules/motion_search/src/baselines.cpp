@@ -41,14 +41,15 @@ std::vector<ClipScore> knn_rank(const MotionIndex& index, const QueryFeatures& q
   return best_per_clip(best, index.clips.size());
 }
 
-DtwDatabase dtw_build(const MotionIndex& index, const std::vector<ClipSource>& sources) {
+engine::core::Result<DtwDatabase> dtw_build(const MotionIndex& index, const std::vector<ClipSource>& sources) {
   DtwDatabase db;
   const double fps = index.settings.fps;
   std::vector<FrameFeatures> per_clip;
   for (const auto& s : sources) {
     auto clip = engine::anim::clip_resample(s.clip, fps);
     auto m = engine::anim::body_map_auto(clip.skeleton);
-    auto stream = engine::anim::clip_to_body_stream(clip, m.value());
+    if (!m) return engine::core::fail(m.error().code, "{}: {}", s.path, m.error().message);
+    auto stream = engine::anim::clip_to_body_stream(clip, *m);
     per_clip.push_back(frame_features(stream.frames, stream_body_height(stream.frames).value_or(1.7)));
   }
   std::array<double, kPaperFrameFeatures> sum{}, sq{};

@@ -1,5 +1,5 @@
-#include <motion_search/baselines.hpp>
 #include <motion_search/eval.hpp>
+#include <motion_search/retriever.hpp>
 
 #include <engine/anim/body_map.hpp>
 #include <engine/anim/kinect_sim.hpp>
@@ -28,10 +28,41 @@ std::vector<J> part_joints(Part p) {
   return {};
 }
 
-enum M { forest_w, forest_clip, forest_u, forest_paper, knn, dtw, kMethods };
-const char* kNames[kMethods] = {"forest (weighted, label-ranked)", "forest (weighted, clip-ranked)",
-                                "forest (unweighted baseline)", "forest (paper's missing rule)", "kNN on window features",
-                                "DTW on per-frame features"};
+// The rows of the table: a retrieval backend by name and how it is asked.
+struct Method {
+  const char* label;
+  std::string_view retriever;
+  void (*ask)(QueryOptions&);
+};
+const std::array<Method, 6> kMethodTable = {{
+    {"forest (weighted, label-ranked)", "forest", [](QueryOptions&) {}},
+    {"forest (weighted, clip-ranked)", "forest", [](QueryOptions& o) { o.rank = RankMode::clip; }},
+    {"forest (unweighted baseline)", "forest", [](QueryOptions& o) { o.vote.weighted = false; }},
+    {"forest (paper's missing rule)", "forest", [](QueryOptions& o) { o.vote.missing = MissingRule::paper; }},
+    {"kNN on window features", "knn", [](QueryOptions&) {}},
+    {"DTW on per-frame features", "dtw", [](QueryOptions&) {}},
+}};
+constexpr std::size_t kMethods = kMethodTable.size();
+
+// One fold's backends by name (dtw only when asked for).
+struct Backends {
+  std::map<std::string_view, std::unique_ptr<Retriever>> by_name;
+  const Retriever* find(std::string_view n) const {
+    auto it = by_name.find(n);
+    return it == by_name.end() ? nullptr : it->second.get();
+  }
+};
+engine::core::Result<Backends> make_backends(std::shared_ptr<const MotionIndex> index, const std::vector<ClipSource>& db,
+                                             bool dtw) {
+  Backends b;
+  for (std::string_view name : retriever_names()) {
+    if (name == "dtw" && !dtw) continue;
+    auto r = retriever_make(name, index, &db);
+    if (!r) return engine::core::unexpected(r.error());
+    b.by_name.emplace(name, std::move(*r));
+  }
+  return b;
+}
 
 struct Tally {
   double top1 = 0, top5 = 0, n = 0, us = 0;
@@ -73,7 +104,7 @@ engine::core::Result<EvalReport> evaluate(const std::vector<ClipSource>& sources
   EvalReport report;
   std::mt19937_64 rng(options.seed);
 
-  auto run_query = [&](const MotionIndex& index, const DtwDatabase* dtwdb, const std::vector<BodyFrame>& frames,
+  auto run_query = [&](const MotionIndex& index, const Backends& backends, const std::vector<BodyFrame>& frames,
                        const std::string& expected, double start, int missing) {
     // a label the database does not hold cannot be retrieved: such a query measures nothing
     bool answerable = false;
@@ -86,54 +117,32 @@ engine::core::Result<EvalReport> evaluate(const std::vector<ClipSource>& sources
     qo.top = 5;
     auto qf = query_features(index, frames, start, qo);
     if (!qf) return;
-    auto grade = [&](M m, const std::vector<std::uint32_t>& ranked, double us) {
+    // DTW aligns the frames of the same window as the others
+    const double T = index.settings.window_s;
+    const double s0 = start >= 0 ? start : frames.back().time_s - T;
+    std::vector<BodyFrame> win;
+    for (const auto& f : frames)
+      if (f.time_s >= s0 && f.time_s < s0 + T) win.push_back(f);
+    for (std::size_t m = 0; m < kMethods; ++m) {
+      const Retriever* r = backends.find(kMethodTable[m].retriever);
+      if (!r) continue;
+      if (kMethodTable[m].retriever == "dtw" && !stream_body_height(win)) continue;
+      QueryOptions o = qo;
+      kMethodTable[m].ask(o);
+      if (kMethodTable[m].retriever == "forest") (void)r->rank(*qf, win, o);  // warm caches so the timing compares methods fairly
+      auto t0 = std::chrono::steady_clock::now();
+      auto result = r->rank(*qf, win, o);
+      double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
       auto& t = tally[m][std::size_t(missing)];
       t.n += 1;
       t.us += us;
       t.per_label[expected].second += 1;
-      for (std::size_t k = 0; k < ranked.size() && k < 5; ++k)
-        if (index.clips[ranked[k]].label == expected) {
+      for (std::size_t k = 0; k < result.ranking.size() && k < 5; ++k)
+        if (index.clips[result.ranking[k].clip].label == expected) {
           t.top5 += 1;
           if (k == 0) t.top1 += 1, t.per_label[expected].first += 1;
           break;
         }
-    };
-    for (M m : {forest_w, forest_clip, forest_u, forest_paper}) {
-      QueryOptions o = qo;
-      o.rank = m == forest_clip ? RankMode::clip : RankMode::label;
-      o.vote.weighted = m != forest_u;
-      o.vote.missing = m == forest_paper ? MissingRule::paper : MissingRule::both_children;
-      (void)index_rank(index, *qf, o);  // warm caches so the timing compares methods fairly
-      auto t0 = std::chrono::steady_clock::now();
-      auto r = index_rank(index, *qf, o);
-      double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-      std::vector<std::uint32_t> ranked;
-      for (const auto& e : r.ranking) ranked.push_back(e.clip);
-      grade(m, ranked, us);
-    }
-    {
-      auto t0 = std::chrono::steady_clock::now();
-      auto r = knn_rank(index, *qf);
-      double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-      std::vector<std::uint32_t> ranked;
-      for (std::size_t k = 0; k < 5 && k < r.size(); ++k) ranked.push_back(r[k].clip);
-      grade(knn, ranked, us);
-    }
-    if (dtwdb) {
-      // the same window as the others
-      double T = index.settings.window_s;
-      double s0 = start >= 0 ? start : frames.back().time_s - T;
-      std::vector<BodyFrame> win;
-      for (const auto& f : frames)
-        if (f.time_s >= s0 && f.time_s < s0 + T) win.push_back(f);
-      auto h = stream_body_height(win);
-      if (!h) return;
-      auto t0 = std::chrono::steady_clock::now();
-      auto r = dtw_rank(*dtwdb, frame_features(win, *h), index.clips.size());
-      double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-      std::vector<std::uint32_t> ranked;
-      for (std::size_t k = 0; k < 5 && k < r.size(); ++k) ranked.push_back(r[k].clip);
-      grade(dtw, ranked, us);
     }
     ++report.queries;
   };
@@ -143,10 +152,11 @@ engine::core::Result<EvalReport> evaluate(const std::vector<ClipSource>& sources
     for (const auto& s : sources) (s.subject == held ? test : db).push_back(s);
     if (db.empty()) continue;
     if (options.log) options.log(fmt::format("fold: subject {} held out ({} database clips, {} query clips)", held, db.size(), test.size()));
-    auto index = index_build(db, settings);
-    if (!index) return engine::core::unexpected(index.error());
-    std::optional<DtwDatabase> dtwdb;
-    if (options.run_dtw) dtwdb = dtw_build(*index, db);
+    auto built = index_build(db, settings);
+    if (!built) return engine::core::unexpected(built.error());
+    auto index = std::make_shared<const MotionIndex>(std::move(*built));
+    auto backends = make_backends(index, db, options.run_dtw);
+    if (!backends) return engine::core::unexpected(backends.error());
     ++report.folds;
     for (std::size_t ti = 0; ti < test.size(); ++ti) {
       const auto& src = test[ti];
@@ -161,18 +171,19 @@ engine::core::Result<EvalReport> evaluate(const std::vector<ClipSource>& sources
       double dur = stream.duration_s();
       for (int q = 0; q < options.queries_per_clip; ++q) {
         double start = dur > settings.window_s ? std::uniform_real_distribution<double>(0, dur - settings.window_s)(rng) : 0.0;
-        run_query(*index, dtwdb ? &*dtwdb : nullptr, stream.frames, src.label, start, 0);
+        run_query(*index, *backends, stream.frames, src.label, start, 0);
         auto broken = stream.frames;
         force_part_missing(broken, options.missing_part, rng());
-        run_query(*index, dtwdb ? &*dtwdb : nullptr, broken, src.label, start, 1);
+        run_query(*index, *backends, broken, src.label, start, 1);
       }
     }
   }
   if (!options.real_queries.empty()) {
-    auto index = index_build(sources, settings);
-    if (!index) return engine::core::unexpected(index.error());
-    std::optional<DtwDatabase> dtwdb;
-    if (options.run_dtw) dtwdb = dtw_build(*index, sources);
+    auto built = index_build(sources, settings);
+    if (!built) return engine::core::unexpected(built.error());
+    auto index = std::make_shared<const MotionIndex>(std::move(*built));
+    auto backends = make_backends(index, sources, options.run_dtw);
+    if (!backends) return engine::core::unexpected(backends.error());
     ++report.folds;
     for (const auto& s : options.real_queries) {
       std::string label = s.meta_value("label");
@@ -180,18 +191,18 @@ engine::core::Result<EvalReport> evaluate(const std::vector<ClipSource>& sources
       for (int q = 0; q < options.queries_per_clip; ++q) {
         double start = s.frames.front().time_s +
                        (dur > settings.window_s ? std::uniform_real_distribution<double>(0, dur - settings.window_s)(rng) : 0.0);
-        run_query(*index, dtwdb ? &*dtwdb : nullptr, s.frames, label, start, 0);
+        run_query(*index, *backends, s.frames, label, start, 0);
         auto broken = s.frames;
         force_part_missing(broken, options.missing_part, rng());
-        run_query(*index, dtwdb ? &*dtwdb : nullptr, broken, label, start, 1);
+        run_query(*index, *backends, broken, label, start, 1);
       }
     }
   }
   report.queries /= 2;
-  for (int m = 0; m < kMethods; ++m) {
-    if (m == dtw && !options.run_dtw) continue;
+  for (std::size_t m = 0; m < kMethods; ++m) {
+    if (kMethodTable[m].retriever == "dtw" && !options.run_dtw) continue;
     MethodScore ms;
-    ms.method = kNames[m];
+    ms.method = kMethodTable[m].label;
     const auto& a = tally[std::size_t(m)][0];
     const auto& b = tally[std::size_t(m)][1];
     if (a.n > 0) ms.top1 = a.top1 / a.n, ms.top5 = a.top5 / a.n, ms.mean_query_us = a.us / a.n;

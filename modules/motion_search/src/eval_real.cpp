@@ -1,6 +1,6 @@
 #include <motion_search/eval_real.hpp>
 
-#include <motion_search/baselines.hpp>
+#include <motion_search/retriever.hpp>
 
 #include <engine/anim/body_map.hpp>
 #include <engine/anim/kinect_sim.hpp>
@@ -330,19 +330,16 @@ engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>
     for (int seed = 0; seed < std::max(1, seeds); ++seed) {
     IndexSettings settings = cfg.settings;
     settings.forest.seed = cfg.settings.forest.seed + std::uint64_t(seed);
-    auto index = index_build(sources, settings);
-    if (!index) return engine::core::unexpected(index.error());
+    auto built = index_build(sources, settings);
+    if (!built) return engine::core::unexpected(built.error());
+    auto index = std::make_shared<const MotionIndex>(std::move(*built));
+    auto retriever = retriever_make(cfg.method, index, &sources);
+    if (!retriever) return engine::core::unexpected(retriever.error());
     for (const auto* w : answerable) {
       QueryOptions qo = cfg.query;
       qo.top = std::max<std::size_t>(qo.top, 3);
       auto t0 = std::chrono::steady_clock::now();
-      auto r = index_query(*index, w->frames, w->start_s, qo);
-      if (r && cfg.method == "knn") {
-        auto qf = query_features(*index, w->frames, w->start_s, qo);
-        auto ranked = knn_rank(*index, *qf);
-        r->ranking.clear();
-        for (std::size_t k = 0; k < 5 && k < ranked.size(); ++k) r->ranking.push_back({ranked[k].clip, ranked[k].score, 0.0});
-      }
+      auto r = retriever_query(**retriever, *index, w->frames, w->start_s, qo);
       us += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
       ++timed;
       bool hit1 = false, hit3 = false;

@@ -170,7 +170,7 @@ void run_searches(Registry& reg, const FrameTime& t) {
     if (ctx->performer_scale && in && in->performer.performer == w.performer)
       if (const BodyScale* s = in->performer.current()) qo.body_scale = s;
     if (qo.body_scale) ev.body_scale = *qo.body_scale;
-    auto r = index_query(*ctx->index, w.frames, -1.0, qo);
+    auto r = retriever_query(*ctx->retriever, *ctx->index, w.frames, -1.0, qo);
     if (!r && w.cut) {
       engine::core::log_debug("capture window cut at a performer switch skipped: {}", r.error().message);
       ++ctx->skipped;
@@ -199,8 +199,11 @@ void run_searches(Registry& reg, const FrameTime& t) {
 
 engine::core::Status install(Registry& registry, engine::ecs::Schedule& schedule, ModuleConfig config) {
   if (!config.index) return engine::core::fail(engine::core::ErrorCode::invalid_argument, "motion_search::install: no index");
+  auto retriever = retriever_make(config.retriever, config.index);
+  if (!retriever) return engine::core::fail(retriever.error().code, "motion_search::install: {}", retriever.error().message);
   auto& ctx = registry.ctx().emplace<MotionSearchContext>();
   ctx.index = std::move(config.index);
+  ctx.retriever = std::move(*retriever);
   ctx.query = config.query;
   ctx.performer_gap_s = config.performer_gap_s;
   ctx.performer_scale = config.performer_scale;

@@ -25,7 +25,8 @@ struct DtwDatabase {
   std::array<float, kPaperFrameFeatures> mean{}, inv_std{};
 };
 
-DtwDatabase dtw_build(const MotionIndex& index, const std::vector<ClipSource>& sources);
+/// Error when a clip's skeleton does not map onto the 15-joint body.
+engine::core::Result<DtwDatabase> dtw_build(const MotionIndex& index, const std::vector<ClipSource>& sources);
 /// Query: a body-stream window's per-frame features (frame_features of the window).
 std::vector<ClipScore> dtw_rank(const DtwDatabase& db, const FrameFeatures& query, std::size_t num_clips);
 

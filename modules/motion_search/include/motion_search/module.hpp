@@ -26,6 +26,7 @@
 // a recorded capture keeps it.
 
 #include <motion_search/motion_index.hpp>
+#include <motion_search/retriever.hpp>
 
 #include <engine/ecs/registry.hpp>
 #include <engine/ecs/schedule.hpp>
@@ -108,11 +109,13 @@ struct ModuleConfig {
   QueryOptions query;                 ///< its body_scale is ignored: each performer's own is used
   double performer_gap_s = 1.5;       ///< no frames for this long: the next frame is a new performer
   bool performer_scale = true;        ///< false: every window measures the body itself
+  std::string retriever = "forest";   ///< backend by name (retriever.hpp: forest, knn)
 };
 
 /// Per-world state of the module (in registry.ctx()).
 struct MotionSearchContext {
   std::shared_ptr<const MotionIndex> index;
+  std::shared_ptr<const Retriever> retriever;
   QueryOptions query;
   double performer_gap_s = 1.5;
   bool performer_scale = true;

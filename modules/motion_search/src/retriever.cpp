@@ -1,0 +1,113 @@
+#include <motion_search/retriever.hpp>
+
+#include <motion_search/baselines.hpp>
+#include <motion_search/rerank.hpp>
+
+#include <fmt/format.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+
+namespace motion_search {
+namespace {
+
+using engine::core::ErrorCode;
+using engine::core::fail;
+
+constexpr std::array<std::string_view, 3> kNames = {"forest", "knn", "dtw"};
+
+QueryResult from_clip_scores(const std::vector<ClipScore>& ranked, const QueryFeatures& q, std::size_t top) {
+  QueryResult r;
+  for (std::size_t k = 0; k < top && k < ranked.size(); ++k) {
+    QueryResultEntry e;
+    e.clip = ranked[k].clip;
+    // knn and dtw score = -distance; as a similarity in [0, 1], non-increasing
+    e.score = 1.0 / (1.0 + std::max(0.0, -ranked[k].score));
+    e.clip_score = e.score;
+    r.ranking.push_back(e);
+  }
+  r.joint_confidence = q.joint_confidence;
+  r.usable = q.usable;
+  return r;
+}
+
+class ForestRetriever final : public Retriever {
+ public:
+  explicit ForestRetriever(std::shared_ptr<const MotionIndex> index) : index_(std::move(index)) {}
+  std::string_view name() const override { return "forest"; }
+  QueryResult rank(const QueryFeatures& q, std::span<const BodyFrame>, const QueryOptions& options) const override {
+    return !options.time_confidence.empty() && options.rerank_time_weighted ? index_rerank(*index_, q, options)
+                                                                            : index_rank(*index_, q, options);
+  }
+
+ private:
+  std::shared_ptr<const MotionIndex> index_;
+};
+
+class KnnRetriever final : public Retriever {
+ public:
+  explicit KnnRetriever(std::shared_ptr<const MotionIndex> index) : index_(std::move(index)) {}
+  std::string_view name() const override { return "knn"; }
+  QueryResult rank(const QueryFeatures& q, std::span<const BodyFrame>, const QueryOptions& options) const override {
+    return from_clip_scores(knn_rank(*index_, q), q, options.top);
+  }
+
+ private:
+  std::shared_ptr<const MotionIndex> index_;
+};
+
+class DtwRetriever final : public Retriever {
+ public:
+  DtwRetriever(std::shared_ptr<const MotionIndex> index, DtwDatabase db) : index_(std::move(index)), db_(std::move(db)) {}
+  std::string_view name() const override { return "dtw"; }
+  QueryResult rank(const QueryFeatures& q, std::span<const BodyFrame> window, const QueryOptions& options) const override {
+    auto h = stream_body_height(window);
+    if (!h) return from_clip_scores({}, q, options.top);
+    return from_clip_scores(dtw_rank(db_, frame_features(window, *h), index_->clips.size()), q, options.top);
+  }
+
+ private:
+  std::shared_ptr<const MotionIndex> index_;
+  DtwDatabase db_;
+};
+
+}  // namespace
+
+std::span<const std::string_view> retriever_names() { return kNames; }
+
+engine::core::Result<std::unique_ptr<Retriever>> retriever_make(std::string_view name, std::shared_ptr<const MotionIndex> index,
+                                                                const std::vector<ClipSource>* sources) {
+  if (!index) return fail(ErrorCode::invalid_argument, "retriever: no index");
+  if (name == "forest") return std::unique_ptr<Retriever>(std::make_unique<ForestRetriever>(std::move(index)));
+  if (name == "knn") return std::unique_ptr<Retriever>(std::make_unique<KnnRetriever>(std::move(index)));
+  if (name == "dtw") {
+    if (!sources) return fail(ErrorCode::invalid_argument, "retriever dtw: needs the clips the index was built from");
+    auto db = dtw_build(*index, *sources);
+    if (!db) return engine::core::unexpected(db.error());
+    return std::unique_ptr<Retriever>(std::make_unique<DtwRetriever>(std::move(index), std::move(*db)));
+  }
+  std::string known;
+  for (auto n : kNames) known += fmt::format("{}{}", known.empty() ? "" : ", ", n);
+  return fail(ErrorCode::invalid_argument, "unknown retriever '{}' (known: {})", std::string(name), known);
+}
+
+engine::core::Result<QueryResult> retriever_query(const Retriever& retriever, const MotionIndex& index,
+                                                  std::span<const BodyFrame> frames, double start_s,
+                                                  const QueryOptions& options) {
+  double ws = 0, wl = 0;
+  auto t0 = std::chrono::steady_clock::now();
+  auto q = query_features(index, frames, start_s, options, &ws, &wl);
+  if (!q) return engine::core::unexpected(q.error());
+  std::size_t b = 0;
+  while (b < frames.size() && frames[b].time_s < ws) ++b;
+  std::size_t e = b;
+  while (e < frames.size() && frames[e].time_s < ws + index.settings.window_s) ++e;
+  QueryResult r = retriever.rank(*q, frames.subspan(b, e - b), options);
+  r.elapsed_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  r.window_start_s = ws;
+  r.window_length_s = wl;
+  return r;
+}
+
+}  // namespace motion_search
