@@ -173,11 +173,16 @@ core::Result<std::size_t> OpenNiSource::poll(double now_s, std::vector<anim::Bod
   auto& I = *impl_;
   if (!I.listener->connected) return core::fail(core::ErrorCode::device_error, "OpenNI2 device {} disconnected", I.uri);
   if (I.ended) return std::size_t(0);
-  // read what is there without blocking (readFrame blocks forever at the end of a recording)
+  // read what is there (readFrame blocks forever at the end of a recording). A live device is
+  // polled without blocking. A recording plays in manual mode, where every wait asks the file
+  // driver for the next frame: asking again while a frame is on its way makes the driver deliver
+  // two in a row and OpenNI2 keep only the second (a lost frame on a loaded machine), so a
+  // recording waits for each frame it asked for, up to kRecordingWaitMs (reached only at its end).
+  constexpr int kRecordingWaitMs = 200;
   for (int k = 0; k < 8; ++k) {
     openni::VideoStream* streams[] = {&I.depth};
     int ready = -1;
-    if (openni::OpenNI::waitForAnyStream(streams, 1, &ready, 0) != openni::STATUS_OK) {
+    if (openni::OpenNI::waitForAnyStream(streams, 1, &ready, I.is_file ? kRecordingWaitMs : 0) != openni::STATUS_OK) {
       if (I.is_file && I.frames > 0) {
         // a recording with nothing left
         auto* pc = I.device.getPlaybackControl();
