@@ -270,6 +270,10 @@ std::vector<RealEvalConfig> real_eval_steps() {
     v.query.vote.weighted = false;
     out.push_back(v);
     v = c;
+    v.name = "(variant) path weight: the least trusted test instead of the product";
+    v.query.vote.path = PathWeight::minimum;
+    out.push_back(v);
+    v = c;
     v.name = "(variant) clip-ranked (the paper's order)";
     v.query.rank = RankMode::clip;
     out.push_back(v);

@@ -234,12 +234,14 @@ Forest forest_train(engine::core::Span2D<const float> samples, std::span<const s
 
 namespace {
 void descend(std::span<double> scores, std::vector<SampleVote>* votes, const Forest& f, std::uint32_t node_index,
-             double weight, std::span<const float> x, std::span<const float> c, const VoteOptions& o) {
+             double weight, double trust, std::span<const float> x, std::span<const float> c, const VoteOptions& o) {
+  // weight: the share of the vote that reached this node (both-children splits); trust: the
+  // confidence of the tests on the way, their product (the paper) or the least of them
   for (;;) {
     const ForestNode& n = f.nodes[node_index];
     if (n.feature < 0) {
-      if (n.count == 0 || weight <= 0) return;
-      double share = weight / double(n.count);
+      if (n.count == 0 || weight * trust <= 0) return;
+      double share = weight * trust / double(n.count);
       for (std::uint32_t k = 0; k < n.count; ++k) {
         std::uint32_t s = f.leaf_samples[n.first + k];
         scores[f.sample_class[s]] += share;
@@ -253,12 +255,15 @@ void descend(std::span<double> scores, std::vector<SampleVote>* votes, const For
       const ForestNode& r = f.nodes[n.first + 1];
       double total = double(l.count) + double(r.count);
       if (total > 0) {
-        descend(scores, votes, f, n.first, weight * double(l.count) / total, x, c, o);
-        descend(scores, votes, f, n.first + 1, weight * double(r.count) / total, x, c, o);
+        descend(scores, votes, f, n.first, weight * double(l.count) / total, trust, x, c, o);
+        descend(scores, votes, f, n.first + 1, weight * double(r.count) / total, trust, x, c, o);
       }
       return;
     }
-    weight *= conf;
+    if (o.path == PathWeight::product)
+      weight *= conf;  // (folded into the weight, exactly as the paper's running product)
+    else
+      trust = std::min(trust, double(conf));
     node_index = x[std::size_t(n.feature)] < n.threshold ? n.first : n.first + 1;
   }
 }
@@ -269,7 +274,7 @@ void forest_vote(std::span<double> class_scores, std::vector<SampleVote>* sample
   ENGINE_ASSERT(class_scores.size() >= forest.num_classes, "forest_vote: class_scores too small");
   ENGINE_ASSERT(values.size() >= forest.num_features && confidence.size() >= forest.num_features,
                 "forest_vote: feature vector too small");
-  for (std::uint32_t root : forest.roots) descend(class_scores, sample_votes, forest, root, 1.0, values, confidence, options);
+  for (std::uint32_t root : forest.roots) descend(class_scores, sample_votes, forest, root, 1.0, 1.0, values, confidence, options);
 }
 
 }  // namespace motion_search

@@ -65,8 +65,15 @@ enum class MissingRule : std::uint8_t {
   both_children,  ///< below the threshold, descend both children weighted by training counts
 };
 
+/// How the confidences of the tests on a query's path through a tree weight its vote.
+enum class PathWeight : std::uint8_t {
+  product,  ///< the paper: multiplied together (a deep path of 0.8s counts almost nothing)
+  minimum,  ///< the least trusted test on the path
+};
+
 struct VoteOptions {
   bool weighted = true;  ///< false: every confidence counts as 1 (the unweighted baseline)
+  PathWeight path = PathWeight::product;
   MissingRule missing = MissingRule::both_children;
   float missing_threshold = 0.1f;
 };
