@@ -310,8 +310,12 @@ engine::core::Result<motion_search::IndexSettings> settings_from(const IndexArgs
   s.sensor_copies = a.sensor_copies < 0 ? default_copies : a.sensor_copies;
   s.on_the_spot = a.on_the_spot;
   s.balance_labels = a.label_balance;
-  if (a.trees < 1 || a.alpha < 1 || a.window_s <= 0.1 || a.sensor_copies < -1)
-    return engine::core::fail(engine::core::ErrorCode::invalid_argument, "--trees, --alpha must be >= 1 and --window-s > 0.1");
+  if (a.trees < 1) return engine::core::fail(engine::core::ErrorCode::invalid_argument, "--trees must be >= 1");
+  if (a.alpha < 1) return engine::core::fail(engine::core::ErrorCode::invalid_argument, "--alpha must be >= 1");
+  if (!(a.window_s > 0.1) || !std::isfinite(a.window_s))
+    return engine::core::fail(engine::core::ErrorCode::invalid_argument, "--window-s must be a number > 0.1");
+  if (a.sensor_copies < -1 || a.sensor_copies > 64)
+    return engine::core::fail(engine::core::ErrorCode::invalid_argument, "--sensor-copies must be 0 to 64");
   std::stringstream ss(a.part_confidence);
   std::string item;
   while (std::getline(ss, item, ',')) {

@@ -83,6 +83,7 @@ std::vector<BodyFrame> on_the_spot(std::span<const BodyFrame> frames) {
       if (!seen(f, leg.hip) || !seen(f, leg.knee) || !seen(f, leg.foot)) continue;
       const glm::vec3 hip = f[leg.hip];
       const float thigh = glm::length(f[leg.knee] - hip), shank = glm::length(f[leg.foot] - f[leg.knee]);
+      if (!(thigh > 1e-3f) || !(shank > 1e-3f)) continue;  // a degenerate leg stays as it is
       const glm::vec3 v = f[leg.foot] - hip;
       const float along = glm::dot(v, dir), across = glm::dot(v, side), vert = glm::dot(v, up);
       const float len2 = glm::dot(v, v);

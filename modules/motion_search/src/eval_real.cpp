@@ -147,11 +147,12 @@ engine::core::Result<std::vector<RealWindow>> real_windows_load(const std::files
     for (const auto& r : (*msr)->rows) {
       const std::string& subject = r.columns.at("subject");
       if (!keep(split, val, subject)) continue;
-      auto s = engine::assets::msr3d_load(r.file);
-      if (!s) {
+      if (auto z = r.columns.find("all_zero"); z != r.columns.end() && z->second == "1") {
         ++skip;  // a13_s09_e02 holds no skeleton at all
         continue;
       }
+      auto s = engine::assets::msr3d_load(r.file);
+      if (!s) return engine::core::unexpected(s.error());
       RealWindow w;
       w.dataset = "msr3d";
       w.subject = subject;
@@ -370,7 +371,7 @@ engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>
     row.all.n /= std::size_t(std::max(1, seeds));
     for (auto& [name, sc] : ds) sc.n /= std::size_t(std::max(1, seeds));
     for (auto& [name, sc] : cls) sc.n /= std::size_t(std::max(1, seeds));
-    row.refused /= std::size_t(std::max(1, seeds));
+    row.refused = (row.refused + std::size_t(std::max(1, seeds)) - 1) / std::size_t(std::max(1, seeds));  // never rounds a refusal away
     auto finish = [&](RealScore& s) {
       if (s.n) s.top1 /= double(s.n * std::size_t(std::max(1, seeds))), s.top3 /= double(s.n * std::size_t(std::max(1, seeds)));
     };

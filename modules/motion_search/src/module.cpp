@@ -199,6 +199,9 @@ void run_searches(Registry& reg, const FrameTime& t) {
 
 engine::core::Status install(Registry& registry, engine::ecs::Schedule& schedule, ModuleConfig config) {
   if (!config.index) return engine::core::fail(engine::core::ErrorCode::invalid_argument, "motion_search::install: no index");
+  if (config.retriever == "dtw")
+    return engine::core::fail(engine::core::ErrorCode::invalid_argument,
+                              "motion_search::install: retriever 'dtw' needs the database clips; the module offers forest and knn");
   auto retriever = retriever_make(config.retriever, config.index);
   if (!retriever) return engine::core::fail(retriever.error().code, "motion_search::install: {}", retriever.error().message);
   auto& ctx = registry.ctx().emplace<MotionSearchContext>();

@@ -404,11 +404,26 @@ engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, cons
       sane = sane && n.feature == -1 && std::uint64_t(n.first) + n.count <= idx.forest.leaf_samples.size();
   }
   for (auto ls : idx.forest.leaf_samples) sane = sane && ls < rows;
+  // the stored clip bodies: offsets that cover the positions exactly (no product that can wrap)
   sane = sane && idx.clip_frame_offset.size() == idx.clips.size() + 1 && idx.clip_scale.size() == idx.clips.size() &&
-         idx.clip_frame_offset.front() == 0 && idx.clip_frame_offset.back() * kBodyJoints == idx.clip_positions.size();
+         idx.clip_positions.size() % kBodyJoints == 0 && idx.clip_frame_offset.front() == 0 &&
+         idx.clip_frame_offset.back() == idx.clip_positions.size() / kBodyJoints;
   for (std::size_t c = 0; sane && c < idx.clips.size(); ++c) sane = idx.clip_frame_offset[c] < idx.clip_frame_offset[c + 1];
   for (const auto& p : idx.clip_positions) sane = sane && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
-  for (const auto& cs : idx.clip_scale) sane = sane && std::isfinite(cs.height) && cs.height > 0;
+  auto length_ok = [](double v) { return std::isfinite(v) && v > 1e-3 && v < 100.0; };
+  for (const auto& cs : idx.clip_scale) {
+    sane = sane && length_ok(cs.height) && length_ok(cs.head);
+    for (int k = 0; k < 2; ++k)
+      sane = sane && length_ok(cs.arm[k]) && length_ok(cs.leg[k]) && length_ok(cs.upper_arm[k]) && length_ok(cs.thigh[k]);
+  }
+  // settings the queries divide by, and windows inside their clip's frames
+  sane = sane && std::isfinite(s.window_s) && s.window_s > 0.1 && s.window_s < 600 && std::isfinite(s.fps) && s.fps > 0 &&
+         s.fps <= 1000;
+  for (const auto& wdw : idx.windows) {
+    if (!sane) break;
+    sane = std::isfinite(wdw.start_s) && wdw.start_s >= 0 && std::isfinite(wdw.length_s) && wdw.length_s > 0 &&
+           double(wdw.start_s) * s.fps < double(idx.clip_frame_offset[wdw.clip + 1] - idx.clip_frame_offset[wdw.clip]);
+  }
   if (!sane) return fail(ErrorCode::parse_error, "{}: inconsistent index (references out of range)", name);
   idx.samples.resize(rows, cols);
   std::copy(flat.begin(), flat.end(), idx.samples.data());
@@ -440,6 +455,10 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
   std::size_t e = b;
   while (e < frames.size() && frames[e].time_s < start + T) ++e;
   const std::size_t count = e - b;
+  auto seen = [](const BodyFrame& f, std::size_t j) {
+    return f.confidence[j] > 0.0f && std::isfinite(f.positions[j].x) && std::isfinite(f.positions[j].y) &&
+           std::isfinite(f.positions[j].z);
+  };
   if (count == 0)
     return fail(ErrorCode::invalid_argument, "query: no frame in the window [{:.2f}, {:.2f}) s (the stream spans {:.2f}-{:.2f} s)",
                 start, start + T, frames.front().time_s, frames.back().time_s);
@@ -448,9 +467,9 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
   auto window = frames.subspan(b, count);
   std::size_t with_body = 0;
   for (const auto& f : window) {
-    int seen = 0;
-    for (std::size_t j = 0; j < kBodyJoints; ++j) seen += f.confidence[j] > 0.0f && std::isfinite(f.positions[j].x);
-    with_body += seen >= 3;
+    int n_seen = 0;
+    for (std::size_t j = 0; j < kBodyJoints; ++j) n_seen += seen(f, j);
+    with_body += n_seen >= 3;
   }
   if (with_body == 0)
     return fail(ErrorCode::invalid_argument, "query: no body in the window [{:.2f}, {:.2f}) s: {} frames, none with 3 or more tracked joints",

@@ -14,6 +14,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 using namespace motion_search;
 using namespace engine;
 using J = anim::BodyJoint;
@@ -213,4 +215,59 @@ TEST(People, ChildrenAndTallAdultsFindTheSameActions) {
     }
   }
   EXPECT_GE(same, total - 2) << same << "/" << total;
+}
+
+// An index whose checksum is right but whose stored bodies or settings are wrong is refused on
+// load instead of being read past its end (review finding: an offset whose product wraps).
+TEST(IndexValidation, WrongClipBodiesAndSettingsAreRefused) {
+  const auto& good = embedded_index();
+  auto refused = [](MotionIndex bad) {
+    auto r = index_deserialize(index_serialize(bad), "crafted.idx");
+    return !r && r.error().message.find("crafted.idx") != std::string::npos;
+  };
+  {
+    MotionIndex bad = good;
+    bad.clip_positions.resize(bad.clip_positions.size() + 1);  // not a whole number of 15-joint frames
+    EXPECT_TRUE(refused(bad));
+  }
+  {
+    MotionIndex bad = good;
+    bad.clip_frame_offset.back() = 17216961135462248176ull;  // x 15 wraps around 2^64
+    EXPECT_TRUE(refused(bad));
+  }
+  {
+    MotionIndex bad = good;
+    bad.clip_scale[0].arm[1] = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_TRUE(refused(bad));
+  }
+  {
+    MotionIndex bad = good;
+    bad.clip_scale[2].thigh[0] = 0.0;
+    EXPECT_TRUE(refused(bad));
+  }
+  {
+    MotionIndex bad = good;
+    bad.windows[0].start_s = 1e6f;  // past its clip's frames
+    EXPECT_TRUE(refused(bad));
+  }
+  {
+    MotionIndex bad = good;
+    bad.windows[1].start_s = -0.5f;
+    EXPECT_TRUE(refused(bad));
+  }
+  {
+    MotionIndex bad = good;
+    bad.settings.fps = 0.0;
+    EXPECT_TRUE(refused(bad));
+  }
+  EXPECT_TRUE(index_deserialize(index_serialize(good), "good.idx"));
+}
+
+TEST(OnTheSpot, DegenerateLegsAreLeftAlone) {
+  auto walk = stream_of(source_named("p1_walk"));
+  for (auto& f : walk.frames) f[J::left_knee] = f[J::left_hip], f[J::left_foot] = f[J::left_hip];  // no left leg length
+  auto spot = on_the_spot(walk.frames);
+  ASSERT_FALSE(spot.empty());
+  for (const auto& f : spot)
+    for (const auto& p : f.positions) ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z));
 }

@@ -43,8 +43,8 @@ struct IndexSettings {
   /// the copies cycle through [the hand-set simulator if handset_sensor_copies] + sensor_models.
   std::vector<engine::anim::SensorModel> sensor_models;
   bool handset_sensor_copies = true;
-  /// the bootstrap draws every label equally often (clips of a label share its draws); false:
-  /// every clip equally often (forest.balance_classes) or every window (neither)
+  /// with forest.balance_classes, the bootstrap draws every label equally often (clips of a label
+  /// share its draws); false: every clip equally often (forest.balance_classes) or every window
   bool balance_labels = false;
   /// add on-the-spot copies of clips whose performer travels (augment.hpp), so that a walk or
   /// run performed in front of a sensor finds them (off by default: on the real-sensor validation
