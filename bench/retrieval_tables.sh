@@ -7,6 +7,7 @@
 # latency sections), so a clean clone reproduces the written figures exactly.
 # About 25 minutes on the 2-core development machine (most of it the DTW baseline).
 set -euo pipefail
+shopt -s inherit_errexit  # a failing mosearch inside $(tables) stops the script (no partial tables written)
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 WRITE=0
 if [ "${1:-}" = "--write" ]; then WRITE=1; shift; fi

@@ -515,8 +515,8 @@ int cmd_eval_real(IndexArgs a, const EvalArgs& e) {
   report->skipped_files = skipped;
   report->seeds = e.seeds;
   std::printf("%s", report->table().c_str());
-  std::printf("(%zu database clips, %zu real windows, %.1f s)\n", sources->size(), windows->size(),
-              engine::core::monotonic_seconds() - t0);
+  std::printf("(%zu database clips, %zu real windows)\n", sources->size(), windows->size());
+  std::fprintf(stderr, "(%.1f s)\n", engine::core::monotonic_seconds() - t0);
   return 0;
 }
 
