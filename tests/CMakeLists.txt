@@ -114,13 +114,15 @@ if(ENGINE_SANITIZE)
   # lavapipe's unloaded driver module shows up as an LSan leak (TOOLCHAIN.md section 1)
   set_property(TARGET test_render APPEND PROPERTY COMPILE_DEFINITIONS ENGINE_SANITIZER_BUILD)
 endif()
+find_program(ENGINE_XVFB Xvfb)
+# the samples' tests need the samples (ENGINE_BUILD_SAMPLES=OFF builds and tests the rest)
+if(ENGINE_BUILD_SAMPLES)
 add_test(NAME Viewer.HeadlessWritesFrames
   COMMAND viewer ${PROJECT_SOURCE_DIR}/assets/characters/humanoid.glb --headless --frames 3
           --width 320 --height 240 --validation --out ${CMAKE_CURRENT_BINARY_DIR}/viewer_out)
 set_tests_properties(Viewer.HeadlessWritesFrames PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "wrote 3 frames")
 add_test(NAME Viewer.BadFileFails COMMAND viewer ${PROJECT_SOURCE_DIR}/README.md --headless)
 set_tests_properties(Viewer.BadFileFails PROPERTIES WILL_FAIL TRUE)
-find_program(ENGINE_XVFB Xvfb)
 if(ENGINE_XVFB)
   # the windowed path: a real GLFW window and swapchain under a private virtual X server
   add_test(NAME Viewer.WindowedUnderXvfb
@@ -138,6 +140,7 @@ engine_add_test(NAME test_kinect_retrieval
 target_compile_definitions(test_kinect_retrieval PRIVATE ENGINE_KINECT_RETRIEVAL="$<TARGET_FILE:kinect_retrieval>"
                                                     ENGINE_MOSEARCH="$<TARGET_FILE:mosearch>")
 add_dependencies(test_kinect_retrieval kinect_retrieval mosearch)
+endif()
 
 add_test(NAME Mosearch.ExportGlbAndBvh
   COMMAND sh -c "$<TARGET_FILE:mosearch> index ${PROJECT_SOURCE_DIR}/assets/motion/clips --out ${CMAKE_CURRENT_BINARY_DIR}/export.idx --trees 8 && $<TARGET_FILE:mosearch> export --index ${CMAKE_CURRENT_BINARY_DIR}/export.idx --clip p2_kick --offset-s 0.5 --length-s 2 --character ${PROJECT_SOURCE_DIR}/assets/characters/humanoid.glb --out ${CMAKE_CURRENT_BINARY_DIR}/kick.glb && $<TARGET_FILE:mosearch> export --index ${CMAKE_CURRENT_BINARY_DIR}/export.idx --clip p2_kick --character ${PROJECT_SOURCE_DIR}/assets/characters/humanoid.glb --out ${CMAKE_CURRENT_BINARY_DIR}/kick.bvh && $<TARGET_FILE:mosearch> inspect ${CMAKE_CURRENT_BINARY_DIR}/kick.glb && $<TARGET_FILE:mosearch> inspect ${CMAKE_CURRENT_BINARY_DIR}/kick.bvh")
@@ -157,7 +160,7 @@ set_tests_properties(OpenNi.WithNiteUserTracker PROPERTIES
   ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib:${ENGINE_FAKE_NITE_DIR}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
 set_tests_properties(OpenNi.Unplugged PROPERTIES
   ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib;SYNTH_DEPTH_DISCONNECT_AFTER=10" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
-if(ENGINE_XVFB)
+if(ENGINE_XVFB AND ENGINE_BUILD_SAMPLES)
   add_test(NAME KinectRetrieval.WindowedUnderXvfb
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh $<TARGET_FILE:kinect_retrieval> --frames 60 --validation
             --stream ${PROJECT_SOURCE_DIR}/assets/motion/streams/p5_wave.csv --out ${CMAKE_CURRENT_BINARY_DIR}/kr_window)
