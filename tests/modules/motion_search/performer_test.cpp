@@ -10,27 +10,17 @@
 
 #include "test_support.hpp"
 
+#include "embedded_library.hpp"
+
 #include <gtest/gtest.h>
 
 using namespace motion_search;
 using namespace engine;
 
 namespace {
-std::filesystem::path library() { return test::source_dir() / "assets" / "motion"; }
-
-std::shared_ptr<const MotionIndex> embedded_index() {
-  static std::shared_ptr<const MotionIndex> idx = [] {
-    IndexSettings s;
-    s.forest.trees = 16;
-    auto sources = load_clip_sources({library() / "clips"}, {}).value();
-    return std::make_shared<const MotionIndex>(index_build(std::move(sources), s).value());
-  }();
-  return idx;
-}
-
-anim::BodyStream stream(const std::string& cls) {
-  return assets::body_stream_load(library() / "streams" / ("p5_" + cls + ".csv")).value();
-}
+using test_fixture::library;
+using test_fixture::stream;
+std::shared_ptr<const MotionIndex> embedded_index() { return test_fixture::embedded_index(16); }
 
 // Collects warnings and errors logged while alive.
 struct LogCapture {
