@@ -5,7 +5,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 #include <unistd.h>
 
 namespace engine::core {
@@ -16,10 +15,14 @@ Result<std::string> read_file(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path, ec)) return fail(ErrorCode::io_error, "{}: is a directory", path.string());
   std::ifstream in(path, std::ios::binary);
   if (!in) return fail(ErrorCode::io_error, "{}: cannot open: {}", path.string(), std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
+  // one pass into a buffer sized from the file (a stringstream grows by doubling and then copies
+  // the whole text once more: most of a cold `mosearch query` on a 13 MB index)
+  std::string out;
+  if (auto size = std::filesystem::file_size(path, ec); !ec) out.reserve(std::size_t(size));
+  char chunk[1 << 16];
+  while (in.read(chunk, sizeof(chunk)) || in.gcount() > 0) out.append(chunk, std::size_t(in.gcount()));
   if (in.bad()) return fail(ErrorCode::io_error, "{}: read failed", path.string());
-  return ss.str();
+  return out;
 }
 
 Status write_file_atomic(const std::filesystem::path& path, std::string_view bytes) {
