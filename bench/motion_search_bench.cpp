@@ -73,9 +73,14 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-int latency(int argc, char** argv) {
-  auto src = sources(argc, argv);
-  // queries: simulated Kinect streams of the clips themselves, random windows
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, std::size_t(p * double(v.size())))];
+}
+
+// Simulated Kinect streams of every third clip, the query streams of the latency modes.
+std::vector<engine::anim::BodyStream> query_streams(const std::vector<ClipSource>& src) {
   std::vector<engine::anim::BodyStream> streams;
   for (std::size_t i = 0; i < src.size(); i += 3) {
     auto clip = engine::anim::clip_resample(src[i].clip, 30.0);
@@ -83,6 +88,13 @@ int latency(int argc, char** argv) {
     o.seed = i;
     streams.push_back(engine::anim::kinect_simulate(clip, engine::anim::body_map_auto(clip.skeleton).value(), o));
   }
+  return streams;
+}
+
+int latency(int argc, char** argv) {
+  auto src = sources(argc, argv);
+  // queries: simulated Kinect streams of the clips themselves, random windows
+  auto streams = query_streams(src);
   std::printf("| trees | median us (features + forest) | p99 us | median us (features only) | median us (forest only) | p99 us |\n|---|---|---|---|---|---|\n");
   for (int trees : {64, 256}) {
     IndexSettings st;
@@ -104,20 +116,10 @@ int latency(int argc, char** argv) {
       forest_only.push_back(seconds_since(t0) * 1e6);
       (void)rr;
     }
-    auto pct = [](std::vector<double> v, double p) {
-      std::sort(v.begin(), v.end());
-      return v[std::min(v.size() - 1, std::size_t(p * double(v.size())))];
-    };
-    std::printf("| %d | %.1f | %.1f | %.1f | %.1f | %.1f |\n", trees, pct(full, 0.5), pct(full, 0.99), pct(features_only, 0.5),
-                pct(forest_only, 0.5), pct(forest_only, 0.99));
+    std::printf("| %d | %.1f | %.1f | %.1f | %.1f | %.1f |\n", trees, percentile(full, 0.5), percentile(full, 0.99),
+                percentile(features_only, 0.5), percentile(forest_only, 0.5), percentile(forest_only, 0.99));
   }
   return 0;
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, std::size_t(p * double(v.size())))];
 }
 
 // Warm: the same process, the same window repeated back to back (caches hold the window's tree
@@ -125,13 +127,7 @@ double percentile(std::vector<double> v, double p) {
 // offsets, the ranked list), total = both.
 int warm(int argc, char** argv) {
   auto src = sources(argc, argv);
-  std::vector<engine::anim::BodyStream> streams;
-  for (std::size_t i = 0; i < src.size(); i += 3) {
-    auto clip = engine::anim::clip_resample(src[i].clip, 30.0);
-    engine::anim::KinectSimOptions o;
-    o.seed = i;
-    streams.push_back(engine::anim::kinect_simulate(clip, engine::anim::body_map_auto(clip.skeleton).value(), o));
-  }
+  auto streams = query_streams(src);
   IndexSettings st;
   st.forest.trees = 64;
   st.forest.threads = 1;
