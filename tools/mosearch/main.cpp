@@ -283,20 +283,10 @@ engine::core::Result<motion_search::IndexSettings> settings_from(const IndexArgs
     s = motion_search::shipped_index_settings(&warning);
     if (!warning.empty()) std::fprintf(stderr, "mosearch: warning: %s\n", warning.c_str());
   } else if (a.sensor_models != "none") {
-    std::error_code ec;
-    std::vector<std::filesystem::path> files;
-    if (!std::filesystem::is_directory(a.sensor_models, ec))
-      return engine::core::fail(engine::core::ErrorCode::not_found, "--sensor-models: {} is not a folder", a.sensor_models);
-    for (const auto& e : std::filesystem::directory_iterator(a.sensor_models, ec))
-      if (e.is_regular_file() && e.path().extension() == ".sensor") files.push_back(e.path());
-    std::sort(files.begin(), files.end());
-    if (files.empty())
-      return engine::core::fail(engine::core::ErrorCode::not_found, "--sensor-models: no .sensor files in {}", a.sensor_models);
-    for (const auto& f : files) {
-      auto m = engine::anim::sensor_model_load(f);
-      if (!m) return engine::core::unexpected(m.error());
-      s.sensor_models.push_back(std::move(*m));
-    }
+    auto models = motion_search::sensor_models_load(a.sensor_models);
+    if (!models)
+      return engine::core::fail(models.error().code, "--sensor-models: {}", models.error().message);
+    s.sensor_models = std::move(*models);
   }
   const int default_copies = int(1 + s.sensor_models.size());
   s.window_s = a.window_s;
@@ -479,17 +469,28 @@ struct EvalArgs {
   int seeds = 1;
 };
 
-int cmd_eval_real(IndexArgs a, const EvalArgs& e) {
+std::filesystem::path data_dir_from(const EvalArgs& e) {
+  return e.data_dir.empty() ? engine::core::shared_data_dir() : std::filesystem::path(e.data_dir);
+}
+
+// The clips of FILE_OR_DIR, or when none is given the real mocap folders of the data folder.
+engine::core::Result<std::vector<motion_search::ClipSource>> sources_or_real_mocap(IndexArgs a, const EvalArgs& e) {
+  const auto data = data_dir_from(e);
+  if (a.inputs.empty())
+    for (const auto& f : motion_search::real_mocap_folders(data)) a.inputs.push_back(f.string());
+  if (a.inputs.empty())
+    return engine::core::fail(engine::core::ErrorCode::not_found,
+                              "{}: no mocap folders (cmu_bvh_mb, ...); give --data or FILE_OR_DIR", data.string());
+  return sources_from(a);
+}
+
+int cmd_eval_real(const IndexArgs& a, const EvalArgs& e) {
   auto settings = settings_from(a);
   if (!settings) return fail(settings.error());
   auto split = motion_search::real_split_parse(e.split);
   if (!split) return fail(Error{engine::core::ErrorCode::invalid_argument, "--split: '" + e.split + "' is not validation, test or all"});
-  std::filesystem::path data = e.data_dir.empty() ? engine::core::shared_data_dir() : std::filesystem::path(e.data_dir);
-  if (a.inputs.empty())
-    for (const auto& f : motion_search::real_mocap_folders(data)) a.inputs.push_back(f.string());
-  if (a.inputs.empty())
-    return fail(Error{engine::core::ErrorCode::not_found, data.string() + ": no mocap folders (cmu_bvh_mb, ...); give --data or FILE_OR_DIR"});
-  auto sources = sources_from(a);
+  const auto data = data_dir_from(e);
+  auto sources = sources_or_real_mocap(a, e);
   if (!sources) return fail(sources.error());
   std::size_t skipped = 0;
   auto windows = motion_search::real_windows_load(data, settings->window_s, *split, &skipped);
@@ -522,12 +523,10 @@ int cmd_eval_real(IndexArgs a, const EvalArgs& e) {
 
 // Cross-sensor: leave one mocap subject out, training copies through some sensor models and the
 // held-out subject's queries through another.
-int cmd_eval_cross(IndexArgs a, int queries_per_clip) {
+int cmd_eval_cross(const IndexArgs& a, const EvalArgs& e, int queries_per_clip) {
   auto settings = settings_from(a);
   if (!settings) return fail(settings.error());
-  if (a.inputs.empty())
-    for (const auto& f : motion_search::real_mocap_folders(engine::core::shared_data_dir())) a.inputs.push_back(f.string());
-  auto sources = sources_from(a);
+  auto sources = sources_or_real_mocap(a, e);
   if (!sources) return fail(sources.error());
   auto models = motion_search::shipped_sensor_models();
   if (!models) return fail(models.error());
@@ -567,14 +566,11 @@ int cmd_eval_cross(IndexArgs a, int queries_per_clip) {
 int cmd_eval(const IndexArgs& a, int queries_per_clip, const std::vector<std::string>& streams, bool no_dtw,
              const std::string& missing_part, const EvalArgs& e) {
   if (e.protocol == "real") return cmd_eval_real(a, e);
-  if (e.protocol == "cross-sensor") return cmd_eval_cross(a, queries_per_clip);
+  if (e.protocol == "cross-sensor") return cmd_eval_cross(a, e, queries_per_clip);
   if (e.protocol == "stand-in") {
     auto settings = settings_from(a);
     if (!settings) return fail(settings.error());
-    IndexArgs b = a;
-    if (b.inputs.empty())
-      for (const auto& f : motion_search::real_mocap_folders(engine::core::shared_data_dir())) b.inputs.push_back(f.string());
-    auto sources = sources_from(b);
+    auto sources = sources_or_real_mocap(a, e);
     if (!sources) return fail(sources.error());
     auto report = motion_search::evaluate_stand_in(*sources, *settings);
     if (!report) return fail(report.error());
@@ -672,7 +668,9 @@ int main(int argc, char** argv) {
                        "cross-sensor: loso with queries through a sensor model training did not use; "
                        "stand-in: moves the searcher cannot do, marked at time confidence 0")
       ->check(CLI::IsMember({"loso", "real", "cross-sensor", "stand-in"}));
-  eval_cmd->add_option("--data", eargs.data_dir, "real data folder (default: ../shared/data or ENGINE_DATA_DIR)");
+  eval_cmd->add_option("--data", eargs.data_dir,
+                       "real data folder: the real protocol's recordings, and the mocap when no FILE_OR_DIR is given "
+                       "(default: ../shared/data or ENGINE_DATA_DIR)");
   eval_cmd->add_option("--split", eargs.split, "real protocol: validation, test or all subjects");
   eval_cmd->add_option("--seeds", eargs.seeds, "real protocol: forests per configuration (seed, seed+1, ...), scores averaged");
   eval_cmd->add_flag("--steps", eargs.steps, "real protocol: the table from the paper's configuration to the default");

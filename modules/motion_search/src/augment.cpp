@@ -1,5 +1,7 @@
 #include <motion_search/augment.hpp>
 
+#include <motion_search/feature_layout.hpp>
+
 #include <algorithm>
 #include <cmath>
 
@@ -11,7 +13,6 @@ using J = engine::anim::BodyJoint;
 
 constexpr double kAverageS = 1.0;
 
-bool seen(const BodyFrame& f, J j) { return f.conf(j) > 0.0f && std::isfinite(f[j].x); }
 
 // The torso's floor position averaged over +-kAverageS / 2 around each frame (hip centre when the torso is missing).
 std::vector<glm::vec3> travel_path(std::span<const BodyFrame> frames) {
@@ -20,8 +21,8 @@ std::vector<glm::vec3> travel_path(std::span<const BodyFrame> frames) {
   std::vector<bool> ok(n, false);
   for (std::size_t i = 0; i < n; ++i) {
     const auto& f = frames[i];
-    if (seen(f, J::torso)) p[i] = f[J::torso], ok[i] = true;
-    else if (seen(f, J::left_hip) && seen(f, J::right_hip)) p[i] = 0.5f * (f[J::left_hip] + f[J::right_hip]), ok[i] = true;
+    if (joint_present(f, J::torso)) p[i] = f[J::torso], ok[i] = true;
+    else if (joint_present(f, J::left_hip) && joint_present(f, J::right_hip)) p[i] = 0.5f * (f[J::left_hip] + f[J::right_hip]), ok[i] = true;
     p[i].y = 0.0f;
   }
   std::vector<glm::vec3> m(n, glm::vec3(0.0f));
@@ -80,7 +81,7 @@ std::vector<BodyFrame> on_the_spot(std::span<const BodyFrame> frames) {
     for (auto& p : f.positions) p -= shift;
     struct Leg { J hip, knee, foot; };
     for (Leg leg : {Leg{J::left_hip, J::left_knee, J::left_foot}, Leg{J::right_hip, J::right_knee, J::right_foot}}) {
-      if (!seen(f, leg.hip) || !seen(f, leg.knee) || !seen(f, leg.foot)) continue;
+      if (!joint_present(f, leg.hip) || !joint_present(f, leg.knee) || !joint_present(f, leg.foot)) continue;
       const glm::vec3 hip = f[leg.hip];
       const float thigh = glm::length(f[leg.knee] - hip), shank = glm::length(f[leg.foot] - f[leg.knee]);
       if (!(thigh > 1e-3f) || !(shank > 1e-3f)) continue;  // a degenerate leg stays as it is

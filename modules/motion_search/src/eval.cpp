@@ -118,11 +118,7 @@ engine::core::Result<EvalReport> evaluate(const std::vector<ClipSource>& sources
     auto qf = query_features(index, frames, start, qo);
     if (!qf) return;
     // DTW aligns the frames of the same window as the others
-    const double T = index.settings.window_s;
-    const double s0 = start >= 0 ? start : frames.back().time_s - T;
-    std::vector<BodyFrame> win;
-    for (const auto& f : frames)
-      if (f.time_s >= s0 && f.time_s < s0 + T) win.push_back(f);
+    const auto win = std::span<const BodyFrame>(frames).subspan(qf->first_frame, qf->usable.frames);
     for (std::size_t m = 0; m < kMethods; ++m) {
       const Retriever* r = backends.find(kMethodTable[m].retriever);
       if (!r) continue;

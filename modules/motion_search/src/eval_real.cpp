@@ -73,6 +73,14 @@ engine::core::Result<std::optional<DatasetRows>> dataset_rows(const std::filesys
   return std::optional<DatasetRows>(std::move(out));
 }
 
+// Rank (0-based) of the first of a ranking's first `n` results that `hit` accepts; n if none.
+template <typename Hit>
+std::size_t first_hit(const std::vector<QueryResultEntry>& ranking, std::size_t n, Hit hit) {
+  for (std::size_t k = 0; k < ranking.size() && k < n; ++k)
+    if (hit(ranking[k])) return k;
+  return n;
+}
+
 std::vector<BodyFrame> frames_between(const std::vector<BodyFrame>& frames, double a, double b) {
   std::vector<BodyFrame> out;
   for (const auto& f : frames)
@@ -191,12 +199,8 @@ engine::core::Result<std::vector<RealWindow>> real_windows_load(const std::files
   // a window in which the sensor saw nobody (MSRC-12 P1_1_12A_p19 is empty from start to end)
   // holds nothing to retrieve with: it is left out and counted
   std::erase_if(out, [&](const RealWindow& w) {
-    for (const auto& f : w.frames) {
-      if (f.time_s < w.start_s) continue;
-      int seen = 0;
-      for (float c : f.confidence) seen += c > 0.0f;
-      if (seen >= 3) return false;
-    }
+    for (const auto& f : w.frames)
+      if (f.time_s >= w.start_s && frame_has_body(f)) return false;
     ++skip;
     return true;
   });
@@ -352,12 +356,9 @@ engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>
         ++row.refused;
         if (log) log(fmt::format("  refused {} {} {}: {}", w->dataset, w->file, w->label, r.error().message));
       } else {
-        for (std::size_t k = 0; k < r->ranking.size() && k < 3; ++k)
-          if (index->clips[r->ranking[k].clip].label == w->label) {
-            hit3 = true;
-            hit1 = k == 0;
-            break;
-          }
+        const std::size_t k = first_hit(r->ranking, 3, [&](const QueryResultEntry& e) { return index->clips[e.clip].label == w->label; });
+        hit1 = k == 0;
+        hit3 = k < 3;
       }
       std::string answer = r && !r->ranking.empty() ? index->clips[r->ranking[0].clip].label : "(refused)";
       ++row.confusion[w->label][answer];
@@ -459,20 +460,11 @@ engine::core::Result<StandInReport> evaluate_stand_in(const std::vector<ClipSour
       auto r = index_query(*index, sensed.frames, start, *opts[m]);
       if (!r) continue;
       any = true;
-      for (std::size_t k = 0; k < r->ranking.size() && k < 3; ++k) {
-        const auto& c = index->clips[r->ranking[k].clip];
-        if (c.label == src.label) {
-          sc[m].class_top3 += 1;
-          if (k == 0) sc[m].class_top1 += 1;
-          break;
-        }
-      }
-      for (std::size_t k = 0; k < r->ranking.size() && k < 3; ++k)
-        if (r->ranking[k].clip == ci) {
-          sc[m].clip_top3 += 1;
-          if (k == 0) sc[m].clip_top1 += 1;
-          break;
-        }
+      const std::size_t by_class =
+          first_hit(r->ranking, 3, [&](const QueryResultEntry& e) { return index->clips[e.clip].label == src.label; });
+      const std::size_t by_clip = first_hit(r->ranking, 3, [&](const QueryResultEntry& e) { return e.clip == ci; });
+      sc[m].class_top1 += by_class == 0, sc[m].class_top3 += by_class < 3;
+      sc[m].clip_top1 += by_clip == 0, sc[m].clip_top3 += by_clip < 3;
     }
     if (any) {
       ++report.queries;

@@ -108,12 +108,18 @@ float median(std::vector<float>& v) {
   return *mid;
 }
 
-bool present(const BodyFrame& f, J j) {
+}  // namespace
+
+bool joint_present(const BodyFrame& f, BodyJoint j) {
   const auto& p = f[j];
   return f.conf(j) > 0.0f && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
 }
 
-}  // namespace
+bool frame_has_body(const BodyFrame& f) {
+  int seen = 0;
+  for (std::size_t j = 0; j < kBodyJoints; ++j) seen += joint_present(f, BodyJoint(j));
+  return seen >= kBodyMinJoints;
+}
 
 std::string_view part_name(Part p) {
   constexpr std::array<std::string_view, kParts> names = {"head", "torso", "left_arm", "right_arm", "left_leg", "right_leg"};
@@ -161,7 +167,7 @@ constexpr float kTracked = 0.5f;  ///< NiTE's 'inferred' is 0.5: lengths prefer 
 using Presence = std::uint16_t;
 Presence presence(const BodyFrame& f) {
   Presence m = 0;
-  for (std::size_t j = 0; j < kBodyJoints; ++j) m = Presence(m | (Presence(present(f, J(j))) << j));
+  for (std::size_t j = 0; j < kBodyJoints; ++j) m = Presence(m | (Presence(joint_present(f, J(j))) << j));
   return m;
 }
 constexpr Presence bit(J j) { return Presence(Presence(1) << std::size_t(j)); }
@@ -233,19 +239,9 @@ double chain_height(std::span<const BodyFrame> frames, std::span<const Presence>
   return std::isfinite(h) && h > 0.1 ? h : kNan;
 }
 
-engine::core::Result<BodyScale> body_scale_from(std::span<const BodyFrame> frames, std::span<const Presence> mask);
-}  // namespace
-
-engine::core::Result<BodyScale> body_scale_estimate(std::span<const BodyFrame> frames) {
-  auto& mask = scale_scratch().mask;
-  fill_presence(frames, mask);
-  return body_scale_from(frames, mask);
-}
-
-namespace {
 engine::core::Result<BodyScale> body_scale_from(std::span<const BodyFrame> frames, std::span<const Presence> mask) {
   BodyScale s;
-  for (Presence m : mask) s.frames_used += std::popcount(m) >= 3;
+  for (Presence m : mask) s.frames_used += std::popcount(m) >= kBodyMinJoints;
   const std::array<J, 2> sh = {J::left_shoulder, J::right_shoulder}, el = {J::left_elbow, J::right_elbow},
                          ha = {J::left_hand, J::right_hand}, hi = {J::left_hip, J::right_hip},
                          kn = {J::left_knee, J::right_knee}, fo = {J::left_foot, J::right_foot};
@@ -290,6 +286,12 @@ engine::core::Result<BodyScale> body_scale_from(std::span<const BodyFrame> frame
   return s;
 }
 }  // namespace
+
+engine::core::Result<BodyScale> body_scale_estimate(std::span<const BodyFrame> frames) {
+  auto& mask = scale_scratch().mask;
+  fill_presence(frames, mask);
+  return body_scale_from(frames, mask);
+}
 
 BodyScale body_scale_mirror(const BodyScale& s) {
   BodyScale m = s;

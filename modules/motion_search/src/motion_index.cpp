@@ -39,8 +39,7 @@ std::uint64_t fnv1a(std::string_view bytes) {
 }
 
 struct Streams {
-  FrameFeatures clean, mirrored, spot;
-  bool has_spot = false;
+  FrameFeatures clean, mirrored, spot;  // spot: empty unless the performer travels
   std::vector<FrameFeatures> sensor;
 };
 
@@ -61,6 +60,12 @@ engine::core::Result<std::vector<engine::anim::SensorModel>> shipped_sensor_mode
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec))
     return fail(ErrorCode::not_found, "{}: no sensor models folder (set ENGINE_ASSETS_DIR)", dir.string());
+  return sensor_models_load(dir);
+}
+
+engine::core::Result<std::vector<engine::anim::SensorModel>> sensor_models_load(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) return fail(ErrorCode::not_found, "{}: not a folder", dir.string());
   std::vector<std::filesystem::path> files;
   for (const auto& e : std::filesystem::directory_iterator(dir, ec))
     if (e.is_regular_file() && e.path().extension() == ".sensor") files.push_back(e.path());
@@ -107,6 +112,9 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
   wo.layout = s.layout;
   wo.time_confidence = s.time_confidence;
 
+  // sensor copies cycle through [the hand-set simulator] + the sensor models
+  const bool handset = s.handset_sensor_copies || s.sensor_models.empty();
+  const std::size_t cycle = (handset ? 1 : 0) + s.sensor_models.size();
   std::map<std::string, int> name_count;
   for (std::size_t ci = 0; ci < sources.size(); ++ci) {
     auto& src = sources[ci];
@@ -120,20 +128,14 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
     auto stream = engine::anim::clip_to_body_stream(clip, *mapping);
     auto scale = body_scale_estimate(stream.frames);
     if (!scale) return fail(ErrorCode::invalid_argument, "{}: {}", src.path, scale.error().message);
-    const auto height = &scale->height;
     const Normalise norm = layout_normalise(s.layout);
     Streams st;
     st.clean = frame_features(stream.frames, *scale, norm);
     if (s.mirror) st.mirrored = frame_features(mirror_frames(stream.frames), body_scale_mirror(*scale), norm);
     if (s.on_the_spot)
-      if (auto spot = on_the_spot(stream.frames); !spot.empty()) {
-        st.spot = frame_features(spot, *scale, norm);
-        st.has_spot = true;
-      }
+      if (auto spot = on_the_spot(stream.frames); !spot.empty()) st.spot = frame_features(spot, *scale, norm);
     for (int k = 0; k < s.sensor_copies; ++k) {
       engine::anim::KinectSimOptions ko;
-      const bool handset = s.handset_sensor_copies || s.sensor_models.empty();
-      const std::size_t cycle = (handset ? 1 : 0) + s.sensor_models.size();
       const std::size_t which = std::size_t(k) % cycle;
       ko.model = handset && which == 0 ? nullptr : &s.sensor_models[which - (handset ? 1 : 0)];
       ko.seed = s.forest.seed * 1000003ull + ci * 131ull + std::uint64_t(k);
@@ -152,7 +154,7 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
     ic.subject = src.subject;
     ic.path = src.path;
     ic.duration_s = src.clip.duration_s();
-    ic.height_m = *height;
+    ic.height_m = scale->height;
     const auto clip_id = std::uint32_t(index.clips.size());
     index.clips.push_back(ic);
     if (index.clip_frame_offset.empty()) index.clip_frame_offset.push_back(0);
@@ -184,7 +186,7 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
       add(st.clean, SampleKind::original);
       if (s.mirror) add(st.mirrored, SampleKind::mirrored);
       for (const auto& sf : st.sensor) add(sf, SampleKind::sensor);
-      if (st.has_spot) add(st.spot, SampleKind::on_the_spot);
+      if (!st.spot.times.empty()) add(st.spot, SampleKind::on_the_spot);
     }
   }
   index.samples.resize(classes.size(), nf);
@@ -455,22 +457,13 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
   std::size_t e = b;
   while (e < frames.size() && frames[e].time_s < start + T) ++e;
   const std::size_t count = e - b;
-  auto seen = [](const BodyFrame& f, std::size_t j) {
-    return f.confidence[j] > 0.0f && std::isfinite(f.positions[j].x) && std::isfinite(f.positions[j].y) &&
-           std::isfinite(f.positions[j].z);
-  };
   if (count == 0)
     return fail(ErrorCode::invalid_argument, "query: no frame in the window [{:.2f}, {:.2f}) s (the stream spans {:.2f}-{:.2f} s)",
                 start, start + T, frames.front().time_s, frames.back().time_s);
   // A short capture (a single kick lasts under a second) is answered with what it holds: its
   // features are means, spreads and trends over the frames there are, as short database clips' are.
   auto window = frames.subspan(b, count);
-  std::size_t with_body = 0;
-  for (const auto& f : window) {
-    int n_seen = 0;
-    for (std::size_t j = 0; j < kBodyJoints; ++j) n_seen += seen(f, j);
-    with_body += n_seen >= 3;
-  }
+  const auto with_body = std::size_t(std::count_if(window.begin(), window.end(), frame_has_body));
   if (with_body == 0)
     return fail(ErrorCode::invalid_argument, "query: no body in the window [{:.2f}, {:.2f}) s: {} frames, none with 3 or more tracked joints",
                 start, start + T, count);
@@ -502,6 +495,7 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
   for (float c : q.joint_confidence) sum += c;
   q.usable.mean_joint_confidence = sum / double(kBodyJoints);
   q.usable.height_m = scale->height;
+  q.first_frame = b;
   if (window_start) *window_start = frames[b].time_s;
   if (window_length) *window_length = length;
   return q;
@@ -590,18 +584,29 @@ QueryResult index_rank(const MotionIndex& index, const QueryFeatures& q, const Q
   return r;
 }
 
-engine::core::Result<QueryResult> index_query(const MotionIndex& index, std::span<const BodyFrame> frames, double start_s,
-                                              const QueryOptions& options) {
+QueryResult forest_rank(const MotionIndex& index, const QueryFeatures& q, const QueryOptions& options) {
+  return !options.time_confidence.empty() && options.rerank_time_weighted ? index_rerank(index, q, options)
+                                                                          : index_rank(index, q, options);
+}
+
+engine::core::Result<QueryResult> index_query_ranked(const MotionIndex& index, std::span<const BodyFrame> frames,
+                                                     double start_s, const QueryOptions& options,
+                                                     const WindowRanking& rank) {
   double ws = 0, wl = 0;
   auto t0 = std::chrono::steady_clock::now();
   auto q = query_features(index, frames, start_s, options, &ws, &wl);
   if (!q) return engine::core::unexpected(q.error());
-  QueryResult r = !options.time_confidence.empty() && options.rerank_time_weighted ? index_rerank(index, *q, options)
-                                                                                   : index_rank(index, *q, options);
+  QueryResult r = rank(*q, frames.subspan(q->first_frame, q->usable.frames));
   r.elapsed_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   r.window_start_s = ws;
   r.window_length_s = wl;
   return r;
+}
+
+engine::core::Result<QueryResult> index_query(const MotionIndex& index, std::span<const BodyFrame> frames, double start_s,
+                                              const QueryOptions& options) {
+  return index_query_ranked(index, frames, start_s, options,
+                            [&](const QueryFeatures& q, std::span<const BodyFrame>) { return forest_rank(index, q, options); });
 }
 
 // ---- database sources ------------------------------------------------------------------------------

@@ -1,12 +1,10 @@
 #include <motion_search/retriever.hpp>
 
 #include <motion_search/baselines.hpp>
-#include <motion_search/rerank.hpp>
 
 #include <fmt/format.h>
 
 #include <array>
-#include <chrono>
 #include <cmath>
 
 namespace motion_search {
@@ -37,8 +35,7 @@ class ForestRetriever final : public Retriever {
   explicit ForestRetriever(std::shared_ptr<const MotionIndex> index) : index_(std::move(index)) {}
   std::string_view name() const override { return "forest"; }
   QueryResult rank(const QueryFeatures& q, std::span<const BodyFrame>, const QueryOptions& options) const override {
-    return !options.time_confidence.empty() && options.rerank_time_weighted ? index_rerank(*index_, q, options)
-                                                                            : index_rank(*index_, q, options);
+    return forest_rank(*index_, q, options);
   }
 
  private:
@@ -95,19 +92,9 @@ engine::core::Result<std::unique_ptr<Retriever>> retriever_make(std::string_view
 engine::core::Result<QueryResult> retriever_query(const Retriever& retriever, const MotionIndex& index,
                                                   std::span<const BodyFrame> frames, double start_s,
                                                   const QueryOptions& options) {
-  double ws = 0, wl = 0;
-  auto t0 = std::chrono::steady_clock::now();
-  auto q = query_features(index, frames, start_s, options, &ws, &wl);
-  if (!q) return engine::core::unexpected(q.error());
-  std::size_t b = 0;
-  while (b < frames.size() && frames[b].time_s < ws) ++b;
-  std::size_t e = b;
-  while (e < frames.size() && frames[e].time_s < ws + index.settings.window_s) ++e;
-  QueryResult r = retriever.rank(*q, frames.subspan(b, e - b), options);
-  r.elapsed_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-  r.window_start_s = ws;
-  r.window_length_s = wl;
-  return r;
+  return index_query_ranked(index, frames, start_s, options, [&](const QueryFeatures& q, std::span<const BodyFrame> window) {
+    return retriever.rank(q, window, options);
+  });
 }
 
 }  // namespace motion_search

@@ -72,6 +72,12 @@ const std::vector<FeatureDef>& feature_table(Layout layout);
 /// Per-frame feature definitions (names, joints, parts): the 25 paper features, then ours.
 const std::array<FeatureDef, kFrameFeatures>& frame_feature_table();
 
+/// A joint the sensor reported: confidence above 0 and a finite position.
+bool joint_present(const BodyFrame& f, BodyJoint j);
+/// A frame that holds a body: at least kBodyMinJoints joints present.
+inline constexpr int kBodyMinJoints = 3;
+bool frame_has_body(const BodyFrame& f);
+
 /// How a layout makes lengths comparable across people: over body height (the paper) or over
 /// each limb's own length.
 enum class Normalise : std::uint8_t { height, limbs };

@@ -110,7 +110,9 @@ struct BuildProgress {
 engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, const IndexSettings& settings,
                                               const BuildProgress& progress = {});
 
-/// The sensor models shipped in assets/sensors (ENGINE_ASSETS_DIR), in file-name order.
+/// The `.sensor` files of a folder, in file-name order; error when there is none or one is bad.
+engine::core::Result<std::vector<engine::anim::SensorModel>> sensor_models_load(const std::filesystem::path& dir);
+/// The sensor models shipped in assets/sensors (ENGINE_ASSETS_DIR).
 engine::core::Result<std::vector<engine::anim::SensorModel>> shipped_sensor_models();
 
 /// The settings the tools ship with: IndexSettings{} plus one training copy through the hand-set
@@ -196,6 +198,7 @@ struct QueryFeatures {
   std::vector<float> values, confidence;
   std::array<float, kBodyJoints> joint_confidence{};
   WindowUsage usable;
+  std::size_t first_frame = 0;  ///< the window is frames [first_frame, first_frame + usable.frames) of the stream
 };
 
 /// Window [start_s, start_s + T) of the stream; start_s < 0 means the last T seconds. A window
@@ -205,8 +208,20 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
                                                    double start_s, const QueryOptions& options,
                                                    double* window_start = nullptr, double* window_length = nullptr);
 
+/// A query through the forest: query_features, then forest_rank.
 engine::core::Result<QueryResult> index_query(const MotionIndex& index, std::span<const BodyFrame> frames, double start_s,
                                               const QueryOptions& options);
+
+/// The same with another ranking of the window's features and frames (the retrieval backends of
+/// retriever.hpp): times it and fills the window's start and length.
+using WindowRanking = std::function<QueryResult(const QueryFeatures& q, std::span<const BodyFrame> window)>;
+engine::core::Result<QueryResult> index_query_ranked(const MotionIndex& index, std::span<const BodyFrame> frames,
+                                                     double start_s, const QueryOptions& options,
+                                                     const WindowRanking& rank);
+
+/// The forest's ranking of ready features: with time confidence (and options.rerank_time_weighted)
+/// its candidates re-ranked with the database weighted the same way (rerank.hpp), else index_rank.
+QueryResult forest_rank(const MotionIndex& index, const QueryFeatures& q, const QueryOptions& options);
 
 /// Ranking from ready features (the forest part of a query). Reuses per-thread scratch buffers, so
 /// a warm query allocates only the returned ranking; safe to call from several threads at once.
