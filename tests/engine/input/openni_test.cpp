@@ -13,10 +13,12 @@
 using namespace engine;
 
 namespace {
-void pump(input::OpenNiSource& s, double seconds) {
+// Polls until `frames` depth frames arrived. The deadline is only a guard against a hang: a loaded
+// machine may deliver the device's 30 frames a second late, and the test must still pass there.
+void pump_until(input::OpenNiSource& s, std::size_t frames) {
   std::vector<anim::BodyFrame> out;
-  auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < end) {
+  auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (s.depth_frames() < frames && std::chrono::steady_clock::now() < end) {
     if (!s.poll(0.0, out)) return;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
@@ -31,7 +33,7 @@ TEST(OpenNi, EnumeratesOpensAndStreamsTheSyntheticDevice) {
   ASSERT_TRUE(found) << "the synthetic driver did not load (LD_LIBRARY_PATH must point at the private OpenNI2 folder)";
   auto src = input::OpenNiSource::open("");  // any device
   ASSERT_TRUE(src) << src.error().message;
-  pump(**src, 0.6);
+  pump_until(**src, 8);
   EXPECT_GE((*src)->depth_frames(), 8u);
   EXPECT_EQ((*src)->depth_width(), 320);
   EXPECT_EQ((*src)->depth_height(), 240);
@@ -60,7 +62,8 @@ TEST(OpenNi, RealOniRecordingPlaysEveryDepthFrame) {
   auto src = input::OpenNiSource::open(oni.string());
   ASSERT_TRUE(src) << src.error().message;
   std::vector<anim::BodyFrame> out;
-  for (int k = 0; k < 400 && !(*src)->finished(); ++k) {
+  auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);  // a hang guard, not a timing
+  while (!(*src)->finished() && std::chrono::steady_clock::now() < end) {
     ASSERT_TRUE((*src)->poll(0.0, out));
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
@@ -75,7 +78,8 @@ TEST(OpenNiUnplug, DisconnectIsReportedAndPollFails) {
   ASSERT_TRUE(src) << src.error().message;
   std::vector<anim::BodyFrame> out;
   bool failed = false;
-  for (int k = 0; k < 300 && !failed; ++k) {
+  auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);  // a hang guard, not a timing
+  while (!failed && std::chrono::steady_clock::now() < end) {
     failed = !(*src)->poll(0.0, out);
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
