@@ -1,51 +1,164 @@
 #include <engine/core/fs.hpp>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
-#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <unistd.h>
+#include <mutex>
+#include <vector>
 
 namespace engine::core {
 
-Result<std::string> read_file(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return fail(ErrorCode::not_found, "{}: no such file", path.string());
-  if (std::filesystem::is_directory(path, ec)) return fail(ErrorCode::io_error, "{}: is a directory", path.string());
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail(ErrorCode::io_error, "{}: cannot open: {}", path.string(), std::strerror(errno));
+namespace {
+
+// What a stat says a path is, for messages: "a directory", "a FIFO", ...
+const char* kind_of(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+Status check_stat(const std::filesystem::path& path, const struct stat& st, std::uint64_t max_bytes) {
+  if (!S_ISREG(st.st_mode))
+    return fail(ErrorCode::io_error, "{}: is {}, not a regular file", path.string(), kind_of(st.st_mode));
+  if (std::uint64_t(st.st_size) > max_bytes)
+    return fail(ErrorCode::io_error, "{}: is {} bytes, over the {}-byte limit", path.string(), std::uint64_t(st.st_size), max_bytes);
+  return {};
+}
+
+Status stat_error(const std::filesystem::path& path, int err) {
+  if (err == ENOENT || err == ENOTDIR) return fail(ErrorCode::not_found, "{}: no such file", path.string());
+  return fail(ErrorCode::io_error, "{}: cannot open: {}", path.string(), std::strerror(err));
+}
+
+// Closes a descriptor on every path out of a function.
+struct Fd {
+  int fd = -1;
+  ~Fd() {
+    if (fd >= 0) ::close(fd);
+  }
+};
+
+// The process's umask without changing it (umask(2) can only be read by setting it, which would
+// race with other threads creating files): Linux reports it in /proc/self/status.
+mode_t current_umask() {
+  static mode_t mask = [] {
+    std::ifstream in("/proc/self/status");
+    std::string line;
+    while (std::getline(in, line))
+      if (line.rfind("Umask:", 0) == 0) return mode_t(std::strtoul(line.c_str() + 6, nullptr, 8) & 0777);
+    return mode_t(022);
+  }();
+  return mask;
+}
+
+bool write_all(int fd, std::string_view bytes) {
+  while (!bytes.empty()) {
+    ssize_t n = ::write(fd, bytes.data(), bytes.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    bytes.remove_prefix(std::size_t(n));
+  }
+  return true;
+}
+
+}  // namespace
+
+Status check_regular_file(const std::filesystem::path& path, std::uint64_t max_bytes) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return stat_error(path, errno);
+  return check_stat(path, st, max_bytes);
+}
+
+Result<std::string> read_file(const std::filesystem::path& path, std::uint64_t max_bytes) {
+  // stat first, so a device is refused before it is opened (opening some has side effects), and
+  // fstat after, on what was actually opened; O_NONBLOCK so that a FIFO never blocks the open
+  if (auto st = check_regular_file(path, max_bytes); !st) return unexpected(st.error());
+  Fd f{::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK)};
+  if (f.fd < 0) return unexpected(stat_error(path, errno).error());
+  struct stat st {};
+  if (::fstat(f.fd, &st) != 0) return fail(ErrorCode::io_error, "{}: cannot stat: {}", path.string(), std::strerror(errno));
+  if (auto s = check_stat(path, st, max_bytes); !s) return unexpected(s.error());
   // one pass into a buffer sized from the file (a stringstream grows by doubling and then copies
   // the whole text once more: most of a cold `mosearch query` on a 13 MB index)
   std::string out;
-  if (auto size = std::filesystem::file_size(path, ec); !ec) out.reserve(std::size_t(size));
-  char chunk[1 << 16];
-  while (in.read(chunk, sizeof(chunk)) || in.gcount() > 0) out.append(chunk, std::size_t(in.gcount()));
-  if (in.bad()) return fail(ErrorCode::io_error, "{}: read failed", path.string());
+  out.resize(std::size_t(st.st_size));
+  std::size_t have = 0;
+  for (;;) {
+    if (have == out.size()) {
+      if (out.size() >= max_bytes) {  // the file grew while being read: refuse rather than read on
+        char probe;
+        ssize_t n = ::read(f.fd, &probe, 1);
+        if (n == 0) break;
+        return fail(ErrorCode::io_error, "{}: grew past the {}-byte limit while being read", path.string(), max_bytes);
+      }
+      out.resize(std::size_t(std::min<std::uint64_t>(max_bytes, std::max<std::uint64_t>(out.size() * 2, 1 << 16))));
+    }
+    ssize_t n = ::read(f.fd, out.data() + have, out.size() - have);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return fail(ErrorCode::io_error, "{}: read failed: {}", path.string(), std::strerror(errno));
+    if (n == 0) break;
+    have += std::size_t(n);
+  }
+  out.resize(have);
   return out;
 }
 
 Status write_file_atomic(const std::filesystem::path& path, std::string_view bytes) {
-  auto tmp = path;
-  tmp += ".tmp." + std::to_string(::getpid());
-  {
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) return fail(ErrorCode::io_error, "{}: cannot create: {}", tmp.string(), std::strerror(errno));
-    bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-    ok = (std::fflush(f) == 0) && ok;
-    ok = (::fsync(::fileno(f)) == 0 || errno == EINVAL) && ok;
-    ok = (std::fclose(f) == 0) && ok;
-    if (!ok) {
-      std::remove(tmp.c_str());
-      return fail(ErrorCode::io_error, "{}: write failed: {}", path.string(), std::strerror(errno));
-    }
+  const std::string name = path.filename().string();
+  if (name.empty() || name == "." || name == "..")
+    return fail(ErrorCode::invalid_argument, "{}: names a folder, not a file to write", path.string());
+  mode_t mode = 0666 & ~current_umask();
+  struct stat target {};
+  if (::stat(path.c_str(), &target) == 0) {
+    if (!S_ISREG(target.st_mode))
+      return fail(ErrorCode::io_error, "{}: is {}; refusing to replace it with a file", path.string(), kind_of(target.st_mode));
+    mode = target.st_mode & 07777;
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    return fail(ErrorCode::io_error, "{}: rename failed: {}", path.string(), ec.message());
-  }
+  const std::filesystem::path dir = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
+  // ".NAME.XXXXXX" beside the target (a rename stays in one file system); the name is cut so the
+  // temp name fits NAME_MAX whatever the target's length
+  std::string temp_name(1, '.');
+  temp_name.append(name, 0, 200).append(".XXXXXX");
+  std::string tmpl = (dir / temp_name).string();
+  std::vector<char> tmp(tmpl.begin(), tmpl.end());
+  tmp.push_back('\0');
+  Fd f{::mkostemp(tmp.data(), O_CLOEXEC)};  // O_CREAT | O_EXCL: a new file, never through a link
+  if (f.fd < 0) return fail(ErrorCode::io_error, "{}: cannot create a temp file in {}: {}", path.string(), dir.string(), std::strerror(errno));
+  auto abandon = [&](std::string_view what, int err) -> Status {
+    if (f.fd >= 0) ::close(f.fd), f.fd = -1;
+    ::unlink(tmp.data());
+    return fail(ErrorCode::io_error, "{}: {}: {}; the old file is unchanged", path.string(), what, std::strerror(err));
+  };
+  if (::fchmod(f.fd, mode) != 0) return abandon("cannot set permissions", errno);
+  if (!write_all(f.fd, bytes)) return abandon("write failed", errno ? errno : EIO);
+  if (::fsync(f.fd) != 0 && errno != EINVAL && errno != EROFS) return abandon("write failed", errno);
+  const int fd = f.fd;
+  f.fd = -1;
+  if (::close(fd) != 0) return abandon("write failed", errno);
+  if (::rename(tmp.data(), path.c_str()) != 0) return abandon("cannot rename the temp file over it", errno);
+  return {};
+}
+
+bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
+  struct stat sa {}, sb {};
+  if (::stat(a.c_str(), &sa) != 0 || ::stat(b.c_str(), &sb) != 0) return false;
+  return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+Status refuse_output_over_input(const std::filesystem::path& out, std::span<const std::filesystem::path> inputs,
+                                std::string_view option) {
+  for (const auto& in : inputs)
+    if (same_file(out, in))
+      return fail(ErrorCode::invalid_argument, "{} {} is the same file as the input {}: refusing to overwrite an input", option,
+                  out.string(), in.string());
   return {};
 }
 

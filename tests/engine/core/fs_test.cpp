@@ -4,6 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
+
 using namespace engine::core;
 
 TEST(Fs, AtomicWriteThenRead) {
@@ -31,4 +38,105 @@ TEST(Fs, WriteIntoMissingFolderFails) {
   auto s = write_file_atomic("/nonexistent/dir/out.bin", "x");
   ASSERT_FALSE(s);
   EXPECT_EQ(s.error().code, ErrorCode::io_error);
+}
+
+namespace {
+std::size_t entries(const std::filesystem::path& dir) {
+  std::size_t n = 0;
+  for ([[maybe_unused]] auto& e : std::filesystem::directory_iterator(dir)) ++n;
+  return n;
+}
+}  // namespace
+
+TEST(Fs, ReadRefusesWhatIsNotARegularFile) {
+  auto dir = engine::test::temp_dir();
+  std::filesystem::create_directory(dir / "model.glb");  // a folder with a model's extension
+  auto r = read_file(dir / "model.glb");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("model.glb: is a directory"), std::string::npos) << r.error().message;
+  ASSERT_EQ(::mkfifo((dir / "pipe.bvh").c_str(), 0600), 0);  // would block a plain open forever
+  r = read_file(dir / "pipe.bvh");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("pipe.bvh: is a FIFO"), std::string::npos) << r.error().message;
+  std::filesystem::create_symlink("/dev/zero", dir / "zero.csv");  // would never end
+  r = read_file(dir / "zero.csv");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("zero.csv: is a character device"), std::string::npos) << r.error().message;
+  EXPECT_FALSE(check_regular_file(dir / "zero.csv"));
+}
+
+TEST(Fs, ReadRefusesAFileOverTheLimitBeforeReading) {
+  auto dir = engine::test::temp_dir();
+  ASSERT_TRUE(write_file_atomic(dir / "big.bin", std::string(5000, 'x')));
+  auto r = read_file(dir / "big.bin", 4096);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("5000 bytes, over the 4096-byte limit"), std::string::npos) << r.error().message;
+  auto ok = read_file(dir / "big.bin", 5000);
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(ok->size(), 5000u);
+}
+
+TEST(Fs, AtomicWriteKeepsPermissionsAndReplacesALinkNotItsTarget) {
+  auto dir = engine::test::temp_dir();
+  ASSERT_TRUE(write_file_atomic(dir / "kept.txt", "old"));
+  std::filesystem::permissions(dir / "kept.txt", std::filesystem::perms(0640));
+  ASSERT_TRUE(write_file_atomic(dir / "kept.txt", "new"));
+  EXPECT_EQ(std::filesystem::status(dir / "kept.txt").permissions(), std::filesystem::perms(0640));
+  // the output name is a link to another file: the link is replaced, the other file is untouched
+  ASSERT_TRUE(write_file_atomic(dir / "victim.txt", "precious"));
+  std::filesystem::create_symlink(dir / "victim.txt", dir / "out.txt");
+  ASSERT_TRUE(write_file_atomic(dir / "out.txt", "result"));
+  EXPECT_EQ(*read_file(dir / "victim.txt"), "precious");
+  EXPECT_EQ(*read_file(dir / "out.txt"), "result");
+  EXPECT_FALSE(std::filesystem::is_symlink(dir / "out.txt"));
+  // a folder or a device is never replaced
+  std::filesystem::create_directory(dir / "folder");
+  auto s = write_file_atomic(dir / "folder", "x");
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().message.find("is a directory"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::is_directory(dir / "folder"));
+  EXPECT_EQ(entries(dir), 4u);  // kept, victim, out, folder: no temp file
+}
+
+TEST(Fs, AFailedWriteLeavesTheOldFileAndNoTempFile) {
+  auto dir = engine::test::temp_dir();
+  ASSERT_TRUE(write_file_atomic(dir / "index.bin", "the good index"));
+  // a full disk, in a child process: a file size limit makes the write fail part way (EFBIG)
+  pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::signal(SIGXFSZ, SIG_IGN);
+    struct rlimit lim {1024, 1024};
+    ::setrlimit(RLIMIT_FSIZE, &lim);
+    auto st = write_file_atomic(dir / "index.bin", std::string(1 << 20, 'y'));
+    std::_Exit(!st && st.error().message.find("index.bin: write failed") != std::string::npos &&
+                       st.error().message.find("old file is unchanged") != std::string::npos
+                   ? 0
+                   : 3);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "the write did not fail with the expected message";
+  EXPECT_EQ(*read_file(dir / "index.bin"), "the good index");
+  EXPECT_EQ(entries(dir), 1u);
+}
+
+TEST(Fs, SameFileThroughHardAndSymbolicLinks) {
+  auto dir = engine::test::temp_dir();
+  ASSERT_TRUE(write_file_atomic(dir / "a.bvh", "x"));
+  std::filesystem::create_hard_link(dir / "a.bvh", dir / "hard.bvh");
+  std::filesystem::create_symlink(dir / "a.bvh", dir / "soft.bvh");
+  ASSERT_TRUE(write_file_atomic(dir / "b.bvh", "x"));
+  EXPECT_TRUE(same_file(dir / "a.bvh", dir / "hard.bvh"));
+  EXPECT_TRUE(same_file(dir / "soft.bvh", dir / "a.bvh"));
+  EXPECT_TRUE(same_file(dir / "." / "a.bvh", dir / "a.bvh"));
+  EXPECT_FALSE(same_file(dir / "a.bvh", dir / "b.bvh"));
+  EXPECT_FALSE(same_file(dir / "a.bvh", dir / "missing.bvh"));
+  const std::filesystem::path inputs[] = {dir / "b.bvh", dir / "hard.bvh"};
+  auto s = refuse_output_over_input(dir / "soft.bvh", inputs, "--out");
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().message.find("--out"), std::string::npos);
+  EXPECT_NE(s.error().message.find("hard.bvh"), std::string::npos);
+  EXPECT_TRUE(refuse_output_over_input(dir / "new.bvh", inputs));
 }

@@ -1,9 +1,15 @@
 #pragma once
-// File helpers shared by every reader and writer: whole-file reads with a clear error, and
-// atomic writes (temp file in the same folder, then rename) so a crash never leaves half a file.
+// File helpers shared by every reader and writer.
+//
+// Reads refuse what is not a regular file (a folder with a model's extension, a FIFO that would
+// block forever, a link to /dev/zero that would never end) and files over a size limit, before
+// reading a byte. Writes are atomic: a uniquely named temp file in the target folder, opened
+// exclusively (never through an existing name or link), every write and the close checked, then
+// renamed over the target; a failed write leaves the old file as it was and no temp file behind.
 
 #include <engine/core/result.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <span>
 #include <string>
@@ -11,10 +17,28 @@
 
 namespace engine::core {
 
-Result<std::string> read_file(const std::filesystem::path& path);
+/// The largest file read_file accepts by default (motion libraries, indexes and models are far smaller).
+inline constexpr std::uint64_t kMaxReadBytes = std::uint64_t(1) << 30;
 
-/// Writes bytes to `path` through `path.tmp.<pid>` and a rename.
+/// The whole file, or an error naming it: missing, not a regular file, larger than `max_bytes`,
+/// unreadable.
+Result<std::string> read_file(const std::filesystem::path& path, std::uint64_t max_bytes = kMaxReadBytes);
+
+/// Checks, without reading, that `path` names a regular file (following links) of at most
+/// `max_bytes`, for code that hands a path to a library that opens it itself.
+Status check_regular_file(const std::filesystem::path& path, std::uint64_t max_bytes = kMaxReadBytes);
+
+/// Writes bytes to `path` through `.NAME.XXXXXX` in the same folder and a rename. An existing
+/// target keeps its permission bits; a new one gets 0666 less the umask.
 Status write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
+
+/// True when both paths exist and are the same file (same device and inode, through links).
+bool same_file(const std::filesystem::path& a, const std::filesystem::path& b);
+
+/// An error when the output `out` is the same file as one of `inputs` (writing it would destroy
+/// the input); `option` names the output in the message (e.g. "--out").
+Status refuse_output_over_input(const std::filesystem::path& out, std::span<const std::filesystem::path> inputs,
+                                std::string_view option = "output");
 
 /// The real-data folder: $ENGINE_DATA_DIR when set (empty if it does not exist), else `fallback`
 /// (../shared/data relative to the working directory by default). Empty when none exists.
