@@ -111,39 +111,51 @@ Result<std::string> read_file(const std::filesystem::path& path, std::uint64_t m
   return out;
 }
 
-Status write_file_atomic(const std::filesystem::path& path, std::string_view bytes) {
-  const std::string name = path.filename().string();
+Result<TempFile> temp_file_beside(const std::filesystem::path& target) {
+  const std::string name = target.filename().string();
   if (name.empty() || name == "." || name == "..")
-    return fail(ErrorCode::invalid_argument, "{}: names a folder, not a file to write", path.string());
+    return fail(ErrorCode::invalid_argument, "{}: names a folder, not a file to write", target.string());
   mode_t mode = 0666 & ~current_umask();
-  struct stat target {};
-  if (::stat(path.c_str(), &target) == 0) {
-    if (!S_ISREG(target.st_mode))
-      return fail(ErrorCode::io_error, "{}: is {}; refusing to replace it with a file", path.string(), kind_of(target.st_mode));
-    mode = target.st_mode & 07777;
+  struct stat st {};
+  if (::stat(target.c_str(), &st) == 0) {
+    if (!S_ISREG(st.st_mode))
+      return fail(ErrorCode::io_error, "{}: is {}; refusing to replace it with a file", target.string(), kind_of(st.st_mode));
+    mode = st.st_mode & 07777;
   }
-  const std::filesystem::path dir = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
-  // ".NAME.XXXXXX" beside the target (a rename stays in one file system); the name is cut so the
-  // temp name fits NAME_MAX whatever the target's length
+  const std::filesystem::path dir = target.parent_path().empty() ? std::filesystem::path(".") : target.parent_path();
+  // beside the target, so the rename stays in one file system; the name is cut to fit NAME_MAX
   std::string temp_name(1, '.');
   temp_name.append(name, 0, 200).append(".XXXXXX");
   std::string tmpl = (dir / temp_name).string();
-  std::vector<char> tmp(tmpl.begin(), tmpl.end());
-  tmp.push_back('\0');
-  Fd f{::mkostemp(tmp.data(), O_CLOEXEC)};  // O_CREAT | O_EXCL: a new file, never through a link
-  if (f.fd < 0) return fail(ErrorCode::io_error, "{}: cannot create a temp file in {}: {}", path.string(), dir.string(), std::strerror(errno));
+  std::vector<char> buf(tmpl.begin(), tmpl.end());
+  buf.push_back('\0');
+  int fd = ::mkostemp(buf.data(), O_CLOEXEC);  // O_CREAT | O_EXCL: a new file, never through a link
+  if (fd < 0)
+    return fail(ErrorCode::io_error, "{}: cannot create a temp file in {}: {}", target.string(), dir.string(), std::strerror(errno));
+  if (::fchmod(fd, mode) != 0) {
+    int err = errno;
+    ::close(fd);
+    ::unlink(buf.data());
+    return fail(ErrorCode::io_error, "{}: cannot set permissions: {}", target.string(), std::strerror(err));
+  }
+  return TempFile{buf.data(), fd};
+}
+
+Status write_file_atomic(const std::filesystem::path& path, std::string_view bytes) {
+  auto tmp = temp_file_beside(path);
+  if (!tmp) return unexpected(tmp.error());
+  Fd f{tmp->fd};
   auto abandon = [&](std::string_view what, int err) -> Status {
     if (f.fd >= 0) ::close(f.fd), f.fd = -1;
-    ::unlink(tmp.data());
+    ::unlink(tmp->path.c_str());
     return fail(ErrorCode::io_error, "{}: {}: {}; the old file is unchanged", path.string(), what, std::strerror(err));
   };
-  if (::fchmod(f.fd, mode) != 0) return abandon("cannot set permissions", errno);
   if (!write_all(f.fd, bytes)) return abandon("write failed", errno ? errno : EIO);
   if (::fsync(f.fd) != 0 && errno != EINVAL && errno != EROFS) return abandon("write failed", errno);
   const int fd = f.fd;
   f.fd = -1;
   if (::close(fd) != 0) return abandon("write failed", errno);
-  if (::rename(tmp.data(), path.c_str()) != 0) return abandon("cannot rename the temp file over it", errno);
+  if (::rename(tmp->path.c_str(), path.c_str()) != 0) return abandon("cannot rename the temp file over it", errno);
   return {};
 }
 

@@ -32,6 +32,15 @@ Status check_regular_file(const std::filesystem::path& path, std::uint64_t max_b
 /// target keeps its permission bits; a new one gets 0666 less the umask.
 Status write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
 
+/// A new, empty, uniquely named file beside `target` (".NAME.XXXXXX", created exclusively, never
+/// through a link), with the permissions write_file_atomic gives `target`. The caller closes `fd`
+/// and renames or removes the file.
+struct TempFile {
+  std::filesystem::path path;
+  int fd = -1;
+};
+Result<TempFile> temp_file_beside(const std::filesystem::path& target);
+
 /// True when both paths exist and are the same file (same device and inode, through links).
 bool same_file(const std::filesystem::path& a, const std::filesystem::path& b);
 

@@ -1,0 +1,50 @@
+#pragma once
+// External programs (ffmpeg) started from an argument vector with posix_spawn, never through a
+// shell: no text a user gives (an output folder, a file name) is ever parsed as a command.
+
+#include <engine/core/result.hpp>
+
+#include <sys/types.h>
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace engine::core {
+
+/// The executable `name` on $PATH (as execvp would find it), or an empty path.
+std::filesystem::path find_program(std::string_view name);
+
+/// A running child. Its standard input is a pipe fed by write() (or /dev/null), its output and
+/// errors go where this process's go. The destructor closes the pipe and waits.
+class ChildProcess {
+ public:
+  /// Starts `program` with `args` (args[0] is the program's own name as it sees it).
+  static Result<ChildProcess> spawn(const std::filesystem::path& program, const std::vector<std::string>& args,
+                                    bool pipe_stdin);
+
+  ChildProcess(ChildProcess&& other) noexcept;
+  ChildProcess& operator=(ChildProcess&& other) noexcept;
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+  ~ChildProcess();
+
+  /// Writes all bytes to the child's input. An error (not a SIGPIPE) when the child has gone.
+  Status write(const void* data, std::size_t size);
+  /// Closes the input, waits for the child; its exit code, or an error when a signal killed it.
+  Result<int> finish();
+
+  pid_t pid() const { return pid_; }
+
+ private:
+  ChildProcess(pid_t pid, int input) : pid_(pid), input_(input) {}
+  pid_t pid_ = -1;
+  int input_ = -1;
+  std::string name_;
+};
+
+/// Runs a program to its end with no input; its exit code.
+Result<int> run_program(const std::filesystem::path& program, const std::vector<std::string>& args);
+
+}  // namespace engine::core
