@@ -97,6 +97,18 @@ engine_add_test(NAME test_mosearch_query
   TIMEOUT 120)
 target_compile_definitions(test_mosearch_query PRIVATE ENGINE_MOSEARCH="$<TARGET_FILE:mosearch>")
 add_dependencies(test_mosearch_query mosearch)
+# the tools under careless and hostile input (bad numbers, outputs over inputs, special files)
+engine_add_test(NAME test_tools_hostile
+  SOURCES tools/hostile_input_test.cpp
+  DEPS engine::assets nlohmann_json::nlohmann_json
+  TIMEOUT 300)
+target_compile_definitions(test_tools_hostile PRIVATE ENGINE_MOSEARCH="$<TARGET_FILE:mosearch>")
+add_dependencies(test_tools_hostile mosearch)
+if(ENGINE_BUILD_SAMPLES)
+  target_compile_definitions(test_tools_hostile PRIVATE ENGINE_VIEWER="$<TARGET_FILE:viewer>"
+    ENGINE_KINECT_RETRIEVAL="$<TARGET_FILE:kinect_retrieval>" ENGINE_ENGINE_TOUR="$<TARGET_FILE:engine_tour>")
+  add_dependencies(test_tools_hostile viewer kinect_retrieval engine_tour)
+endif()
 add_test(NAME Mosearch.QueryForeignIndexFails COMMAND mosearch query --index ${PROJECT_SOURCE_DIR}/README.md
   ${PROJECT_SOURCE_DIR}/assets/motion/streams/p5_kick.csv)
 set_tests_properties(Mosearch.QueryForeignIndexFails PROPERTIES WILL_FAIL TRUE)

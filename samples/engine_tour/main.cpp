@@ -3,10 +3,12 @@
 // clock. Later samples (viewer, kinect_retrieval) grow from this shape.
 
 #include <engine/core/log.hpp>
+#include <engine/core/main_guard.hpp>
 #include <engine/core/time.hpp>
 #include <engine/ecs/registry.hpp>
 #include <engine/ecs/schedule.hpp>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -44,10 +46,21 @@ void report_departures(engine::ecs::Registry& reg, const engine::core::FrameTime
     reg.destroy(ev.who);
   });
 }
-}  // namespace
+bool parse_frames(const char* text, int& frames) {
+  char* end = nullptr;
+  errno = 0;
+  long v = std::strtol(text, &end, 10);
+  if (end == text || *end != '\0' || errno == ERANGE || v < 0 || v > 1000000) return false;
+  frames = int(v);
+  return true;
+}
 
-int main(int argc, char** argv) {
-  int frames = argc > 1 ? std::atoi(argv[1]) : 300;
+int run(int argc, char** argv) {
+  int frames = 300;
+  if (argc > 2 || (argc == 2 && !parse_frames(argv[1], frames))) {
+    std::fprintf(stderr, "usage: engine_tour [FRAMES]   (FRAMES: a whole number from 0 to 1000000, default 300)\n");
+    return 2;
+  }
   engine::ecs::Registry world;
   engine::ecs::Schedule schedule;
   if (auto s = schedule.add_system("animation", "motion", update_motion); !s) return 1;
@@ -67,4 +80,10 @@ int main(int argc, char** argv) {
   for (const auto& s : schedule.order()) std::printf("%s ", s.c_str());
   std::printf("\n");
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return engine::core::guarded_main("engine_tour", [&] { return run(argc, argv); });
 }

@@ -15,12 +15,15 @@
 #include <engine/assets/body_stream_io.hpp>
 #include <engine/assets/gltf_model.hpp>
 #include <engine/assets/motion_import.hpp>
+#include <engine/core/cli_checks.hpp>
 #include <engine/core/fs.hpp>
 #include <engine/core/log.hpp>
+#include <engine/core/main_guard.hpp>
 #include <engine/core/time.hpp>
 #include <engine/ecs/registry.hpp>
 #include <engine/ecs/schedule.hpp>
 #include <engine/render/renderer.hpp>
+#include <engine/render/video.hpp>
 #include <engine/input/openni_source.hpp>
 #include <motion_search/module.hpp>
 
@@ -156,9 +159,7 @@ render::ModelPose character_matrices(const Character& c) {
   return render::model_pose_matrices(c.model, nodes);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   CLI::App app{"kinect_retrieval: perform a motion, retrieve the mocap clip, watch the character play it"};
   std::string index_path, character_path = (core::assets_dir() / "characters" / "humanoid.glb").string();
   std::string out_dir = "kinect_retrieval_out", simulate, openni_uri;
@@ -174,13 +175,14 @@ int main(int argc, char** argv) {
   app.add_option("--character", character_path, "glTF character");
   app.add_flag("--headless", headless, "render offscreen: PNG frames, mp4, contact sheet, results.json");
   app.add_option("--out", out_dir, "output folder");
-  app.add_option("--width", width);
-  app.add_option("--height", height);
-  app.add_option("--frames", max_frames, "stop after this many frames (0: when the inputs end / the window closes)");
+  app.add_option("--width", width, "image width")->check(core::whole_in(64, 8192));
+  app.add_option("--height", height, "image height")->check(core::whole_in(64, 8192));
+  app.add_option("--frames", max_frames, "stop after this many frames (0: when the inputs end / the window closes)")
+      ->check(core::whole_in(0, 100000000));
   app.add_flag("--validation", validation, "Vulkan validation layer");
-  app.add_option("--png-every", png_every, "headless: write every Nth frame as PNG (the mp4 gets every frame)");
+  app.add_option("--png-every", png_every, "headless: write every Nth frame as PNG (the mp4 gets every frame)")
+      ->check(core::whole_in(1, 100000000));
   CLI11_PARSE(app, argc, argv);
-  png_every = std::max(1, png_every);
   use_openni = openni_opt->count() > 0;
   auto die = [](const std::string& msg) {
     std::fprintf(stderr, "kinect_retrieval: error: %s\n", msg.c_str());
@@ -188,6 +190,8 @@ int main(int argc, char** argv) {
   };
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
+  if (ec || !std::filesystem::is_directory(out_dir))
+    return die(fmt::format("--out {}: cannot make the folder: {}", out_dir, ec ? ec.message() : "a file has that name"));
 
   // the index
   std::shared_ptr<const ms::MotionIndex> index;
@@ -219,9 +223,12 @@ int main(int argc, char** argv) {
     if (!m) return die(simulate + ": " + m.error().message);
     inputs.emplace_back(simulate, anim::kinect_simulate(clips->front(), *m, {}));
   }
-  if (streams.empty() && simulate.empty())
-    for (auto& e : std::filesystem::directory_iterator(core::assets_dir() / "motion" / "streams"))
-      if (e.path().extension() == ".csv" && e.path().filename() != "labels.csv") streams.push_back(e.path().string());
+  if (streams.empty() && simulate.empty()) {
+    const auto dir = core::assets_dir() / "motion" / "streams";
+    for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+      if (it->path().extension() == ".csv" && it->path().filename() != "labels.csv") streams.push_back(it->path().string());
+    if (ec) return die(fmt::format("{}: cannot list the default streams: {}", dir.string(), ec.message()));
+  }
   std::sort(streams.begin(), streams.end());
   for (const auto& s : streams) {
     auto st = assets::body_stream_load(s);
@@ -396,11 +403,11 @@ int main(int argc, char** argv) {
               character_path.c_str(), headless ? "headless" : "windowed", r.device_name().c_str());
 
   // every frame goes to ffmpeg through a pipe (raw RGBA), when ffmpeg is there
-  std::FILE* video = nullptr;
-  if (headless && std::system("command -v ffmpeg > /dev/null 2>&1") == 0 && width % 2 == 0 && height % 2 == 0) {
-    std::string cmd = fmt::format("ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgba -s {}x{} -r 30 -i - -c:v libx264 "
-                                  "-preset veryfast -pix_fmt yuv420p -crf 22 '{}/kinect_retrieval.mp4'", width, height, out_dir);
-    video = ::popen(cmd.c_str(), "w");
+  std::optional<render::VideoWriter> video;
+  if (headless && render::video_available() && width % 2 == 0 && height % 2 == 0) {
+    auto v = render::VideoWriter::open(std::filesystem::path(out_dir) / "kinect_retrieval.mp4", width, height, 30.0);
+    if (v) video.emplace(std::move(*v));
+    else std::fprintf(stderr, "kinect_retrieval: warning: no video: %s\n", v.error().message.c_str());
   }
   start_input(0.0);
   auto clock = core::FrameClock::fixed_step(1.0 / 30.0);
@@ -493,7 +500,11 @@ int main(int argc, char** argv) {
         auto img = r.read_pixels();
         if (!img) return die(img.error().message);
         loop_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-        if (video) std::fwrite(img->pixels.data(), 1, img->pixels.size(), video);
+        if (video)
+          if (auto s = video->add_frame(*img); !s) {
+            std::fprintf(stderr, "kinect_retrieval: warning: %s; the video is dropped\n", s.error().message.c_str());
+            video.reset();
+          }
         if (frame % png_every == 0)
           if (auto s = render::write_png(std::filesystem::path(out_dir) / fmt::format("frame_{:05d}.png", frame), *img); !s)
             return die(s.error().message);
@@ -515,7 +526,9 @@ int main(int argc, char** argv) {
       q["body_scale"] = rec.body_scale;
       j["queries"].push_back(q);
     }
-    if (auto s = core::write_file_atomic(std::filesystem::path(out_dir) / "results.json", j.dump(2)); !s) return die(s.error().message);
+    // names that are not UTF-8 (a file or joint name in another encoding) are replaced, not thrown on
+    const auto text = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace);
+    if (auto s = core::write_file_atomic(std::filesystem::path(out_dir) / "results.json", text); !s) return die(s.error().message);
     // contact sheet: a row per query, its top results at their offsets
     const std::uint32_t tw = 192, th = 144;
     std::size_t rows = std::min<std::size_t>(sheet_rows.size(), 12), cols = 5;
@@ -523,7 +536,8 @@ int main(int argc, char** argv) {
       platform::HeadlessSurface tile_surface(tw, th);
       auto tr = render::Renderer::create(tile_surface, rd);
       if (!tr) return die(tr.error().message);
-      auto th_handle = (*tr)->upload_model(ch.model).value();
+      auto th_handle = (*tr)->upload_model(ch.model);
+      if (!th_handle) return die(th_handle.error().message);
       render::RgbaImage sheet;
       sheet.width = std::uint32_t(cols) * tw;
       sheet.height = std::uint32_t(rows) * th;
@@ -542,17 +556,21 @@ int main(int argc, char** argv) {
           assets::model_bounds(ch.model, tp.node_globals, lo, hi);
           (void)(*tr)->begin_frame(render::Camera::frame_box(lo, hi, float(tw) / float(th)));
           (*tr)->draw_grid(1.5f, 0.5f, glm::vec3(0.5f * (lo.x + hi.x), 0.0f, 0.5f * (lo.z + hi.z)));
-          (*tr)->draw_model(th_handle, tp);
-          (void)(*tr)->end_frame();
-          auto img = (*tr)->read_pixels().value();
+          (*tr)->draw_model(*th_handle, tp);
+          if (auto s = (*tr)->end_frame(); !s) return die(s.error().message);
+          auto img = (*tr)->read_pixels();
+          if (!img) return die(img.error().message);
           for (std::uint32_t y = 0; y < th; ++y)
-            std::memcpy(&sheet.pixels[((ri * th + y) * sheet.width + ci * tw) * 4], &img.pixels[std::size_t(y) * tw * 4], tw * 4);
+            std::memcpy(&sheet.pixels[((ri * th + y) * sheet.width + ci * tw) * 4], &img->pixels[std::size_t(y) * tw * 4], tw * 4);
         }
       if (auto s = render::write_png(std::filesystem::path(out_dir) / "contact_sheet.png", sheet); !s) return die(s.error().message);
       std::printf("wrote %s/contact_sheet.png\n", out_dir.c_str());
     }
-    if (video && ::pclose(video) == 0) std::printf("wrote %s/kinect_retrieval.mp4\n", out_dir.c_str());
-    video = nullptr;
+    if (video) {
+      if (auto s = video->finish(); s) std::printf("wrote %s\n", video->path().c_str());
+      else std::fprintf(stderr, "kinect_retrieval: warning: %s\n", s.error().message.c_str());
+      video.reset();
+    }
   }
   std::sort(frame_ms.begin(), frame_ms.end());
   std::sort(loop_ms.begin(), loop_ms.end());
@@ -569,4 +587,10 @@ int main(int argc, char** argv) {
   if (headless) std::printf("wrote %s/results.json\n", out_dir.c_str());
   if (r.validation_messages() > 0) return die(fmt::format("{} Vulkan validation messages", r.validation_messages()));
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return engine::core::guarded_main("kinect_retrieval", [&] { return run(argc, argv); });
 }

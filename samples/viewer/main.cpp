@@ -1,13 +1,16 @@
 // viewer: plays a glTF file's animation through the engine's Vulkan renderer.
 //   viewer FILE.glb [--animation NAME] [--headless --frames N --out DIR] [--width W --height H]
-// Headless writes numbered PNGs (and an mp4 when ffmpeg is on PATH); windowed runs until closed.
+// Headless writes numbered PNGs (and viewer.mp4 when ffmpeg is on PATH); windowed runs until closed.
 // With no display the window cannot open: the viewer says so once and renders headless instead.
 
 #include <engine/assets/body_stream_io.hpp>
 #include <engine/assets/gltf_model.hpp>
+#include <engine/core/cli_checks.hpp>
 #include <engine/core/log.hpp>
+#include <engine/core/main_guard.hpp>
 #include <engine/core/time.hpp>
 #include <engine/render/renderer.hpp>
+#include <engine/render/video.hpp>
 
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
@@ -19,7 +22,9 @@
 
 using namespace engine;
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   CLI::App app{"viewer: play a glTF file's animation (Vulkan; headless or in a window)"};
   std::string file, animation, out_dir = "viewer_out";
   bool headless = false, validation = false;
@@ -29,11 +34,11 @@ int main(int argc, char** argv) {
   app.add_option("FILE", file, "glTF or GLB file")->required();
   app.add_option("--animation", animation, "animation name (default: the first)");
   app.add_flag("--headless", headless, "render offscreen and write PNGs");
-  app.add_option("--frames", frames, "frames to render headless");
+  app.add_option("--frames", frames, "frames to render headless")->check(core::whole_in(1, 1000000));
   app.add_option("--out", out_dir, "output folder for PNGs/mp4");
-  app.add_option("--width", width, "image width");
-  app.add_option("--height", height, "image height");
-  app.add_option("--fps", fps, "animation frames per second");
+  app.add_option("--width", width, "image width")->check(core::whole_in(16, 8192));
+  app.add_option("--height", height, "image height")->check(core::whole_in(16, 8192));
+  app.add_option("--fps", fps, "animation frames per second")->check(core::finite_in(1, 1000));
   app.add_flag("--validation", validation, "enable the Khronos validation layer");
   std::string stream_file;
   app.add_option("--stream", stream_file, "body stream CSV to draw as a skeleton beside the character");
@@ -92,7 +97,21 @@ int main(int argc, char** argv) {
   glm::vec3 lo, hi;
   assets::model_bounds(*model, first.node_globals, lo, hi);
   const float duration = anim >= 0 ? model->animations[std::size_t(anim)].duration_s : 0.0f;
-  if (headless) std::filesystem::create_directories(out_dir);
+  std::optional<render::VideoWriter> video;
+  if (headless) {
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec || !std::filesystem::is_directory(out_dir)) {
+      std::fprintf(stderr, "viewer: error: --out %s: cannot make the folder: %s\n", out_dir.c_str(),
+                   ec ? ec.message().c_str() : "a file has that name");
+      return 1;
+    }
+    if (render::video_available() && width % 2 == 0 && height % 2 == 0) {
+      auto v = render::VideoWriter::open(std::filesystem::path(out_dir) / "viewer.mp4", width, height, fps);
+      if (v) video.emplace(std::move(*v));
+      else std::fprintf(stderr, "viewer: warning: no video: %s\n", v.error().message.c_str());
+    }
+  }
   std::printf("viewer: %s on %s, %zu nodes, animation %s (%.2f s)\n", file.c_str(), r.device_name().c_str(), model->nodes.size(),
               anim >= 0 ? model->animations[std::size_t(anim)].name.c_str() : "none", duration);
   auto clock = core::FrameClock::fixed_step(1.0 / fps);
@@ -134,20 +153,27 @@ int main(int argc, char** argv) {
     }
     if (headless) {
       auto img = r.read_pixels();
-      if (!img) return 1;
+      if (!img) {
+        std::fprintf(stderr, "viewer: error: %s\n", img.error().message.c_str());
+        return 1;
+      }
       auto path = std::filesystem::path(out_dir) / fmt::format("frame_{:04d}.png", f);
       if (auto s = render::write_png(path, *img); !s) {
         std::fprintf(stderr, "viewer: error: %s\n", s.error().message.c_str());
         return 1;
       }
+      if (video)
+        if (auto s = video->add_frame(*img); !s) {
+          std::fprintf(stderr, "viewer: warning: %s; the video is dropped\n", s.error().message.c_str());
+          video.reset();
+        }
     }
   }
   if (headless) {
     std::printf("viewer: wrote %d frames to %s\n", frames, out_dir.c_str());
-    if (std::system("command -v ffmpeg > /dev/null 2>&1") == 0 && width % 2 == 0 && height % 2 == 0) {
-      std::string cmd = fmt::format("ffmpeg -loglevel error -y -framerate {} -i '{}/frame_%04d.png' -c:v libx264 -pix_fmt yuv420p -crf 20 '{}/viewer.mp4'",
-                                    fps, out_dir, out_dir);
-      if (std::system(cmd.c_str()) == 0) std::printf("viewer: wrote %s/viewer.mp4\n", out_dir.c_str());
+    if (video) {
+      if (auto s = video->finish(); s) std::printf("viewer: wrote %s\n", video->path().c_str());
+      else std::fprintf(stderr, "viewer: warning: %s\n", s.error().message.c_str());
     }
   }
   if (r.validation_messages() > 0) {
@@ -157,4 +183,10 @@ int main(int argc, char** argv) {
   std::printf("viewer: done, %llu frames, last frame recorded in %.3f ms\n", static_cast<unsigned long long>(r.stats().frames),
               r.stats().record_ms);
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return engine::core::guarded_main("viewer", [&] { return run(argc, argv); });
 }

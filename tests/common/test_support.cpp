@@ -1,5 +1,9 @@
 #include "test_support.hpp"
 
+#include <engine/core/process.hpp>
+
+#include <sys/wait.h>
+
 #include <cstdlib>
 #include <unistd.h>
 
@@ -18,6 +22,30 @@ std::filesystem::path temp_dir() {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+ToolRun run_tool(const std::filesystem::path& program, const std::vector<std::string>& args) {
+  static int serial = 0;
+  const auto base = std::filesystem::temp_directory_path() / ("engine_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(base);
+  const auto out = base / ("tool_" + std::to_string(serial) + ".out"), err = base / ("tool_" + std::to_string(serial) + ".err");
+  ++serial;
+  std::vector<std::string> argv{program.filename().string()};
+  argv.insert(argv.end(), args.begin(), args.end());
+  ToolRun r;
+  auto child = core::ChildProcess::spawn(program, argv, false, out, err);
+  if (!child) {
+    r.err = child.error().message;
+    return r;
+  }
+  auto code = child->finish();
+  if (code) r.rc = *code;
+  else r.signal = 1, r.err = code.error().message + "\n";
+  r.out = core::read_file(out).value_or("");
+  r.err += core::read_file(err).value_or("");
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
+  return r;
 }
 
 }  // namespace engine::test

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace engine::test {
 
@@ -18,6 +19,16 @@ std::filesystem::path source_dir();
 
 /// A fresh, empty temporary folder unique to the running test.
 std::filesystem::path temp_dir();
+
+/// What a tool run printed and how it ended.
+struct ToolRun {
+  int rc = -1;            ///< exit status; -1 when a signal ended it (a crash)
+  int signal = 0;         ///< the signal, when one did
+  std::string out, err;   ///< standard output and errors
+};
+
+/// Runs `program` with an argument vector (no shell), no input, output and errors captured.
+ToolRun run_tool(const std::filesystem::path& program, const std::vector<std::string>& args);
 
 }  // namespace engine::test
 

@@ -14,6 +14,7 @@
 #include <engine/assets/bvh.hpp>
 #include <engine/assets/kinect_datasets.hpp>
 #include <engine/core/fs.hpp>
+#include <engine/core/main_guard.hpp>
 
 #include <fmt/core.h>
 
@@ -109,9 +110,7 @@ void usage(std::FILE* to) {
                "  (utkinect_action3d, msr_action3d, msrc12_kinect_gestures; mocap reference cmu_bvh_mb)\n");
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   fs::path data, out;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
@@ -179,4 +178,10 @@ int main(int argc, char** argv) {
     std::printf("wrote %s (%zu streams)\n", path.string().c_str(), d.streams.size());
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return engine::core::guarded_main("fit_sensor_models", [&] { return run(argc, argv); });
 }

@@ -10,13 +10,15 @@
 #include <engine/anim/body_map.hpp>
 #include <engine/assets/bvh.hpp>
 #include <engine/core/fs.hpp>
+#include <engine/core/main_guard.hpp>
 
 #include <tiny_gltf.h>
 
-#include <cstdio>
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <sstream>
 
 using namespace engine;
 
@@ -109,9 +111,7 @@ int add_accessor(tinygltf::Model& g, const std::vector<T>& data, int component, 
   return int(g.accessors.size() - 1);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   if (argc != 3) {
     std::fprintf(stderr, "usage: make_character MOTION.bvh OUT.glb\n");
     return 2;
@@ -246,21 +246,28 @@ int main(int argc, char** argv) {
   idle.local_positions(0, 0) = clip->local_positions(0, 0);
   add_anim("idle", idle, 1);
 
-  // write through a temp file, then rename (atomic)
+  // GLB bytes in memory, then an atomic write (a full disk leaves the old file, never half a new one)
   std::filesystem::path out = argv[2];
-  auto tmp = out;
-  tmp += ".tmp";
-  tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToFile(&g, tmp.string(), true, true, false, true)) {
-    std::fprintf(stderr, "make_character: error: cannot write %s\n", tmp.c_str());
+  if (auto st = engine::core::refuse_output_over_input(out, std::vector<std::filesystem::path>{argv[1]}); !st) {
+    std::fprintf(stderr, "make_character: error: %s\n", st.error().message.c_str());
     return 1;
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, out, ec);
-  if (ec) {
-    std::fprintf(stderr, "make_character: error: %s: %s\n", out.c_str(), ec.message().c_str());
+  std::ostringstream glb;
+  tinygltf::TinyGLTF writer;
+  if (!writer.WriteGltfSceneToStream(&g, glb, false, true)) {
+    std::fprintf(stderr, "make_character: error: %s: cannot encode the GLB\n", out.c_str());
+    return 1;
+  }
+  if (auto st = engine::core::write_file_atomic(out, glb.str()); !st) {
+    std::fprintf(stderr, "make_character: error: %s\n", st.error().message.c_str());
     return 1;
   }
   std::printf("wrote %s: %zu joints, %zu vertices, %zu triangles, 2 animations\n", out.c_str(), n, mesh.pos.size(), mesh.idx.size() / 3);
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return engine::core::guarded_main("make_character", [&] { return run(argc, argv); });
 }

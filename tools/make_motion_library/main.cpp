@@ -14,6 +14,7 @@
 #include <engine/assets/body_stream_io.hpp>
 #include <engine/assets/bvh.hpp>
 #include <engine/core/fs.hpp>
+#include <engine/core/main_guard.hpp>
 
 #include <fmt/core.h>
 
@@ -339,9 +340,7 @@ Clip perform(const Performer& p, const Action& act, double fps) {
   return clip;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   if (argc != 2) {
     std::fprintf(stderr, "usage: make_motion_library OUT_DIR   (e.g. assets/motion)\n");
     return 2;
@@ -394,4 +393,10 @@ int main(int argc, char** argv) {
   }
   std::printf("wrote %d clips and streams under %s\n", written, out.c_str());
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return engine::core::guarded_main("make_motion_library", [&] { return run(argc, argv); });
 }

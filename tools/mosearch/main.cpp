@@ -15,8 +15,10 @@
 #include <engine/assets/body_stream_io.hpp>
 #include <engine/assets/kinect_datasets.hpp>
 #include <engine/assets/motion_import.hpp>
+#include <engine/core/cli_checks.hpp>
 #include <engine/core/fs.hpp>
 #include <engine/core/log.hpp>
+#include <engine/core/main_guard.hpp>
 #include <engine/core/time.hpp>
 #include <motion_search/eval.hpp>
 #include <motion_search/eval_real.hpp>
@@ -41,6 +43,21 @@ int fail(const Error& e) {
   return 1;
 }
 
+// JSON text; a name that is not UTF-8 (a joint or file name in another encoding) is replaced by
+// U+FFFD rather than making the output invalid or throwing
+std::string json_text(const nlohmann::json& j, int indent = -1) {
+  return j.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+// Refuses an output that is one of the inputs (same inode, through links): writing would destroy it.
+bool output_over_input(const std::string& out, std::vector<std::filesystem::path> inputs, int& status) {
+  if (auto st = engine::core::refuse_output_over_input(out, inputs, "--out"); !st) {
+    status = fail(st.error());
+    return true;
+  }
+  return false;
+}
+
 struct MotionArgs {
   std::string file;
   std::string format = "auto";
@@ -57,9 +74,10 @@ void add_motion_options(CLI::App* cmd, MotionArgs& a, bool with_format) {
     cmd->add_option("--format", a.format, "auto|bvh|gltf|deepmimic|utkinect|msr3d|msrc12")
         ->check(CLI::IsMember({"auto", "bvh", "gltf", "deepmimic", "utkinect", "msr3d", "msrc12"}));
   cmd->add_option("--map", a.map_file, "body map file (lines 'left_hand = MyWrist')");
-  cmd->add_option("--units", a.metres_per_unit, "BVH metres per file unit (default: detected)");
-  cmd->add_option("--fps", a.fps, "override the file's frame rate (BVH)");
-  cmd->add_option("--skip-frames", a.skip, "BVH leading frames to skip (-1: detect)");
+  cmd->add_option("--units", a.metres_per_unit, "BVH metres per file unit (default: detected)")
+      ->check(engine::core::finite_in(1e-6, 1e3));
+  cmd->add_option("--fps", a.fps, "override the file's frame rate (BVH)")->check(engine::core::finite_in(1, 1000));
+  cmd->add_option("--skip-frames", a.skip, "BVH leading frames to skip (-1: detect)")->check(engine::core::whole_in(-1, 1000000000));
   cmd->add_option("--character", a.character, "DeepMimic character file");
 }
 
@@ -106,7 +124,7 @@ int cmd_inspect(const MotionArgs& a, bool json) {
     out["clips"].push_back(c);
   }
   if (json) {
-    std::printf("%s\n", out.dump(2).c_str());
+    std::printf("%s\n", json_text(out, 2).c_str());
     return 0;
   }
   std::printf("%s\n", a.file.c_str());
@@ -133,7 +151,15 @@ int save(const std::string& out, const engine::anim::BodyStream& s) {
   return 0;
 }
 
+std::vector<std::filesystem::path> motion_inputs(const MotionArgs& a) {
+  std::vector<std::filesystem::path> in{a.file};
+  if (!a.map_file.empty()) in.emplace_back(a.map_file);
+  if (!a.character.empty()) in.emplace_back(a.character);
+  return in;
+}
+
 int cmd_convert(const MotionArgs& a, const std::string& out) {
+  if (int status = 0; output_over_input(out, motion_inputs(a), status)) return status;
   using engine::assets::KinectDataset;
   std::optional<KinectDataset> ds;
   if (a.format == "utkinect") ds = KinectDataset::utkinect;
@@ -158,6 +184,7 @@ int cmd_convert(const MotionArgs& a, const std::string& out) {
 }
 
 int cmd_simulate(const MotionArgs& a, const std::string& out, const engine::anim::KinectSimOptions& o) {
+  if (int status = 0; output_over_input(out, motion_inputs(a), status)) return status;
   auto clips = load_motion(a);
   if (!clips) return fail(clips.error());
   const auto& clip = clips->front();
@@ -177,12 +204,14 @@ struct ExportArgs {
 };
 
 int cmd_export(const ExportArgs& a) {
+  if (int status = 0; output_over_input(a.out, {a.index, a.character}, status)) return status;
   auto index = motion_search::index_load(a.index);
   if (!index) return fail(index.error());
   const motion_search::IndexClip* ic = nullptr;
   for (const auto& c : index->clips)
     if (c.name == a.clip) ic = &c;
   if (!ic) return fail(engine::core::Error{engine::core::ErrorCode::not_found, a.index + ": no clip named '" + a.clip + "'"});
+  if (int status = 0; output_over_input(a.out, {ic->path}, status)) return status;
   auto loaded = motion_search::load_index_clip(*ic);
   if (!loaded) return fail(loaded.error());
   const engine::anim::Clip* src = &*loaded;
@@ -236,12 +265,14 @@ void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true)
   auto* in = cmd->add_option("FILE_OR_DIR", a.inputs, "motion files or folders (bvh, gltf, glb, DeepMimic)");
   if (inputs_required) in->required();
   cmd->add_option("--labels", a.labels, "labels.csv (columns file,class[,subject]); repeatable");
-  cmd->add_option("--window-s", a.window_s, "capture length T in seconds");
-  cmd->add_option("--alpha", a.alpha, "windows per T of clip (eq. 2)");
-  cmd->add_option("--trees", a.trees, "number of trees B");
-  cmd->add_option("--candidates", a.candidates, "candidate features per node m (0: sqrt of features)");
-  cmd->add_option("--seed", a.seed, "random seed (windows, bootstrap, candidates)");
-  cmd->add_option("--threads", a.threads, "training threads (0: all cores); the forest is the same for any count");
+  using engine::core::finite_in, engine::core::whole_in;
+  cmd->add_option("--window-s", a.window_s, "capture length T in seconds")->check(finite_in(0.2, 60));
+  cmd->add_option("--alpha", a.alpha, "windows per T of clip (eq. 2)")->check(whole_in(1, 100));
+  cmd->add_option("--trees", a.trees, "number of trees B")->check(whole_in(1, 4096));
+  cmd->add_option("--candidates", a.candidates, "candidate features per node m (0: sqrt of features)")->check(whole_in(0, 100000));
+  cmd->add_option("--seed", a.seed, "random seed (windows, bootstrap, candidates)")->check(whole_in(0, INT64_MAX));
+  cmd->add_option("--threads", a.threads, "training threads (0: all cores); the forest is the same for any count")
+      ->check(whole_in(0, 1024));
   cmd->add_option("--part-confidence", a.part_confidence, "preset part confidence, e.g. left_arm=0.5,head=1");
   cmd->add_option("--time-confidence", a.time_confidence, "time-axis confidence inside windows, e.g. 0.5-1.0=0");
   cmd->add_option("--layout", a.layout,
@@ -252,7 +283,8 @@ void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true)
   cmd->add_flag("--label-balance", a.label_balance, "bootstrap draws every label equally often (default: every clip)");
   cmd->add_flag("--no-mirror", a.no_mirror, "do not add mirrored windows");
   cmd->add_option("--sensor-copies", a.sensor_copies,
-                  "simulated-sensor copies of each window to train on (default: one per sensor model)");
+                  "simulated-sensor copies of each window to train on (default: one per sensor model)")
+      ->check(whole_in(0, 64));
   cmd->add_option("--sensor-models", a.sensor_models,
                   "sensor models the copies cycle through after the hand-set simulator: shipped (assets/sensors), "
                   "none, or a folder of .sensor files");
@@ -337,6 +369,11 @@ int cmd_index(const IndexArgs& a, const std::string& out) {
   double t0 = engine::core::monotonic_seconds();
   auto sources = sources_from(a);
   if (!sources) return fail(sources.error());
+  {
+    std::vector<std::filesystem::path> inputs(a.labels.begin(), a.labels.end());
+    for (const auto& src : *sources) inputs.emplace_back(src.path);
+    if (int status = 0; output_over_input(out, inputs, status)) return status;
+  }
   bool tty = ::isatty(2);
   motion_search::BuildProgress progress;
   progress.report = [&](const std::string& stage, std::size_t done, std::size_t total) {
@@ -429,9 +466,9 @@ int cmd_query(const QueryArgs& a) {
     auto j = query_one(*index, path, a.start_s, o);
     if (!j) {
       status = fail(j.error());
-      if (a.json) std::printf("%s\n", nlohmann::json{{"stream", path}, {"error", j.error().message}}.dump().c_str());
+      if (a.json) std::printf("%s\n", json_text(nlohmann::json{{"stream", path}, {"error", j.error().message}}).c_str());
     } else if (a.json) {
-      std::printf("%s\n", j->dump().c_str());
+      std::printf("%s\n", json_text(*j).c_str());
     } else {
       if (i > 0) std::printf("\n");
       print_query_text(*j, a.streams.size() > 1);
@@ -442,6 +479,7 @@ int cmd_query(const QueryArgs& a) {
 }
 
 int cmd_features(const std::string& index_path, const std::string& out) {
+  if (int status = 0; output_over_input(out, {index_path}, status)) return status;
   auto index = motion_search::index_load(index_path);
   if (!index) return fail(index.error());
   const auto& table = motion_search::feature_table(index->settings.layout);
@@ -606,9 +644,8 @@ int cmd_eval(const IndexArgs& a, int queries_per_clip, const std::vector<std::st
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
+  using engine::core::finite_in, engine::core::whole_in;
   CLI::App app{"mosearch: find motion-capture clips by performing a motion"};
   app.require_subcommand(1);
   MotionArgs inspect_args, convert_args, sim_args;
@@ -627,11 +664,11 @@ int main(int argc, char** argv) {
   auto* simulate = app.add_subcommand("simulate", "what a Kinect v1 + NiTE would have recorded of a clip");
   add_motion_options(simulate, sim_args, false);
   simulate->add_option("--out", sim_out, "output body stream CSV")->required();
-  simulate->add_option("--seed", sim.seed, "random seed (same seed, same stream)");
-  simulate->add_option("--distance", sim.distance_m, "sensor distance, metres");
-  simulate->add_option("--yaw", sim.yaw_deg, "performer's facing away from the sensor, degrees");
-  simulate->add_option("--noise", sim.noise_m, "positional noise std at the trunk, metres");
-  simulate->add_option("--dropout-rate", sim.dropout_rate_hz, "per-joint dropout starts per second");
+  simulate->add_option("--seed", sim.seed, "random seed (same seed, same stream)")->check(whole_in(0, INT64_MAX));
+  simulate->add_option("--distance", sim.distance_m, "sensor distance, metres")->check(finite_in(0.5, 10));
+  simulate->add_option("--yaw", sim.yaw_deg, "performer's facing away from the sensor, degrees")->check(finite_in(-360, 360));
+  simulate->add_option("--noise", sim.noise_m, "positional noise std at the trunk, metres")->check(finite_in(0, 0.5));
+  simulate->add_option("--dropout-rate", sim.dropout_rate_hz, "per-joint dropout starts per second")->check(finite_in(0, 100));
 
   IndexArgs index_args, eval_args;
   std::string index_out;
@@ -643,8 +680,8 @@ int main(int argc, char** argv) {
   auto* query_cmd = app.add_subcommand("query", "rank the indexed clips for a window of a body stream");
   query_cmd->add_option("--index", qa.index, "index file")->required();
   query_cmd->add_option("STREAM", qa.streams, "body stream CSVs, queried in turn with the index loaded once")->required();
-  query_cmd->add_option("--start-s", qa.start_s, "window start (default: the last T seconds)");
-  query_cmd->add_option("--top", qa.top, "results to list");
+  query_cmd->add_option("--start-s", qa.start_s, "window start (default: the last T seconds)")->check(finite_in(0, 1e7));
+  query_cmd->add_option("--top", qa.top, "results to list")->check(whole_in(1, 10000));
   query_cmd->add_flag("--json", qa.json, "one JSON object per stream and line (JSON Lines)");
   query_cmd->add_flag("--unweighted", qa.unweighted, "ignore confidences (baseline)");
   query_cmd->add_option("--missing", qa.missing, "missing-joint rule: both (descend both children) or paper")
@@ -672,9 +709,10 @@ int main(int argc, char** argv) {
                        "real data folder: the real protocol's recordings, and the mocap when no FILE_OR_DIR is given "
                        "(default: ../shared/data or ENGINE_DATA_DIR)");
   eval_cmd->add_option("--split", eargs.split, "real protocol: validation, test or all subjects");
-  eval_cmd->add_option("--seeds", eargs.seeds, "real protocol: forests per configuration (seed, seed+1, ...), scores averaged");
+  eval_cmd->add_option("--seeds", eargs.seeds, "real protocol: forests per configuration (seed, seed+1, ...), scores averaged")
+      ->check(whole_in(1, 100));
   eval_cmd->add_flag("--steps", eargs.steps, "real protocol: the table from the paper's configuration to the default");
-  eval_cmd->add_option("--queries-per-clip", queries_per_clip, "query windows per held-out clip");
+  eval_cmd->add_option("--queries-per-clip", queries_per_clip, "query windows per held-out clip")->check(whole_in(1, 1000));
   eval_cmd->add_option("--streams", eval_streams, "labelled real sensor streams to query as well");
   eval_cmd->add_flag("--no-dtw", no_dtw, "skip the (slow) DTW baseline");
   eval_cmd->add_option("--missing-part", missing_part, "the limb forced missing in the second columns");
@@ -683,8 +721,8 @@ int main(int argc, char** argv) {
   auto* export_cmd = app.add_subcommand("export", "write a retrieved clip retargeted onto a character, as GLB or BVH");
   export_cmd->add_option("--index", ea.index, "index file")->required();
   export_cmd->add_option("--clip", ea.clip, "clip name (as in query results)")->required();
-  export_cmd->add_option("--offset-s", ea.offset_s, "start within the clip");
-  export_cmd->add_option("--length-s", ea.length_s, "length (default: to the end)");
+  export_cmd->add_option("--offset-s", ea.offset_s, "start within the clip")->check(finite_in(0, 1e7));
+  export_cmd->add_option("--length-s", ea.length_s, "length (default: to the end)")->check(finite_in(0, 1e7));
   export_cmd->add_option("--character", ea.character, "glTF/GLB character")->required();
   export_cmd->add_option("--out", ea.out, "OUT.glb or OUT.bvh")->required();
 
@@ -702,4 +740,10 @@ int main(int argc, char** argv) {
   if (*export_cmd) return cmd_export(ea);
   if (*eval_cmd) return cmd_eval(eval_args, queries_per_clip, eval_streams, no_dtw, missing_part, eargs);
   return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return engine::core::guarded_main("mosearch", [&] { return run(argc, argv); });
 }

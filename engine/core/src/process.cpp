@@ -36,7 +36,8 @@ std::filesystem::path find_program(std::string_view name) {
 }
 
 Result<ChildProcess> ChildProcess::spawn(const std::filesystem::path& program, const std::vector<std::string>& args,
-                                         bool pipe_stdin) {
+                                         bool pipe_stdin, const std::filesystem::path& out,
+                                         const std::filesystem::path& err) {
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
@@ -49,6 +50,8 @@ Result<ChildProcess> ChildProcess::spawn(const std::filesystem::path& program, c
     posix_spawn_file_actions_adddup2(&actions, fds[0], 0);  // dup2 clears O_CLOEXEC on the child's copy
   else
     posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  if (!out.empty()) posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (!err.empty()) posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   // the child starts with default signal dispositions (this process may ignore SIGPIPE)
   posix_spawnattr_t attr;
   posix_spawnattr_init(&attr);
@@ -58,13 +61,13 @@ Result<ChildProcess> ChildProcess::spawn(const std::filesystem::path& program, c
   posix_spawnattr_setsigdefault(&attr, &defaults);
   posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF);
   pid_t pid = -1;
-  int err = ::posix_spawn(&pid, program.c_str(), &actions, &attr, argv.data(), environ);
+  int rc = ::posix_spawn(&pid, program.c_str(), &actions, &attr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);
   if (pipe_stdin) ::close(fds[0]);
-  if (err != 0) {
+  if (rc != 0) {
     if (pipe_stdin) ::close(fds[1]);
-    return fail(ErrorCode::io_error, "{}: cannot start: {}", program.string(), std::strerror(err));
+    return fail(ErrorCode::io_error, "{}: cannot start: {}", program.string(), std::strerror(rc));
   }
   ChildProcess child(pid, pipe_stdin ? fds[1] : -1);
   child.name_ = program.filename().string();
@@ -130,8 +133,9 @@ Result<int> ChildProcess::finish() {
   return WEXITSTATUS(status);
 }
 
-Result<int> run_program(const std::filesystem::path& program, const std::vector<std::string>& args) {
-  auto child = ChildProcess::spawn(program, args, false);
+Result<int> run_program(const std::filesystem::path& program, const std::vector<std::string>& args,
+                        const std::filesystem::path& out, const std::filesystem::path& err) {
+  auto child = ChildProcess::spawn(program, args, false, out, err);
   if (!child) return unexpected(child.error());
   return child->finish();
 }

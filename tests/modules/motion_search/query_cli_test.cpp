@@ -9,52 +9,14 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <spawn.h>
-#include <sys/wait.h>
-
-#include <fcntl.h>
-
 #include <sstream>
 
 using namespace engine;
 
-extern char** environ;
-
 namespace {
 
-struct Run {
-  int rc = -1;
-  std::string out, err;
-};
-
-// Runs mosearch with an argument vector (no shell), stdout and stderr to files.
-Run mosearch(const std::vector<std::string>& args) {
-  auto dir = test::temp_dir();
-  auto out = dir / "out.txt", err = dir / "err.txt";
-  std::vector<std::string> argv_s{ENGINE_MOSEARCH};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = 0;
-  Run r;
-  if (posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) {
-    posix_spawn_file_actions_destroy(&fa);
-    ADD_FAILURE() << "cannot run " << ENGINE_MOSEARCH;
-    return r;
-  }
-  posix_spawn_file_actions_destroy(&fa);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = core::read_file(out).value_or("");
-  r.err = core::read_file(err).value_or("");
-  return r;
-}
+// Runs mosearch with an argument vector (no shell).
+test::ToolRun mosearch(const std::vector<std::string>& args) { return test::run_tool(ENGINE_MOSEARCH, args); }
 
 std::vector<std::string> lines(const std::string& text) {
   std::vector<std::string> out;

@@ -20,9 +20,11 @@ std::filesystem::path find_program(std::string_view name);
 /// errors go where this process's go. The destructor closes the pipe and waits.
 class ChildProcess {
  public:
-  /// Starts `program` with `args` (args[0] is the program's own name as it sees it).
+  /// Starts `program` with `args` (args[0] is the program's own name as it sees it). Given an
+  /// `out` or `err` file, the child's standard output or errors go there (created or truncated).
   static Result<ChildProcess> spawn(const std::filesystem::path& program, const std::vector<std::string>& args,
-                                    bool pipe_stdin);
+                                    bool pipe_stdin, const std::filesystem::path& out = {},
+                                    const std::filesystem::path& err = {});
 
   ChildProcess(ChildProcess&& other) noexcept;
   ChildProcess& operator=(ChildProcess&& other) noexcept;
@@ -44,7 +46,8 @@ class ChildProcess {
   std::string name_;
 };
 
-/// Runs a program to its end with no input; its exit code.
-Result<int> run_program(const std::filesystem::path& program, const std::vector<std::string>& args);
+/// Runs a program to its end with no input; its exit code. `out` and `err` as for spawn.
+Result<int> run_program(const std::filesystem::path& program, const std::vector<std::string>& args,
+                        const std::filesystem::path& out = {}, const std::filesystem::path& err = {});
 
 }  // namespace engine::core

@@ -1,0 +1,202 @@
+// The command-line tools under careless and hostile input, run as a user would (an argument
+// vector, no shell): every bad option value is refused under the option's own name, an output
+// that is an input is refused and the input survives, special files are refused rather than
+// hung on, JSON stays valid with names that are not UTF-8, and nothing ends in a signal or
+// "terminate called".
+
+#include <engine/assets/body_stream_io.hpp>
+#include <engine/core/fs.hpp>
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sys/stat.h>
+
+#include <string>
+#include <vector>
+
+using namespace engine;
+
+namespace {
+
+std::string clips_dir() { return (test::source_dir() / "assets" / "motion" / "clips").string(); }
+std::string a_clip() { return (test::source_dir() / "assets" / "motion" / "clips" / "p1_walk.bvh").string(); }
+std::string a_stream() { return (test::source_dir() / "assets" / "motion" / "streams" / "p5_kick.csv").string(); }
+std::string character() { return (test::source_dir() / "assets" / "characters" / "humanoid.glb").string(); }
+
+// A refusal: a normal exit with a failure status (never a signal), the expected text in the
+// errors, and no sign of an escaped exception.
+void expect_refused(const test::ToolRun& r, const std::string& needle, const std::string& what) {
+  EXPECT_EQ(r.signal, 0) << what << " ended by a signal:\n" << r.err;
+  EXPECT_GT(r.rc, 0) << what << " was accepted:\n" << r.out;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << what << ": the errors do not say '" << needle << "':\n" << r.err;
+  EXPECT_EQ(r.err.find("terminate called"), std::string::npos) << what;
+  EXPECT_LT(r.err.size(), 2000u) << what << ": one short message, not a dump";
+}
+
+struct BadOption {
+  std::filesystem::path tool;
+  std::vector<std::string> before;  ///< the subcommand and the required arguments
+  std::string option;
+  std::vector<std::string> values;  ///< besides the values every numeric option refuses
+};
+
+void check_bad_options(const std::vector<BadOption>& cases) {
+  const std::vector<std::string> always = {"nan", "inf", "-inf", "1e999", "abc", "12abc"};
+  for (const auto& c : cases) {
+    auto values = always;
+    values.insert(values.end(), c.values.begin(), c.values.end());
+    for (const auto& v : values) {
+      auto args = c.before;
+      args.push_back(c.option);
+      args.push_back(v);
+      expect_refused(test::run_tool(c.tool, args), c.option, c.tool.filename().string() + " " + c.option + " " + v);
+    }
+  }
+}
+
+}  // namespace
+
+TEST(HostileOptions, MosearchRefusesEveryBadNumberUnderTheOptionsOwnName) {
+  const auto out = (test::temp_dir() / "never").string();
+  const std::vector<std::string> index{"index", clips_dir(), "--out", out};
+  const std::vector<std::string> query{"query", "--index", out, a_stream()};
+  const std::vector<std::string> sim{"simulate", a_clip(), "--out", out};
+  const std::vector<std::string> conv{"convert", a_clip(), "--out", out};
+  const std::vector<std::string> eval{"eval", clips_dir()};
+  const std::vector<std::string> exp{"export", "--index", out, "--clip", "x", "--character", character(), "--out", out + ".glb"};
+  check_bad_options({
+      {ENGINE_MOSEARCH, index, "--window-s", {"0", "-2", "1e9"}},
+      {ENGINE_MOSEARCH, index, "--alpha", {"0", "-1", "1.5", "99999999999999999999"}},
+      {ENGINE_MOSEARCH, index, "--trees", {"0", "-3", "100000000"}},
+      {ENGINE_MOSEARCH, index, "--candidates", {"-1"}},
+      {ENGINE_MOSEARCH, index, "--seed", {"-1"}},
+      {ENGINE_MOSEARCH, index, "--threads", {"-1", "100000"}},
+      {ENGINE_MOSEARCH, index, "--sensor-copies", {"-2", "1000"}},
+      {ENGINE_MOSEARCH, query, "--start-s", {"-5"}},
+      {ENGINE_MOSEARCH, query, "--top", {"0", "-1"}},
+      {ENGINE_MOSEARCH, sim, "--distance", {"0", "-1", "1e6"}},
+      {ENGINE_MOSEARCH, sim, "--yaw", {"1e6"}},
+      {ENGINE_MOSEARCH, sim, "--noise", {"-0.1", "100"}},
+      {ENGINE_MOSEARCH, sim, "--dropout-rate", {"-1", "1e9"}},
+      {ENGINE_MOSEARCH, sim, "--seed", {"-1"}},
+      {ENGINE_MOSEARCH, conv, "--units", {"0", "-1"}},
+      {ENGINE_MOSEARCH, conv, "--fps", {"0", "-30", "1e12"}},
+      {ENGINE_MOSEARCH, conv, "--skip-frames", {"-2"}},
+      {ENGINE_MOSEARCH, eval, "--seeds", {"0", "1000"}},
+      {ENGINE_MOSEARCH, eval, "--queries-per-clip", {"0", "-1"}},
+      {ENGINE_MOSEARCH, exp, "--offset-s", {"-1"}},
+      {ENGINE_MOSEARCH, exp, "--length-s", {"-1"}},
+  });
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+#ifdef ENGINE_VIEWER
+TEST(HostileOptions, SamplesRefuseEveryBadNumberUnderTheOptionsOwnName) {
+  const std::vector<std::string> viewer{character(), "--headless", "--out", (test::temp_dir() / "v").string()};
+  const std::vector<std::string> demo{"--headless", "--out", (test::temp_dir() / "k").string()};
+  check_bad_options({
+      {ENGINE_VIEWER, viewer, "--frames", {"0", "-1", "1e12"}},
+      {ENGINE_VIEWER, viewer, "--width", {"0", "-640", "100000"}},
+      {ENGINE_VIEWER, viewer, "--height", {"0", "-480", "100000"}},
+      {ENGINE_VIEWER, viewer, "--fps", {"0", "-30"}},
+      {ENGINE_KINECT_RETRIEVAL, demo, "--width", {"0", "-640", "100000"}},
+      {ENGINE_KINECT_RETRIEVAL, demo, "--height", {"0", "100000"}},
+      {ENGINE_KINECT_RETRIEVAL, demo, "--frames", {"-1"}},
+      {ENGINE_KINECT_RETRIEVAL, demo, "--png-every", {"0", "-1"}},
+  });
+  auto r = test::run_tool(ENGINE_ENGINE_TOUR, {"-5"});
+  expect_refused(r, "usage: engine_tour", "engine_tour -5");
+  r = test::run_tool(ENGINE_ENGINE_TOUR, {"lots"});
+  expect_refused(r, "usage: engine_tour", "engine_tour lots");
+}
+#endif
+
+TEST(HostileOutputs, AnOutputThatIsAnInputIsRefusedAndTheInputSurvives) {
+  const auto dir = test::temp_dir();
+  const auto bvh = dir / "walk.bvh", csv = dir / "walk.csv", glb = dir / "hero.glb";
+  std::filesystem::copy_file(a_clip(), bvh);
+  std::filesystem::copy_file(a_stream(), csv);
+  std::filesystem::copy_file(character(), glb);
+  std::filesystem::create_symlink(bvh, dir / "link.bvh");
+  const auto before_bvh = *core::read_file(bvh), before_glb = *core::read_file(glb);
+  expect_refused(test::run_tool(ENGINE_MOSEARCH, {"convert", bvh.string(), "--out", bvh.string()}), "same file as the input",
+                 "convert onto itself");
+  expect_refused(test::run_tool(ENGINE_MOSEARCH, {"simulate", bvh.string(), "--out", (dir / "link.bvh").string()}),
+                 "same file as the input", "simulate onto a link to its input");
+  expect_refused(test::run_tool(ENGINE_MOSEARCH, {"index", dir.string(), "--out", bvh.string(), "--trees", "2"}),
+                 "same file as the input", "index over one of its clips");
+  expect_refused(test::run_tool(ENGINE_MOSEARCH, {"features", "--index", csv.string(), "--out", csv.string()}),
+                 "same file as the input", "features over the index");
+  expect_refused(test::run_tool(ENGINE_MOSEARCH, {"export", "--index", csv.string(), "--clip", "x", "--character", glb.string(),
+                                                  "--out", glb.string()}),
+                 "same file as the input", "export over the character");
+  EXPECT_EQ(*core::read_file(bvh), before_bvh);
+  EXPECT_EQ(*core::read_file(glb), before_glb);
+  EXPECT_TRUE(std::filesystem::is_symlink(dir / "link.bvh"));
+}
+
+TEST(HostileInputs, FoldersFifosAndDevicesAreRefusedNotHungOn) {
+  const auto dir = test::temp_dir();
+  std::filesystem::create_directory(dir / "folder.bvh");
+  ASSERT_EQ(::mkfifo((dir / "pipe.bvh").c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo((dir / "pipe.csv").c_str(), 0600), 0);
+  std::filesystem::create_symlink("/dev/zero", dir / "zero.bvh");
+  std::filesystem::create_symlink("/dev/zero", dir / "zero.idx");
+  const auto out = (dir / "out.csv").string();
+  for (const char* name : {"folder.bvh", "pipe.bvh", "zero.bvh"}) {
+    const auto p = (dir / name).string();
+    expect_refused(test::run_tool(ENGINE_MOSEARCH, {"inspect", p}), name, std::string("inspect ") + name);
+    expect_refused(test::run_tool(ENGINE_MOSEARCH, {"convert", p, "--out", out}), name, std::string("convert ") + name);
+  }
+  expect_refused(test::run_tool(ENGINE_MOSEARCH, {"query", "--index", (dir / "zero.idx").string(), a_stream()}), "zero.idx",
+                 "an index that is /dev/zero");
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST(HostileInputs, JsonStaysValidWhenNamesAreNotUtf8) {
+  // a BVH written by a tool in Latin-1: "Tête" and a stray byte in a joint name
+  auto text = *core::read_file(a_clip());
+  auto at = text.find("JOINT ");
+  ASSERT_NE(at, std::string::npos);
+  auto end = text.find('\n', at);
+  text.replace(at, end - at, "JOINT T\xeate\xff");
+  const auto dir = test::temp_dir();
+  ASSERT_TRUE(core::write_file_atomic(dir / "latin1.bvh", text));
+  auto r = test::run_tool(ENGINE_MOSEARCH, {"inspect", (dir / "latin1.bvh").string(), "--json"});
+  ASSERT_EQ(r.signal, 0) << r.err;
+  if (r.rc != 0) {
+    EXPECT_EQ(r.err.find('\xff'), std::string::npos) << "raw bytes echoed: " << r.err;  // refused: said cleanly
+    return;
+  }
+  nlohmann::json j;
+  ASSERT_NO_THROW(j = nlohmann::json::parse(r.out)) << "not valid JSON (UTF-8): " << r.out.substr(0, 200);
+  ASSERT_FALSE(j["clips"].empty());
+  EXPECT_GT(j["clips"][0]["joints"].size(), 10u);
+}
+
+TEST(HostileInputs, StreamsWrittenByConvertAreAlwaysReadableByQuery) {
+  // a BVH at an absurd frame rate: convert refuses it or writes a stream whose times still increase
+  auto text = *core::read_file(a_clip());
+  auto at = text.find("Frame Time:");
+  ASSERT_NE(at, std::string::npos);
+  const auto dir = test::temp_dir();
+  for (const char* ft : {"0.0000001", "1e-12", "0.00001"}) {
+    auto t = text;
+    t.replace(at, t.find('\n', at) - at, std::string("Frame Time: ") + ft);
+    ASSERT_TRUE(core::write_file_atomic(dir / "fast.bvh", t));
+    const auto out = dir / "fast.csv";
+    std::filesystem::remove(out);
+    auto r = test::run_tool(ENGINE_MOSEARCH, {"convert", (dir / "fast.bvh").string(), "--out", out.string()});
+    ASSERT_EQ(r.signal, 0) << r.err;
+    if (r.rc != 0) {
+      EXPECT_NE(r.err.find("fast.bvh"), std::string::npos) << r.err;
+      continue;
+    }
+    auto s = assets::body_stream_load(out);
+    ASSERT_TRUE(s) << "frame time " << ft << ": convert wrote a stream query cannot read: " << s.error().message;
+    for (std::size_t i = 1; i < s->frames.size(); ++i) ASSERT_GT(s->frames[i].time_s, s->frames[i - 1].time_s) << ft;
+  }
+}
