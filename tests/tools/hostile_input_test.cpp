@@ -12,7 +12,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <sys/resource.h>
 #include <sys/stat.h>
+
+#include <csignal>
 
 #include <string>
 #include <vector>
@@ -199,4 +202,44 @@ TEST(HostileInputs, StreamsWrittenByConvertAreAlwaysReadableByQuery) {
     ASSERT_TRUE(s) << "frame time " << ft << ": convert wrote a stream query cannot read: " << s.error().message;
     for (std::size_t i = 1; i < s->frames.size(); ++i) ASSERT_GT(s->frames[i].time_s, s->frames[i - 1].time_s) << ft;
   }
+}
+
+namespace {
+// Runs a tool as if the disk filled up after `bytes`: a file size limit, inherited by the child,
+// with SIGXFSZ ignored so that a write past it fails (EFBIG) as on a full disk (ENOSPC).
+test::ToolRun run_on_a_full_disk(const std::vector<std::string>& args, rlim_t bytes) {
+  struct rlimit old {};
+  ::getrlimit(RLIMIT_FSIZE, &old);
+  auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+  struct rlimit lim = old;
+  lim.rlim_cur = bytes;
+  ::setrlimit(RLIMIT_FSIZE, &lim);
+  auto r = test::run_tool(ENGINE_MOSEARCH, args);
+  ::setrlimit(RLIMIT_FSIZE, &old);
+  std::signal(SIGXFSZ, old_handler);
+  return r;
+}
+}  // namespace
+
+TEST(HostileOutputs, AFullDiskLeavesTheOldFileAndExitsNonZero) {
+  const auto dir = test::temp_dir();
+  const auto idx = dir / "lib.idx", glb = dir / "kick.glb";
+  auto r = test::run_tool(ENGINE_MOSEARCH, {"index", clips_dir(), "--out", idx.string(), "--trees", "2"});
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const std::vector<std::string> exp{"export", "--index", idx.string(), "--clip", "p1_kick", "--character", character(), "--out",
+                                     glb.string()};
+  r = test::run_tool(ENGINE_MOSEARCH, exp);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto good_glb = *core::read_file(glb), good_idx = *core::read_file(idx);
+  ASSERT_GT(good_glb.size(), 8192u);
+  // the same export again, and the index again, with the disk full after 4 KB
+  r = run_on_a_full_disk(exp, 4096);
+  expect_refused(r, "kick.glb: write failed", "export on a full disk");
+  r = run_on_a_full_disk({"index", clips_dir(), "--out", idx.string(), "--trees", "2"}, 4096);
+  expect_refused(r, "lib.idx: write failed", "index on a full disk");
+  EXPECT_EQ(*core::read_file(glb), good_glb);
+  EXPECT_EQ(*core::read_file(idx), good_idx);
+  std::size_t files = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++files;
+  EXPECT_EQ(files, 2u) << "a temp file was left behind";
 }

@@ -1,4 +1,5 @@
 #include <engine/assets/motion_import.hpp>
+#include <engine/core/fs.hpp>
 #include <engine/core/log.hpp>
 
 #include "gltf_accessor.hpp"
@@ -6,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <sstream>
 
 namespace engine::assets {
 namespace {
@@ -338,15 +340,13 @@ core::Status gltf_write_with_animation(const std::filesystem::path& character_pa
   if (matched == 0)
     return core::fail(core::ErrorCode::not_found, "{}: no node is named like a joint of clip '{}'", character_path.string(), clip.name);
   g.animations.push_back(std::move(a));
-  auto tmp = out_path;
-  tmp += ".tmp";
+  // the GLB in memory, then an atomic write: a full disk or a cut run leaves the old file as it
+  // was (tinygltf's own file writer wrote in place and reported no write error)
+  std::ostringstream glb;
   tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToFile(&g, tmp.string(), true, true, false, true))
-    return core::fail(core::ErrorCode::io_error, "{}: cannot write", tmp.string());
-  std::error_code ec;
-  std::filesystem::rename(tmp, out_path, ec);
-  if (ec) return core::fail(core::ErrorCode::io_error, "{}: {}", out_path.string(), ec.message());
-  return {};
+  if (!writer.WriteGltfSceneToStream(&g, glb, false, true))
+    return core::fail(core::ErrorCode::io_error, "{}: cannot encode the GLB", out_path.string());
+  return core::write_file_atomic(out_path, glb.str());
 }
 
 }  // namespace engine::assets
