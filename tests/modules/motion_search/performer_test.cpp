@@ -238,3 +238,38 @@ TEST(Performer, QueriesUseThePerformersScaleAndMatchTheLibrary) {
     EXPECT_EQ(r->ranking[k].score, ev.result.ranking[k].score);
   }
 }
+
+TEST(Performer, AStreamWithAGapOfSecondsCutsTheWindowAndLosesNothingAfter) {
+  // the sensor delivers nothing for 4 s in the middle of a capture (the person walked out of view,
+  // a USB hiccup): the window open across the gap is cut there, the engine runs on, and the frames
+  // after the gap fill the following windows, which still find the action
+  LogCapture log;
+  World w;
+  auto s = stream("kick");
+  anim::BodyStream looped;
+  for (int loop = 0; loop < 4; ++loop)
+    for (auto f : s.frames) {
+      f.time_s += loop * (s.duration_s() + 1.0 / 30.0);
+      looped.frames.push_back(f);
+    }
+  const double gap_from = 1.0, gap_to = 5.0;
+  std::erase_if(looped.frames, [&](const anim::BodyFrame& f) { return f.time_s >= gap_from && f.time_s < gap_to; });
+  const double end = looped.frames.back().time_s;
+  w.performer(std::make_unique<input::RecordedSource>(std::move(looped), false), Trigger::sliding);
+  w.run(end + 0.5);
+  expect_no_failures(w, log);
+  EXPECT_EQ(w.ctx().performers, 2u);  // the gap started a new performer: the window was cut
+  ASSERT_GE(w.events.size(), 3u);
+  int kicks = 0, after = 0;
+  for (const auto& ev : w.events) {
+    // no window holds frames from both sides of the gap
+    EXPECT_TRUE(ev.result.window_start_s >= gap_to - 1e-9 || ev.result.window_start_s + ev.result.window_length_s <= gap_from + 1e-9)
+        << ev.result.window_start_s << " + " << ev.result.window_length_s;
+    if (ev.result.window_start_s >= gap_to - 1e-9) {
+      ++after;
+      kicks += !ev.labels.empty() && ev.labels[0] == "kick";
+    }
+  }
+  EXPECT_GE(after, 3);
+  EXPECT_GE(kicks, after - 1);
+}
