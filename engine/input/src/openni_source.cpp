@@ -1,5 +1,7 @@
 #include <engine/input/openni_source.hpp>
 
+#include <engine/core/fs.hpp>
+
 #include <engine/core/log.hpp>
 
 #include <OpenNI.h>
@@ -141,6 +143,10 @@ core::Result<std::unique_ptr<OpenNiSource>> OpenNiSource::open(const std::string
   ENGINE_TRY_STATUS(ensure_openni());
   auto impl = std::make_unique<Impl>();
   impl->is_file = uri.size() > 4 && uri.compare(uri.size() - 4, 4, ".oni") == 0;
+  // OpenNI opens a recording itself: a folder, a FIFO or a device named like one would hang or
+  // crash its file driver, so what is not a regular file is refused first (a URI is not a path)
+  if (impl->is_file || (uri.find("://") == std::string::npos && std::filesystem::exists(uri)))
+    if (auto st = core::check_regular_file(uri); !st) return core::unexpected(st.error());
   const char* target = uri.empty() ? openni::ANY_DEVICE : uri.c_str();
   if (impl->device.open(target) != openni::STATUS_OK) {
     auto devices = openni_devices();

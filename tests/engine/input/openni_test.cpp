@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <chrono>
 #include <thread>
 
@@ -51,6 +53,16 @@ TEST(OpenNi, MissingRecordingOrDeviceIsAClearError) {
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("/no/such/recording.oni"), std::string::npos);
   EXPECT_FALSE(input::OpenNiSource::open("usb://no-such-device"));
+  // a FIFO or a folder named like a recording is refused, not handed to OpenNI's file driver
+  auto dir = engine::test::temp_dir();
+  ASSERT_EQ(::mkfifo((dir / "live.oni").c_str(), 0600), 0);
+  std::filesystem::create_directory(dir / "folder.oni");
+  for (const char* name : {"live.oni", "folder.oni"}) {
+    auto bad = input::OpenNiSource::open((dir / name).string());
+    ASSERT_FALSE(bad) << name;
+    EXPECT_NE(bad.error().message.find(name), std::string::npos) << bad.error().message;
+    EXPECT_NE(bad.error().message.find("not a regular file"), std::string::npos) << bad.error().message;
+  }
 }
 
 TEST(OpenNi, RealOniRecordingPlaysEveryDepthFrame) {
