@@ -26,6 +26,7 @@
 #include <engine/render/video.hpp>
 #include <engine/input/openni_source.hpp>
 #include <motion_search/module.hpp>
+#include <motion_search/result_json.hpp>
 
 #include <CLI/CLI.hpp>
 #include <imgui.h>
@@ -66,7 +67,7 @@ struct QueryRecord {
   double time_s;
   double window_start_s = 0, window_length_s = 0;  ///< in the stream file's own time
   std::string stream, expected;
-  std::vector<nlohmann::json> results;
+  nlohmann::json results = nlohmann::json::array();
   nlohmann::json usable, body_scale;  ///< the window's usage; the performer's size the query used (null: the window's own)
   std::uint64_t performer = 0;
   double latency_ms = 0;
@@ -315,21 +316,13 @@ int run(int argc, char** argv) {
             rec.window_start_s = best->time_s;
           }
           rec.window_length_s = ev.result.window_length_s;
-          const auto& u = ev.result.usable;
-          rec.usable = {{"frames", u.frames}, {"body_frames", u.body_frames}, {"coverage", u.coverage},
-                        {"body_fraction", u.body_fraction}, {"mean_joint_confidence", u.mean_joint_confidence}, {"height_m", u.height_m}};
+          rec.usable = ms::usage_json(ev.result.usable);
           rec.performer = ev.performer_id;
-          if (ev.body_scale) {
-            const auto& b = *ev.body_scale;
-            rec.body_scale = {{"height", b.height}, {"arm", b.arm}, {"leg", b.leg}, {"upper_arm", b.upper_arm},
-                              {"thigh", b.thigh}, {"head", b.head}, {"frames_used", b.frames_used}};
-          }
+          if (ev.body_scale) rec.body_scale = ms::body_scale_json(*ev.body_scale);
+          rec.results = ms::ranking_json(*index, ev.result);
           std::vector<std::uint32_t> row;
           std::vector<double> offs;
-          for (std::size_t k = 0; k < ev.result.ranking.size(); ++k) {
-            const auto& e = ev.result.ranking[k];
-            rec.results.push_back({{"rank", k + 1}, {"clip", ev.clip_names[k]}, {"label", ev.labels[k]}, {"score", e.score},
-                                   {"label_score", e.label_score}, {"clip_score", e.clip_score}, {"offset_s", e.offset_s}});
+          for (const auto& e : ev.result.ranking) {
             row.push_back(e.clip);
             offs.push_back(e.offset_s);
           }
@@ -527,7 +520,7 @@ int run(int argc, char** argv) {
       j["queries"].push_back(q);
     }
     // names that are not UTF-8 (a file or joint name in another encoding) are replaced, not thrown on
-    const auto text = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace);
+    const auto text = ms::json_text(j, 2);
     if (auto s = core::write_file_atomic(std::filesystem::path(out_dir) / "results.json", text); !s) return die(s.error().message);
     // contact sheet: a row per query, its top results at their offsets
     const std::uint32_t tw = 192, th = 144;

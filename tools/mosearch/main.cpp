@@ -23,6 +23,7 @@
 #include <motion_search/eval.hpp>
 #include <motion_search/eval_real.hpp>
 #include <motion_search/motion_index.hpp>
+#include <motion_search/result_json.hpp>
 
 #include <unistd.h>
 
@@ -41,12 +42,6 @@ using engine::core::Error;
 int fail(const Error& e) {
   std::fprintf(stderr, "mosearch: error: %s\n", e.message.c_str());
   return 1;
-}
-
-// JSON text; a name that is not UTF-8 (a joint or file name in another encoding) is replaced by
-// U+FFFD rather than making the output invalid or throwing
-std::string json_text(const nlohmann::json& j, int indent = -1) {
-  return j.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 // Refuses an output that is one of the inputs (same inode, through links): writing would destroy it.
@@ -124,7 +119,7 @@ int cmd_inspect(const MotionArgs& a, bool json) {
     out["clips"].push_back(c);
   }
   if (json) {
-    std::printf("%s\n", json_text(out, 2).c_str());
+    std::printf("%s\n", motion_search::json_text(out, 2).c_str());
     return 0;
   }
   std::printf("%s\n", a.file.c_str());
@@ -411,26 +406,9 @@ engine::core::Result<nlohmann::json> query_one(const motion_search::MotionIndex&
   const double load_us = (engine::core::monotonic_seconds() - t0) * 1e6;
   auto r = motion_search::index_query(index, stream->frames, start_s, o);
   if (!r) return engine::core::unexpected(Error{r.error().code, path + ": " + r.error().message});
-  nlohmann::json j;
+  nlohmann::json j = motion_search::query_result_json(index, *r);
   j["stream"] = path;
-  j["results"] = nlohmann::json::array();
-  for (std::size_t k = 0; k < r->ranking.size(); ++k) {
-    const auto& e = r->ranking[k];
-    const auto& c = index.clips[e.clip];
-    j["results"].push_back({{"rank", k + 1}, {"clip", c.name}, {"label", c.label}, {"score", e.score},
-                            {"label_score", e.label_score}, {"clip_score", e.clip_score}, {"offset_s", e.offset_s}});
-  }
-  j["elapsed_us"] = r->elapsed_us;
   j["load_us"] = load_us;
-  j["window"] = {{"start_s", r->window_start_s}, {"length_s", r->window_length_s}};
-  const auto& u = r->usable;
-  j["usable"] = {{"frames", u.frames},         {"body_frames", u.body_frames},
-                 {"coverage", u.coverage},     {"body_fraction", u.body_fraction},
-                 {"mean_joint_confidence", u.mean_joint_confidence}, {"height_m", u.height_m}};
-  nlohmann::json conf;
-  for (std::size_t i = 0; i < engine::anim::kBodyJoints; ++i)
-    conf[std::string(engine::anim::body_joint_name(i))] = r->joint_confidence[i];
-  j["confidence"] = conf;
   return j;
 }
 
@@ -466,9 +444,9 @@ int cmd_query(const QueryArgs& a) {
     auto j = query_one(*index, path, a.start_s, o);
     if (!j) {
       status = fail(j.error());
-      if (a.json) std::printf("%s\n", json_text(nlohmann::json{{"stream", path}, {"error", j.error().message}}).c_str());
+      if (a.json) std::printf("%s\n", motion_search::json_text(nlohmann::json{{"stream", path}, {"error", j.error().message}}).c_str());
     } else if (a.json) {
-      std::printf("%s\n", json_text(*j).c_str());
+      std::printf("%s\n", motion_search::json_text(*j).c_str());
     } else {
       if (i > 0) std::printf("\n");
       print_query_text(*j, a.streams.size() > 1);
