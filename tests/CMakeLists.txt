@@ -61,10 +61,6 @@ add_test(NAME Mosearch.InspectJson COMMAND mosearch inspect ${_clip} --json)
 set_tests_properties(Mosearch.InspectJson PROPERTIES PASS_REGULAR_EXPRESSION "\"standing_height_m\"")
 add_test(NAME Mosearch.SimulateWrites COMMAND mosearch simulate ${_clip} --out ${CMAKE_CURRENT_BINARY_DIR}/sim_p1_walk.csv --seed 3)
 set_tests_properties(Mosearch.SimulateWrites PROPERTIES PASS_REGULAR_EXPRESSION "wrote .*frames")
-add_test(NAME Mosearch.MissingFileFails COMMAND mosearch inspect /no/such/file.bvh)
-set_tests_properties(Mosearch.MissingFileFails PROPERTIES WILL_FAIL TRUE)
-add_test(NAME Mosearch.UnknownFormatFails COMMAND mosearch convert ${PROJECT_SOURCE_DIR}/README.md --out ${CMAKE_CURRENT_BINARY_DIR}/x.csv)
-set_tests_properties(Mosearch.UnknownFormatFails PROPERTIES WILL_FAIL TRUE)
 add_test(NAME Mosearch.HelpOnSubcommand COMMAND mosearch convert --help)
 set_tests_properties(Mosearch.HelpOnSubcommand PROPERTIES PASS_REGULAR_EXPRESSION "--format")
 
@@ -97,7 +93,8 @@ engine_add_test(NAME test_mosearch_query
   TIMEOUT 120)
 target_compile_definitions(test_mosearch_query PRIVATE ENGINE_MOSEARCH="$<TARGET_FILE:mosearch>")
 add_dependencies(test_mosearch_query mosearch)
-# the tools under careless and hostile input (bad numbers, outputs over inputs, special files)
+# the tools under careless and hostile input (bad numbers, outputs over inputs, special files), and
+# each mosearch failure checked for its one error line and exit status
 engine_add_test(NAME test_tools_hostile
   SOURCES tools/hostile_input_test.cpp
   DEPS engine::assets nlohmann_json::nlohmann_json
@@ -109,12 +106,6 @@ if(ENGINE_BUILD_SAMPLES)
     ENGINE_KINECT_RETRIEVAL="$<TARGET_FILE:kinect_retrieval>" ENGINE_ENGINE_TOUR="$<TARGET_FILE:engine_tour>")
   add_dependencies(test_tools_hostile viewer kinect_retrieval engine_tour)
 endif()
-add_test(NAME Mosearch.QueryForeignIndexFails COMMAND mosearch query --index ${PROJECT_SOURCE_DIR}/README.md
-  ${PROJECT_SOURCE_DIR}/assets/motion/streams/p5_kick.csv)
-set_tests_properties(Mosearch.QueryForeignIndexFails PROPERTIES WILL_FAIL TRUE)
-add_test(NAME Mosearch.BadPartConfidenceFails COMMAND mosearch index ${PROJECT_SOURCE_DIR}/assets/motion/clips
-  --out ${CMAKE_CURRENT_BINARY_DIR}/never.idx --part-confidence elbow=2)
-set_tests_properties(Mosearch.BadPartConfidenceFails PROPERTIES WILL_FAIL TRUE)
 
 # Render tests: headless on lavapipe, validation layer on (label gpu).
 engine_add_test(NAME test_render

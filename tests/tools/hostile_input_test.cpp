@@ -243,3 +243,28 @@ TEST(HostileOutputs, AFullDiskLeavesTheOldFileAndExitsNonZero) {
   for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++files;
   EXPECT_EQ(files, 2u) << "a temp file was left behind";
 }
+
+TEST(MosearchErrors, EachFailureIsOneErrorLineNamingTheFileAndExitOne) {
+  const auto dir = test::temp_dir();
+  struct Case {
+    std::vector<std::string> args;
+    std::string says;
+  };
+  const std::string readme = (test::source_dir() / "README.md").string();
+  const std::vector<Case> cases = {
+      {{"inspect", "/no/such/file.bvh"}, "/no/such/file.bvh: no such file"},
+      {{"convert", readme, "--out", (dir / "x.csv").string()}, "README.md: not a motion file"},
+      {{"query", "--index", readme, a_stream()}, "README.md"},
+      {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--part-confidence", "elbow=2"}, "--part-confidence: 'elbow=2'"},
+  };
+  for (const auto& c : cases) {
+    auto r = test::run_tool(ENGINE_MOSEARCH, c.args);
+    EXPECT_EQ(r.rc, 1) << c.args[0] << ": " << r.err;
+    ASSERT_FALSE(r.err.empty()) << c.args[0];
+    EXPECT_EQ(r.err.rfind("mosearch: error: ", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << "expected '" << c.says << "' in: " << r.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "never.idx"));
+}
