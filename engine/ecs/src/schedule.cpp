@@ -6,7 +6,7 @@
 
 namespace engine::ecs {
 
-Schedule::Schedule() : Schedule({"input", "capture", "search", "animation", "render"}) {}
+Schedule::Schedule() : Schedule({"input", "update", "animation", "render"}) {}
 
 Schedule::Schedule(std::vector<std::string> phases) {
   for (auto& name : phases) phases_.push_back(Phase{std::move(name), {}});
@@ -25,6 +25,32 @@ core::Status Schedule::add_phase(std::string name, std::string_view after) {
   }
   phases_.insert(pos, Phase{std::move(name), {}});
   return {};
+}
+
+core::Status Schedule::ensure_phase(std::string name, std::string_view after) {
+  auto index_of = [&](std::string_view n) {
+    auto it = std::find_if(phases_.begin(), phases_.end(), [&](const Phase& p) { return p.name == n; });
+    return it == phases_.end() ? -1 : int(it - phases_.begin());
+  };
+  const int have = index_of(name);
+  if (have < 0) return add_phase(std::move(name), after);
+  if (after.empty()) return {};
+  const int before = index_of(after);
+  if (before < 0) return core::fail(core::ErrorCode::not_found, "schedule: no phase '{}' for '{}' to follow", after, name);
+  if (before >= have)
+    return core::fail(core::ErrorCode::invalid_argument, "schedule: phase '{}' exists but runs before '{}'", name, after);
+  return {};
+}
+
+bool Schedule::has_phase(std::string_view name) const {
+  return std::any_of(phases_.begin(), phases_.end(), [&](const Phase& p) { return p.name == name; });
+}
+
+bool Schedule::has_system(std::string_view name) const {
+  for (const auto& p : phases_)
+    for (const auto& s : p.systems)
+      if (s.name == name) return true;
+  return false;
 }
 
 core::Status Schedule::add_system(std::string_view phase, std::string name, System system) {

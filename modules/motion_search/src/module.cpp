@@ -46,20 +46,18 @@ using engine::core::FrameTime;
 using engine::ecs::Entity;
 using engine::ecs::Registry;
 
-void poll_inputs(Registry& reg, const FrameTime& t) {
+// Who is in front of each body input, from the frames the engine polled this frame: a new
+// source, a new user id, time running backwards or a long gap starts a new performer.
+void track_performers(Registry& reg, const FrameTime&) {
   auto* ctx = reg.ctx().find<MotionSearchContext>();
-  reg.view<BodyInput>().each([&](BodyInput& in) {
-    in.recent.clear();
-    in.recent_performer.clear();
-    if (!in.source || in.lost) return;
-    auto r = in.source->poll(t.time_s, in.recent);
-    if (!r || !in.source->connected()) {
-      in.lost = true;
-      in.lost_reason = r ? "the sensor disconnected" : r.error().message;
-      engine::core::log_warn("body input '{}' lost: {}", in.source->describe(), in.lost_reason);
-    }
-    // who is in front of the sensor: a new source, a new user id, time running backwards or a long gap
-    auto& p = in.performer;
+  std::vector<Entity> untracked;
+  reg.view<const BodyInput>().each([&](Entity e, const BodyInput&) {
+    if (!reg.has<PerformerTrack>(e)) untracked.push_back(e);
+  });
+  for (Entity e : untracked) reg.emplace<PerformerTrack>(e);
+  reg.view<const BodyInput, PerformerTrack>().each([&](const BodyInput& in, PerformerTrack& track) {
+    track.recent_performer.clear();
+    auto& p = track.performer;
     const double gap = ctx ? ctx->performer_gap_s : 1.5;
     for (const auto& f : in.recent) {
       const char* why = p.performer == 0                  ? "first frames"
@@ -77,7 +75,7 @@ void poll_inputs(Registry& reg, const FrameTime& t) {
       }
       p.last_time_s = f.time_s;
       p.add(f);
-      in.recent_performer.push_back(p.performer);
+      track.recent_performer.push_back(p.performer);
     }
   });
 }
@@ -87,6 +85,7 @@ void update_captures(Registry& reg, const FrameTime& t) {
   if (!ctx || !ctx->index) return;
   const double T = ctx->index->settings.window_s;
   reg.view<const BodyInput, CaptureWindow>().each([&](Entity e, const BodyInput& in, CaptureWindow& w) {
+    const PerformerTrack* track = reg.try_get<PerformerTrack>(e);
     // a sensor that disappears mid-capture ends the capture cleanly
     if (in.lost && w.capturing) {
       w.capturing = false;
@@ -114,7 +113,9 @@ void update_captures(Registry& reg, const FrameTime& t) {
     }
     for (std::size_t i = 0; i < in.recent.size(); ++i) {
       auto f = in.recent[i];
-      const std::uint64_t who = i < in.recent_performer.size() ? in.recent_performer[i] : in.performer.performer;
+      const std::uint64_t who = !track                              ? 0
+                                : i < track->recent_performer.size() ? track->recent_performer[i]
+                                                                     : track->performer.performer;
       if (who != w.performer) {
         // a window never mixes performers: drop the earlier one's frames, restart at the switch
         if (w.performer != 0 && (w.capturing || !w.frames.empty())) {
@@ -146,6 +147,7 @@ void run_searches(Registry& reg, const FrameTime& t) {
   const double T = ctx->index->settings.window_s;
   reg.view<CaptureWindow>().each([&](Entity e, CaptureWindow& w) {
     BodyInput* in = reg.try_get<BodyInput>(e);
+    PerformerTrack* track = reg.try_get<PerformerTrack>(e);
     if (!w.capturing) return;
     double span = w.trigger == Trigger::sliding ? w.slide_s : T;
     if (t.time_s - w.start_s + 1e-9 < span) return;
@@ -167,8 +169,8 @@ void run_searches(Registry& reg, const FrameTime& t) {
     }
     QueryOptions qo = ctx->query;
     qo.body_scale = nullptr;
-    if (ctx->performer_scale && in && in->performer.performer == w.performer)
-      if (const BodyScale* s = in->performer.current()) qo.body_scale = s;
+    if (ctx->performer_scale && track && track->performer.performer == w.performer)
+      if (const BodyScale* s = track->performer.current()) qo.body_scale = s;
     if (qo.body_scale) ev.body_scale = *qo.body_scale;
     auto r = retriever_query(*ctx->retriever, *ctx->index, w.frames, -1.0, qo);
     if (!r && w.cut) {
@@ -211,10 +213,38 @@ engine::core::Status install(Registry& registry, engine::ecs::Schedule& schedule
   ctx.performer_gap_s = config.performer_gap_s;
   ctx.performer_scale = config.performer_scale;
   registry.events<RetrievalEvent>();
-  ENGINE_TRY_STATUS(schedule.add_system("input", "motion_search.poll", poll_inputs));
+  ENGINE_TRY_STATUS(engine::input::install(registry, schedule));
+  ENGINE_TRY_STATUS(schedule.ensure_phase("capture", "input"));
+  ENGINE_TRY_STATUS(schedule.ensure_phase("search", "capture"));
+  ENGINE_TRY_STATUS(schedule.add_system("capture", "motion_search.performers", track_performers));
   ENGINE_TRY_STATUS(schedule.add_system("capture", "motion_search.capture", update_captures));
   ENGINE_TRY_STATUS(schedule.add_system("search", "motion_search.search", run_searches));
   return {};
+}
+
+engine::core::Result<MotionIndex> index_load_or_build(const std::filesystem::path& index_path,
+                                                      const std::filesystem::path& clips_dir, bool* built, std::string* warning) {
+  if (built) *built = false;
+  std::error_code ec;
+  if (std::filesystem::exists(index_path, ec))
+    if (auto loaded = index_load(index_path)) return loaded;
+  auto sources = load_clip_sources({clips_dir}, {});
+  if (!sources) return engine::core::unexpected(sources.error());
+  auto settings = shipped_index_settings(warning);
+  auto index = index_build(std::move(*sources), settings);
+  if (!index) return engine::core::unexpected(index.error());
+  ENGINE_TRY_STATUS(index_save(index_path, *index));
+  if (built) *built = true;
+  return index_load(index_path);
+}
+
+std::function<engine::core::Result<engine::anim::Clip>()> index_clip_loader(std::shared_ptr<const MotionIndex> index,
+                                                                             std::uint32_t clip) {
+  return [index = std::move(index), clip]() -> engine::core::Result<engine::anim::Clip> {
+    if (!index || clip >= index->clips.size())
+      return engine::core::fail(engine::core::ErrorCode::not_found, "index clip {} does not exist", clip);
+    return load_index_clip(index->clips[clip]);
+  };
 }
 
 engine::core::Status capture_save_recording(const CaptureWindow& window, const std::filesystem::path& path) {

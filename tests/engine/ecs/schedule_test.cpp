@@ -8,7 +8,8 @@ using engine::core::FrameTime;
 
 TEST(Schedule, DefaultPhasesInOrder) {
   Schedule s;
-  EXPECT_EQ(s.phases(), (std::vector<std::string>{"input", "capture", "search", "animation", "render"}));
+  // the engine's generic phases only: a module adds its own (motion_search: capture, search)
+  EXPECT_EQ(s.phases(), (std::vector<std::string>{"input", "update", "animation", "render"}));
 }
 
 TEST(Schedule, RunsPhasesThenInsertionOrder) {
@@ -41,7 +42,7 @@ TEST(Schedule, ErrorsOnUnknownPhaseAndDuplicateName) {
 TEST(Schedule, CustomPhaseInsertion) {
   Schedule s;
   ASSERT_TRUE(s.add_phase("physics", "animation"));
-  EXPECT_EQ(s.phases()[4], "physics");
+  EXPECT_EQ(s.phases()[3], "physics");
   EXPECT_FALSE(s.add_phase("physics", "input"));
   EXPECT_FALSE(s.add_phase("late", "nope"));
   ASSERT_TRUE(s.add_phase("first", ""));
@@ -56,4 +57,21 @@ TEST(Schedule, SystemsSeeFrameTimeAndWorld) {
   auto clock = engine::core::FrameClock::fixed_step(0.25);
   for (int i = 0; i < 4; ++i) s.run(r, clock.tick());
   EXPECT_DOUBLE_EQ(r.ctx().get<double>(), 1.0);
+}
+
+TEST(Schedule, EnsurePhaseIsIdempotentAndChecksOrder) {
+  Schedule s;
+  ASSERT_TRUE(s.ensure_phase("capture", "input"));
+  ASSERT_TRUE(s.ensure_phase("search", "capture"));
+  ASSERT_TRUE(s.ensure_phase("capture", "input"));  // a second install: nothing changes
+  EXPECT_EQ(s.phases(), (std::vector<std::string>{"input", "capture", "search", "update", "animation", "render"}));
+  EXPECT_TRUE(s.has_phase("search"));
+  EXPECT_FALSE(s.has_phase("physics"));
+  auto wrong = s.ensure_phase("input", "render");  // exists, but before the phase it must follow
+  ASSERT_FALSE(wrong);
+  EXPECT_NE(wrong.error().message.find("input"), std::string::npos);
+  EXPECT_FALSE(s.ensure_phase("late", "nope"));
+  ASSERT_TRUE(s.add_system("search", "q", [](Registry&, const FrameTime&) {}));
+  EXPECT_TRUE(s.has_system("q"));
+  EXPECT_FALSE(s.has_system("r"));
 }

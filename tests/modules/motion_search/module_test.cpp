@@ -79,10 +79,13 @@ TEST(RecordedSource, RealTimeDeliveryAndLooping) {
 TEST(Module, InstallRegistersThreeSystemsInPhases) {
   World w;
   auto order = w.schedule.order();
-  ASSERT_GE(order.size(), 4u);
-  EXPECT_EQ(order[0], "input/motion_search.poll");
-  EXPECT_EQ(order[1], "capture/motion_search.capture");
-  EXPECT_EQ(order[2], "search/motion_search.search");
+  ASSERT_GE(order.size(), 5u);
+  // body polling is the engine's (engine::input), the module's phases come right after "input"
+  EXPECT_EQ(order[0], "input/input.poll_bodies");
+  EXPECT_EQ(order[1], "capture/motion_search.performers");
+  EXPECT_EQ(order[2], "capture/motion_search.capture");
+  EXPECT_EQ(order[3], "search/motion_search.search");
+  EXPECT_EQ(w.schedule.phases(), (std::vector<std::string>{"input", "capture", "search", "update", "animation", "render"}));
   ecs::Schedule no_phases(std::vector<std::string>{"update"});
   ecs::Registry r2;
   EXPECT_FALSE(install(r2, no_phases, ModuleConfig{embedded_index(), {}}));

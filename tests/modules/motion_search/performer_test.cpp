@@ -165,8 +165,8 @@ TEST(Performer, OnePerformerMeasuredOverAllSeenAndANewOneAfresh) {
       EXPECT_GT(w.events[k].body_scale->frames_used, w.events[k - 1].body_scale->frames_used);
     }
   }
-  const auto& in = w.reg.get<BodyInput>(e);
-  EXPECT_LE(in.performer.frames.size(), PerformerScale::capacity);
+  const auto& track = w.reg.get<PerformerTrack>(e);
+  EXPECT_LE(track.performer.frames.size(), PerformerScale::capacity);
   // another source after a pause: a new performer, measured afresh
   auto& src = w.reg.get<BodyInput>(e);
   auto stopped = std::move(src.source);

@@ -1,25 +1,33 @@
 #pragma once
-// The motion-search module in the engine: one install call registers its context and systems.
-// The engine never includes this header; an app does, once.
+// The motion-search module in the engine: one install call registers its context, its phases
+// and its systems. The engine never includes this header; an app does, once.
 //
-//   input phase   "motion_search.poll":    every BodyInput polls its source for new frames
-//   capture phase "motion_search.capture": every CaptureWindow collects frames; a window is started
-//                                          by its trigger (a key/button request, a timer, or
-//                                          continuously sliding) and closes after T seconds
-//   search phase  "motion_search.search":  each closed window is queried against the index on the
-//                                          frame it closes; the ranked result is posted as a
-//                                          RetrievalEvent for the animation system to pick from
+// Bodies come from engine::input: install calls engine::input::install, so every
+// engine::input::BodyInput (motion_search::BodyInput is the same type) is polled in the engine's
+// "input" phase. The module adds two phases of its own right after "input", whatever the
+// schedule's other phases are, and runs in them:
 //
-// Performers: the poll system follows who is in front of each body input. A new performer starts
-// when the input's source object changes (the app switched streams or sensors), when
-// `BodyInput::user` changes (a sensor that reports user ids), when time runs backwards (a source
-// that restarts) or after a gap of ModuleConfig::performer_gap_s without frames. Each performer's
-// body size is measured over the frames seen of them so far (PerformerScale, bounded memory) and
-// passed to every query of their windows (QueryOptions::body_scale), so a person is measured once
-// and not again from every 2-second window. A capture window never mixes two performers: at a
-// switch it drops the earlier performer's frames and restarts its clock at the switch (debug log
-// only); a window left with nothing usable after a switch, or closing empty because its source
-// has ended, is skipped without an event.
+//   capture phase "motion_search.performers": follows who is in front of each body input
+//                                             (PerformerTrack, added to the entity on first use)
+//                 "motion_search.capture":    every CaptureWindow collects frames; a window is
+//                                             started by its trigger (a key/button request, a
+//                                             timer, or continuously sliding) and closes after
+//                                             T seconds
+//   search phase  "motion_search.search":     each closed window is queried against the index on
+//                                             the frame it closes; the ranked result is posted as
+//                                             a RetrievalEvent for the app's systems (e.g. one in
+//                                             "update" that starts a scene::ClipPlayer) to pick from
+//
+// Performers: a new performer starts when the input's source object changes (the app switched
+// streams or sensors), when `BodyInput::user` changes (a sensor that reports user ids), when
+// time runs backwards (a source that restarts) or after a gap of ModuleConfig::performer_gap_s
+// without frames. Each performer's body size is measured over the frames seen of them so far
+// (PerformerScale, bounded memory) and passed to every query of their windows
+// (QueryOptions::body_scale), so a person is measured once and not again from every 2-second
+// window. A capture window never mixes two performers: at a switch it drops the earlier
+// performer's frames and restarts its clock at the switch (debug log only); a window left with
+// nothing usable after a switch, or closing empty because its source has ended, is skipped
+// without an event.
 //
 // Time-axis confidence: a preset schedule, and/or `low_confidence_held` set by the app while the
 // searcher holds a key (the paper's hand switch); either is written into the frames' `weight`, so
@@ -30,9 +38,10 @@
 
 #include <engine/ecs/registry.hpp>
 #include <engine/ecs/schedule.hpp>
-#include <engine/input/body_source.hpp>
+#include <engine/input/body_input.hpp>
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -59,18 +68,14 @@ struct PerformerScale {
   const BodyScale* current();                      ///< refreshes if stale; null when no body was seen
 };
 
-/// A body input on an entity (the performer).
-struct BodyInput {
-  std::unique_ptr<engine::input::BodySource> source;
-  std::vector<engine::anim::BodyFrame> recent;  ///< frames polled this frame
-  bool lost = false;                             ///< the source disconnected
-  std::string lost_reason;
-  /// The performer's id as the source reports it (sensor user id), set by the app; a change
-  /// starts a new performer.
-  std::uint32_t user = 0;
-  // module state
-  std::vector<std::uint64_t> recent_performer{};  ///< the performer of each frame in `recent`
-  PerformerScale performer{};
+/// The engine's body input (engine/input/body_input.hpp), polled in the "input" phase.
+using BodyInput = engine::input::BodyInput;
+
+/// Who is in front of a body input: module state beside the entity's BodyInput (the performers
+/// system adds it), so the engine's body polling knows nothing of performers.
+struct PerformerTrack {
+  PerformerScale performer{};                     ///< the current performer and their size
+  std::vector<std::uint64_t> recent_performer{};  ///< the performer of each frame in BodyInput::recent
 };
 
 enum class Trigger : std::uint8_t { request, timer, sliding };
@@ -124,8 +129,21 @@ struct MotionSearchContext {
   double last_query_us = 0.0;
 };
 
-/// Registers the context and the three systems; errors if the schedule lacks the phases.
+/// Registers the context, the phases "capture" and "search" (after "input") and the systems;
+/// errors if the schedule has no "input" phase or the index/retriever is unusable.
 engine::core::Status install(engine::ecs::Registry& registry, engine::ecs::Schedule& schedule, ModuleConfig config);
+
+/// The index at `index_path`; when it is missing or unreadable (e.g. written by an older format
+/// version), the clips under `clips_dir` are indexed with the shipped settings and saved there
+/// first (`built` tells the caller; a warning about the settings goes to `warning`).
+engine::core::Result<MotionIndex> index_load_or_build(const std::filesystem::path& index_path,
+                                                      const std::filesystem::path& clips_dir, bool* built = nullptr,
+                                                      std::string* warning = nullptr);
+
+/// What plays a retrieved clip: a loader of index clip `clip` (its stored motion, on the clip's
+/// own skeleton), to hand to a character's retargeting (it is an engine::scene::ClipSource).
+std::function<engine::core::Result<engine::anim::Clip>()> index_clip_loader(std::shared_ptr<const MotionIndex> index,
+                                                                             std::uint32_t clip);
 
 /// Saves a CaptureWindow's recorded frames as a body stream (atomic).
 engine::core::Status capture_save_recording(const CaptureWindow& window, const std::filesystem::path& path);

@@ -7,7 +7,13 @@
 // A-pose, Bandai's bones along local X) irrelevant. Root motion is scaled by the ratio of leg
 // lengths and re-based so the clip starts at the character's position and heading: it neither
 // teleports nor spins at the transition.
+//
+// A live body (a tracked 15-joint frame) goes through the same per-frame code: retarget_body
+// turns one BodyFrame into a pose of the character, placed by a BodyPlacement measured once from
+// the performance's first full body (leg ratio, heading, start position, floor). Bones whose
+// ends the sensor lost keep the previous pose's rotation.
 
+#include <engine/anim/body.hpp>
 #include <engine/anim/body_map.hpp>
 #include <engine/anim/clip.hpp>
 #include <engine/core/result.hpp>
@@ -30,6 +36,29 @@ core::Result<Retargeter> retarget_prepare(const Skeleton& target);
 
 /// The source clip as a clip on the target skeleton.
 core::Result<Clip> retarget_clip(const Retargeter& rt, const Clip& source, const RetargetOptions& options = {});
+
+/// Where a live body stands on the character, fixed for a performance: the body's heading is
+/// turned into `heading_rad`, its start hip centre moved to `origin`, its lengths scaled by the
+/// ratio of leg lengths, and its floor (the lower foot at the start) put on the character's.
+struct BodyPlacement {
+  glm::quat align{1, 0, 0, 0};  ///< yaw from the body's heading to the character's
+  glm::vec3 hip_start{0.0f};    ///< the body's hip centre at the start (its own space)
+  float floor_y = 0.0f;         ///< the body's foot height at the start (its own space)
+  float scale = 1.0f;           ///< character leg length over the body's
+  glm::vec3 origin{0.0f};       ///< the character's pelvis floor point at the start
+};
+
+/// The placement of a performance from one of its bodies (usually the first): needs the hips,
+/// knees, feet and neck tracked (confidence above 0, finite), else an error saying which is not.
+core::Result<BodyPlacement> body_placement(const Retargeter& rt, const BodyFrame& body, glm::vec3 origin = glm::vec3(0.0f),
+                                           float heading_rad = 0.0f);
+
+/// One tracked body as a pose of the target skeleton, by the same direction matching as
+/// retarget_clip. A bone with an untracked end keeps `hold`'s local rotation (the rest pose's
+/// when hold is null); an error when the hips or the neck are untracked (no pelvis frame).
+/// `hold`, when given, must be a pose of rt.target.
+core::Result<Pose> retarget_body(const Retargeter& rt, const BodyFrame& body, const BodyPlacement& placement,
+                                 const Pose* hold = nullptr);
 
 /// Facing of a body (about +y; 0 = facing +z) from its hips and shoulders.
 float body_heading(const std::array<glm::vec3, kBodyJoints>& body);
