@@ -1,4 +1,4 @@
-# Dependency order: core <- ecs <- (anim, assets, input, platform) <- render.
+# Dependency order: core <- ecs <- (anim, assets, input, platform) <- render <- scene.
 add_subdirectory(core)
 add_subdirectory(ecs)
 add_subdirectory(anim)
@@ -6,3 +6,4 @@ add_subdirectory(assets)
 add_subdirectory(input)
 add_subdirectory(platform)
 add_subdirectory(render)
+add_subdirectory(scene)

@@ -143,6 +143,18 @@ engine_add_test(NAME test_kinect_retrieval
 target_compile_definitions(test_kinect_retrieval PRIVATE ENGINE_KINECT_RETRIEVAL="$<TARGET_FILE:kinect_retrieval>"
                                                     ENGINE_MOSEARCH="$<TARGET_FILE:mosearch>")
 add_dependencies(test_kinect_retrieval kinect_retrieval mosearch)
+
+# End-to-end: the gameplay sample, headless on lavapipe, its trace checked against the inputs
+engine_add_test(NAME test_gameplay_prototype
+  SOURCES samples/gameplay_prototype_test.cpp
+  DEPS motion_search::motion_search nlohmann_json::nlohmann_json
+  LABELS "gpu;slow"
+  TIMEOUT 300)
+target_compile_definitions(test_gameplay_prototype PRIVATE ENGINE_GAMEPLAY_PROTOTYPE="$<TARGET_FILE:gameplay_prototype>")
+add_dependencies(test_gameplay_prototype gameplay_prototype)
+add_test(NAME GameplayPrototype.BadStreamFails COMMAND gameplay_prototype --headless --stream ${PROJECT_SOURCE_DIR}/README.md
+         --out ${CMAKE_CURRENT_BINARY_DIR}/gameplay_bad)
+set_tests_properties(GameplayPrototype.BadStreamFails PROPERTIES WILL_FAIL TRUE)
 endif()
 
 add_test(NAME Mosearch.ExportGlbAndBvh
@@ -168,4 +180,8 @@ if(ENGINE_XVFB AND ENGINE_BUILD_SAMPLES)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh $<TARGET_FILE:kinect_retrieval> --frames 60 --validation
             --stream ${PROJECT_SOURCE_DIR}/assets/motion/streams/p5_wave.csv --out ${CMAKE_CURRENT_BINARY_DIR}/kr_window)
   set_tests_properties(KinectRetrieval.WindowedUnderXvfb PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "kinect_retrieval: 60 frames" TIMEOUT 120)
+  add_test(NAME GameplayPrototype.WindowedUnderXvfb
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh $<TARGET_FILE:gameplay_prototype> --frames 60 --validation
+            --out ${CMAKE_CURRENT_BINARY_DIR}/gameplay_window)
+  set_tests_properties(GameplayPrototype.WindowedUnderXvfb PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "gameplay_prototype: 60 frames, .* windowed" TIMEOUT 120)
 endif()

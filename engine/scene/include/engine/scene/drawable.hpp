@@ -1,0 +1,30 @@
+#pragma once
+// A drawable character: which rig, its current pose (and the previous one, for the velocity an
+// inertialized transition starts from) and where it stands. Clip players and puppets write the
+// pose; draw_models reads it.
+
+#include <engine/render/renderer.hpp>
+#include <engine/scene/rig.hpp>
+
+namespace engine::scene {
+
+struct Drawable {
+  RigId rig = 0;
+  anim::Pose pose, prev_pose;         ///< local joint transforms on the rig's skeleton
+  bool posed = false;                 ///< false: the model's own node transforms (rest)
+  glm::mat4 transform{1.0f};          ///< the pose's space in the world (root motion is in the pose)
+  render::DrawOptions options;
+  bool visible = true;
+};
+
+/// Node globals and joint palettes of the drawable (its pose written into the model's nodes,
+/// placed by its transform).
+render::ModelPose drawable_matrices(const CharacterRig& rig, const Drawable& drawable);
+
+/// World bounds of the drawable's meshes in `matrices` (from drawable_matrices).
+void drawable_bounds(const CharacterRig& rig, const render::ModelPose& matrices, glm::vec3& lo, glm::vec3& hi);
+
+/// The drawable's 15-joint body in the world.
+std::array<glm::vec3, anim::kBodyJoints> drawable_body(const CharacterRig& rig, const Drawable& drawable);
+
+}  // namespace engine::scene

@@ -1,0 +1,114 @@
+#include <engine/scene/drawable.hpp>
+#include <engine/scene/rig.hpp>
+
+#include <engine/assets/motion_import.hpp>
+
+namespace engine::scene {
+
+core::Result<CharacterRig> rig_load(const std::filesystem::path& gltf) {
+  CharacterRig rig;
+  rig.name = gltf.string();
+  auto model = assets::gltf_load_model(gltf);
+  if (!model) return core::unexpected(model.error());
+  rig.model = std::move(*model);
+  auto skeleton = assets::gltf_load_skeleton(gltf);
+  if (!skeleton) return core::unexpected(skeleton.error());
+  rig.skeleton = std::move(*skeleton);
+  // both list the nodes parents-first in the same depth-first order; a pose is written into the
+  // nodes joint for node, so check that they agree rather than assume it
+  const auto& nodes = rig.model.nodes;
+  if (nodes.size() != rig.skeleton.size())
+    return core::fail(core::ErrorCode::parse_error, "{}: {} model nodes but {} skeleton joints", rig.name, nodes.size(),
+                      rig.skeleton.size());
+  rig.parent_scale.assign(nodes.size(), glm::vec3(1.0f));
+  std::vector<glm::vec3> accumulated(nodes.size(), glm::vec3(1.0f));
+  for (std::size_t j = 0; j < nodes.size(); ++j) {
+    if (nodes[j].parent != rig.skeleton.parent(j))
+      return core::fail(core::ErrorCode::parse_error, "{}: node {} and skeleton joint {} have different parents", rig.name, j, j);
+    const int p = nodes[j].parent;
+    rig.parent_scale[j] = p >= 0 ? accumulated[std::size_t(p)] : glm::vec3(1.0f);
+    accumulated[j] = rig.parent_scale[j] * nodes[j].scale;
+  }
+  auto rt = anim::retarget_prepare(rig.skeleton);
+  if (!rt) return core::fail(rt.error().code, "{}: {}", rig.name, rt.error().message);
+  rig.retargeter = std::move(*rt);
+  return rig;
+}
+
+RigId rig_add(ecs::Registry& registry, CharacterRig rig) {
+  auto* rigs = registry.ctx().find<SceneRigs>();
+  if (!rigs) rigs = &registry.ctx().emplace<SceneRigs>();
+  rigs->rigs.push_back(std::move(rig));
+  return RigId(rigs->rigs.size() - 1);
+}
+
+CharacterRig& rig_get(ecs::Registry& registry, RigId id) {
+  auto& rigs = registry.ctx().get<SceneRigs>().rigs;
+  ENGINE_ASSERT(id < rigs.size(), "rig_get: no rig with that id");
+  return rigs[id];
+}
+
+const CharacterRig& rig_get(const ecs::Registry& registry, RigId id) {
+  const auto* rigs = registry.ctx().find<SceneRigs>();
+  ENGINE_ASSERT(rigs && id < rigs->rigs.size(), "rig_get: no rig with that id");
+  return rigs->rigs[id];
+}
+
+core::Result<const anim::Clip*> rig_clip(CharacterRig& rig, const std::string& name, const ClipSource& source) {
+  auto it = rig.clips.find(name);
+  if (it == rig.clips.end()) {
+    if (!source) return core::fail(core::ErrorCode::invalid_argument, "clip '{}': no source to retarget", name);
+    auto loaded = source();
+    if (!loaded) return core::unexpected(loaded.error());
+    anim::RetargetOptions o;
+    o.fps = 30.0;
+    auto rt = anim::retarget_clip(rig.retargeter, *loaded, o);
+    if (!rt) return core::unexpected(rt.error());
+    it = rig.clips.emplace(name, std::move(*rt)).first;
+  }
+  return &it->second;
+}
+
+float rig_height(const CharacterRig& rig) {
+  glm::vec3 lo, hi;
+  assets::model_bounds(rig.model, render::model_pose_matrices(rig.model, rig.model.nodes).node_globals, lo, hi);
+  return hi.y > lo.y ? hi.y - lo.y : 0.0f;
+}
+
+std::array<glm::vec3, anim::kBodyJoints> rig_body(const CharacterRig& rig, const anim::Pose& pose) {
+  std::vector<glm::vec3> gp(rig.skeleton.size());
+  std::vector<glm::quat> gr(rig.skeleton.size());
+  anim::forward_kinematics(gp, gr, rig.skeleton, pose);
+  return anim::body_positions(rig.retargeter.target_map, gp, gr);
+}
+
+render::ModelPose drawable_matrices(const CharacterRig& rig, const Drawable& d) {
+  auto nodes = rig.model.nodes;
+  if (d.posed)
+    for (std::size_t j = 0; j < nodes.size() && j < d.pose.size(); ++j) {
+      // the skeleton's offsets carry the ancestors' scale; the node's translation does not
+      nodes[j].translation = d.pose.local_positions[j] / rig.parent_scale[j];
+      nodes[j].rotation = d.pose.local_rotations[j];
+    }
+  if (d.transform == glm::mat4(1.0f)) return render::model_pose_matrices(rig.model, nodes);
+  render::ModelPose p;
+  p.node_globals = assets::model_node_globals(nodes);
+  for (auto& g : p.node_globals) g = d.transform * g;
+  for (std::size_t s = 0; s < rig.model.skins.size(); ++s) {
+    p.skin_offsets.push_back(std::uint32_t(p.palette.size()));
+    assets::model_skin_palette(p.palette, rig.model, int(s), p.node_globals);
+  }
+  return p;
+}
+
+void drawable_bounds(const CharacterRig& rig, const render::ModelPose& matrices, glm::vec3& lo, glm::vec3& hi) {
+  assets::model_bounds(rig.model, matrices.node_globals, lo, hi);
+}
+
+std::array<glm::vec3, anim::kBodyJoints> drawable_body(const CharacterRig& rig, const Drawable& d) {
+  auto body = rig_body(rig, d.posed ? d.pose : anim::Pose::rest(rig.skeleton));
+  for (auto& p : body) p = glm::vec3(d.transform * glm::vec4(p, 1.0f));
+  return body;
+}
+
+}  // namespace engine::scene
