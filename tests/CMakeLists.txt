@@ -107,6 +107,17 @@ if(ENGINE_BUILD_SAMPLES)
   add_dependencies(test_tools_hostile viewer kinect_retrieval engine_tour)
 endif()
 
+# body polling and playlists in the ECS (engine/input/body_input.hpp); no sensor needed
+engine_add_test(NAME test_input
+  SOURCES engine/input/body_input_test.cpp
+  DEPS engine::input)
+
+# the scene's components and systems without a screen: clip players, puppets, the camera
+engine_add_test(NAME test_scene
+  SOURCES engine/scene/scene_test.cpp
+  DEPS engine::scene engine::assets
+  TIMEOUT 120)
+
 # Render tests: headless on lavapipe, validation layer on (label gpu).
 engine_add_test(NAME test_render
   SOURCES engine/render/render_test.cpp

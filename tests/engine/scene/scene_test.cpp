@@ -1,0 +1,203 @@
+// The scene's components and systems without a screen (no GPU): install's phases, clip players
+// (re-basing, inertialized transitions, loops), live body puppets, the following camera, errors.
+
+#include <engine/scene/scene.hpp>
+
+#include <engine/assets/body_stream_io.hpp>
+#include <engine/assets/motion_import.hpp>
+#include <engine/input/body_input.hpp>
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace engine;
+using J = anim::BodyJoint;
+
+namespace {
+
+std::filesystem::path asset(const std::string& rel) { return test::source_dir() / "assets" / rel; }
+
+scene::ClipSource clip_file(const std::string& name) {
+  return [name]() -> core::Result<anim::Clip> {
+    auto clips = assets::motion_load(asset("motion/clips/" + name + ".bvh"));
+    if (!clips) return core::unexpected(clips.error());
+    return std::move(clips->front());
+  };
+}
+
+glm::vec3 hips(const std::array<glm::vec3, anim::kBodyJoints>& b) {
+  return 0.5f * (b[std::size_t(J::left_hip)] + b[std::size_t(J::right_hip)]);
+}
+
+double largest_angle_deg(const anim::Pose& a, const anim::Pose& b) {
+  double worst = 0;
+  for (std::size_t j = 0; j < a.size(); ++j) {
+    double d = std::min(1.0, double(std::abs(glm::dot(a.local_rotations[j], b.local_rotations[j]))));
+    worst = std::max(worst, glm::degrees(2.0 * std::acos(d)));
+  }
+  return worst;
+}
+
+struct World {
+  ecs::Registry reg;
+  ecs::Schedule schedule;
+  core::FrameClock clock = core::FrameClock::fixed_step(1.0 / 30.0);
+  scene::RigId rig = 0;
+  World() {
+    EXPECT_TRUE(input::install(reg, schedule));
+    EXPECT_TRUE(scene::install(reg, schedule));
+    auto loaded = scene::rig_load(asset("characters/humanoid.glb"));
+    EXPECT_TRUE(loaded) << loaded.error().message;
+    rig = scene::rig_add(reg, std::move(*loaded));
+  }
+  ecs::Entity character() {
+    auto e = reg.create();
+    reg.emplace<scene::Drawable>(e).rig = rig;
+    return e;
+  }
+  void run(int frames) {
+    for (int f = 0; f < frames; ++f) schedule.run(reg, clock.tick());
+  }
+  std::array<glm::vec3, anim::kBodyJoints> body(ecs::Entity e) { return scene::drawable_body(scene::rig_get(reg, rig), reg.get<scene::Drawable>(e)); }
+};
+
+}  // namespace
+
+TEST(Scene, InstallAddsItsPhasesAroundTheEnginesOwn) {
+  World w;
+  EXPECT_EQ(w.schedule.phases(), (std::vector<std::string>{"input", "update", "animation", "frame", "render", "present"}));
+  const auto order = w.schedule.order();
+  ASSERT_TRUE(scene::install(w.reg, w.schedule));  // a second install adds nothing
+  EXPECT_EQ(w.schedule.order(), order);
+  auto pos = [&](const std::string& s) { return std::find(order.begin(), order.end(), s) - order.begin(); };
+  EXPECT_LT(pos("animation/scene.puppets"), pos("animation/scene.animation"));
+  EXPECT_LT(pos("frame/scene.camera"), pos("frame/scene.begin_frame"));
+  EXPECT_LT(pos("render/scene.draw_models"), pos("present/scene.end_frame"));
+  EXPECT_LT(pos("present/scene.end_frame"), pos("present/scene.write_frames"));
+  ecs::Registry r2;
+  ecs::Schedule no_animation(std::vector<std::string>{"input", "update"});
+  EXPECT_FALSE(scene::install(r2, no_animation));
+}
+
+TEST(ClipPlayer, AClipStartsWhereTheCharacterStandsAndBlendsInWithoutAJump) {
+  World w;
+  auto e = w.character();
+  ASSERT_TRUE(scene::play_clip(w.reg, e, "p1_walk", 0.0, clip_file("p1_walk")));
+  w.run(60);
+  const auto before = w.body(e);
+  const auto pose_before = w.reg.get<scene::Drawable>(e).pose;
+  ASSERT_GT(glm::length(glm::vec2(hips(before).x, hips(before).z)), 0.5f) << "two seconds of walking go somewhere";
+  const float heading = anim::body_heading(before);
+  ASSERT_TRUE(scene::play_clip(w.reg, e, "p1_kick", 0.5, clip_file("p1_kick")));
+  const auto& player = w.reg.get<scene::ClipPlayer>(e);
+  EXPECT_EQ(player.clip_name, "p1_kick");
+  EXPECT_EQ(player.plays, 2u);
+  // the new clip's own pose at the offset stands at the character's hips, facing its way
+  const auto target = scene::rig_body(scene::rig_get(w.reg, w.rig), scene::clip_player_sample(player, player.time_s));
+  EXPECT_NEAR(hips(target).x, hips(before).x, 1e-3);
+  EXPECT_NEAR(hips(target).z, hips(before).z, 1e-3);
+  EXPECT_NEAR(std::remainder(anim::body_heading(target) - heading, 2.0 * M_PI), 0.0, 1e-3);
+  // one frame later the character has barely moved (inertialization), a second later it is the clip
+  w.run(1);
+  EXPECT_LT(largest_angle_deg(w.reg.get<scene::Drawable>(e).pose, pose_before), 10.0);
+  EXPECT_LT(glm::length(hips(w.body(e)) - hips(before)), 0.05f);
+  w.run(30);
+  EXPECT_LT(largest_angle_deg(w.reg.get<scene::Drawable>(e).pose, scene::clip_player_sample(player, player.time_s)), 1.0);
+}
+
+TEST(ClipPlayer, ALoopStartsOverWhereTheClipEnded) {
+  World w;
+  auto e = w.character();
+  ASSERT_TRUE(scene::play_clip(w.reg, e, "p1_walk", 0.0, clip_file("p1_walk")));
+  const double duration = w.reg.get<scene::ClipPlayer>(e).clip->duration_s();
+  float largest_step = 0;
+  auto prev = hips(w.body(e));
+  w.run(1);
+  prev = hips(w.body(e));
+  for (int f = 0; f < int(duration * 30.0 * 2.5); ++f) {
+    w.run(1);
+    const auto now = hips(w.body(e));
+    largest_step = std::max(largest_step, glm::length(now - prev));
+    prev = now;
+  }
+  EXPECT_LT(largest_step, 0.1f) << "the loop point jumps";  // walking covers ~5 cm a frame
+  EXPECT_EQ(w.reg.get<scene::ClipPlayer>(e).plays, 1u);
+  EXPECT_LT(w.reg.get<scene::ClipPlayer>(e).time_s, duration);
+}
+
+TEST(ClipPlayer, ErrorsNameWhatIsMissing) {
+  World w;
+  auto nobody = w.reg.create();
+  auto s = scene::play_clip(w.reg, nobody, "p1_walk", 0.0, clip_file("p1_walk"));
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().message.find("Drawable"), std::string::npos);
+  auto e = w.character();
+  auto bad = scene::play_clip(w.reg, e, "nope", 0.0, clip_file("no_such_clip"));
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("no_such_clip"), std::string::npos);
+  EXPECT_FALSE(w.reg.has<scene::ClipPlayer>(e));
+  auto not_a_character = scene::rig_load(test::source_dir() / "README.md");
+  EXPECT_FALSE(not_a_character);
+}
+
+TEST(BodyPuppet, TheTrackedBodyDrivesTheCharacterAndLostBonesHoldStill) {
+  World w;
+  auto stream = assets::body_stream_load(asset("motion/streams/p5_wave.csv")).value();
+  for (std::size_t k = 40; k < 50; ++k) stream.frames[k].confidence[std::size_t(J::right_hand)] = 0.0f;  // the sensor loses a hand
+  auto performer = w.reg.create();
+  w.reg.emplace<input::BodyInput>(performer).source = std::make_unique<input::RecordedSource>(stream, false, "wave", 0.0);
+  auto e = w.character();
+  w.reg.emplace<scene::BodyPuppet>(e).body = performer;
+  const auto& rig = scene::rig_get(w.reg, w.rig);
+  const int elbow = rig.retargeter.target_map.sources[std::size_t(J::right_elbow)].joint;
+  ASSERT_GE(elbow, 0);
+  glm::quat held{1, 0, 0, 0};
+  int seen = 0, lost = 0;
+  for (std::size_t f = 0; f < 60; ++f) {
+    w.run(1);
+    const auto& puppet = w.reg.get<scene::BodyPuppet>(e);
+    const auto& frame = *std::find_if(stream.frames.begin(), stream.frames.end(),
+                                      [&](const anim::BodyFrame& b) { return std::abs(b.time_s - stream.frames.front().time_s - puppet.body_time_s) < 1e-9; });
+    const auto body = w.body(e);
+    // the forearm points where the performer's does, while the hand is seen
+    const glm::vec3 want = glm::normalize(frame[J::right_hand] - frame[J::right_elbow]);
+    const glm::vec3 got = glm::normalize(body[std::size_t(J::right_hand)] - body[std::size_t(J::right_elbow)]);
+    const float elevation_want = std::acos(want.y), elevation_got = std::acos(got.y);
+    const glm::quat rot = w.reg.get<scene::Drawable>(e).pose.local_rotations[std::size_t(elbow)];
+    if (frame.conf(J::right_hand) > 0.0f && frame.conf(J::right_elbow) > 0.0f) {
+      EXPECT_NEAR(elevation_got, elevation_want, 1e-3) << "frame " << f;
+      held = rot;
+      ++seen;
+    } else {
+      ++lost;
+      EXPECT_LT(largest_angle_deg(anim::Pose{{glm::vec3(0.0f)}, {rot}}, anim::Pose{{glm::vec3(0.0f)}, {held}}), 1e-3)
+          << "the lost forearm moved at frame " << f;
+    }
+  }
+  EXPECT_GE(seen, 30);
+  EXPECT_GE(lost, 10);
+  EXPECT_EQ(w.reg.get<scene::BodyPuppet>(e).performances, 1u);
+}
+
+TEST(FollowCamera, KeepsItsTargetsCentred) {
+  World w;
+  auto a = w.character(), b = w.character();
+  w.reg.get<scene::Drawable>(a).transform = glm::translate(glm::mat4(1.0f), glm::vec3(-1.0f, 0.0f, 0.0f));
+  w.reg.get<scene::Drawable>(b).transform = glm::translate(glm::mat4(1.0f), glm::vec3(1.0f, 0.0f, 2.0f));
+  auto cam = w.reg.create();
+  w.reg.emplace<scene::FollowCamera>(cam).targets = {a, b};
+  w.run(1);
+  const auto& c = w.reg.get<scene::FollowCamera>(cam);
+  EXPECT_NEAR(c.centre.x, 0.0f, 0.05f);
+  EXPECT_NEAR(c.centre.z, 1.0f, 0.1f);
+  // both characters' hips are in front of the camera (clip-space w > 0) and inside the view
+  for (auto e : {a, b}) {
+    const glm::vec4 p = c.camera.view_proj() * glm::vec4(hips(w.body(e)), 1.0f);
+    ASSERT_GT(p.w, 0.0f);
+    EXPECT_LT(std::abs(p.x / p.w), 1.0f);
+    EXPECT_LT(std::abs(p.y / p.w), 1.0f);
+  }
+}
