@@ -4,7 +4,12 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <sstream>
+#include <charconv>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include <fmt/format.h>
 
 namespace engine::anim {
 namespace {
@@ -86,6 +91,39 @@ int pick_torso(const Skeleton& s, int neck, int lhip, int rhip, const std::vecto
 
 std::vector<glm::vec3> rest_positions(const Skeleton& s) { return global_positions(s, Pose::rest(s)); }
 
+// Map-file text quoted in an error message: printable ASCII as it is, other bytes as \xNN, cut
+// after 40 characters (so a binary file gives a short printable line).
+std::string quoted(std::string_view text) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size() && i < 40; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7F) out += char(c);
+    else out += fmt::format("\\x{:02x}", c);
+  }
+  if (text.size() > 40) out += "...";
+  return out;
+}
+
+std::vector<std::string_view> tokens(std::string_view text) {
+  std::vector<std::string_view> out;
+  auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; };
+  for (std::size_t i = 0; i < text.size();) {
+    while (i < text.size() && space(text[i])) ++i;
+    std::size_t start = i;
+    while (i < text.size() && !space(text[i])) ++i;
+    if (i > start) out.push_back(text.substr(start, i - start));
+  }
+  return out;
+}
+
+// An offset coordinate: the whole token a finite number within 100 m.
+std::optional<float> offset_number(std::string_view s) {
+  float v = 0.0f;
+  auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(v) || std::abs(v) > 100.0f) return std::nullopt;
+  return v;
+}
+
 }  // namespace
 
 core::Result<BodyMapping> body_map_auto(const Skeleton& skeleton) {
@@ -141,33 +179,34 @@ core::Result<BodyMapping> body_map_parse(std::string_view text, const std::strin
   BodyMapping m;
   if (base) m = *base;
   std::array<bool, kBodyJoints> given{};
-  std::istringstream in{std::string(text)};
-  std::string line;
   int line_no = 0;
-  while (std::getline(in, line)) {
+  for (std::size_t pos = 0; pos < text.size();) {
+    std::size_t end = std::min(text.find('\n', pos), text.size());
+    std::string_view line = text.substr(pos, end - pos);
+    pos = end + 1;
     ++line_no;
-    if (auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+    if (auto hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
     auto eq = line.find('=');
-    std::istringstream left(line.substr(0, eq == std::string::npos ? line.size() : eq));
-    std::string key;
-    left >> key;
-    if (key.empty() && eq == std::string::npos) continue;
-    if (eq == std::string::npos)
-      return core::fail(core::ErrorCode::parse_error, "{}:{}: expected 'body_joint = skeleton_joint'", file_name, line_no);
-    auto bj = body_joint_parse(key);
-    if (!bj)
-      return core::fail(core::ErrorCode::parse_error, "{}:{}: '{}' is not one of the 15 body joints", file_name, line_no,
-                        key);
-    std::istringstream right(line.substr(eq + 1));
-    std::string joint;
-    right >> joint;
-    int idx = skeleton.find(joint);
+    auto left = tokens(line.substr(0, eq == std::string_view::npos ? line.size() : eq));
+    if (left.empty() && eq == std::string_view::npos) continue;
+    auto error = [&](const std::string& what) {
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: {}", file_name, line_no, what);
+    };
+    if (eq == std::string_view::npos) return error("expected 'body_joint = skeleton_joint'");
+    if (left.size() != 1) return error(fmt::format("expected one body joint before '=', found '{}'", quoted(line.substr(0, eq))));
+    auto bj = body_joint_parse(left[0]);
+    if (!bj) return error(fmt::format("'{}' is not one of the 15 body joints", quoted(left[0])));
+    auto right = tokens(line.substr(eq + 1));
+    if (right.empty()) return error("no skeleton joint after '='");
+    int idx = skeleton.find(right[0]);
     if (idx < 0)
-      return core::fail(core::ErrorCode::not_found, "{}:{}: skeleton has no joint '{}'", file_name, line_no, joint);
+      return core::fail(core::ErrorCode::not_found, "{}:{}: skeleton has no joint '{}'", file_name, line_no, quoted(right[0]));
     glm::vec3 off(0.0f);
-    if (right >> off.x) {
-      if (!(right >> off.y >> off.z))
-        return core::fail(core::ErrorCode::parse_error, "{}:{}: offset needs three numbers", file_name, line_no);
+    if (right.size() != 1 && right.size() != 4) return error("offset needs three numbers (x y z, metres)");
+    for (std::size_t k = 1; k < right.size(); ++k) {
+      auto v = offset_number(right[k]);
+      if (!v) return error(fmt::format("offset value '{}' is not a number of at most 100 m", quoted(right[k])));
+      off[int(k - 1)] = *v;
     }
     m.sources[std::size_t(*bj)] = {idx, off};
     given[std::size_t(*bj)] = true;

@@ -1,4 +1,5 @@
 #include <engine/assets/body_stream_io.hpp>
+#include <engine/assets/text.hpp>
 #include <engine/core/fs.hpp>
 
 #include "text_scan.hpp"
@@ -7,6 +8,7 @@
 
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 #include <vector>
 
 namespace engine::assets {
@@ -54,24 +56,26 @@ core::Result<anim::BodyStream> body_stream_parse(std::string_view text, const st
         };
         auto key = trim(body.substr(0, colon));
         if (!key.empty() && key.find(' ') == std::string_view::npos)
-          stream.meta.emplace_back(std::string(key), std::string(trim(body.substr(colon + 1))));
+          stream.meta.emplace_back(name_sanitize(key), name_sanitize(trim(body.substr(colon + 1))));
       }
       continue;
     }
     auto fields = split_commas(line);
     if (header.empty()) {
       header = fields;
-      for (std::size_t i = 0; i < header.size(); ++i) {
-        if (header[i] == "time") time_col = int(i);
-        if (header[i] == "weight") weight_col = int(i);
-      }
+      std::unordered_map<std::string_view, int> column_of;  // a repeated name: its last column
+      for (std::size_t i = 0; i < header.size(); ++i) column_of.insert_or_assign(header[i], int(i));
+      auto column = [&](std::string_view name) {
+        auto it = column_of.find(name);
+        return it == column_of.end() ? -1 : it->second;
+      };
+      time_col = column("time");
+      weight_col = column("weight");
       if (time_col < 0) return BODY_STREAM_ERROR("missing column 'time'");
       for (std::size_t j = 0; j < anim::kBodyJoints; ++j) {
         for (int k = 0; k < 4; ++k) {
           std::string name = fmt::format("{}_{}", anim::body_joint_name(j), "xyzc"[k]);
-          cols[j][std::size_t(k)] = -1;
-          for (std::size_t i = 0; i < header.size(); ++i)
-            if (header[i] == name) cols[j][std::size_t(k)] = int(i);
+          cols[j][std::size_t(k)] = column(name);
           if (cols[j][std::size_t(k)] < 0) return BODY_STREAM_ERROR("missing column '{}'", name);
         }
       }
@@ -81,14 +85,14 @@ core::Result<anim::BodyStream> body_stream_parse(std::string_view text, const st
       return BODY_STREAM_ERROR("expected {} fields, found {}", header.size(), fields.size());
     anim::BodyFrame frame;
     auto t = detail::parse_number<double>(fields[std::size_t(time_col)]);
-    if (!t) return BODY_STREAM_ERROR("time '{}' is not a number", fields[std::size_t(time_col)]);
+    if (!t) return BODY_STREAM_ERROR("time '{}' is not a number", excerpt(fields[std::size_t(time_col)]));
     if (!(*t > last_time)) return BODY_STREAM_ERROR("time {} does not increase (previous {})", *t, last_time);
     last_time = *t;
     frame.time_s = *t;
     for (std::size_t j = 0; j < anim::kBodyJoints; ++j) {
       std::string_view cf = fields[std::size_t(cols[j][3])];
       auto c = detail::parse_number<float>(cf);
-      if (!c) return BODY_STREAM_ERROR("{}_c '{}' is not a number", anim::body_joint_name(j), cf);
+      if (!c) return BODY_STREAM_ERROR("{}_c '{}' is not a number", anim::body_joint_name(j), excerpt(cf));
       if (*c < 0.0f || *c > 1.0f) return BODY_STREAM_ERROR("{}_c {} is outside [0, 1]", anim::body_joint_name(j), *c);
       frame.confidence[j] = *c;
       for (int k = 0; k < 3; ++k) {
@@ -99,13 +103,13 @@ core::Result<anim::BodyStream> body_stream_parse(std::string_view text, const st
           continue;
         }
         auto v = detail::parse_number<float>(vf);
-        if (!v) return BODY_STREAM_ERROR("{}_{} '{}' is not a finite number", anim::body_joint_name(j), "xyz"[k], vf);
+        if (!v) return BODY_STREAM_ERROR("{}_{} '{}' is not a finite number", anim::body_joint_name(j), "xyz"[k], excerpt(vf));
         frame.positions[j][k] = *v;
       }
     }
     if (weight_col >= 0) {
       auto w = detail::parse_number<float>(fields[std::size_t(weight_col)]);
-      if (!w) return BODY_STREAM_ERROR("weight '{}' is not a number", fields[std::size_t(weight_col)]);
+      if (!w) return BODY_STREAM_ERROR("weight '{}' is not a number", excerpt(fields[std::size_t(weight_col)]));
       if (*w < 0.0f || *w > 1.0f) return BODY_STREAM_ERROR("weight {} is outside [0, 1]", *w);
       frame.weight = *w;
     }

@@ -1,5 +1,7 @@
 #include <engine/anim/euler.hpp>
 #include <engine/assets/bvh.hpp>
+#include <engine/assets/limits.hpp>
+#include <engine/assets/text.hpp>
 #include <engine/core/fs.hpp>
 #include <engine/core/log.hpp>
 
@@ -11,6 +13,7 @@
 #include <array>
 #include <functional>
 #include <cmath>
+#include <unordered_set>
 #include <vector>
 
 namespace engine::assets {
@@ -55,13 +58,13 @@ class Parser {
     Token t = scan_.next();
     if (t.text.empty()) return error(t.line, "unexpected end of file, expected {}", what);
     auto v = parse_number<float>(t.text);
-    if (!v) return error(t.line, "expected {} (a finite number), found '{}'", what, t.text);
+    if (!v) return error(t.line, "expected {} (a finite number), found '{}'", what, excerpt(t.text));
     return *v;
   }
 
   core::Result<glm::vec3> offset() {
     Token t = scan_.next();
-    if (t.text != "OFFSET") return error(t.line, "expected OFFSET, found '{}'", t.text);
+    if (t.text != "OFFSET") return error(t.line, "expected OFFSET, found '{}'", excerpt(t.text));
     glm::vec3 v(0.0f);
     for (int k = 0; k < 3; ++k) {
       auto x = number("an OFFSET value");
@@ -71,90 +74,120 @@ class Parser {
     return v;
   }
 
-  // JOINT/ROOT body after the name: { OFFSET CHANNELS (JOINT|End Site)* }
-  core::Status joint_body(int index) {
+  // After a ROOT/JOINT name: '{' OFFSET [CHANNELS n ...]. The joint's children and its closing
+  // '}' are read by `hierarchy`.
+  core::Status joint_open(int index) {
+    JointDef& joint = joints_[std::size_t(index)];
     Token t = scan_.next();
-    if (t.text != "{") return error(t.line, "expected '{{' after joint '{}', found '{}'", joints_[std::size_t(index)].name, t.text);
+    if (t.text != "{") return error(t.line, "expected '{{' after joint '{}', found '{}'", excerpt(joint.name), excerpt(t.text));
     auto off = offset();
     if (!off) return core::unexpected(off.error());
-    joints_[std::size_t(index)].offset = *off;
-    t = scan_.next();
-    if (t.text == "CHANNELS") {
+    joint.offset = *off;
+    if (scan_.peek().text == "CHANNELS") {
+      scan_.next();
       Token nt = scan_.next();
       auto n = parse_number<int>(nt.text);
-      if (!n || *n < 0 || *n > 6) return error(nt.line, "CHANNELS count must be 0..6, found '{}'", nt.text);
+      if (!n || *n < 0 || *n > 6) return error(nt.line, "CHANNELS count must be 0..6, found '{}'", excerpt(nt.text));
       for (int k = 0; k < *n; ++k) {
         Token c = scan_.next();
         auto ch = parse_channel(c.text);
-        if (!ch) return error(c.line, "unknown channel '{}' in joint '{}'", c.text, joints_[std::size_t(index)].name);
-        joints_[std::size_t(index)].channels.push_back(*ch);
+        if (!ch) return error(c.line, "unknown channel '{}' in joint '{}'", excerpt(c.text), excerpt(joint.name));
+        joint.channels.push_back(*ch);
       }
-      t = scan_.next();
     }
-    while (t.text != "}") {
-      if (t.text == "JOINT") {
+    return {};
+  }
+
+  // One ROOT's hierarchy, read with an explicit stack of open joints (not recursion), so a file
+  // nesting joints a million deep is an error at kMaxJointDepth, not a stack overflow.
+  core::Status hierarchy(int root) {
+    ENGINE_TRY_STATUS(joint_open(root));
+    std::vector<int> open{root};
+    while (!open.empty()) {
+      const int index = open.back();
+      Token t = scan_.next();
+      if (t.text == "}") {
+        open.pop_back();
+      } else if (t.text == "JOINT") {
+        if (open.size() >= kMaxJointDepth)
+          return error(t.line, "joints nested more than {} deep (in joint '{}')", kMaxJointDepth,
+                       excerpt(joints_[std::size_t(index)].name));
         auto child = new_joint(index);
         if (!child) return core::unexpected(child.error());
-        ENGINE_TRY_STATUS(joint_body(*child));
+        ENGINE_TRY_STATUS(joint_open(*child));
+        open.push_back(*child);
       } else if (t.text == "End") {
         Token site = scan_.next();
-        if (site.text != "Site") return error(site.line, "expected 'End Site', found 'End {}'", site.text);
-        Token open = scan_.next();
-        if (open.text != "{") return error(open.line, "expected '{{' after End Site");
+        if (site.text != "Site") return error(site.line, "expected 'End Site', found 'End {}'", excerpt(site.text));
+        Token brace = scan_.next();
+        if (brace.text != "{") return error(brace.line, "expected '{{' after End Site, found '{}'", excerpt(brace.text));
         auto eo = offset();
         if (!eo) return core::unexpected(eo.error());
         Token close = scan_.next();
-        if (close.text != "}") return error(close.line, "expected '}}' to close End Site, found '{}'", close.text);
+        if (close.text != "}") return error(close.line, "expected '}}' to close End Site, found '{}'", excerpt(close.text));
         joints_[std::size_t(index)].end_site = *eo;
       } else if (t.text.empty()) {
-        return error(t.line, "unexpected end of file inside joint '{}'", joints_[std::size_t(index)].name);
+        return error(t.line, "unexpected end of file inside joint '{}'", excerpt(joints_[std::size_t(index)].name));
       } else {
-        return error(t.line, "expected JOINT, End Site or '}}' in joint '{}', found '{}'",
-                     joints_[std::size_t(index)].name, t.text);
+        return error(t.line, "expected JOINT, End Site or '}}' in joint '{}', found '{}'", excerpt(joints_[std::size_t(index)].name),
+                     excerpt(t.text));
       }
-      t = scan_.next();
     }
     return {};
   }
 
   core::Result<int> new_joint(int parent) {
-    std::string_view name = scan_.rest_of_line();
-    if (name.empty()) return error(scan_.line(), "joint without a name");
+    std::string_view raw = scan_.rest_of_line();
+    if (raw.empty()) return error(scan_.line(), "joint without a name");
+    if (joints_.size() >= kMaxJoints) return error(scan_.line(), "more than {} joints", kMaxJoints);
     JointDef j;
-    j.name = std::string(name);
+    j.name = name_sanitize(raw);
     j.parent = parent;
-    for (const auto& other : joints_)
-      if (other.name == j.name) return error(scan_.line(), "duplicate joint name '{}'", j.name);
+    if (!names_.insert(j.name).second) return error(scan_.line(), "duplicate joint name '{}'", excerpt(j.name));
     joints_.push_back(std::move(j));
     return int(joints_.size() - 1);
   }
 
   core::Result<anim::Clip> parse(const BvhOptions& options, BvhInfo* info) {
     Token t = scan_.next();
-    if (t.text != "HIERARCHY") return error(t.line, "not a BVH file: expected HIERARCHY, found '{}'", t.text.substr(0, 40));
+    if (t.text != "HIERARCHY") return error(t.line, "not a BVH file: expected HIERARCHY, found '{}'", excerpt(t.text));
     t = scan_.next();
     while (t.text == "ROOT") {
       auto root = new_joint(-1);
       if (!root) return core::unexpected(root.error());
-      ENGINE_TRY_STATUS(joint_body(*root));
+      ENGINE_TRY_STATUS(hierarchy(*root));
       t = scan_.next();
     }
-    if (joints_.empty()) return error(t.line, "expected ROOT, found '{}'", t.text);
-    if (t.text != "MOTION") return error(t.line, "expected MOTION after the hierarchy, found '{}'", t.text);
+    if (joints_.empty()) return error(t.line, "expected ROOT, found '{}'", excerpt(t.text));
+    if (t.text != "MOTION") return error(t.line, "expected MOTION after the hierarchy, found '{}'", excerpt(t.text));
     t = scan_.next();
-    if (t.text != "Frames:") return error(t.line, "expected 'Frames:', found '{}'", t.text);
+    if (t.text != "Frames:") return error(t.line, "expected 'Frames:', found '{}'", excerpt(t.text));
     Token fn = scan_.next();
     auto frames = parse_number<long>(fn.text);
-    if (!frames || *frames < 0) return error(fn.line, "Frames must be a non-negative integer, found '{}'", fn.text);
+    if (!frames || *frames < 0) return error(fn.line, "Frames must be a non-negative integer, found '{}'", excerpt(fn.text));
     Token a = scan_.next(), b = scan_.next();
-    if (a.text != "Frame" || b.text != "Time:") return error(a.line, "expected 'Frame Time:', found '{} {}'", a.text, b.text);
+    if (a.text != "Frame" || b.text != "Time:")
+      return error(a.line, "expected 'Frame Time:', found '{} {}'", excerpt(a.text), excerpt(b.text));
     Token ft = scan_.next();
     auto frame_time = parse_number<double>(ft.text);
-    if (!frame_time || *frame_time <= 0.0) return error(ft.line, "Frame Time must be a positive number, found '{}'", ft.text);
+    if (!frame_time || *frame_time <= 0.0)
+      return error(ft.line, "Frame Time must be a positive number, found '{}'", excerpt(ft.text));
+    if (*frame_time < 1.0 / kMaxFrameRate || *frame_time > 1.0 / kMinFrameRate)
+      return error(ft.line, "Frame Time {} s is outside [{}, {}] s", *frame_time, 1.0 / kMaxFrameRate, 1.0 / kMinFrameRate);
     if (*frames == 0) return error(fn.line, "the file has no frames");
 
     std::size_t nch = 0;
     for (const auto& j : joints_) nch += j.channels.size();
+    if (nch == 0) return error(fn.line, "no joint has CHANNELS, so the frames hold nothing");
+    // Sizes from the file, checked before allocating: each value takes at least two bytes (a digit
+    // and a separator), and the clip's pose data is frames x joints.
+    const std::size_t can_hold = scan_.remaining().size() / (2 * nch);
+    if (std::size_t(*frames) > can_hold)
+      return error(fn.line, "truncated: Frames says {} but the rest of the file can hold at most {} frames of {} values",
+                   *frames, can_hold, nch);
+    if (std::size_t(*frames) > kMaxClipJointFrames / joints_.size())
+      return error(fn.line, "{} frames of {} joints is more than the {} joint-frames a clip may have", *frames,
+                   joints_.size(), kMaxClipJointFrames);
     // Motion: one line per frame with exactly nch numbers.
     scan_.next_line();
     std::vector<float> values;
@@ -175,7 +208,9 @@ class Parser {
         std::size_t q = p;
         while (q < line.size() && line[q] != ' ' && line[q] != '\t') ++q;
         auto v = parse_number<float>(line.substr(p, q - p));
-        if (!v) return error(line_no, "frame {}: value {} is not a finite number: '{}'", frame, count + 1, line.substr(p, q - p));
+        if (!v)
+          return error(line_no, "frame {}: value {} is not a finite number: '{}'", frame, count + 1,
+                       excerpt(line.substr(p, q - p)));
         if (count < nch) values.push_back(*v);
         ++count;
         p = q;
@@ -311,6 +346,7 @@ class Parser {
   Scanner scan_;
   std::string file_;
   std::vector<JointDef> joints_;
+  std::unordered_set<std::string> names_;
 };
 
 }  // namespace
@@ -328,9 +364,10 @@ double bvh_detect_metres_per_unit(double diameter) {
 
 core::Result<anim::Clip> bvh_parse(std::string_view text, const std::string& file_name, const BvhOptions& options,
                                    BvhInfo* info) {
-  if (options.fps && !(*options.fps > 0.0))
-    return core::fail(core::ErrorCode::invalid_argument, "{}: fps override must be positive", file_name);
-  if (options.metres_per_unit && !(*options.metres_per_unit > 0.0))
+  if (options.fps && !(*options.fps >= kMinFrameRate && *options.fps <= kMaxFrameRate))
+    return core::fail(core::ErrorCode::invalid_argument, "{}: fps override {} is outside [{}, {}]", file_name, *options.fps,
+                      kMinFrameRate, kMaxFrameRate);
+  if (options.metres_per_unit && !(*options.metres_per_unit > 0.0 && std::isfinite(*options.metres_per_unit)))
     return core::fail(core::ErrorCode::invalid_argument, "{}: unit scale must be positive", file_name);
   Parser parser(text, file_name);
   return parser.parse(options, info);

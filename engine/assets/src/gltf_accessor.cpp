@@ -1,5 +1,7 @@
 #include "gltf_accessor.hpp"
 
+#include <engine/assets/limits.hpp>
+
 #include <cstring>
 
 namespace engine::assets::detail {
@@ -68,32 +70,42 @@ core::Result<std::vector<Out>> read_accessor(const tinygltf::Model& model, int i
   const auto& acc = model.accessors[std::size_t(index)];
   if (acc.sparse.isSparse)
     return core::fail(core::ErrorCode::unsupported, "{}: accessors[{}] is sparse (not supported)", file, index);
-  int comps = gltf_components(acc.type);
-  int csize = component_size(acc.componentType);
+  const std::size_t comps = std::size_t(gltf_components(acc.type));
+  const std::size_t csize = std::size_t(component_size(acc.componentType));
   if (comps == 0 || csize == 0)
     return core::fail(core::ErrorCode::parse_error, "{}: accessors[{}] has an invalid type or componentType", file, index);
-  std::vector<Out> out(acc.count * std::size_t(comps));
-  if (acc.bufferView < 0) return out;  // all zeros per spec
+  const std::size_t count = acc.count;
+  if (acc.bufferView < 0) {  // all zeros per spec: nothing in the file bounds the count
+    if (count > kMaxUnbackedAccessorElements / comps)
+      return core::fail(core::ErrorCode::parse_error, "{}: accessors[{}] has no bufferView and count {} (at most {} values)", file,
+                        index, count, kMaxUnbackedAccessorElements);
+    return std::vector<Out>(count * comps);
+  }
   if (std::size_t(acc.bufferView) >= model.bufferViews.size())
     return core::fail(core::ErrorCode::parse_error, "{}: accessors[{}].bufferView out of range", file, index);
   const auto& view = model.bufferViews[std::size_t(acc.bufferView)];
   if (view.buffer < 0 || std::size_t(view.buffer) >= model.buffers.size())
     return core::fail(core::ErrorCode::parse_error, "{}: bufferViews[{}].buffer out of range", file, acc.bufferView);
   const auto& buf = model.buffers[std::size_t(view.buffer)];
-  std::size_t elem = std::size_t(comps * csize);
+  const std::size_t elem = comps * csize;
   int stride_i = acc.ByteStride(view);
   if (stride_i < 0) return core::fail(core::ErrorCode::parse_error, "{}: accessors[{}] has a bad byteStride", file, index);
-  std::size_t stride = stride_i == 0 ? elem : std::size_t(stride_i);
-  std::size_t start = view.byteOffset + acc.byteOffset;
-  if (acc.count > 0) {
-    std::size_t last = start + (acc.count - 1) * stride + elem;
-    if (last > view.byteOffset + view.byteLength || last > buf.data.size())
-      return core::fail(core::ErrorCode::parse_error, "{}: accessors[{}] reads past the end of its buffer", file, index);
-  }
-  for (std::size_t i = 0; i < acc.count; ++i) {
+  const std::size_t stride = stride_i == 0 ? elem : std::size_t(stride_i);
+  // The sizes come from the file: the view must lie inside its buffer and the accessor inside its
+  // view, checked without a sum or product that could wrap, before anything is allocated.
+  if (view.byteOffset > buf.data.size() || view.byteLength > buf.data.size() - view.byteOffset)
+    return core::fail(core::ErrorCode::parse_error, "{}: bufferViews[{}] lies outside its buffer", file, acc.bufferView);
+  if (acc.byteOffset > view.byteLength)
+    return core::fail(core::ErrorCode::parse_error, "{}: accessors[{}].byteOffset is past the end of its bufferView", file, index);
+  const std::size_t available = view.byteLength - acc.byteOffset;
+  if (count > 0 && (elem > available || count - 1 > (available - elem) / stride))
+    return core::fail(core::ErrorCode::parse_error, "{}: accessors[{}] reads past the end of its bufferView", file, index);
+  const std::size_t start = view.byteOffset + acc.byteOffset;
+  std::vector<Out> out(count * comps);
+  for (std::size_t i = 0; i < count; ++i) {
     const unsigned char* p = buf.data.data() + start + i * stride;
-    for (int c = 0; c < comps; ++c)
-      out[i * std::size_t(comps) + std::size_t(c)] = convert(read_component(p + c * csize, acc.componentType, acc.normalized));
+    for (std::size_t c = 0; c < comps; ++c)
+      out[i * comps + c] = convert(read_component(p + c * csize, acc.componentType, acc.normalized));
   }
   return out;
 }
@@ -104,6 +116,15 @@ core::Result<std::vector<float>> gltf_read_floats(const tinygltf::Model& model, 
 }
 
 core::Result<std::vector<std::uint32_t>> gltf_read_uints(const tinygltf::Model& model, int index, const std::string& file) {
+  // indices and joint ids are unsigned integers; a float accessor here (say -1 or 1e20) would not convert
+  if (index >= 0 && std::size_t(index) < model.accessors.size()) {
+    const auto& acc = model.accessors[std::size_t(index)];
+    const int ct = acc.componentType;
+    if (acc.normalized || (ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+                           ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+      return core::fail(core::ErrorCode::parse_error, "{}: accessors[{}] must hold unsigned integers (componentType {})", file,
+                        index, ct);
+  }
   return read_accessor<std::uint32_t>(model, index, file, [](double v) { return std::uint32_t(v); });
 }
 

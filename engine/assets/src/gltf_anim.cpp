@@ -1,30 +1,20 @@
+#include <engine/assets/limits.hpp>
 #include <engine/assets/motion_import.hpp>
+#include <engine/assets/text.hpp>
 #include <engine/core/fs.hpp>
 #include <engine/core/log.hpp>
 
 #include "gltf_accessor.hpp"
+#include "gltf_read.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <functional>
 #include <sstream>
+#include <unordered_set>
 
 namespace engine::assets {
 namespace {
-
-core::Result<tinygltf::Model> load_model(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) return core::fail(core::ErrorCode::not_found, "{}: no such file", path.string());
-  tinygltf::TinyGLTF loader;
-  tinygltf::Model model;
-  std::string err, warn;
-  auto ext = path.extension().string();
-  bool binary = ext == ".glb" || ext == ".GLB" || ext == ".vrm" || ext == ".VRM";
-  bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path.string())
-                   : loader.LoadASCIIFromFile(&model, &err, &warn, path.string());
-  if (!ok) return core::fail(core::ErrorCode::parse_error, "{}: invalid glTF: {}", path.string(), err.empty() ? warn : err);
-  if (!warn.empty()) core::log_debug("{}: tinygltf: {}", path.string(), warn);
-  return model;
-}
 
 struct NodeSkeleton {
   anim::Skeleton skeleton;
@@ -47,51 +37,66 @@ core::Result<NodeSkeleton> node_skeleton(const tinygltf::Model& model, const std
   NodeSkeleton out;
   out.joint_of_node.assign(n, -1);
   anim::SkeletonDesc desc;
-  std::vector<int> visiting(n, 0);
   std::vector<glm::vec3> scale_of(n, glm::vec3(1.0f));
-  std::function<core::Status(int)> visit = [&](int node) -> core::Status {
-    if (visiting[std::size_t(node)]) return core::fail(core::ErrorCode::parse_error, "{}: node hierarchy has a cycle", file);
-    visiting[std::size_t(node)] = 1;
-    const auto& nd = model.nodes[std::size_t(node)];
-    int joint = int(desc.names.size());
-    out.joint_of_node[std::size_t(node)] = joint;
-    out.node_of_joint.push_back(node);
-    std::string name = nd.name.empty() ? "node" + std::to_string(node) : nd.name;
-    while (std::find(desc.names.begin(), desc.names.end(), name) != desc.names.end()) name.append(1, '_').append(std::to_string(node));
-    desc.names.push_back(name);
-    desc.parents.push_back(parent[std::size_t(node)] >= 0 ? out.joint_of_node[std::size_t(parent[std::size_t(node)])] : -1);
-    glm::vec3 t(0.0f);
-    glm::quat r(1, 0, 0, 0);
-    if (nd.matrix.size() == 16) {
-      glm::mat4 m;
-      for (int k = 0; k < 16; ++k) m[k / 4][k % 4] = float(nd.matrix[std::size_t(k)]);
-      t = glm::vec3(m[3]);
-      r = glm::quat_cast(glm::mat3(glm::normalize(glm::vec3(m[0])), glm::normalize(glm::vec3(m[1])),
-                                   glm::normalize(glm::vec3(m[2]))));
-    } else {
-      if (nd.translation.size() == 3) t = glm::vec3(float(nd.translation[0]), float(nd.translation[1]), float(nd.translation[2]));
-      if (nd.rotation.size() == 4)
-        r = glm::quat(float(nd.rotation[3]), float(nd.rotation[0]), float(nd.rotation[1]), float(nd.rotation[2]));
-    }
-    // Pose has no scale: bake each node's (accumulated) scale into its children's translations.
-    glm::vec3 inherited = parent[std::size_t(node)] >= 0 ? scale_of[std::size_t(parent[std::size_t(node)])] : glm::vec3(1.0f);
-    glm::vec3 own(1.0f);
-    if (nd.matrix.size() == 16) {
-      for (int k = 0; k < 3; ++k)
-        own[k] = glm::length(glm::vec3(float(nd.matrix[std::size_t(4 * k)]), float(nd.matrix[std::size_t(4 * k + 1)]),
-                                       float(nd.matrix[std::size_t(4 * k + 2)])));
-    } else if (nd.scale.size() == 3) {
-      own = glm::vec3(float(nd.scale[0]), float(nd.scale[1]), float(nd.scale[2]));
-    }
-    scale_of[std::size_t(node)] = inherited * own;
-    out.parent_scale.push_back(inherited);
-    desc.offsets.push_back(t * inherited);
-    desc.rest_rotations.push_back(r);
-    for (int c : nd.children) ENGINE_TRY_STATUS(visit(c));
-    return {};
+  std::unordered_set<std::string> names;
+  // Depth-first from each root with an explicit stack (children in their listed order), so
+  // parents precede children and a chain a million nodes deep is an error, not a stack overflow.
+  struct Open {
+    int node;
+    std::size_t depth;
   };
-  for (std::size_t i = 0; i < n; ++i)
-    if (parent[i] < 0) ENGINE_TRY_STATUS(visit(int(i)));
+  std::vector<Open> stack;
+  for (std::size_t root = 0; root < n; ++root) {
+    if (parent[root] >= 0) continue;
+    stack.push_back({int(root), 0});
+    while (!stack.empty()) {
+      const auto [node, depth] = stack.back();
+      stack.pop_back();
+      if (depth >= kMaxJointDepth)
+        return core::fail(core::ErrorCode::parse_error, "{}: nodes[{}] is nested more than {} deep", file, node, kMaxJointDepth);
+      if (desc.names.size() >= kMaxJoints)
+        return core::fail(core::ErrorCode::parse_error, "{}: more than {} nodes in the skeleton", file, kMaxJoints);
+      const auto& nd = model.nodes[std::size_t(node)];
+      int joint = int(desc.names.size());
+      out.joint_of_node[std::size_t(node)] = joint;
+      out.node_of_joint.push_back(node);
+      std::string name = nd.name.empty() ? "node" + std::to_string(node) : name_sanitize(nd.name);
+      while (!names.insert(name).second) name.append(1, '_').append(std::to_string(node));
+      desc.names.push_back(name);
+      const int p = parent[std::size_t(node)];
+      desc.parents.push_back(p >= 0 ? out.joint_of_node[std::size_t(p)] : -1);
+      glm::vec3 t(0.0f);
+      glm::quat r(1, 0, 0, 0);
+      if (nd.matrix.size() == 16) {
+        glm::mat4 m;
+        for (int k = 0; k < 16; ++k) m[k / 4][k % 4] = float(nd.matrix[std::size_t(k)]);
+        t = glm::vec3(m[3]);
+        r = glm::quat_cast(glm::mat3(glm::normalize(glm::vec3(m[0])), glm::normalize(glm::vec3(m[1])),
+                                     glm::normalize(glm::vec3(m[2]))));
+      } else {
+        if (nd.translation.size() == 3) t = glm::vec3(float(nd.translation[0]), float(nd.translation[1]), float(nd.translation[2]));
+        if (nd.rotation.size() == 4)
+          r = glm::quat(float(nd.rotation[3]), float(nd.rotation[0]), float(nd.rotation[1]), float(nd.rotation[2]));
+      }
+      // Pose has no scale: bake each node's (accumulated) scale into its children's translations.
+      glm::vec3 inherited = p >= 0 ? scale_of[std::size_t(p)] : glm::vec3(1.0f);
+      glm::vec3 own(1.0f);
+      if (nd.matrix.size() == 16) {
+        for (int k = 0; k < 3; ++k)
+          own[k] = glm::length(glm::vec3(float(nd.matrix[std::size_t(4 * k)]), float(nd.matrix[std::size_t(4 * k + 1)]),
+                                         float(nd.matrix[std::size_t(4 * k + 2)])));
+      } else if (nd.scale.size() == 3) {
+        own = glm::vec3(float(nd.scale[0]), float(nd.scale[1]), float(nd.scale[2]));
+      }
+      scale_of[std::size_t(node)] = inherited * own;
+      out.parent_scale.push_back(inherited);
+      desc.offsets.push_back(t * inherited);
+      desc.rest_rotations.push_back(r);
+      for (auto c = nd.children.rbegin(); c != nd.children.rend(); ++c) stack.push_back({*c, depth + 1});
+    }
+  }
+  // every node has at most one parent, so nodes no root reaches lie on a cycle
+  if (desc.names.size() != n) return core::fail(core::ErrorCode::parse_error, "{}: node hierarchy has a cycle", file);
   desc.end_sites.assign(desc.names.size(), std::nullopt);
   auto sk = anim::Skeleton::create(std::move(desc));
   if (!sk) return core::fail(core::ErrorCode::parse_error, "{}: {}", file, sk.error().message);
@@ -146,17 +151,22 @@ std::vector<float> sample_track(const Track& tr, float t, bool quat) {
 }  // namespace
 
 core::Result<anim::Skeleton> gltf_load_skeleton(const std::filesystem::path& path) {
-  auto model = load_model(path);
+  auto model = detail::gltf_read_file(path, {.decode_images = false});
   if (!model) return core::unexpected(model.error());
   auto ns = node_skeleton(*model, path.string());
   if (!ns) return core::unexpected(ns.error());
   return std::move(ns->skeleton);
 }
 
-core::Result<std::vector<anim::Clip>> gltf_load_animations(const std::filesystem::path& path, const GltfAnimOptions& options) {
-  const std::string file = path.string();
-  auto model = load_model(path);
-  if (!model) return core::unexpected(model.error());
+namespace {
+
+core::Result<std::vector<anim::Clip>> model_animations(const tinygltf::Model& gltf, const std::string& file,
+                                                       const GltfAnimOptions& options) {
+  if (!(options.fps >= kMinFrameRate && options.fps <= kMaxFrameRate))
+    return core::fail(core::ErrorCode::invalid_argument, "{}: fps {} is outside [{}, {}]", file, options.fps, kMinFrameRate,
+                      kMaxFrameRate);
+  const tinygltf::Model* model = &gltf;
+  const std::string stem = std::filesystem::path(file).stem().string();
   auto ns = node_skeleton(*model, file);
   if (!ns) return core::unexpected(ns.error());
   if (model->animations.empty()) return core::fail(core::ErrorCode::not_found, "{}: no animations", file);
@@ -191,6 +201,10 @@ core::Result<std::vector<anim::Clip>> gltf_load_animations(const std::filesystem
       if (tr.times.empty() || tr.values.size() != tr.times.size() * per_key)
         return core::fail(core::ErrorCode::parse_error, "{}: animations[{}].samplers[{}]: {} keys but {} values", file, ai,
                           ch.sampler, tr.times.size(), tr.values.size());
+      for (float v : tr.times)
+        if (!std::isfinite(v) || std::abs(v) > kMaxClipDurationS)
+          return core::fail(core::ErrorCode::parse_error, "{}: animations[{}].samplers[{}]: key time {} is not in [-{}, {}] s", file,
+                            ai, ch.sampler, v, kMaxClipDurationS, kMaxClipDurationS);
       for (std::size_t k = 1; k < tr.times.size(); ++k)
         if (!(tr.times[k] >= tr.times[k - 1]))
           return core::fail(core::ErrorCode::parse_error, "{}: animations[{}].samplers[{}]: key times decrease", file, ai, ch.sampler);
@@ -201,10 +215,14 @@ core::Result<std::vector<anim::Clip>> gltf_load_animations(const std::filesystem
       bound.push_back({ns->joint_of_node[std::size_t(ch.target_node)], ch.target_path == "rotation", std::move(tr)});
     }
     anim::Clip clip;
-    clip.name = a.name.empty() ? path.stem().string() + "_" + std::to_string(ai) : a.name;
+    clip.name = a.name.empty() ? stem + "_" + std::to_string(ai) : name_sanitize(a.name);
     clip.skeleton = ns->skeleton;
     clip.fps = options.fps;
     std::size_t frames = std::size_t(std::floor(double(duration) * options.fps + 1e-6)) + 1;
+    if (frames > kMaxClipJointFrames / clip.skeleton.size())
+      return core::fail(core::ErrorCode::parse_error,
+                        "{}: animations[{}]: {:.1f} s at {} fps of {} joints is more than the {} joint-frames a clip may have",
+                        file, ai, duration, options.fps, clip.skeleton.size(), kMaxClipJointFrames);
     clip.resize(frames);
     for (std::size_t f = 0; f < frames; ++f) {
       float t = float(double(f) / options.fps);
@@ -219,6 +237,22 @@ core::Result<std::vector<anim::Clip>> gltf_load_animations(const std::filesystem
     clips.push_back(std::move(clip));
   }
   return clips;
+}
+
+}  // namespace
+
+core::Result<std::vector<anim::Clip>> gltf_parse_animations(std::string_view bytes, const std::string& file_name,
+                                                            const std::filesystem::path& base_dir,
+                                                            const GltfAnimOptions& options) {
+  auto model = detail::gltf_read_bytes(bytes, file_name, base_dir, {.decode_images = false});
+  if (!model) return core::unexpected(model.error());
+  return model_animations(*model, file_name, options);
+}
+
+core::Result<std::vector<anim::Clip>> gltf_load_animations(const std::filesystem::path& path, const GltfAnimOptions& options) {
+  auto model = detail::gltf_read_file(path, {.decode_images = false});
+  if (!model) return core::unexpected(model.error());
+  return model_animations(*model, path.string(), options);
 }
 
 std::optional<MotionFormat> motion_format_detect(const std::filesystem::path& path) {
@@ -269,7 +303,7 @@ namespace engine::assets {
 
 core::Status gltf_write_with_animation(const std::filesystem::path& character_path, const anim::Clip& clip,
                                        const std::string& animation_name, const std::filesystem::path& out_path) {
-  auto loaded = load_model(character_path);
+  auto loaded = detail::gltf_read_file(character_path);
   if (!loaded) return core::unexpected(loaded.error());
   tinygltf::Model g = std::move(*loaded);
   if (g.buffers.empty()) g.buffers.emplace_back();

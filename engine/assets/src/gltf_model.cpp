@@ -1,30 +1,19 @@
 #include <engine/assets/gltf_model.hpp>
+#include <engine/assets/limits.hpp>
+#include <engine/assets/text.hpp>
 #include <engine/core/log.hpp>
 
 #include "gltf_accessor.hpp"
+#include "gltf_read.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 
 namespace engine::assets {
 namespace {
 
 using core::ErrorCode;
 using core::fail;
-
-core::Result<tinygltf::Model> load(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) return fail(ErrorCode::not_found, "{}: no such file", path.string());
-  tinygltf::TinyGLTF loader;
-  tinygltf::Model model;
-  std::string err, warn;
-  auto ext = path.extension().string();
-  bool binary = ext == ".glb" || ext == ".GLB" || ext == ".vrm";
-  bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path.string())
-                   : loader.LoadASCIIFromFile(&model, &err, &warn, path.string());
-  if (!ok) return fail(ErrorCode::parse_error, "{}: invalid glTF: {}", path.string(), err.empty() ? warn : err);
-  return model;
-}
 
 template <typename T>
 core::Result<std::vector<T>> read_vec(const tinygltf::Model& m, int accessor, int comps, const std::string& file,
@@ -46,13 +35,11 @@ core::Result<std::vector<T>> read_vec(const tinygltf::Model& m, int accessor, in
 
 }  // namespace
 
-core::Result<ModelData> gltf_load_model(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  auto loaded = load(path);
-  if (!loaded) return core::unexpected(loaded.error());
-  const tinygltf::Model& g = *loaded;
+namespace {
+
+core::Result<ModelData> model_data(const tinygltf::Model& g, const std::string& file) {
   ModelData out;
-  out.name = path.stem().string();
+  out.name = std::filesystem::path(file).stem().string();
 
   // Nodes in an order where parents come first.
   const std::size_t n = g.nodes.size();
@@ -63,21 +50,27 @@ core::Result<ModelData> gltf_load_model(const std::filesystem::path& path) {
       if (parent[std::size_t(c)] >= 0) return fail(ErrorCode::parse_error, "{}: node {} has two parents", file, c);
       parent[std::size_t(c)] = int(i);
     }
-  std::vector<int> order, remap(n, -1);
-  std::function<core::Status(int, int)> visit = [&](int node, int depth) -> core::Status {
-    if (depth > 1000) return fail(ErrorCode::parse_error, "{}: node hierarchy has a cycle", file);
-    remap[std::size_t(node)] = int(order.size());
-    order.push_back(node);
-    for (int c : g.nodes[std::size_t(node)].children) ENGINE_TRY_STATUS(visit(c, depth + 1));
-    return {};
-  };
-  for (std::size_t i = 0; i < n; ++i)
-    if (parent[i] < 0) ENGINE_TRY_STATUS(visit(int(i), 0));
+  // Depth first from every root with an explicit stack (children in their listed order): no
+  // recursion, so a chain of a million nodes is fine. Each node has at most one parent, so the
+  // nodes no root reaches lie on a cycle.
+  std::vector<int> order, remap(n, -1), stack;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (parent[i] >= 0) continue;
+    stack.push_back(int(i));
+    while (!stack.empty()) {
+      const int node = stack.back();
+      stack.pop_back();
+      remap[std::size_t(node)] = int(order.size());
+      order.push_back(node);
+      const auto& children = g.nodes[std::size_t(node)].children;
+      for (auto c = children.rbegin(); c != children.rend(); ++c) stack.push_back(*c);
+    }
+  }
   if (order.size() != n) return fail(ErrorCode::parse_error, "{}: node hierarchy has a cycle", file);
   for (int old : order) {
     const auto& gn = g.nodes[std::size_t(old)];
     ModelNode nd;
-    nd.name = gn.name.empty() ? "node" + std::to_string(old) : gn.name;
+    nd.name = gn.name.empty() ? "node" + std::to_string(old) : name_sanitize(gn.name);
     nd.parent = parent[std::size_t(old)] >= 0 ? remap[std::size_t(parent[std::size_t(old)])] : -1;
     if (gn.matrix.size() == 16) {
       glm::mat4 m;
@@ -92,7 +85,7 @@ core::Result<ModelData> gltf_load_model(const std::filesystem::path& path) {
         nd.rotation = glm::normalize(glm::quat(float(gn.rotation[3]), float(gn.rotation[0]), float(gn.rotation[1]), float(gn.rotation[2])));
       if (gn.scale.size() == 3) nd.scale = {float(gn.scale[0]), float(gn.scale[1]), float(gn.scale[2])};
     }
-    if (gn.mesh >= int(g.meshes.size()) || gn.skin >= int(g.skins.size()))
+    if (gn.mesh < -1 || gn.mesh >= int(g.meshes.size()) || gn.skin < -1 || gn.skin >= int(g.skins.size()))
       return fail(ErrorCode::parse_error, "{}: nodes[{}] references a missing mesh or skin", file, old);
     nd.mesh = gn.mesh;
     nd.skin = gn.skin;
@@ -105,7 +98,9 @@ core::Result<ModelData> gltf_load_model(const std::filesystem::path& path) {
     int src = g.textures[t].source;
     if (src >= 0 && std::size_t(src) < g.images.size()) {
       const auto& im = g.images[std::size_t(src)];
-      if (im.width > 0 && im.height > 0 && !im.image.empty() && im.bits == 8 && im.component >= 1 && im.component <= 4) {
+      const std::size_t pixels = im.width > 0 && im.height > 0 ? std::size_t(im.width) * std::size_t(im.height) : 0;
+      if (pixels > 0 && pixels <= kMaxTexturePixels && im.bits == 8 && im.component >= 1 && im.component <= 4 &&
+          im.image.size() >= pixels * std::size_t(im.component)) {
         tex.width = im.width, tex.height = im.height;
         tex.rgba.resize(std::size_t(im.width) * std::size_t(im.height) * 4);
         for (std::size_t p = 0; p < std::size_t(im.width) * std::size_t(im.height); ++p)
@@ -128,7 +123,7 @@ core::Result<ModelData> gltf_load_model(const std::filesystem::path& path) {
 
   for (std::size_t mi = 0; mi < g.meshes.size(); ++mi) {
     ModelMesh mesh;
-    mesh.name = g.meshes[mi].name;
+    mesh.name = name_sanitize(g.meshes[mi].name);
     for (std::size_t pi = 0; pi < g.meshes[mi].primitives.size(); ++pi) {
       const auto& gp = g.meshes[mi].primitives[pi];
       const std::string where = fmt::format("meshes[{}].primitives[{}]", mi, pi);
@@ -159,6 +154,8 @@ core::Result<ModelData> gltf_load_model(const std::filesystem::path& path) {
       if (attr("JOINTS_0") >= 0 && attr("WEIGHTS_0") >= 0) {
         auto j = detail::gltf_read_uints(g, attr("JOINTS_0"), file);
         if (!j) return core::unexpected(j.error());
+        for (auto v : *j)
+          if (v > 0xFFFF) return fail(ErrorCode::parse_error, "{}: {}.JOINTS_0 holds joint {} (more than 65535)", file, where, v);
         auto w = read_vec<glm::vec4>(g, attr("WEIGHTS_0"), 4, file, where + ".WEIGHTS_0");
         if (!w) return core::unexpected(w.error());
         if (j->size() != nv * 4 || w->size() != nv)
@@ -218,20 +215,28 @@ core::Result<ModelData> gltf_load_model(const std::filesystem::path& path) {
     }
     out.skins.push_back(std::move(skin));
   }
-  // joint indices must fit the skin used by each node
+  // joint indices must fit the skin used by each node, and a skinned mesh needs a skin
   for (const auto& nd : out.nodes) {
-    if (nd.mesh < 0 || nd.skin < 0) continue;
+    if (nd.mesh < 0) continue;
+    if (nd.skin < 0) {
+      for (const auto& prim : out.meshes[std::size_t(nd.mesh)].primitives)
+        if (!prim.joints.empty())
+          return fail(ErrorCode::parse_error, "{}: node '{}' draws skinned mesh {} without a skin", file, excerpt(nd.name), nd.mesh);
+      continue;
+    }
     const auto joints = out.skins[std::size_t(nd.skin)].joints.size();
     for (const auto& prim : out.meshes[std::size_t(nd.mesh)].primitives)
       for (const auto& j : prim.joints)
         for (int c = 0; c < 4; ++c)
-          if (j[c] >= joints) return fail(ErrorCode::parse_error, "{}: mesh '{}' uses joint {} of a {}-joint skin", file, nd.name, j[c], joints);
+          if (j[c] >= joints)
+            return fail(ErrorCode::parse_error, "{}: mesh of node '{}' uses joint {} of a {}-joint skin", file, excerpt(nd.name),
+                        j[c], joints);
   }
 
   for (std::size_t ai = 0; ai < g.animations.size(); ++ai) {
     const auto& ga = g.animations[ai];
     ModelAnimation anim;
-    anim.name = ga.name.empty() ? "animation" + std::to_string(ai) : ga.name;
+    anim.name = ga.name.empty() ? "animation" + std::to_string(ai) : name_sanitize(ga.name);
     for (std::size_t ci = 0; ci < ga.channels.size(); ++ci) {
       const auto& ch = ga.channels[ci];
       ModelChannel mc;
@@ -256,6 +261,12 @@ core::Result<ModelData> gltf_load_model(const std::filesystem::path& path) {
       if (mc.times.empty() || mc.values.size() != mc.times.size() * per)
         return fail(ErrorCode::parse_error, "{}: animations[{}].samplers[{}]: {} keys, {} values", file, ai, ch.sampler,
                     mc.times.size(), mc.values.size());
+      for (float v : mc.times)
+        if (!std::isfinite(v))
+          return fail(ErrorCode::parse_error, "{}: animations[{}].samplers[{}]: a key time is not finite", file, ai, ch.sampler);
+      for (float v : mc.values)
+        if (!std::isfinite(v))
+          return fail(ErrorCode::parse_error, "{}: animations[{}].samplers[{}]: a value is not finite", file, ai, ch.sampler);
       for (std::size_t k = 1; k < mc.times.size(); ++k)
         if (!(mc.times[k] >= mc.times[k - 1]))
           return fail(ErrorCode::parse_error, "{}: animations[{}].samplers[{}]: key times decrease", file, ai, ch.sampler);
@@ -265,6 +276,21 @@ core::Result<ModelData> gltf_load_model(const std::filesystem::path& path) {
     out.animations.push_back(std::move(anim));
   }
   return out;
+}
+
+}  // namespace
+
+core::Result<ModelData> gltf_parse_model(std::string_view bytes, const std::string& file_name,
+                                         const std::filesystem::path& base_dir) {
+  auto model = detail::gltf_read_bytes(bytes, file_name, base_dir);
+  if (!model) return core::unexpected(model.error());
+  return model_data(*model, file_name);
+}
+
+core::Result<ModelData> gltf_load_model(const std::filesystem::path& path) {
+  auto model = detail::gltf_read_file(path);
+  if (!model) return core::unexpected(model.error());
+  return model_data(*model, path.string());
 }
 
 namespace {

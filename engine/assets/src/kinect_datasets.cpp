@@ -1,5 +1,6 @@
 #include <engine/assets/kinect_datasets.hpp>
 #include <engine/assets/labels.hpp>
+#include <engine/assets/text.hpp>
 #include <engine/core/fs.hpp>
 
 #include "text_scan.hpp"
@@ -26,6 +27,8 @@ constexpr std::array<int, kBodyJoints> kFromMsr = {19, 2, 0, 1, 7, 8, 11, 12, 3,
 const float kNan = std::numeric_limits<float>::quiet_NaN();
 /// Confidence given to an MSR Action3D joint reported at 0 whose position is there.
 constexpr float kMsrInferredConfidence = 0.05f;
+/// UTKinect frame numbers above this are not a recording (30 fps for over a year).
+constexpr float kMaxFrameNumber = 1e9f;
 
 // Whitespace-separated numbers of one line; NaN tokens allowed (returned as NaN) when nan_ok.
 core::Result<std::vector<float>> line_numbers(std::string_view line, const std::string& file, int line_no, bool nan_ok) {
@@ -40,7 +43,7 @@ core::Result<std::vector<float>> line_numbers(std::string_view line, const std::
         out.push_back(kNan);
         continue;
       }
-      return core::fail(core::ErrorCode::parse_error, "{}:{}: '{}' is not a number", file, line_no, t.text);
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: '{}' is not a number", file, line_no, excerpt(t.text));
     }
     out.push_back(*v);
   }
@@ -81,28 +84,20 @@ void add_label_meta(BodyStream& s, const std::filesystem::path& path) {
     s.set_meta("description", it->second);
 }
 
-core::Result<std::string> read(const std::filesystem::path& path) { return core::read_file(path); }
-
-}  // namespace
-
-core::Result<BodyStream> utkinect_load(const std::filesystem::path& path) {
-  auto text = read(path);
-  if (!text) return core::unexpected(text.error());
-  BodyStream stream;
-  stream.set_meta("source", "utkinect");
-  stream.set_meta("file", path.filename().string());
+// UTKinect rows (frame number, 20 joints x 3) into stream.frames.
+core::Status utkinect_frames(BodyStream& stream, std::string_view text, const std::string& file) {
   std::set<long> seen_frames;
   double last_t = -1.0;
-  const std::string file = path.string();
-  auto st = for_each_line(*text, [&](std::string_view line, int line_no) -> core::Status {
+  auto st = for_each_line(text, [&](std::string_view line, int line_no) -> core::Status {
     auto v = line_numbers(line, file, line_no, true);
     if (!v) return core::unexpected(v.error());
     if (v->size() != 61)
       return core::fail(core::ErrorCode::parse_error, "{}:{}: expected 61 values (frame + 20 joints x 3), found {}", file,
                         line_no, v->size());
     float fnum = (*v)[0];
-    if (!std::isfinite(fnum) || fnum < 0)
-      return core::fail(core::ErrorCode::parse_error, "{}:{}: bad frame number", file, line_no);
+    if (!std::isfinite(fnum) || fnum < 0 || fnum > kMaxFrameNumber)
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: bad frame number {} (not in [0, {}])", file, line_no, fnum,
+                        kMaxFrameNumber);
     long frame = long(fnum);
     if (!seen_frames.insert(frame).second) return {};  // tracker stored two skeletons for one frame: keep the first
     double t = double(frame) / 30.0;
@@ -119,8 +114,31 @@ core::Result<BodyStream> utkinect_load(const std::filesystem::path& path) {
     stream.frames.push_back(f);
     return {};
   });
-  if (!st) return core::unexpected(st.error());
+  if (!st) return st;
   if (stream.frames.empty()) return core::fail(core::ErrorCode::parse_error, "{}: no skeleton rows", file);
+  return {};
+}
+
+std::string file_name_of(const std::string& file) { return std::filesystem::path(file).filename().string(); }
+
+}  // namespace
+
+core::Result<BodyStream> utkinect_parse(std::string_view text, const std::string& file) {
+  BodyStream stream;
+  stream.set_meta("source", "utkinect");
+  stream.set_meta("file", file_name_of(file));
+  ENGINE_TRY_STATUS(utkinect_frames(stream, text, file));
+  stream.set_meta("fps", "30");
+  return stream;
+}
+
+core::Result<BodyStream> utkinect_load(const std::filesystem::path& path) {
+  auto text = core::read_file(path);
+  if (!text) return core::unexpected(text.error());
+  BodyStream stream;
+  stream.set_meta("source", "utkinect");
+  stream.set_meta("file", path.filename().string());
+  ENGINE_TRY_STATUS(utkinect_frames(stream, *text, path.string()));
   auto rows = labels_for_file(path);
   for (const auto& r : rows) {
     auto s = r.columns.count("start_frame") ? detail::parse_number<double>(r.columns.at("start_frame")) : std::nullopt;
@@ -134,11 +152,17 @@ core::Result<BodyStream> utkinect_load(const std::filesystem::path& path) {
 }
 
 core::Result<BodyStream> msr3d_load(const std::filesystem::path& path) {
-  auto text = read(path);
+  auto text = core::read_file(path);
   if (!text) return core::unexpected(text.error());
-  const std::string file = path.string();
+  auto stream = msr3d_parse(*text, path.string());
+  if (!stream) return stream;
+  add_label_meta(*stream, path);
+  return stream;
+}
+
+core::Result<BodyStream> msr3d_parse(std::string_view text, const std::string& file) {
   std::vector<std::array<float, 4>> joints;
-  auto st = for_each_line(*text, [&](std::string_view line, int line_no) -> core::Status {
+  auto st = for_each_line(text, [&](std::string_view line, int line_no) -> core::Status {
     auto v = line_numbers(line, file, line_no, true);
     if (!v) return core::unexpected(v.error());
     if (v->size() != 4)
@@ -156,7 +180,7 @@ core::Result<BodyStream> msr3d_load(const std::filesystem::path& path) {
   if (!any) return core::fail(core::ErrorCode::parse_error, "{}: every joint is zero (no skeleton recorded)", file);
   BodyStream stream;
   stream.set_meta("source", "msr_action3d");
-  stream.set_meta("file", path.filename().string());
+  stream.set_meta("file", file_name_of(file));
   stream.set_meta("fps", "15");
   for (std::size_t f = 0; f < joints.size() / 20; ++f) {
     BodyFrame bf;
@@ -172,21 +196,30 @@ core::Result<BodyStream> msr3d_load(const std::filesystem::path& path) {
     }
     stream.frames.push_back(bf);
   }
-  add_label_meta(stream, path);
   return stream;
 }
 
 core::Result<BodyStream> msrc12_load(const std::filesystem::path& path) {
-  auto text = read(path);
+  auto text = core::read_file(path);
   if (!text) return core::unexpected(text.error());
-  const std::string file = path.string();
+  auto stream = msrc12_parse(*text, path.string());
+  if (!stream) return stream;
+  // Gesture tags: one time point per repetition, in the Xbox performance-counter clock.
+  auto tags = path;
+  tags.replace_extension(".tagstream");
+  if (auto tag_text = core::read_file(tags)) ENGINE_TRY_STATUS(msrc12_add_tags(*stream, *tag_text, tags.string()));
+  add_label_meta(*stream, path);
+  return stream;
+}
+
+core::Result<BodyStream> msrc12_parse(std::string_view text, const std::string& file) {
   BodyStream stream;
   stream.set_meta("source", "msrc12");
-  stream.set_meta("file", path.filename().string());
+  stream.set_meta("file", file_name_of(file));
   stream.set_meta("fps", "30");
   double t0 = std::numeric_limits<double>::quiet_NaN();
   double last = -std::numeric_limits<double>::infinity();
-  auto st = for_each_line(*text, [&](std::string_view line, int line_no) -> core::Status {
+  auto st = for_each_line(text, [&](std::string_view line, int line_no) -> core::Status {
     auto v = line_numbers(line, file, line_no, false);
     if (!v) return core::unexpected(v.error());
     if (v->size() != 81)
@@ -210,25 +243,22 @@ core::Result<BodyStream> msrc12_load(const std::filesystem::path& path) {
   if (!st) return core::unexpected(st.error());
   if (stream.frames.empty()) return core::fail(core::ErrorCode::parse_error, "{}: no rows", file);
   stream.set_meta("time_origin_us", fmt::format("{:.0f}", t0));
-  // Gesture tags: one time point per repetition, in the Xbox performance-counter clock.
-  auto tags = path;
-  tags.replace_extension(".tagstream");
-  if (auto tag_text = core::read_file(tags)) {
-    int line_no = 0;
-    auto st2 = for_each_line(*tag_text, [&](std::string_view line, int ln) -> core::Status {
-      line_no = ln;
-      if (line.rfind("XQPCTick", 0) == 0) return {};
-      auto semi = line.find(';');
-      auto tick = detail::parse_number<double>(line.substr(0, semi));
-      if (!tick) return core::fail(core::ErrorCode::parse_error, "{}:{}: bad tag tick", tags.string(), ln);
-      double us = std::floor((*tick * 1000.0 + 49875.0 / 2.0) / 49875.0);
-      stream.meta.emplace_back("tag", fmt::format("{:.3f}", (us - t0) * 1e-6));
-      return {};
-    });
-    if (!st2) return core::unexpected(st2.error());
-  }
-  add_label_meta(stream, path);
   return stream;
+}
+
+core::Status msrc12_add_tags(BodyStream& stream, std::string_view tag_text, const std::string& tags_file) {
+  auto t0 = detail::parse_number<double>(stream.meta_value("time_origin_us"));
+  if (!t0) return core::fail(core::ErrorCode::invalid_argument, "{}: the stream has no time_origin_us", tags_file);
+  return for_each_line(tag_text, [&](std::string_view line, int ln) -> core::Status {
+    if (line.rfind("XQPCTick", 0) == 0) return {};
+    auto semi = line.find(';');
+    auto tick = detail::parse_number<double>(line.substr(0, semi));
+    if (!tick)
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: bad tag tick '{}'", tags_file, ln, excerpt(line.substr(0, semi)));
+    double us = std::floor((*tick * 1000.0 + 49875.0 / 2.0) / 49875.0);
+    stream.meta.emplace_back("tag", fmt::format("{:.3f}", (us - *t0) * 1e-6));
+    return {};
+  });
 }
 
 std::optional<KinectDataset> kinect_dataset_detect(const std::filesystem::path& path) {

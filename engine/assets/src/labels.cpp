@@ -1,10 +1,14 @@
 #include <engine/assets/labels.hpp>
+#include <engine/assets/text.hpp>
 #include <engine/core/fs.hpp>
 
 namespace engine::assets {
 
-core::Result<std::vector<std::vector<std::string>>> csv_parse(std::string_view text, const std::string& file) {
+core::Result<std::vector<std::vector<std::string>>> csv_parse(std::string_view text, const std::string& file,
+                                                              std::vector<int>* row_lines) {
   std::vector<std::vector<std::string>> rows;
+  if (row_lines) row_lines->clear();
+  int row_line = 1;  // where the row being read started
   std::vector<std::string> row;
   std::string field;
   bool quoted = false, field_started = false;
@@ -34,11 +38,13 @@ core::Result<std::vector<std::vector<std::string>>> csv_parse(std::string_view t
       if (field_started || !field.empty() || !row.empty()) {
         row.push_back(std::move(field));
         rows.push_back(std::move(row));
+        if (row_lines) row_lines->push_back(row_line);
       }
       row.clear();
       field.clear();
       field_started = false;
       ++line;
+      row_line = line;
     } else {
       field += c;
       field_started = true;
@@ -48,39 +54,51 @@ core::Result<std::vector<std::vector<std::string>>> csv_parse(std::string_view t
   if (field_started || !field.empty() || !row.empty()) {
     row.push_back(std::move(field));
     rows.push_back(std::move(row));
+    if (row_lines) row_lines->push_back(row_line);
   }
   return rows;
 }
 
-core::Result<std::vector<LabelRow>> labels_load(const std::filesystem::path& csv_path) {
-  auto text = core::read_file(csv_path);
-  if (!text) return core::unexpected(text.error());
-  auto rows = csv_parse(*text, csv_path.string());
+core::Result<std::vector<LabelRow>> labels_parse(std::string_view text, const std::filesystem::path& csv_path) {
+  const std::string file = csv_path.string();
+  std::vector<int> lines;
+  auto rows = csv_parse(text, file, &lines);
   if (!rows) return core::unexpected(rows.error());
   std::vector<LabelRow> out;
-  if (rows->empty()) return core::fail(core::ErrorCode::parse_error, "{}: empty labels file", csv_path.string());
-  const auto& header = (*rows)[0];
+  if (rows->empty()) return core::fail(core::ErrorCode::parse_error, "{}: empty labels file", file);
+  std::vector<std::string> header;
+  for (const auto& h : (*rows)[0]) header.push_back(name_sanitize(h));
   int file_col = -1, class_col = -1;
   for (std::size_t i = 0; i < header.size(); ++i) {
     if (header[i] == "file") file_col = int(i);
     if (header[i] == "class") class_col = int(i);
   }
   if (file_col < 0 || class_col < 0)
-    return core::fail(core::ErrorCode::parse_error, "{}:1: labels need columns 'file' and 'class'", csv_path.string());
+    return core::fail(core::ErrorCode::parse_error, "{}:{}: labels need columns 'file' and 'class'", file, lines[0]);
   for (std::size_t r = 1; r < rows->size(); ++r) {
     const auto& row = (*rows)[r];
     if (row.size() == 1 && row[0].empty()) continue;
     if (row.size() != header.size())
-      return core::fail(core::ErrorCode::parse_error, "{}: row {}: expected {} fields, found {}", csv_path.string(), r + 1,
-                        header.size(), row.size());
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: expected {} fields, found {}", file, lines[r], header.size(),
+                        row.size());
+    const std::string& name = row[std::size_t(file_col)];
+    if (name.find('\0') != std::string::npos)
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: file name '{}' holds a NUL byte", file, lines[r], excerpt(name));
     LabelRow lr;
-    lr.file = csv_path.parent_path() / row[std::size_t(file_col)];
-    lr.label = row[std::size_t(class_col)];
-    lr.line = int(r + 1);
-    for (std::size_t i = 0; i < header.size(); ++i) lr.columns[header[i]] = row[i];
+    lr.file = csv_path.parent_path() / name;
+    lr.label = name_sanitize(row[std::size_t(class_col)]);
+    lr.line = lines[r];
+    for (std::size_t i = 0; i < header.size(); ++i)
+      lr.columns[header[i]] = int(i) == file_col ? row[i] : name_sanitize(row[i]);
     out.push_back(std::move(lr));
   }
   return out;
+}
+
+core::Result<std::vector<LabelRow>> labels_load(const std::filesystem::path& csv_path) {
+  auto text = core::read_file(csv_path);
+  if (!text) return core::unexpected(text.error());
+  return labels_parse(*text, csv_path);
 }
 
 std::vector<LabelRow> labels_for_file(const std::filesystem::path& file) {

@@ -109,3 +109,18 @@ TEST(BodyStream, ErrorsNameFileAndLine) {
     EXPECT_NE(r.error().message.find(c.expect), std::string::npos) << r.error().message;
   }
 }
+
+// found while fuzzing the reader (docs/RELIABILITY.md, "Fuzzing"): a field of binary garbage was
+// copied whole into the message; comments' keys and values are kept as printable names
+TEST(BodyStreamFuzz, BinaryFieldIsQuotedShortAndPrintable) {
+  std::string junk(3000, '\x02');
+  junk[0] = '\xc3';  // a UTF-8 lead byte without its continuation
+  auto r = assets::body_stream_parse(header() + "\n" + row(0.0, "1", junk) + "\n", "x.csv");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("x.csv:2: head_x '\\xc3\\x02\\x02"), std::string::npos) << r.error().message;
+  EXPECT_LE(r.error().message.size(), 300u);
+  for (char c : r.error().message) EXPECT_GE(static_cast<unsigned char>(c), 0x20);
+  auto s = assets::body_stream_parse("# sou\x7f" "rce: caf\xe9\n" + header() + "\n" + row(0.0) + "\n", "x.csv");
+  ASSERT_TRUE(s) << s.error().message;
+  EXPECT_EQ(s->meta_value("sou\\x7frce"), "caf\\xe9");
+}

@@ -130,3 +130,84 @@ TEST(Bvh, SkipsSyntheticTposeFrame) {
   keep.skip_leading_frames = 0;
   EXPECT_EQ(assets::bvh_parse(text, "tpose.bvh", keep)->frames(), 21u);
 }
+
+// ---- found while fuzzing the importer (docs/RELIABILITY.md, "Fuzzing") ----------------------------
+
+namespace {
+// Every importer error is one short printable line that names the file.
+void expect_clear_error(const core::Error& e, const std::string& file) {
+  EXPECT_EQ(e.message.rfind(file + ":", 0), 0u) << e.message;
+  EXPECT_LE(e.message.size(), 400u) << e.message;
+  for (char c : e.message) EXPECT_GE(static_cast<unsigned char>(c), 0x20) << e.message;
+}
+}  // namespace
+
+TEST(BvhFuzz, HierarchyDeeperThanTheLimitIsAnErrorNotAStackOverflow) {
+  // 100,000 nested joints: the recursive reader this replaced overflowed the stack
+  std::string text = "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n";
+  for (int i = 0; i < 100000; ++i) text += "JOINT j" + std::to_string(i) + "\n{\nOFFSET 0 1 0\n";
+  auto r = assets::bvh_parse(text, "deep.bvh");
+  ASSERT_FALSE(r);
+  expect_clear_error(r.error(), "deep.bvh");
+  // with the root and 255 joints open, the next JOINT (line 6 + 3 * 255) is where it stops
+  EXPECT_NE(r.error().message.find("deep.bvh:771: joints nested more than 256 deep (in joint 'j254')"), std::string::npos)
+      << r.error().message;
+}
+
+TEST(BvhFuzz, FrameCountTheFileCannotHoldIsRefusedBeforeAllocating) {
+  std::string s = replace(kSmall, "Frames:\t2", "Frames: 900000000000");
+  auto r = assets::bvh_parse(s, "huge.bvh");
+  ASSERT_FALSE(r);
+  expect_clear_error(r.error(), "huge.bvh");
+  EXPECT_NE(r.error().message.find("huge.bvh:17: truncated: Frames says 900000000000 but the rest of the file can hold at most 2 frames"),
+            std::string::npos)
+      << r.error().message;
+}
+
+TEST(BvhFuzz, JointFramesOverTheLimitAreRefused) {
+  // 4,000 joints without channels under a root with one: each frame line is one number, so the file
+  // holds its frames, but 10,000 frames x 4,001 joints is over kMaxClipJointFrames (2^25)
+  std::string text = "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n";
+  for (int i = 0; i < 4000; ++i) text += "JOINT j" + std::to_string(i) + "\n{\nOFFSET 0 1 0\n}\n";
+  text += "}\nMOTION\nFrames: 10000\nFrame Time: 0.01\n";
+  for (int i = 0; i < 10000; ++i) text += "0\n";
+  auto r = assets::bvh_parse(text, "wide.bvh");
+  ASSERT_FALSE(r);
+  expect_clear_error(r.error(), "wide.bvh");
+  EXPECT_NE(r.error().message.find("10000 frames of 4001 joints is more than the 33554432 joint-frames"), std::string::npos)
+      << r.error().message;
+}
+
+TEST(BvhFuzz, FrameTimeFarOutOfRangeIsRefused) {
+  for (const char* ft : {"1e-300", "1e-9", "3600"}) {
+    auto r = assets::bvh_parse(replace(kSmall, "Frame Time: .5", std::string("Frame Time: ") + ft), "ft.bvh");
+    ASSERT_FALSE(r) << ft;
+    EXPECT_NE(r.error().message.find("ft.bvh:18: Frame Time"), std::string::npos) << r.error().message;
+  }
+  assets::BvhOptions o;
+  o.fps = 1e300;
+  EXPECT_FALSE(assets::bvh_parse(kSmall, "small.bvh", o));
+}
+
+TEST(BvhFuzz, BinaryTextIsQuotedShortAndPrintableAndNamesAreSanitized) {
+  // a token of 5,000 binary bytes where OFFSET belongs
+  std::string junk(5000, '\x01');
+  junk[0] = '\xff';
+  auto r = assets::bvh_parse(replace(kSmall, "OFFSET 100 0 0", junk), "bin.bvh");
+  ASSERT_FALSE(r);
+  expect_clear_error(r.error(), "bin.bvh");
+  EXPECT_NE(r.error().message.find("bin.bvh:8: expected OFFSET, found '\\xff\\x01\\x01"), std::string::npos) << r.error().message;
+  // a Latin-1 joint name (0xE9, e acute) is kept as printable UTF-8 text
+  auto clip = assets::bvh_parse(replace(kSmall, "JOINT Arm", "JOINT Bras_\xe9"), "latin1.bvh");
+  ASSERT_TRUE(clip) << clip.error().message;
+  EXPECT_EQ(clip->skeleton.name(1), "Bras_\\xe9");
+}
+
+TEST(BvhFuzz, TooManyJointsIsAnError) {
+  std::string text = "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n";
+  for (int i = 0; i < 10000; ++i) text += "JOINT j" + std::to_string(i) + "\n{\nOFFSET 0 1 0\n}\n";
+  text += "}\nMOTION\nFrames: 1\nFrame Time: 0.01\n0\n";
+  auto r = assets::bvh_parse(text, "many.bvh");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("many.bvh:40002: more than 10000 joints"), std::string::npos) << r.error().message;
+}

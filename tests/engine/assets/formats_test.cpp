@@ -1,4 +1,6 @@
+#include <engine/anim/body_map.hpp>
 #include <engine/anim/clip.hpp>
+#include <engine/assets/bvh.hpp>
 #include <engine/assets/gltf_model.hpp>
 #include <engine/assets/kinect_datasets.hpp>
 #include <engine/assets/labels.hpp>
@@ -8,6 +10,9 @@
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
 
 using namespace engine;
 
@@ -134,4 +139,322 @@ TEST(GltfModel, AnimationWrittenIntoACharacterReadsBack) {
   glm::quat want = clip.local_rotations(10, std::size_t(clip.skeleton.find("LeftForeArm")));
   EXPECT_GT(std::abs(glm::dot(nodes[std::size_t(spine)].rotation, want)), 1.0f - 1e-5f);
   EXPECT_FALSE(assets::gltf_write_with_animation(test::source_dir() / "README.md", clip, "x", out));
+}
+
+// ---- found while fuzzing the importers (docs/RELIABILITY.md, "Fuzzing") ---------------------------
+
+namespace {
+
+void expect_clear_error(const core::Error& e, const std::string& file) {
+  EXPECT_EQ(e.message.rfind(file + ":", 0), 0u) << e.message;
+  EXPECT_LE(e.message.size(), 400u) << e.message;
+  for (char c : e.message) EXPECT_GE(static_cast<unsigned char>(c), 0x20) << e.message;
+}
+
+std::string base64(const void* data, std::size_t n) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  const auto* p = static_cast<const unsigned char*>(data);
+  std::string out;
+  for (std::size_t i = 0; i < n; i += 3) {
+    unsigned v = unsigned(p[i]) << 16 | (i + 1 < n ? unsigned(p[i + 1]) << 8 : 0u) | (i + 2 < n ? p[i + 2] : 0u);
+    out += k[v >> 18 & 63];
+    out += k[v >> 12 & 63];
+    out += i + 1 < n ? k[v >> 6 & 63] : '=';
+    out += i + 2 < n ? k[v & 63] : '=';
+  }
+  return out;
+}
+
+// One node animated by a translation sampler with one key at `key_time` (the buffer: the time, then the vec3).
+std::string gltf_one_key(float key_time, const std::string& nodes = R"([{"name":"a"}])", int target = 0) {
+  float data[4] = {key_time, 1, 2, 3};
+  return R"({"asset":{"version":"2.0"},"nodes":)" + nodes +
+         R"(,"buffers":[{"byteLength":16,"uri":"data:application/octet-stream;base64,)" + base64(data, 16) +
+         R"("}],"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":16}],
+    "accessors":[{"bufferView":0,"componentType":5126,"count":1,"type":"SCALAR"},
+                 {"bufferView":0,"byteOffset":4,"componentType":5126,"count":1,"type":"VEC3"}],
+    "animations":[{"samplers":[{"input":0,"output":1}],"channels":[{"sampler":0,"target":{"node":)" +
+         std::to_string(target) + R"(,"path":"translation"}}]}]})";
+}
+
+// A triangle whose POSITION accessor is `position` (over a 36-byte buffer of three vec3s).
+std::string gltf_triangle(const std::string& position, const std::string& extra_accessors = "",
+                          const std::string& primitive_extra = "", const std::string& node = R"({"mesh":0})") {
+  float v[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  return R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,)" +
+         base64(v, 36) + R"("}],"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36}],"accessors":[)" + position +
+         extra_accessors + R"(],"meshes":[{"primitives":[{"attributes":{"POSITION":0})" + primitive_extra +
+         R"(}]}],"nodes":[)" + node + R"(],"scenes":[{"nodes":[0]}]})";
+}
+
+const char* kVec3 = R"({"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"})";
+
+// DeepMimic's humanoid: the joints the motion layout names (8 spherical, 4 revolute).
+const char* kDmCharacter = R"({"Skeleton": {"Joints": [
+  {"Name": "root", "Parent": -1, "AttachX": 0, "AttachY": 0, "AttachZ": 0},
+  {"Name": "chest", "Parent": 0, "AttachX": 0, "AttachY": 0.2, "AttachZ": 0},
+  {"Name": "neck", "Parent": 1, "AttachX": 0, "AttachY": 0.2, "AttachZ": 0},
+  {"Name": "right_hip", "Parent": 0, "AttachX": 0, "AttachY": 0, "AttachZ": 0.1},
+  {"Name": "right_knee", "Parent": 3, "AttachX": 0, "AttachY": -0.4, "AttachZ": 0, "Type": "revolute"},
+  {"Name": "right_ankle", "Parent": 4, "AttachX": 0, "AttachY": -0.4, "AttachZ": 0},
+  {"Name": "right_shoulder", "Parent": 1, "AttachX": 0, "AttachY": 0.2, "AttachZ": 0.2},
+  {"Name": "right_elbow", "Parent": 6, "AttachX": 0, "AttachY": -0.3, "AttachZ": 0, "Type": "revolute"},
+  {"Name": "left_hip", "Parent": 0, "AttachX": 0, "AttachY": 0, "AttachZ": -0.1},
+  {"Name": "left_knee", "Parent": 8, "AttachX": 0, "AttachY": -0.4, "AttachZ": 0, "Type": "revolute"},
+  {"Name": "left_ankle", "Parent": 9, "AttachX": 0, "AttachY": -0.4, "AttachZ": 0},
+  {"Name": "left_shoulder", "Parent": 1, "AttachX": 0, "AttachY": 0.2, "AttachZ": -0.2},
+  {"Name": "left_elbow", "Parent": 11, "AttachX": 0, "AttachY": -0.3, "AttachZ": 0, "Type": "revolute"}]}})";
+
+// A keyframe of 44 numbers lasting `duration` seconds.
+std::string dm_frame(const std::string& duration) {
+  std::string f = "[" + duration + ", 0, 1, 0, 1, 0, 0, 0";
+  for (int i = 0; i < 8; ++i) f += ", 1, 0, 0, 0";
+  for (int i = 0; i < 4; ++i) f += ", 0.5";
+  return f + "]";
+}
+
+}  // namespace
+
+TEST(GltfFuzz, AccessorCountBeyondItsBufferIsRefusedBeforeAllocating) {
+  // count 10^9 over 36 bytes: the reader allocated 12 GB before checking the bounds
+  auto r = assets::gltf_parse_model(gltf_triangle(R"({"bufferView":0,"componentType":5126,"count":1000000000,"type":"VEC3"})"),
+                                    "count.gltf", {});
+  ASSERT_FALSE(r);
+  expect_clear_error(r.error(), "count.gltf");
+  EXPECT_NE(r.error().message.find("accessors[0] reads past the end of its bufferView"), std::string::npos) << r.error().message;
+  auto unbacked = assets::gltf_parse_model(gltf_triangle(R"({"componentType":5126,"count":1000000000,"type":"VEC3"})"),
+                                           "zeros.gltf", {});
+  ASSERT_FALSE(unbacked);
+  EXPECT_NE(unbacked.error().message.find("accessors[0] has no bufferView and count 1000000000"), std::string::npos)
+      << unbacked.error().message;
+  // a byteOffset past the view: the sum start + count * stride used to wrap
+  auto offset = assets::gltf_parse_model(
+      gltf_triangle(R"({"bufferView":0,"byteOffset":4000000000,"componentType":5126,"count":3,"type":"VEC3"})"), "offset.gltf", {});
+  ASSERT_FALSE(offset);
+  expect_clear_error(offset.error(), "offset.gltf");
+  ASSERT_TRUE(assets::gltf_parse_model(gltf_triangle(kVec3), "ok.gltf", {}));
+}
+
+TEST(GltfFuzz, IndicesAndJointsMustBeUnsignedIntegers) {
+  // float indices (-1, 1e20) were converted to uint32 unchecked (undefined behaviour)
+  auto r = assets::gltf_parse_model(gltf_triangle(kVec3, R"(,{"bufferView":0,"componentType":5126,"count":3,"type":"SCALAR"})",
+                                                  R"(,"indices":1)"),
+                                    "findex.gltf", {});
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("findex.gltf: accessors[1] must hold unsigned integers"), std::string::npos) << r.error().message;
+}
+
+TEST(GltfFuzz, SkinnedMeshWithoutASkinIsAnError) {
+  // JOINTS_0 on a node without a skin: model_bounds read an empty joint palette
+  auto r = assets::gltf_parse_model(
+      gltf_triangle(kVec3,
+                    R"(,{"bufferView":0,"componentType":5121,"count":3,"type":"VEC4"},)"
+                    R"({"bufferView":0,"componentType":5121,"normalized":true,"count":3,"type":"VEC4"})",
+                    R"(,"attributes":{"POSITION":0,"JOINTS_0":1,"WEIGHTS_0":2})"),
+      "noskin.gltf", {});
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("noskin.gltf: node 'node0' draws skinned mesh 0 without a skin"), std::string::npos)
+      << r.error().message;
+}
+
+TEST(GltfFuzz, DeeplyNestedJsonIsAnErrorNotAStackOverflow) {
+  std::string deep = R"({"asset":{"version":"2.0"},"extras":)" + std::string(100000, '[') + std::string(100000, ']') + "}";
+  for (auto* r : {&deep}) {
+    auto model = assets::gltf_parse_model(*r, "deep.gltf", {});
+    ASSERT_FALSE(model);
+    EXPECT_NE(model.error().message.find("deep.gltf:1: JSON nested more than 128 deep"), std::string::npos) << model.error().message;
+    auto clips = assets::gltf_parse_animations(*r, "deep.gltf", {});
+    ASSERT_FALSE(clips);
+  }
+  // brackets inside strings do not count
+  std::string in_string = gltf_one_key(0.5f);
+  in_string.insert(1, "\"x\": \"" + std::string(1000, '[') + "\",");
+  EXPECT_TRUE(assets::gltf_parse_animations(in_string, "str.gltf", {}));
+}
+
+TEST(GltfFuzz, ExternalFilesOnlyFromInsideTheFilesFolder) {
+  auto dir = test::temp_dir();
+  std::filesystem::create_directories(dir / "model");
+  float v[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  ASSERT_TRUE(core::write_file_atomic(dir / "outside.bin", std::string_view(reinterpret_cast<const char*>(v), 36)));
+  ASSERT_TRUE(core::write_file_atomic(dir / "model" / "inside.bin", std::string_view(reinterpret_cast<const char*>(v), 36)));
+  auto with_uri = [&](const std::string& uri) {
+    std::string t = gltf_triangle(kVec3);
+    auto a = t.find("data:"), b = t.find('"', a);
+    return t.replace(a, b - a, uri);
+  };
+  ASSERT_TRUE(core::write_file_atomic(dir / "model" / "in.gltf", with_uri("inside.bin")));
+  EXPECT_TRUE(assets::gltf_load_model(dir / "model" / "in.gltf"));
+  for (const char* uri : {"../outside.bin", "%2E%2E/outside.bin", "/dev/zero", "/etc/passwd"}) {
+    ASSERT_TRUE(core::write_file_atomic(dir / "model" / "out.gltf", with_uri(uri)));
+    auto r = assets::gltf_load_model(dir / "model" / "out.gltf");
+    ASSERT_FALSE(r) << uri;
+    expect_clear_error(r.error(), (dir / "model" / "out.gltf").string());
+  }
+  // bytes with no folder read no file at all (not even one in the working directory)
+  auto r = assets::gltf_parse_model(with_uri("inside.bin"), "mem.gltf", {});
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("mem.gltf: invalid glTF: File not found"), std::string::npos) << r.error().message;
+}
+
+TEST(GltfFuzz, KeyTimesThatAreNotFiniteOrFarOutOfRangeAreRefused) {
+  // one NaN key read past the end of the times (upper_bound found no key); 1e30 s made
+  // 3e31 frames (size_t of that is undefined, the resize unbounded)
+  for (float t : {std::numeric_limits<float>::quiet_NaN(), 1e30f, std::numeric_limits<float>::infinity()}) {
+    auto clips = assets::gltf_parse_animations(gltf_one_key(t), "keys.gltf", {});
+    ASSERT_FALSE(clips) << t;
+    EXPECT_NE(clips.error().message.find("keys.gltf: animations[0].samplers[0]: key time"), std::string::npos)
+        << clips.error().message;
+    auto model = assets::gltf_parse_model(gltf_one_key(t), "keys.gltf", {});
+    if (!std::isfinite(t)) {
+      EXPECT_FALSE(model) << t;
+    }
+  }
+  auto ok = assets::gltf_parse_animations(gltf_one_key(2.0f), "keys.gltf", {});
+  ASSERT_TRUE(ok) << ok.error().message;
+  EXPECT_EQ(ok->front().frames(), 61u);
+  assets::GltfAnimOptions crazy;
+  crazy.fps = 1e12;
+  EXPECT_FALSE(assets::gltf_parse_animations(gltf_one_key(2.0f), "keys.gltf", {}, crazy));
+}
+
+TEST(GltfFuzz, NodeCycleWithoutARootIsAnError) {
+  // every node a child of another: no root, so the skeleton was empty and the channel's joint -1
+  auto r = assets::gltf_parse_animations(gltf_one_key(1.0f, R"([{"children":[1]},{"children":[0]}])"), "cycle.gltf", {});
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("cycle.gltf: node hierarchy has a cycle"), std::string::npos) << r.error().message;
+}
+
+TEST(GltfFuzz, NodeChainsAreReadWithoutRecursion) {
+  auto chain = [](int n) {
+    std::string nodes = "[";
+    for (int i = 0; i < n; ++i) nodes += std::string(i ? "," : "") + R"({"name":"n)" + std::to_string(i) + "\"" +
+                                         (i + 1 < n ? R"(,"children":[)" + std::to_string(i + 1) + "]" : "") + "}";
+    return nodes + "]";
+  };
+  // a skeleton deeper than kMaxJointDepth is an error; a model draws any depth
+  auto deep = assets::gltf_parse_animations(gltf_one_key(1.0f, chain(300)), "chain.gltf", {});
+  ASSERT_FALSE(deep);
+  EXPECT_NE(deep.error().message.find("chain.gltf: nodes[256] is nested more than 256 deep"), std::string::npos)
+      << deep.error().message;
+  auto model = assets::gltf_parse_model(gltf_one_key(1.0f, chain(20000)), "chain.gltf", {});
+  ASSERT_TRUE(model) << model.error().message;
+  EXPECT_EQ(model->nodes.size(), 20000u);
+  EXPECT_EQ(model->nodes.back().parent, 19998);
+}
+
+TEST(DeepMimicFuzz, ParentAndSizesOutOfRangeAreRefused) {
+  const std::string motion = "{\"Frames\": [" + dm_frame("0.5") + ", " + dm_frame("0") + "]}";
+  auto ok = assets::deepmimic_parse(motion, "m.txt", kDmCharacter, "c.txt", 30.0);
+  ASSERT_TRUE(ok) << ok.error().message;
+  EXPECT_EQ(ok->frames(), 16u);
+  // get<int>() of 1e30 was an undefined float-to-int conversion
+  std::string bad_parent = kDmCharacter;
+  bad_parent.replace(bad_parent.find("\"Parent\": 3"), 11, "\"Parent\": 1e30");
+  auto p = assets::deepmimic_parse(motion, "m.txt", bad_parent, "c.txt");
+  ASSERT_FALSE(p);
+  EXPECT_NE(p.error().message.find("c.txt: Skeleton.Joints[4].Parent must be -1 or a joint index, found 1e+30"), std::string::npos)
+      << p.error().message;
+  // a keyframe lasting 1e300 s made floor(1e300 * fps) frames (undefined conversion, unbounded resize)
+  auto huge = assets::deepmimic_parse("{\"Frames\": [" + dm_frame("1e300") + ", " + dm_frame("0") + "]}", "m.txt",
+                                      kDmCharacter, "c.txt");
+  ASSERT_FALSE(huge);
+  EXPECT_NE(huge.error().message.find("m.txt: Frames[0]: a value is not a number of at most 1e6: 1e+300"), std::string::npos)
+      << huge.error().message;
+  auto long_motion = assets::deepmimic_parse("{\"Frames\": [" + dm_frame("1e5") + ", " + dm_frame("0") + "]}", "m.txt",
+                                             kDmCharacter, "c.txt");
+  ASSERT_FALSE(long_motion);
+  EXPECT_NE(long_motion.error().message.find("m.txt: Frames[0]: the keyframes last over 86400 s"), std::string::npos)
+      << long_motion.error().message;
+  EXPECT_FALSE(assets::deepmimic_parse(motion, "m.txt", kDmCharacter, "c.txt", -30.0));
+  std::string deep = "{\"Frames\": " + std::string(50000, '[') + std::string(50000, ']') + "}";
+  auto d = assets::deepmimic_parse(deep, "deep.txt", kDmCharacter, "c.txt");
+  ASSERT_FALSE(d);
+  EXPECT_NE(d.error().message.find("deep.txt:1: JSON nested more than 128 deep"), std::string::npos) << d.error().message;
+}
+
+TEST(LabelsFuzz, ErrorsNameTheLineAndNamesArePrintable) {
+  // a quoted field over two lines: the bad row after it is on line 4, not row 3
+  auto r = assets::labels_parse("file,class\na.bvh,\"two\nlines\"\nb.bvh,x,extra\n", "dir/labels.csv");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("dir/labels.csv:4: expected 2 fields, found 3"), std::string::npos) << r.error().message;
+  auto latin1 = assets::labels_parse("file,class\na.bvh,saut\xe9\n", "dir/labels.csv");
+  ASSERT_TRUE(latin1) << latin1.error().message;
+  EXPECT_EQ(latin1->front().label, "saut\\xe9");
+  EXPECT_EQ(latin1->front().line, 2);
+  auto nul = assets::labels_parse(std::string("file,class\na\0b.bvh,x\n", 21), "dir/labels.csv");
+  ASSERT_FALSE(nul);
+  EXPECT_NE(nul.error().message.find("dir/labels.csv:2: file name 'a\\x00b.bvh' holds a NUL byte"), std::string::npos)
+      << nul.error().message;
+}
+
+TEST(KinectFuzz, FrameNumbersOutOfRangeAndBinaryTokens) {
+  // frame number 1e30 was converted to long unchecked (undefined behaviour)
+  std::string row = "1e30";
+  for (int i = 0; i < 60; ++i) row += " 0.5";
+  auto u = assets::utkinect_parse(row + "\n", "joints_s01_e01.txt");
+  ASSERT_FALSE(u);
+  EXPECT_NE(u.error().message.find("joints_s01_e01.txt:1: bad frame number 1e+30"), std::string::npos) << u.error().message;
+  auto m = assets::msr3d_parse("1 2 3 0.5\n1 2 \xff\xfe 1\n", "a_skeleton3D.txt");
+  ASSERT_FALSE(m);
+  EXPECT_NE(m.error().message.find("a_skeleton3D.txt:2: '\\xff\\xfe' is not a number"), std::string::npos) << m.error().message;
+  std::string csv = "0";
+  for (int i = 0; i < 80; ++i) csv += " 1";
+  auto s = assets::msrc12_parse(csv + "\n", "P1_1_1_p01.csv");
+  ASSERT_TRUE(s) << s.error().message;
+  auto tags = assets::msrc12_add_tags(*s, "XQPCTick;Tag\nabc;1\n", "P1_1_1_p01.tagstream");
+  ASSERT_FALSE(tags);
+  EXPECT_NE(tags.error().message.find("P1_1_1_p01.tagstream:2: bad tag tick 'abc'"), std::string::npos) << tags.error().message;
+}
+
+TEST(BodyMapFuzz, OffsetsAreStrictAndErrorsPrintable) {
+  auto clip = assets::bvh_load(test::source_dir() / "assets" / "motion" / "clips" / "p1_walk.bvh").value();
+  auto automatic = anim::body_map_auto(clip.skeleton).value();
+  auto parse = [&](const std::string& text) { return anim::body_map_parse(text, "my.map", clip.skeleton, &automatic); };
+  auto ok = parse("head = Head 0 0.1 0\r\n# comment\n");
+  ASSERT_TRUE(ok) << ok.error().message;
+  EXPECT_FLOAT_EQ(ok->sources[std::size_t(anim::BodyJoint::head)].local_offset.y, 0.1f);
+  struct Case {
+    const char* text;
+    const char* expect;
+  };
+  for (const Case& c : {Case{"head = Head 1 2\n", "my.map:1: offset needs three numbers"},
+                        Case{"\nhead = Head nan 0 0\n", "my.map:2: offset value 'nan' is not a number"},
+                        Case{"head = Head 1e39 0 0\n", "my.map:1: offset value '1e39'"},
+                        Case{"head = Head 1 2 3 4\n", "my.map:1: offset needs three numbers"},
+                        Case{"head neck = Head\n", "my.map:1: expected one body joint before '='"},
+                        Case{"\xff\x01 = Head\n", "my.map:1: '\\xff\\x01' is not one of the 15 body joints"},
+                        Case{"head = \xff\n", "my.map:1: skeleton has no joint '\\xff'"}}) {
+    auto r = parse(c.text);
+    ASSERT_FALSE(r) << c.text;
+    EXPECT_NE(r.error().message.find(c.expect), std::string::npos) << r.error().message;
+    expect_clear_error(r.error(), "my.map");
+  }
+}
+
+TEST(GltfFuzz, TextureLargerThanTheLimitIsNotDecoded) {
+  // a 33-byte PNG header claiming 20000 x 20000 grey pixels: stb accepts images up to 1 GiB decoded,
+  // and the model keeps RGBA (1.6 GB for this one)
+  std::string png = "\x89PNG\r\n\x1a\n";
+  auto u32 = [&](std::uint32_t v) {
+    for (int s = 24; s >= 0; s -= 8) png += char((v >> s) & 0xff);
+  };
+  u32(13);
+  png += "IHDR";
+  u32(20000);
+  u32(20000);
+  png += std::string("\x08\x00\x00\x00\x00", 5);
+  u32(0);  // CRC (stb does not check it)
+  std::string t = gltf_triangle(kVec3);
+  t.insert(t.size() - 1, R"(,"images":[{"uri":"data:image/png;base64,)" + base64(png.data(), png.size()) +
+                             R"("}],"textures":[{"source":0}])");
+  auto r = assets::gltf_parse_model(t, "big_texture.gltf", {});
+  ASSERT_FALSE(r);
+  expect_clear_error(r.error(), "big_texture.gltf");
+  EXPECT_NE(r.error().message.find("images[0] is 20000x20000 pixels (more than 268435456)"), std::string::npos)
+      << r.error().message;
+  // animations do not decode images at all
+  EXPECT_TRUE(assets::gltf_parse_animations(gltf_one_key(1.0f).insert(1, R"("images":[{"uri":"data:image/png;base64,)" +
+                                                                              base64(png.data(), png.size()) + R"("}],)"),
+                                            "big_texture.gltf", {}));
 }

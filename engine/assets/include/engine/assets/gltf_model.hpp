@@ -14,6 +14,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace engine::assets {
@@ -82,6 +83,11 @@ struct ModelData {
 };
 
 core::Result<ModelData> gltf_load_model(const std::filesystem::path& path);
+/// The same from glTF/GLB bytes (told apart by the GLB magic); `file_name` names them in errors.
+/// External buffers and images are read from `base_dir`, relative paths inside it only; with an
+/// empty base_dir no file is read.
+core::Result<ModelData> gltf_parse_model(std::string_view bytes, const std::string& file_name,
+                                         const std::filesystem::path& base_dir);
 
 /// Node TRS of animation `animation` (or the rest pose when < 0) at time t_s (clamped).
 std::vector<ModelNode> model_pose(const ModelData& model, int animation, float t_s);

@@ -17,6 +17,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 namespace engine::assets {
 
@@ -25,6 +26,15 @@ enum class KinectDataset { utkinect, msr3d, msrc12 };
 core::Result<anim::BodyStream> utkinect_load(const std::filesystem::path& path);
 core::Result<anim::BodyStream> msr3d_load(const std::filesystem::path& path);
 core::Result<anim::BodyStream> msrc12_load(const std::filesystem::path& path);
+
+/// The same from a file's text, `file_name` naming it in errors and in the `file` meta. What needs
+/// the file's folder (labels.csv segments and labels, MSRC-12's .tagstream) is added by the *_load
+/// functions only.
+core::Result<anim::BodyStream> utkinect_parse(std::string_view text, const std::string& file_name);
+core::Result<anim::BodyStream> msr3d_parse(std::string_view text, const std::string& file_name);
+core::Result<anim::BodyStream> msrc12_parse(std::string_view text, const std::string& file_name);
+/// Adds the gesture tags of a .tagstream text to a stream msrc12_parse made (as `# tag: t_s`).
+core::Status msrc12_add_tags(anim::BodyStream& stream, std::string_view tagstream_text, const std::string& tags_file_name);
 
 /// From the file name and contents; nullopt when it is none of them.
 std::optional<KinectDataset> kinect_dataset_detect(const std::filesystem::path& path);

@@ -20,8 +20,14 @@ struct LabelRow {
 };
 
 /// RFC-4180-style CSV rows (quotes, doubled quotes, CRLF). Error names the line of a bad quote.
-core::Result<std::vector<std::vector<std::string>>> csv_parse(std::string_view text, const std::string& file_name);
+/// `row_lines`, when given, receives the line each row starts on.
+core::Result<std::vector<std::vector<std::string>>> csv_parse(std::string_view text, const std::string& file_name,
+                                                              std::vector<int>* row_lines = nullptr);
 
+/// labels.csv text; `csv_path` names it in errors and is the folder `file` entries are relative to.
+/// The label and every column but `file` are kept as names (text.hpp: name_sanitize); `file` is
+/// kept as written, a path (it may be in the file system's own encoding).
+core::Result<std::vector<LabelRow>> labels_parse(std::string_view text, const std::filesystem::path& csv_path);
 core::Result<std::vector<LabelRow>> labels_load(const std::filesystem::path& csv_path);
 
 /// Rows of the nearest labels.csv (the file's folder, then up to two parents) that name `file`.

@@ -13,6 +13,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace engine::assets {
@@ -34,6 +35,17 @@ struct DeepMimicOptions {
   double fps = 60.0;
 };
 core::Result<anim::Clip> deepmimic_load(const std::filesystem::path& path, const DeepMimicOptions& options = {});
+/// The same from the texts of the motion and character files (the names are used in errors).
+core::Result<anim::Clip> deepmimic_parse(std::string_view motion_text, const std::string& motion_name,
+                                         std::string_view character_text, const std::string& character_name,
+                                         double fps = 60.0);
+
+/// glTF/GLB bytes (told apart by the GLB magic); `file_name` names them in errors and gives the clip
+/// names. External buffers and images are read from `base_dir`, relative paths inside it only; with
+/// an empty base_dir (bytes with no folder) no file is read.
+core::Result<std::vector<anim::Clip>> gltf_parse_animations(std::string_view bytes, const std::string& file_name,
+                                                            const std::filesystem::path& base_dir,
+                                                            const GltfAnimOptions& options = {});
 
 /// By extension and content: .bvh, .gltf/.glb, DeepMimic JSON (.txt/.json with "Frames").
 std::optional<MotionFormat> motion_format_detect(const std::filesystem::path& path);
