@@ -7,6 +7,7 @@
 #include <engine/anim/kinect_sim.hpp>
 #include <engine/assets/labels.hpp>
 #include <engine/assets/motion_import.hpp>
+#include <engine/assets/text.hpp>
 #include <engine/core/fs.hpp>
 
 #include <fmt/format.h>
@@ -282,6 +283,118 @@ class Reader {
 };
 }  // namespace
 
+namespace {
+
+// Text an index carries into names, JSON and logs: what the importers make (valid UTF-8, no
+// control characters) and nothing longer than a path.
+bool name_ok(const std::string& s) { return s.size() <= 4096 && engine::assets::name_sanitize(s) == s; }
+
+/// Forest trees deeper than this are not from forest_train (ForestParams::max_depth is 48 by default).
+constexpr std::uint32_t kMaxTreeDepth = 1024;
+
+engine::core::Status index_check(const MotionIndex& idx, std::uint64_t rows, std::uint64_t cols, std::size_t flat_size) {
+  const auto& s = idx.settings;
+  const std::size_t nf = feature_table(s.layout).size();
+  const std::size_t nclips = idx.clips.size();
+  // settings the queries divide by
+  if (!(std::isfinite(s.window_s) && s.window_s > 0.1 && s.window_s < 600)) return fail(ErrorCode::parse_error, "window_s {} is not in (0.1, 600)", s.window_s);
+  if (!(std::isfinite(s.fps) && s.fps > 0 && s.fps <= 1000)) return fail(ErrorCode::parse_error, "fps {} is not in (0, 1000]", s.fps);
+  if (!name_ok(idx.build_info)) return fail(ErrorCode::parse_error, "build_info is not printable UTF-8");
+  for (std::size_t i = 0; i < s.sensor_models.size(); ++i)
+    if (!name_ok(s.sensor_models[i].name)) return fail(ErrorCode::parse_error, "sensor model {} has a name that is not printable UTF-8", i);
+  for (std::size_t c = 0; c < nclips; ++c) {
+    const auto& ic = idx.clips[c];
+    if (!name_ok(ic.name) || ic.name.empty() || !name_ok(ic.label) || !name_ok(ic.subject))
+      return fail(ErrorCode::parse_error, "clip {}: name, label or subject is empty or not printable UTF-8", c);
+    if (ic.path.size() > 4096 || ic.path.find('\0') != std::string::npos)
+      return fail(ErrorCode::parse_error, "clip {}: path holds a NUL byte or is over 4096 bytes", c);
+    if (!(std::isfinite(ic.duration_s) && ic.duration_s >= 0) || !(std::isfinite(ic.height_m) && ic.height_m >= 0))
+      return fail(ErrorCode::parse_error, "clip {}: duration or height is not a finite non-negative number", c);
+  }
+  // samples and their origins
+  if (cols != nf) return fail(ErrorCode::parse_error, "{} feature columns, the layout has {}", cols, nf);
+  if (rows > flat_size || rows * cols != flat_size) return fail(ErrorCode::parse_error, "{} x {} samples but {} values", rows, cols, flat_size);
+  if (idx.sample_window.size() != rows || idx.sample_kind.size() != rows || idx.forest.sample_class.size() != rows)
+    return fail(ErrorCode::parse_error, "per-sample arrays do not have {} entries", rows);
+  if (idx.forest.num_features != nf || idx.forest.num_classes != nclips)
+    return fail(ErrorCode::parse_error, "forest has {} features and {} classes, the index {} and {}", idx.forest.num_features, idx.forest.num_classes,
+               nf, nclips);
+  for (auto sw : idx.sample_window)
+    if (sw >= idx.windows.size()) return fail(ErrorCode::parse_error, "a sample comes from window {} of {}", sw, idx.windows.size());
+  for (auto sc : idx.forest.sample_class)
+    if (sc >= nclips) return fail(ErrorCode::parse_error, "a sample has class {} of {}", sc, nclips);
+  for (auto ls : idx.forest.leaf_samples)
+    if (ls >= rows) return fail(ErrorCode::parse_error, "a leaf holds sample {} of {}", ls, rows);
+  // the trees: every node reached from one root or one parent only, children after their parent
+  // (so a walk always ends), depth bounded (the walk that follows both children recurses), split
+  // thresholds finite, and the leaves' samples together no more than leaf_samples holds (so a
+  // query's work is bounded by the file's size)
+  const auto& nodes = idx.forest.nodes;
+  std::vector<std::uint32_t> depth(nodes.size(), 0);
+  std::vector<std::uint8_t> reached(nodes.size(), 0);
+  for (auto root : idx.forest.roots) {
+    if (root >= nodes.size()) return fail(ErrorCode::parse_error, "a tree root is node {} of {}", root, nodes.size());
+    if (reached[root]++) return fail(ErrorCode::parse_error, "forest node {} is reached twice", root);
+  }
+  std::uint64_t leaf_total = 0;
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    if (!reached[i]) continue;
+    const auto& n = nodes[i];
+    if (n.feature >= 0) {
+      if (std::size_t(n.feature) >= nf) return fail(ErrorCode::parse_error, "forest node {} splits on feature {} of {}", i, n.feature, nf);
+      if (!std::isfinite(n.threshold)) return fail(ErrorCode::parse_error, "forest node {} has a non-finite threshold", i);
+      if (n.first <= i || std::uint64_t(n.first) + 1 >= nodes.size())
+        return fail(ErrorCode::parse_error, "forest node {} has children {} and {} (they must follow it, of {})", i, n.first, std::uint64_t(n.first) + 1,
+                   nodes.size());
+      if (depth[i] >= kMaxTreeDepth) return fail(ErrorCode::parse_error, "forest node {} is deeper than {}", i, kMaxTreeDepth);
+      for (std::uint32_t c : {n.first, n.first + 1}) {
+        if (reached[c]++) return fail(ErrorCode::parse_error, "forest node {} is reached twice", c);
+        depth[c] = depth[i] + 1;
+      }
+    } else {
+      if (n.feature != -1) return fail(ErrorCode::parse_error, "forest node {} has feature {}", i, n.feature);
+      if (std::uint64_t(n.first) + n.count > idx.forest.leaf_samples.size())
+        return fail(ErrorCode::parse_error, "forest leaf {} holds samples {}..{} of {}", i, n.first, std::uint64_t(n.first) + n.count,
+                   idx.forest.leaf_samples.size());
+      leaf_total += n.count;
+    }
+  }
+  if (leaf_total > idx.forest.leaf_samples.size())
+    return fail(ErrorCode::parse_error, "the forest's leaves hold {} samples, leaf_samples {}", leaf_total, idx.forest.leaf_samples.size());
+  // the stored clip bodies: offsets that cover the positions exactly (no product that can wrap)
+  if (idx.clip_frame_offset.size() != nclips + 1 || idx.clip_scale.size() != nclips ||
+      idx.clip_positions.size() % kBodyJoints != 0 || idx.clip_frame_offset.front() != 0 ||
+      idx.clip_frame_offset.back() != idx.clip_positions.size() / kBodyJoints)
+    return fail(ErrorCode::parse_error, "clip bodies: frame offsets do not cover the stored positions");
+  for (std::size_t c = 0; c < nclips; ++c)
+    if (idx.clip_frame_offset[c] >= idx.clip_frame_offset[c + 1]) return fail(ErrorCode::parse_error, "clip {} has no body frames", c);
+  for (const auto& p : idx.clip_positions)
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return fail(ErrorCode::parse_error, "a clip body position is not finite");
+  auto length_ok = [](double v) { return std::isfinite(v) && v > 1e-3 && v < 100.0; };
+  for (std::size_t c = 0; c < nclips; ++c) {
+    const auto& cs = idx.clip_scale[c];
+    bool ok = length_ok(cs.height) && length_ok(cs.head);
+    for (int k = 0; k < 2; ++k)
+      ok = ok && length_ok(cs.arm[k]) && length_ok(cs.leg[k]) && length_ok(cs.upper_arm[k]) && length_ok(cs.thigh[k]);
+    if (!ok) return fail(ErrorCode::parse_error, "clip {}: a body length is not in (0.001, 100) m", c);
+  }
+  // windows inside their clip's frames and no longer than T (one frame of rounding allowed)
+  for (std::size_t w = 0; w < idx.windows.size(); ++w) {
+    const auto& wdw = idx.windows[w];
+    if (wdw.clip >= nclips) return fail(ErrorCode::parse_error, "window {} belongs to clip {} of {}", w, wdw.clip, nclips);
+    const double frames = double(idx.clip_frame_offset[wdw.clip + 1] - idx.clip_frame_offset[wdw.clip]);
+    const bool ok = std::isfinite(wdw.start_s) && wdw.start_s >= 0 && std::isfinite(wdw.length_s) && wdw.length_s > 0 &&
+                    double(wdw.start_s) * s.fps < frames && double(wdw.length_s) <= s.window_s + 1.0 / s.fps &&
+                    (double(wdw.start_s) + double(wdw.length_s)) * s.fps <= frames + 1.0;
+    if (!ok)
+      return fail(ErrorCode::parse_error, "window {} ({} s + {} s) is not inside clip {} ({} frames at {} fps, windows of {} s)", w, wdw.start_s,
+                 wdw.length_s, wdw.clip, frames, s.fps, s.window_s);
+  }
+  return {};
+}
+
+}  // namespace
+
 std::string index_serialize(const MotionIndex& idx) {
   Writer w;
   w.out.append(kMagic, sizeof(kMagic));
@@ -390,43 +503,10 @@ engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, cons
        r.get_vector(idx.forest.leaf_samples) && r.get_vector(idx.forest.sample_class) &&
        r.get_vector(idx.clip_positions) && r.get_vector(idx.clip_frame_offset) && r.get_vector(idx.clip_scale);
   if (!ok) return fail(ErrorCode::parse_error, "{}: truncated or malformed index data", name);
-  // structural checks: every reference must point inside its array
-  const std::size_t nf = feature_table(s.layout).size();
-  bool sane = cols == nf && rows * cols == flat.size() && idx.sample_window.size() == rows &&
-              idx.sample_kind.size() == rows && idx.forest.sample_class.size() == rows && idx.forest.num_features == nf &&
-              idx.forest.num_classes == idx.clips.size();
-  for (const auto& wdw : idx.windows) sane = sane && wdw.clip < idx.clips.size();
-  for (auto sw : idx.sample_window) sane = sane && sw < idx.windows.size();
-  for (auto sc : idx.forest.sample_class) sane = sane && sc < idx.clips.size();
-  for (auto root : idx.forest.roots) sane = sane && root < idx.forest.nodes.size();
-  for (const auto& n : idx.forest.nodes) {
-    if (n.feature >= 0)
-      sane = sane && std::size_t(n.feature) < nf && std::uint64_t(n.first) + 1 < idx.forest.nodes.size();
-    else
-      sane = sane && n.feature == -1 && std::uint64_t(n.first) + n.count <= idx.forest.leaf_samples.size();
-  }
-  for (auto ls : idx.forest.leaf_samples) sane = sane && ls < rows;
-  // the stored clip bodies: offsets that cover the positions exactly (no product that can wrap)
-  sane = sane && idx.clip_frame_offset.size() == idx.clips.size() + 1 && idx.clip_scale.size() == idx.clips.size() &&
-         idx.clip_positions.size() % kBodyJoints == 0 && idx.clip_frame_offset.front() == 0 &&
-         idx.clip_frame_offset.back() == idx.clip_positions.size() / kBodyJoints;
-  for (std::size_t c = 0; sane && c < idx.clips.size(); ++c) sane = idx.clip_frame_offset[c] < idx.clip_frame_offset[c + 1];
-  for (const auto& p : idx.clip_positions) sane = sane && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
-  auto length_ok = [](double v) { return std::isfinite(v) && v > 1e-3 && v < 100.0; };
-  for (const auto& cs : idx.clip_scale) {
-    sane = sane && length_ok(cs.height) && length_ok(cs.head);
-    for (int k = 0; k < 2; ++k)
-      sane = sane && length_ok(cs.arm[k]) && length_ok(cs.leg[k]) && length_ok(cs.upper_arm[k]) && length_ok(cs.thigh[k]);
-  }
-  // settings the queries divide by, and windows inside their clip's frames
-  sane = sane && std::isfinite(s.window_s) && s.window_s > 0.1 && s.window_s < 600 && std::isfinite(s.fps) && s.fps > 0 &&
-         s.fps <= 1000;
-  for (const auto& wdw : idx.windows) {
-    if (!sane) break;
-    sane = std::isfinite(wdw.start_s) && wdw.start_s >= 0 && std::isfinite(wdw.length_s) && wdw.length_s > 0 &&
-           double(wdw.start_s) * s.fps < double(idx.clip_frame_offset[wdw.clip + 1] - idx.clip_frame_offset[wdw.clip]);
-  }
-  if (!sane) return fail(ErrorCode::parse_error, "{}: inconsistent index (references out of range)", name);
+  // The checksum only says the bytes are the ones written; what they say is checked here, so that
+  // a query never reads outside an array, loops, recurses without end or divides by zero.
+  if (auto st = index_check(idx, rows, cols, flat.size()); !st)
+    return fail(ErrorCode::parse_error, "{}: inconsistent index: {}", name, st.error().message);
   idx.samples.resize(rows, cols);
   std::copy(flat.begin(), flat.end(), idx.samples.data());
   index_finalize(idx);

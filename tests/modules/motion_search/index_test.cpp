@@ -203,3 +203,73 @@ TEST(MotionIndex, HeldOutPerformerSimulatedKinectFindsTheClass) {
   }
   EXPECT_GE(correct, 8) << correct << "/" << total;
 }
+
+// ---- found while fuzzing the index reader (docs/RELIABILITY.md, "Fuzzing") -------------------------
+// Files whose checksum is right but whose content is wrong: each must be refused with a message
+// naming the file and what is wrong, never walked (a loop, an endless recursion, a read outside).
+
+namespace {
+std::string refusal(const MotionIndex& bad) {
+  auto r = index_deserialize(index_serialize(bad), "crafted.idx");
+  if (r) return "accepted";
+  EXPECT_EQ(r.error().message.rfind("crafted.idx: inconsistent index: ", 0), 0u) << r.error().message;
+  return r.error().message;
+}
+std::size_t first_split(const MotionIndex& idx) {
+  for (std::size_t i = 0; i < idx.forest.nodes.size(); ++i)
+    if (idx.forest.nodes[i].feature >= 0) return i;
+  ADD_FAILURE() << "no split node";
+  return 0;
+}
+}  // namespace
+
+TEST(MotionIndexFuzz, ForestNodePointingBackIsRefused) {
+  MotionIndex bad = small_index();
+  const std::size_t s = first_split(bad);
+  bad.forest.nodes[s].first = std::uint32_t(s);  // its own child: the walk never ended
+  EXPECT_NE(refusal(bad).find("forest node " + std::to_string(s) + " has children"), std::string::npos);
+}
+
+TEST(MotionIndexFuzz, ForestNodeReachedTwiceIsRefused) {
+  // two splits sharing children: the both-children walk doubles per level (exponential time)
+  MotionIndex bad = small_index();
+  const std::size_t root = bad.forest.roots[0];
+  ASSERT_GE(bad.forest.nodes[root].feature, 0);
+  const std::uint32_t left = bad.forest.nodes[root].first;
+  bad.forest.roots[1] = left;  // a second tree starting inside the first
+  EXPECT_NE(refusal(bad).find("is reached twice"), std::string::npos);
+}
+
+TEST(MotionIndexFuzz, NonFiniteThresholdIsRefused) {
+  MotionIndex bad = small_index();
+  const std::size_t s = first_split(bad);
+  bad.forest.nodes[s].threshold = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_NE(refusal(bad).find("forest node " + std::to_string(s) + " has a non-finite threshold"), std::string::npos);
+}
+
+TEST(MotionIndexFuzz, LeavesHoldingMoreThanTheirSamplesAreRefused) {
+  MotionIndex bad = small_index();
+  for (auto& n : bad.forest.nodes)
+    if (n.feature < 0) n.first = 0, n.count = std::uint32_t(bad.forest.leaf_samples.size());  // every leaf: all samples
+  EXPECT_NE(refusal(bad).find("the forest's leaves hold"), std::string::npos);
+}
+
+TEST(MotionIndexFuzz, WindowLongerThanTheCaptureOrItsClipIsRefused) {
+  MotionIndex bad = small_index();
+  bad.windows[0].length_s = 1e30f;
+  EXPECT_NE(refusal(bad).find("window 0 ("), std::string::npos);
+}
+
+TEST(MotionIndexFuzz, NamesThatAreNotPrintableUtf8AreRefused) {
+  {
+    MotionIndex bad = small_index();
+    bad.clips[3].label = "walk\xff";
+    EXPECT_NE(refusal(bad).find("clip 3: name, label or subject is empty or not printable UTF-8"), std::string::npos);
+  }
+  {
+    MotionIndex bad = small_index();
+    bad.clips[2].path = std::string("clips/a\0b.bvh", 13);
+    EXPECT_NE(refusal(bad).find("clip 2: path holds a NUL byte"), std::string::npos);
+  }
+  EXPECT_TRUE(index_deserialize(index_serialize(small_index()), "good.idx"));
+}
