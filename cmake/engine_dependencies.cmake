@@ -28,17 +28,19 @@ endmacro()
 
 engine_find_module(PkgConfig pkg-config)
 engine_find_module(Threads libc6-dev)          # must precede glslang (TOOLCHAIN.md 2.1)
-engine_find_module(Vulkan libvulkan-dev)       # Vulkan::Vulkan, Vulkan::glslangValidator
-engine_find_config(glslang glslang-dev)        # needs glslang-tools too (TOOLCHAIN.md 2.2)
-engine_find_config(glfw3 libglfw3-dev 3.3)     # target: glfw
+if(NOT ENGINE_FUZZ)  # the renderer's and the tools' dependencies; the fuzz build has neither
+  engine_find_module(Vulkan libvulkan-dev)       # Vulkan::Vulkan, Vulkan::glslangValidator
+  engine_find_config(glslang glslang-dev)        # needs glslang-tools too (TOOLCHAIN.md 2.2)
+  engine_find_config(glfw3 libglfw3-dev 3.3)     # target: glfw
+  engine_find_config(CLI11 libcli11-dev)         # CLI11::CLI11
+  engine_find_pkgconfig(IMGUI imgui libimgui-dev)  # PkgConfig::IMGUI (Dear ImGui + its GLFW/Vulkan backends)
+endif()
 engine_find_config(glm libglm-dev)             # glm::glm
 engine_find_config(TinyGLTF libtinygltf-dev)   # TinyGLTF::TinyGLTF
 engine_find_config(nlohmann_json nlohmann-json3-dev)
-engine_find_config(CLI11 libcli11-dev)         # CLI11::CLI11
 engine_find_config(fmt libfmt-dev)             # fmt::fmt
 engine_find_pkgconfig(STB stb libstb-dev)              # PkgConfig::STB
 engine_find_pkgconfig(OPENNI2 libopenni2 libopenni2-dev) # PkgConfig::OPENNI2
-engine_find_pkgconfig(IMGUI imgui libimgui-dev)          # PkgConfig::IMGUI (Dear ImGui + its GLFW/Vulkan backends)
 if(ENGINE_BUILD_TESTS)
   engine_find_module(GTest libgtest-dev)       # GTest::gtest_main, GTest::gmock
   include(GoogleTest)
