@@ -56,18 +56,18 @@ int run(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   auto die = [](const std::string& msg) { return std::fprintf(stderr, "gameplay_prototype: error: %s\n", msg.c_str()), 1; };
   std::error_code ec;
-  if (!std::filesystem::create_directories(out_dir, ec) && !std::filesystem::is_directory(out_dir)) return die("--out " + out_dir + ": cannot make the folder");
+  if (!std::filesystem::create_directories(out_dir, ec) && !std::filesystem::is_directory(out_dir, ec)) return die("--out " + out_dir + ": cannot make the folder");
+  if (!simulate.empty() && app.count("--stream") == 0) streams.clear();
+  auto inputs = scene::playlist_load(streams, simulate, openni->count() ? &openni_uri : nullptr);
+  if (!inputs) return die(inputs.error().message);
+  if (app.count("--clip-character") == 0 && !std::filesystem::exists(clip_path, ec)) {
+    std::printf("gameplay_prototype: no %s (the glTF humanoids of ../shared/data): the second character is the default one\n", clip_path.c_str());
+    clip_path = live_path;
+  }
   auto index = index_path.empty() ? ms::index_load_or_build(std::filesystem::path(out_dir) / "embedded.idx", core::assets_dir() / "motion" / "clips")
                                   : ms::index_load(index_path);
   if (!index) return die(index.error().message);
   auto shared_index = std::make_shared<const ms::MotionIndex>(std::move(*index));
-  if (!simulate.empty() && app.count("--stream") == 0) streams.clear();
-  auto inputs = scene::playlist_load(streams, simulate, openni->count() ? &openni_uri : nullptr);
-  if (!inputs) return die(inputs.error().message);
-  if (!std::filesystem::exists(clip_path, ec)) {
-    std::printf("gameplay_prototype: no %s (the glTF humanoids of ../shared/data): the second character is the default one\n", clip_path.c_str());
-    clip_path = live_path;
-  }
   auto live_rig = scene::rig_load(live_path);
   auto clip_rig = scene::rig_load(clip_path);
   if (!live_rig || !clip_rig) return die((live_rig ? clip_rig : live_rig).error().message);
@@ -102,7 +102,7 @@ int run(int argc, char** argv) {
   else character(actor, clip_id, 0.8f, "clip");
   auto& view = world.emplace<scene::FollowCamera>(camera);
   view.targets = {puppet, actor};
-  view.margin = glm::vec2(1.2f, 0.8f);
+  view.margin = glm::vec2(0.7f, 0.5f);
   world.emplace<scene::Floor>(camera).camera = camera;
 
   // gameplay: each retrieval event starts its top clip on the actor; the playlist moves on; the
