@@ -16,6 +16,7 @@ ENGINE_PACKAGES=(
   libcli11-dev libfmt-dev libimgui-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   ffmpeg
+  clang libclang-rt-14-dev
 )
 
 engine_install_deps() {
