@@ -123,6 +123,8 @@ IndexSettings shipped_index_settings(std::string* warning = nullptr);
 /// The split-sampling weight of every feature from the preset part confidences (two-part: min).
 std::vector<float> feature_sampling_weights(Layout layout, const std::array<float, kParts>& part_confidence);
 
+/// The index file's format version (src/index_format.cpp); a file of another version is refused.
+inline constexpr std::uint32_t kIndexFormatVersion = 2;  // 2: layout limbs, balance_labels, sensor models, on-the-spot, clip bodies
 engine::core::Status index_save(const std::filesystem::path& path, const MotionIndex& index);
 engine::core::Result<MotionIndex> index_load(const std::filesystem::path& path);
 /// Serialised bytes (what index_save writes) and parsing them back; `name` is used in errors.

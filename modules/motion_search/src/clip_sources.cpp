@@ -1,0 +1,121 @@
+// Where an index's clips come from: motion files found in files and folders, with labels and
+// subjects from labels.csv files or the file names (load_clip_sources), and loading an indexed
+// clip back for playback (load_index_clip).
+
+#include <motion_search/motion_index.hpp>
+
+#include <engine/assets/labels.hpp>
+#include <engine/assets/motion_import.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <map>
+
+namespace motion_search {
+namespace {
+using engine::core::ErrorCode;
+using engine::core::fail;
+}  // namespace
+
+std::string label_from_file_name(const std::filesystem::path& path) {
+  std::string stem = path.stem().string();
+  std::vector<std::string> keep;
+  std::string tok;
+  auto flush = [&] {
+    if (tok.empty()) return;
+    bool digits = std::all_of(tok.begin(), tok.end(), [](char ch) { return std::isdigit(static_cast<unsigned char>(ch)); });
+    bool subject = tok.size() >= 2 && (tok[0] == 'p' || tok[0] == 's' || tok[0] == 'P' || tok[0] == 'S') &&
+                   std::all_of(tok.begin() + 1, tok.end(), [](char ch) { return std::isdigit(static_cast<unsigned char>(ch)); });
+    if (!digits && !subject) {
+      std::string low;
+      for (char ch : tok) low += char(std::tolower(static_cast<unsigned char>(ch)));
+      keep.push_back(low);
+    }
+    tok.clear();
+  };
+  for (char ch : stem) {
+    if (ch == '_' || ch == '-' || ch == ' ' || ch == '.') flush();
+    else tok += ch;
+  }
+  flush();
+  if (keep.empty()) return stem;
+  std::string out;
+  for (const auto& k : keep) out += (out.empty() ? "" : "_") + k;
+  return out;
+}
+
+engine::core::Result<std::vector<ClipSource>> load_clip_sources(const std::vector<std::filesystem::path>& inputs,
+                                                                const std::vector<std::filesystem::path>& label_files) {
+  std::map<std::string, engine::assets::LabelRow> explicit_labels;
+  std::error_code ec;
+  for (const auto& lf : label_files) {
+    auto rows = engine::assets::labels_load(lf);
+    if (!rows) return engine::core::unexpected(rows.error());
+    for (auto& r : *rows) explicit_labels[std::filesystem::weakly_canonical(r.file, ec).string()] = r;
+  }
+  std::vector<std::filesystem::path> files;
+  for (const auto& in : inputs) {
+    if (std::filesystem::is_directory(in, ec)) {
+      std::vector<std::filesystem::path> found;
+      for (auto& e : std::filesystem::recursive_directory_iterator(in, ec))
+        if (e.is_regular_file() && engine::assets::motion_format_detect(e.path())) found.push_back(e.path());
+      std::sort(found.begin(), found.end());
+      files.insert(files.end(), found.begin(), found.end());
+    } else if (std::filesystem::exists(in, ec)) {
+      files.push_back(in);
+    } else {
+      return fail(ErrorCode::not_found, "{}: no such file or folder", in.string());
+    }
+  }
+  if (files.empty()) return fail(ErrorCode::not_found, "no motion files (bvh, gltf, glb, DeepMimic) in the inputs");
+  std::vector<ClipSource> out;
+  for (const auto& f : files) {
+    std::optional<engine::assets::LabelRow> row;
+    if (auto it = explicit_labels.find(std::filesystem::weakly_canonical(f, ec).string()); it != explicit_labels.end())
+      row = it->second;
+    else if (auto rows = engine::assets::labels_for_file(f); !rows.empty())
+      row = rows.front();
+    engine::assets::MotionLoadOptions o;
+    if (row) {
+      // a labels.csv that gives the true capture rate overrides a wrong Frame Time (CMU subject 16)
+      for (const char* col : {"capture_fps", "cmu_capture_fps"})
+        if (auto it = row->columns.find(col); it != row->columns.end() && !it->second.empty()) {
+          double fps = std::atof(it->second.c_str());
+          auto ft = row->columns.find("frame_time");
+          double file_fps = ft != row->columns.end() ? 1.0 / std::max(1e-9, std::atof(ft->second.c_str())) : fps;
+          if (fps > 0 && std::abs(fps - file_fps) > 0.05 * fps) o.bvh.fps = fps;
+        }
+    }
+    auto clips = engine::assets::motion_load(f, o);
+    if (!clips) return engine::core::unexpected(clips.error());
+    for (auto& c : *clips) {
+      ClipSource s;
+      s.path = f.string();
+      s.label = row ? row->label : (clips->size() > 1 ? label_from_file_name(c.name) : label_from_file_name(f));
+      if (row)
+        if (auto it = row->columns.find("subject"); it != row->columns.end()) s.subject = it->second;
+      if (clips->size() > 1) c.name = f.stem().string() + "/" + c.name;
+      s.clip = std::move(c);
+      out.push_back(std::move(s));
+    }
+  }
+  return out;
+}
+
+}  // namespace motion_search
+
+namespace motion_search {
+
+engine::core::Result<engine::anim::Clip> load_index_clip(const IndexClip& ic) {
+  auto clips = engine::assets::motion_load(ic.path);
+  if (!clips) return engine::core::unexpected(clips.error());
+  // index names are "stem" for one-clip files and "stem/animation" for several
+  for (auto& c : *clips)
+    if (ic.name == c.name || (ic.name.size() > c.name.size() && ic.name.compare(ic.name.size() - c.name.size(), c.name.size(), c.name) == 0 &&
+                              ic.name[ic.name.size() - c.name.size() - 1] == '/'))
+      return std::move(c);
+  if (clips->size() == 1) return std::move(clips->front());
+  return engine::core::fail(engine::core::ErrorCode::not_found, "{}: no animation for index clip '{}'", ic.path, ic.name);
+}
+
+}  // namespace motion_search
