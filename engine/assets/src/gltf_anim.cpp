@@ -165,14 +165,14 @@ core::Result<std::vector<anim::Clip>> model_animations(const tinygltf::Model& gl
   if (!(options.fps >= kMinFrameRate && options.fps <= kMaxFrameRate))
     return core::fail(core::ErrorCode::invalid_argument, "{}: fps {} is outside [{}, {}]", file, options.fps, kMinFrameRate,
                       kMaxFrameRate);
-  const tinygltf::Model* model = &gltf;
   const std::string stem = std::filesystem::path(file).stem().string();
-  auto ns = node_skeleton(*model, file);
+  auto ns = node_skeleton(gltf, file);
   if (!ns) return core::unexpected(ns.error());
-  if (model->animations.empty()) return core::fail(core::ErrorCode::not_found, "{}: no animations", file);
+  if (gltf.animations.empty()) return core::fail(core::ErrorCode::not_found, "{}: no animations", file);
   std::vector<anim::Clip> clips;
-  for (std::size_t ai = 0; ai < model->animations.size(); ++ai) {
-    const auto& a = model->animations[ai];
+  std::size_t values_read = 0;
+  for (std::size_t ai = 0; ai < gltf.animations.size(); ++ai) {
+    const auto& a = gltf.animations[ai];
     struct Bound {
       int joint;
       bool rotation;
@@ -183,17 +183,21 @@ core::Result<std::vector<anim::Clip>> model_animations(const tinygltf::Model& gl
     for (std::size_t ci = 0; ci < a.channels.size(); ++ci) {
       const auto& ch = a.channels[ci];
       if (ch.target_path != "translation" && ch.target_path != "rotation") continue;  // scale/weights not in Pose
-      if (ch.target_node < 0 || std::size_t(ch.target_node) >= model->nodes.size())
+      if (ch.target_node < 0 || std::size_t(ch.target_node) >= gltf.nodes.size())
         return core::fail(core::ErrorCode::parse_error, "{}: animations[{}].channels[{}] targets no node", file, ai, ci);
       if (ch.sampler < 0 || std::size_t(ch.sampler) >= a.samplers.size())
         return core::fail(core::ErrorCode::parse_error, "{}: animations[{}].channels[{}] has a bad sampler", file, ai, ci);
       const auto& s = a.samplers[std::size_t(ch.sampler)];
       Track tr;
       tr.interpolation = s.interpolation.empty() ? "LINEAR" : s.interpolation;
-      auto times = detail::gltf_read_floats(*model, s.input, file);
+      auto times = detail::gltf_read_floats(gltf, s.input, file);
       if (!times) return core::unexpected(times.error());
-      auto values = detail::gltf_read_floats(*model, s.output, file);
+      auto values = detail::gltf_read_floats(gltf, s.output, file);
       if (!values) return core::unexpected(values.error());
+      values_read += times->size() + values->size();
+      if (values_read > kMaxAnimationValues)
+        return core::fail(core::ErrorCode::parse_error, "{}: animations[{}].channels[{}]: the channels read more than {} values",
+                          file, ai, ci, kMaxAnimationValues);
       tr.times = std::move(*times);
       tr.values = std::move(*values);
       tr.comps = ch.target_path == "rotation" ? 4 : 3;
@@ -214,6 +218,17 @@ core::Result<std::vector<anim::Clip>> model_animations(const tinygltf::Model& gl
       duration = std::max(duration, tr.times.back());
       bound.push_back({ns->joint_of_node[std::size_t(ch.target_node)], ch.target_path == "rotation", std::move(tr)});
     }
+    // One track per joint and path: a later channel on the same target replaced an earlier one
+    // anyway, and without this, thousands of channels on one node made frames x channels samples
+    // (the spec allows one; the last is kept, as before).
+    std::vector<std::uint8_t> targeted(2 * ns->skeleton.size(), 0);
+    std::vector<Bound> tracks;
+    for (auto b = bound.rbegin(); b != bound.rend(); ++b) {
+      auto& seen = targeted[2 * std::size_t(b->joint) + b->rotation];
+      if (seen) continue;
+      seen = 1;
+      tracks.push_back(std::move(*b));
+    }
     anim::Clip clip;
     clip.name = a.name.empty() ? stem + "_" + std::to_string(ai) : name_sanitize(a.name);
     clip.skeleton = ns->skeleton;
@@ -226,7 +241,7 @@ core::Result<std::vector<anim::Clip>> model_animations(const tinygltf::Model& gl
     clip.resize(frames);
     for (std::size_t f = 0; f < frames; ++f) {
       float t = float(double(f) / options.fps);
-      for (const auto& b : bound) {
+      for (const auto& b : tracks) {
         auto v = sample_track(b.track, t, b.rotation);
         if (b.rotation)
           clip.local_rotations(f, std::size_t(b.joint)) = glm::normalize(glm::quat(v[3], v[0], v[1], v[2]));

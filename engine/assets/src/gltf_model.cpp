@@ -233,6 +233,7 @@ core::Result<ModelData> model_data(const tinygltf::Model& g, const std::string& 
                         j[c], joints);
   }
 
+  std::size_t values_read = 0;
   for (std::size_t ai = 0; ai < g.animations.size(); ++ai) {
     const auto& ga = g.animations[ai];
     ModelAnimation anim;
@@ -254,6 +255,10 @@ core::Result<ModelData> model_data(const tinygltf::Model& g, const std::string& 
       auto values = detail::gltf_read_floats(g, s.output, file);
       if (!times) return core::unexpected(times.error());
       if (!values) return core::unexpected(values.error());
+      values_read += times->size() + values->size();
+      if (values_read > kMaxAnimationValues)
+        return fail(ErrorCode::parse_error, "{}: animations[{}].channels[{}]: the channels read more than {} values", file, ai, ci,
+                    kMaxAnimationValues);
       mc.times = std::move(*times);
       mc.values = std::move(*values);
       std::size_t comps = mc.path == ModelChannel::Path::rotation ? 4 : 3;

@@ -1,4 +1,5 @@
 #include <engine/assets/labels.hpp>
+#include <engine/assets/limits.hpp>
 #include <engine/assets/text.hpp>
 #include <engine/core/fs.hpp>
 
@@ -66,8 +67,17 @@ core::Result<std::vector<LabelRow>> labels_parse(std::string_view text, const st
   if (!rows) return core::unexpected(rows.error());
   std::vector<LabelRow> out;
   if (rows->empty()) return core::fail(core::ErrorCode::parse_error, "{}: empty labels file", file);
+  // every row keeps every column by name: the header's size multiplies the memory of each row
+  if ((*rows)[0].size() > kMaxLabelColumns)
+    return core::fail(core::ErrorCode::parse_error, "{}:{}: {} columns (at most {})", file, lines[0], (*rows)[0].size(),
+                      kMaxLabelColumns);
   std::vector<std::string> header;
-  for (const auto& h : (*rows)[0]) header.push_back(name_sanitize(h));
+  for (const auto& h : (*rows)[0]) {
+    if (h.size() > kMaxLabelColumnName)
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: column name '{}' is over {} bytes", file, lines[0], excerpt(h),
+                        kMaxLabelColumnName);
+    header.push_back(name_sanitize(h));
+  }
   int file_col = -1, class_col = -1;
   for (std::size_t i = 0; i < header.size(); ++i) {
     if (header[i] == "file") file_col = int(i);

@@ -458,3 +458,56 @@ TEST(GltfFuzz, TextureLargerThanTheLimitIsNotDecoded) {
                                                                               base64(png.data(), png.size()) + R"("}],)"),
                                             "big_texture.gltf", {}));
 }
+
+TEST(GltfFuzz, RepeatedChannelsOnOneTargetKeepTheLast) {
+  // 2,000 channels on one node's translation made frames x channels samples; the last one is the
+  // one that counted, and now the only one sampled. Buffer: key time 1, (1, 2, 3), key time 1, (4, 5, 6).
+  float data[8] = {1.0f, 1, 2, 3, 1.0f, 4, 5, 6};
+  std::string channels;
+  for (int i = 0; i < 2000; ++i) channels += R"({"sampler":0,"target":{"node":0,"path":"translation"}},)";
+  channels += R"({"sampler":1,"target":{"node":0,"path":"translation"}})";
+  const std::string t = R"({"asset":{"version":"2.0"},"nodes":[{"name":"a"}],
+    "buffers":[{"byteLength":32,"uri":"data:application/octet-stream;base64,)" + base64(data, 32) + R"("}],
+    "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":32}],
+    "accessors":[{"bufferView":0,"componentType":5126,"count":1,"type":"SCALAR"},
+                 {"bufferView":0,"byteOffset":4,"componentType":5126,"count":1,"type":"VEC3"},
+                 {"bufferView":0,"byteOffset":16,"componentType":5126,"count":1,"type":"SCALAR"},
+                 {"bufferView":0,"byteOffset":20,"componentType":5126,"count":1,"type":"VEC3"}],
+    "animations":[{"samplers":[{"input":0,"output":1},{"input":2,"output":3}],"channels":[)" + channels + "]}]}";
+  auto clips = assets::gltf_parse_animations(t, "many.gltf", {});
+  ASSERT_TRUE(clips) << clips.error().message;
+  ASSERT_EQ(clips->front().frames(), 31u);
+  EXPECT_EQ(clips->front().local_positions(30, 0), glm::vec3(4, 5, 6));
+  EXPECT_EQ(clips->front().local_positions(0, 0), glm::vec3(4, 5, 6));
+}
+
+TEST(GltfFuzz, ChannelsSharingAnAccessorHaveOneReadBudget) {
+  // channels may all name one accessor: each read a copy, so a file's size did not bound the
+  // memory (2^22 zero keys of VEC3 are 64 MiB a channel; 100 channels asked for 6.4 GB)
+  std::string channels;
+  for (int i = 0; i < 100; ++i) channels += std::string(i ? "," : "") + R"({"sampler":0,"target":{"node":)" + std::to_string(i) + R"(,"path":"translation"}})";
+  std::string nodes;
+  for (int i = 0; i < 100; ++i) nodes += std::string(i ? "," : "") + R"({"name":"n)" + std::to_string(i) + "\"}";
+  const std::string t = R"({"asset":{"version":"2.0"},"nodes":[)" + nodes + R"(],
+    "accessors":[{"componentType":5126,"count":4194304,"type":"SCALAR"},{"componentType":5126,"count":4194304,"type":"VEC3"}],
+    "animations":[{"samplers":[{"input":0,"output":1}],"channels":[)" + channels + "]}]}";
+  for (bool model : {false, true}) {
+    auto message = model ? assets::gltf_parse_model(t, "shared.gltf", {}).error().message
+                         : assets::gltf_parse_animations(t, "shared.gltf", {}).error().message;
+    EXPECT_NE(message.find("shared.gltf: animations[0].channels[4]: the channels read more than 67108864 values"), std::string::npos)
+        << message;
+  }
+}
+
+TEST(LabelsFuzz, HeaderSizeIsLimited) {
+  // every row keeps every column by name, so a wide header multiplied each row's memory
+  std::string wide = "file,class";
+  for (int i = 0; i < 1000; ++i) wide += ",c" + std::to_string(i);
+  auto r = assets::labels_parse(wide + "\na,b" + std::string(1000, ',') + "\n", "dir/labels.csv");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("dir/labels.csv:1: 1002 columns (at most 1000)"), std::string::npos) << r.error().message;
+  auto long_name = assets::labels_parse("file,class," + std::string(300, 'n') + "\na,b,c\n", "dir/labels.csv");
+  ASSERT_FALSE(long_name);
+  EXPECT_NE(long_name.error().message.find("dir/labels.csv:1: column name 'nnnn"), std::string::npos) << long_name.error().message;
+  EXPECT_NE(long_name.error().message.find("...' is over 200 bytes"), std::string::npos) << long_name.error().message;
+}

@@ -26,6 +26,12 @@ inline constexpr int kMaxJsonDepth = 128;
 inline constexpr std::size_t kMaxUnbackedAccessorElements = std::size_t(1) << 24;
 /// Pixels of one decoded glTF texture (16384 x 16384).
 inline constexpr std::size_t kMaxTexturePixels = std::size_t(1) << 28;
+/// Key times and values all the animation channels of one glTF file read together (channels may
+/// share one accessor, so without a total a file's size does not bound it): 256 MiB of floats.
+inline constexpr std::size_t kMaxAnimationValues = std::size_t(1) << 26;
+/// labels.csv columns, and the length of a column's name (every row keeps every column by name).
+inline constexpr std::size_t kMaxLabelColumns = 1000;
+inline constexpr std::size_t kMaxLabelColumnName = 200;
 /// Bytes of one external file a .gltf names (buffers, images).
 inline constexpr std::size_t kMaxExternalFileBytes = std::size_t(1) << 30;
 
