@@ -14,7 +14,8 @@
 # ENGINE_FUZZ_PARALLEL (targets run at once in --long, default 2).
 # Needs the Debian packages clang and libclang-rt-14-dev (libFuzzer and the sanitizer runtimes).
 # Exits non-zero when a target crashes, leaks, hangs, runs out of memory or breaks an error-message
-# rule; the input that did it is in BUILD/fuzz/artifacts/TARGET/, the log in BUILD/fuzz/logs/.
+# rule; the input that did it is in BUILD/fuzz/artifacts/TARGET/, the log in BUILD/fuzz/logs/
+# (BUILD/fuzz/logs-long/ for --long).
 # Corpora grow in BUILD/fuzz/corpus/ and are reused by the next run; nothing is written to git.
 set -euo pipefail
 
@@ -34,7 +35,7 @@ while [ $# -gt 0 ]; do
     --long) long=1; runs=10000000 ;;
     --runs) runs="$2"; shift ;;
     --max-time) max_time="$2"; shift ;;
-    -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d'; exit 0 ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; exit 2 ;;
     *) targets+=("$1") ;;
   esac
@@ -48,14 +49,16 @@ if [ ! -f "$BUILD/CMakeCache.txt" ]; then
 fi
 cmake --build "$BUILD" -j"${ENGINE_JOBS:-2}"
 FUZZ="$BUILD/fuzz"
-mkdir -p "$FUZZ/seeds" "$FUZZ/corpus" "$FUZZ/artifacts" "$FUZZ/logs"
+LOGS="$FUZZ/logs"
 BIN="$BUILD/bin"
 if [ "$long" -eq 1 ]; then
+  LOGS="$FUZZ/logs-long"  # a short run meanwhile does not overwrite them
   # a long run uses its own copy of the binaries, so a rebuild meanwhile does not touch it
   rm -rf "$FUZZ/bin-long"
   cp -r "$BIN" "$FUZZ/bin-long"
   BIN="$FUZZ/bin-long"
 fi
+mkdir -p "$FUZZ/seeds" "$FUZZ/corpus" "$FUZZ/artifacts" "$LOGS"
 export ENGINE_ASSETS_DIR="$ASSETS"
 # max_malloc_fill_size=0: no filling of every new block (the parsers allocate many small strings;
 # filling them halved the runs per second and finds nothing ASan's shadow memory does not)
@@ -161,7 +164,7 @@ max_len() {
   esac
 }
 run_target() {
-  local t="$1" log="$FUZZ/logs/$1.log" rc=0
+  local t="$1" log="$LOGS/$1.log" rc=0
   mkdir -p "$FUZZ/corpus/$t" "$FUZZ/artifacts/$t"
   "$BIN/${t}_fuzz" -runs="$runs" -max_total_time="$max_time" -max_len="$(max_len "$t")" -timeout=60 -rss_limit_mb=2560 \
     -print_final_stats=1 -artifact_prefix="$FUZZ/artifacts/$t/" \
@@ -178,9 +181,9 @@ run_target() {
   return "$rc"
 }
 export -f run_target max_len
-export FUZZ BIN runs max_time
+export FUZZ LOGS BIN runs max_time
 
-echo "fuzz.sh: ${#targets[@]} targets, $runs runs each$([ "$max_time" -gt 0 ] && echo " or $max_time s") (logs in $FUZZ/logs)"
+echo "fuzz.sh: ${#targets[@]} targets, $runs runs each$([ "$max_time" -gt 0 ] && echo " or $max_time s") (logs in $LOGS)"
 status=0
 if [ "$long" -eq 1 ]; then
   printf '%s\n' "${targets[@]}" | xargs -P "${ENGINE_FUZZ_PARALLEL:-2}" -I{} bash -c 'run_target "$@"' _ {} || status=1
