@@ -15,89 +15,150 @@ namespace {
 using J = BodyJoint;
 constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
 
+using M = FrameMeasure;
+using L = LimbLength;
+
+// The per-frame features, in order: the paper's Table 1 (25), then ours (12). An `offset` row
+// stands for three features, its x, y and z. Each row: what is measured between joints a and b,
+// the length it is divided by when a layout normalises over limbs, and the body parts it uses.
+struct FrameRow {
+  const char* name;
+  M measure;
+  J a, b;
+  L length;
+  std::array<Part, 2> parts;
+  int part_count;
+};
+constexpr FrameRow kFrameRows[] = {
+    // position (15): hands relative to their shoulder, feet to their hip, head to neck
+    {"lhand_pos", M::offset, J::left_hand, J::left_shoulder, L::arm_left, {Part::left_arm}, 1},
+    {"rhand_pos", M::offset, J::right_hand, J::right_shoulder, L::arm_right, {Part::right_arm}, 1},
+    {"lfoot_pos", M::offset, J::left_foot, J::left_hip, L::leg_left, {Part::left_leg}, 1},
+    {"rfoot_pos", M::offset, J::right_foot, J::right_hip, L::leg_right, {Part::right_leg}, 1},
+    {"head_pos", M::offset, J::head, J::neck, L::head, {Part::head}, 1},
+    // distance (4)
+    {"hand_hand", M::distance, J::left_hand, J::right_hand, L::arms, {Part::left_arm, Part::right_arm}, 2},
+    {"foot_foot", M::distance, J::left_foot, J::right_foot, L::legs, {Part::left_leg, Part::right_leg}, 2},
+    {"elbow_elbow", M::distance, J::left_elbow, J::right_elbow, L::arms, {Part::left_arm, Part::right_arm}, 2},
+    {"knee_knee", M::distance, J::left_knee, J::right_knee, L::legs, {Part::left_leg, Part::right_leg}, 2},
+    // tilt (6): the angle from +y of torso->neck, neck->head, elbow->hand, knee->foot
+    {"chest_tilt", M::tilt, J::torso, J::neck, L::height, {Part::torso}, 1},
+    {"head_tilt", M::tilt, J::neck, J::head, L::height, {Part::head}, 1},
+    {"lhand_tilt", M::tilt, J::left_elbow, J::left_hand, L::height, {Part::left_arm}, 1},
+    {"rhand_tilt", M::tilt, J::right_elbow, J::right_hand, L::height, {Part::right_arm}, 1},
+    {"lfoot_tilt", M::tilt, J::left_knee, J::left_foot, L::height, {Part::left_leg}, 1},
+    {"rfoot_tilt", M::tilt, J::right_knee, J::right_foot, L::height, {Part::right_leg}, 1},
+    // ours (12): elbows relative to their shoulder, knees relative to their hip
+    {"lelbow_pos", M::offset, J::left_elbow, J::left_shoulder, L::upper_arm_left, {Part::left_arm}, 1},
+    {"relbow_pos", M::offset, J::right_elbow, J::right_shoulder, L::upper_arm_right, {Part::right_arm}, 1},
+    {"lknee_pos", M::offset, J::left_knee, J::left_hip, L::thigh_left, {Part::left_leg}, 1},
+    {"rknee_pos", M::offset, J::right_knee, J::right_hip, L::thigh_right, {Part::right_leg}, 1},
+};
+
 std::array<FeatureDef, kFrameFeatures> build_frame_table() {
   std::array<FeatureDef, kFrameFeatures> t{};
   std::size_t i = 0;
-  auto add = [&](std::string name, std::vector<J> joints, std::vector<Part> parts) {
-    t[i].name = std::move(name);
-    t[i].kind = FeatureKind::mean;
-    t[i].frame_feature = int(i);
-    t[i].joints = std::move(joints);
-    t[i].parts = std::move(parts);
-    ++i;
-  };
-  // Position (15): 3 + 3 + 3 + 3 + 3
-  for (const char* axis : {"x", "y", "z"}) add(std::string("lhand_pos_") + axis, {J::left_hand, J::left_shoulder}, {Part::left_arm});
-  for (const char* axis : {"x", "y", "z"}) add(std::string("rhand_pos_") + axis, {J::right_hand, J::right_shoulder}, {Part::right_arm});
-  for (const char* axis : {"x", "y", "z"}) add(std::string("lfoot_pos_") + axis, {J::left_foot, J::left_hip}, {Part::left_leg});
-  for (const char* axis : {"x", "y", "z"}) add(std::string("rfoot_pos_") + axis, {J::right_foot, J::right_hip}, {Part::right_leg});
-  for (const char* axis : {"x", "y", "z"}) add(std::string("head_pos_") + axis, {J::head, J::neck}, {Part::head});
-  // Distance (4)
-  add("hand_hand", {J::left_hand, J::right_hand}, {Part::left_arm, Part::right_arm});
-  add("foot_foot", {J::left_foot, J::right_foot}, {Part::left_leg, Part::right_leg});
-  add("elbow_elbow", {J::left_elbow, J::right_elbow}, {Part::left_arm, Part::right_arm});
-  add("knee_knee", {J::left_knee, J::right_knee}, {Part::left_leg, Part::right_leg});
-  // Tilt (6)
-  add("chest_tilt", {J::torso, J::neck}, {Part::torso});
-  add("head_tilt", {J::neck, J::head}, {Part::head});
-  add("lhand_tilt", {J::left_elbow, J::left_hand}, {Part::left_arm});
-  add("rhand_tilt", {J::right_elbow, J::right_hand}, {Part::right_arm});
-  add("lfoot_tilt", {J::left_knee, J::left_foot}, {Part::left_leg});
-  add("rfoot_tilt", {J::right_knee, J::right_foot}, {Part::right_leg});
-  ENGINE_ASSERT(i == kPaperFrameFeatures, "the paper's frame feature table has 25 entries");
-  // Ours (12): elbows relative to their shoulder, knees relative to their hip
-  for (const char* axis : {"x", "y", "z"}) add(std::string("lelbow_pos_") + axis, {J::left_elbow, J::left_shoulder}, {Part::left_arm});
-  for (const char* axis : {"x", "y", "z"}) add(std::string("relbow_pos_") + axis, {J::right_elbow, J::right_shoulder}, {Part::right_arm});
-  for (const char* axis : {"x", "y", "z"}) add(std::string("lknee_pos_") + axis, {J::left_knee, J::left_hip}, {Part::left_leg});
-  for (const char* axis : {"x", "y", "z"}) add(std::string("rknee_pos_") + axis, {J::right_knee, J::right_hip}, {Part::right_leg});
+  for (const auto& row : kFrameRows) {
+    const int axes = row.measure == M::offset ? 3 : 1;
+    for (int axis = 0; axis < axes; ++axis, ++i) {
+      ENGINE_ASSERT(i < kFrameFeatures, "frame feature table size");
+      auto& d = t[i];
+      d.name = row.measure == M::offset ? fmt::format("{}_{}", row.name, "xyz"[axis]) : std::string(row.name);
+      d.kind = FeatureKind::mean;
+      d.frame_feature = int(i);
+      d.measure = row.measure;
+      d.axis = row.measure == M::offset ? axis : -1;
+      d.length = row.length;
+      d.joints = {row.a, row.b};
+      d.parts.assign(row.parts.begin(), row.parts.begin() + row.part_count);
+    }
+    if (i == kPaperFrameFeatures) ENGINE_ASSERT(std::string_view(row.name) == "rfoot_tilt", "the paper's 25 come first");
+  }
   ENGINE_ASSERT(i == kFrameFeatures, "frame feature table size");
   return t;
 }
 
-constexpr std::array<J, 5> kEffectors = {J::head, J::left_hand, J::right_hand, J::left_foot, J::right_foot};
-constexpr std::array<Part, 5> kEffectorParts = {Part::head, Part::left_arm, Part::right_arm, Part::left_leg, Part::right_leg};
+// The end effectors whose speed (relative to the torso) the motion layouts add, and the length
+// their motion is divided by when a layout normalises over limbs.
+struct EffectorRow {
+  J joint;
+  Part part;
+  L length;
+};
+constexpr std::array<EffectorRow, 5> kEffectorRows = {{{J::head, Part::head, L::arms_mean},
+                                                       {J::left_hand, Part::left_arm, L::arm_left},
+                                                       {J::right_hand, Part::right_arm, L::arm_right},
+                                                       {J::left_foot, Part::left_leg, L::leg_left},
+                                                       {J::right_foot, Part::right_leg, L::leg_right}}};
+constexpr std::array<J, 5> kEffectors = {kEffectorRows[0].joint, kEffectorRows[1].joint, kEffectorRows[2].joint,
+                                         kEffectorRows[3].joint, kEffectorRows[4].joint};
+
+// The layouts: one row each (a new layout is a new row and its Layout value).
+constexpr std::array<LayoutDesc, 3> kLayouts = {{
+    {Layout::paper, "paper", kPaperFrameFeatures, Normalise::height, false, false, false},
+    {Layout::motion, "motion", kPaperFrameFeatures, Normalise::height, true, true, false},
+    {Layout::limbs, "limbs", kFrameFeatures, Normalise::limbs, true, true, true},
+}};
+static_assert(kLayouts.size() == std::size_t(kLastLayout) + 1);
+
+// 1 / the length, computed as the features always have been (float or double division), so the
+// values stay bit-identical.
+float inv_length(L length, const BodyScale& s) {
+  const float arm_l = float(s.arm[0]), arm_r = float(s.arm[1]), leg_l = float(s.leg[0]), leg_r = float(s.leg[1]);
+  switch (length) {
+    case L::height: return float(1.0 / s.height);
+    case L::arm_left: return 1.0f / arm_l;
+    case L::arm_right: return 1.0f / arm_r;
+    case L::leg_left: return 1.0f / leg_l;
+    case L::leg_right: return 1.0f / leg_r;
+    case L::head: return float(1.0 / s.head);
+    case L::upper_arm_left: return float(1.0 / s.upper_arm[0]);
+    case L::upper_arm_right: return float(1.0 / s.upper_arm[1]);
+    case L::thigh_left: return float(1.0 / s.thigh[0]);
+    case L::thigh_right: return float(1.0 / s.thigh[1]);
+    case L::arms: return 1.0f / (arm_l + arm_r);
+    case L::legs: return 1.0f / (leg_l + leg_r);
+    case L::arms_mean: return 2.0f / (arm_l + arm_r);
+  }
+  return float(1.0 / s.height);
+}
 
 std::vector<FeatureDef> build_table(Layout layout) {
+  const LayoutDesc& desc = layout_desc(layout);
   const auto& all = frame_feature_table();
-  const std::size_t per_frame = layout == Layout::limbs ? kFrameFeatures : kPaperFrameFeatures;
-  std::vector<FeatureDef> base(all.begin(), all.begin() + long(per_frame));
+  std::vector<FeatureDef> base(all.begin(), all.begin() + long(desc.frame_features));
   std::vector<FeatureDef> t(base.begin(), base.end());
-  if (layout == Layout::paper) return t;
-  for (const auto& b : base) {
-    FeatureDef d = b;
-    d.kind = FeatureKind::stddev;
-    d.name = b.name + "_std";
-    t.push_back(d);
+  if (desc.spread_and_trend) {
+    for (const auto& b : base) {
+      FeatureDef d = b;
+      d.kind = FeatureKind::stddev;
+      d.name = b.name + "_std";
+      t.push_back(d);
+    }
+    for (const auto& b : base) {
+      FeatureDef d = b;
+      d.kind = FeatureKind::trend;
+      d.name = b.name + "_trend";
+      t.push_back(d);
+    }
   }
-  for (const auto& b : base) {
-    FeatureDef d = b;
-    d.kind = FeatureKind::trend;
-    d.name = b.name + "_trend";
-    t.push_back(d);
-  }
-  for (std::size_t k = 0; k < kEffectors.size(); ++k) {
+  auto speed = [&](const EffectorRow& e, int axis) {
     FeatureDef d;
     d.kind = FeatureKind::speed;
-    d.name = std::string(engine::anim::body_joint_name(kEffectors[k])) + "_speed";
-    d.speed_joint = int(kEffectors[k]);
-    d.joints = {kEffectors[k], J::torso};
-    d.parts = {kEffectorParts[k]};
+    d.name = axis < 0 ? std::string(engine::anim::body_joint_name(e.joint)) + "_speed"
+                      : fmt::format("{}_speed_{}", engine::anim::body_joint_name(e.joint), "xyz"[axis]);
+    d.speed_joint = int(e.joint);
+    d.speed_axis = axis;
+    d.joints = {e.joint, J::torso};
+    d.parts = {e.part};
     t.push_back(d);
-  }
-  if (layout == Layout::limbs) {
-    // which way each end effector moves: a punch goes forward, a wave sideways, a raise up
-    for (std::size_t k = 0; k < kEffectors.size(); ++k)
-      for (int axis = 0; axis < 3; ++axis) {
-        FeatureDef d;
-        d.kind = FeatureKind::speed;
-        d.name = fmt::format("{}_speed_{}", engine::anim::body_joint_name(kEffectors[k]), "xyz"[axis]);
-        d.speed_joint = int(kEffectors[k]);
-        d.speed_axis = axis;
-        d.joints = {kEffectors[k], J::torso};
-        d.parts = {kEffectorParts[k]};
-        t.push_back(d);
-      }
-  }
+  };
+  if (desc.speeds)
+    for (const auto& e : kEffectorRows) speed(e, -1);
+  // which way each end effector moves: a punch goes forward, a wave sideways, a raise up
+  if (desc.speed_axes)
+    for (const auto& e : kEffectorRows)
+      for (int axis = 0; axis < 3; ++axis) speed(e, axis);
   return t;
 }
 
@@ -132,14 +193,20 @@ std::optional<Part> part_parse(std::string_view name) {
   return std::nullopt;
 }
 
-std::string_view layout_name(Layout l) { return l == Layout::paper ? "paper" : l == Layout::motion ? "motion" : "limbs"; }
+const LayoutDesc& layout_desc(Layout layout) {
+  for (const auto& d : kLayouts)
+    if (d.id == layout) return d;
+  ENGINE_ASSERT(false, "a Layout value without a row in kLayouts");
+  return kLayouts.front();
+}
+std::string_view layout_name(Layout l) { return layout_desc(l).name; }
 std::optional<Layout> layout_parse(std::string_view s) {
-  for (Layout l : {Layout::paper, Layout::motion, Layout::limbs})
-    if (layout_name(l) == s) return l;
+  for (const auto& d : kLayouts)
+    if (d.name == s) return d.id;
   return std::nullopt;
 }
 
-Normalise layout_normalise(Layout layout) { return layout == Layout::limbs ? Normalise::limbs : Normalise::height; }
+Normalise layout_normalise(Layout layout) { return layout_desc(layout).normalise; }
 
 const std::array<FeatureDef, kFrameFeatures>& frame_feature_table() {
   static const auto table = build_frame_table();
@@ -147,10 +214,15 @@ const std::array<FeatureDef, kFrameFeatures>& frame_feature_table() {
 }
 
 const std::vector<FeatureDef>& feature_table(Layout layout) {
-  static const auto paper = build_table(Layout::paper);
-  static const auto motion = build_table(Layout::motion);
-  static const auto limbs = build_table(Layout::limbs);
-  return layout == Layout::paper ? paper : layout == Layout::motion ? motion : limbs;
+  static const auto tables = [] {
+    std::array<std::vector<FeatureDef>, kLayouts.size()> t;
+    for (std::size_t i = 0; i < kLayouts.size(); ++i) t[i] = build_table(kLayouts[i].id);
+    return t;
+  }();
+  for (std::size_t i = 0; i < kLayouts.size(); ++i)
+    if (kLayouts[i].id == layout) return tables[i];
+  ENGINE_ASSERT(false, "a Layout value without a row in kLayouts");
+  return tables.front();
 }
 
 namespace {
@@ -310,21 +382,24 @@ engine::core::Result<double> stream_body_height(std::span<const BodyFrame> frame
 }
 
 namespace {
-// The two joints of each per-frame feature (the table's `joints`: a, b), as plain values.
-struct JointPair {
+// Each per-frame feature's table entry as plain values, for the per-frame loop.
+struct FrameSpec {
   J a, b;
+  M measure;
+  int axis;
+  L length;
 };
-std::array<JointPair, kFrameFeatures> build_pairs() {
-  std::array<JointPair, kFrameFeatures> p{};
+std::array<FrameSpec, kFrameFeatures> build_specs() {
+  std::array<FrameSpec, kFrameFeatures> p{};
   const auto& t = frame_feature_table();
   for (std::size_t k = 0; k < kFrameFeatures; ++k) {
     ENGINE_ASSERT(t[k].joints.size() == 2, "each per-frame feature depends on two joints");
-    p[k] = {t[k].joints[0], t[k].joints[1]};
+    p[k] = {t[k].joints[0], t[k].joints[1], t[k].measure, t[k].axis, t[k].length};
   }
   return p;
 }
-const std::array<JointPair, kFrameFeatures>& joint_pairs() {
-  static const auto p = build_pairs();
+const std::array<FrameSpec, kFrameFeatures>& frame_specs() {
+  static const auto p = build_specs();
   return p;
 }
 }  // namespace
@@ -350,30 +425,13 @@ void frame_features_into(FrameFeatures& ff, std::span<const BodyFrame> frames, c
   ff.times.resize(n);
   ff.weights.resize(n);
   ff.normalise = normalise;
-  const float inv_h = float(1.0 / scale.height);
+  const auto& specs = frame_specs();
   // the length each per-frame feature is divided by, and each effector's
   std::array<float, kFrameFeatures> inv_len{};
-  std::array<float, 5> inv_eff{};
-  inv_len.fill(inv_h);
-  inv_eff.fill(inv_h);
-  if (normalise == Normalise::limbs) {
-    const float arm_l = float(scale.arm[0]), arm_r = float(scale.arm[1]), leg_l = float(scale.leg[0]), leg_r = float(scale.leg[1]);
-    for (int a = 0; a < 3; ++a) {
-      inv_len[std::size_t(0 + a)] = 1.0f / arm_l;
-      inv_len[std::size_t(3 + a)] = 1.0f / arm_r;
-      inv_len[std::size_t(6 + a)] = 1.0f / leg_l;
-      inv_len[std::size_t(9 + a)] = 1.0f / leg_r;
-      inv_len[std::size_t(12 + a)] = float(1.0 / scale.head);
-      inv_len[std::size_t(25 + a)] = float(1.0 / scale.upper_arm[0]);
-      inv_len[std::size_t(28 + a)] = float(1.0 / scale.upper_arm[1]);
-      inv_len[std::size_t(31 + a)] = float(1.0 / scale.thigh[0]);
-      inv_len[std::size_t(34 + a)] = float(1.0 / scale.thigh[1]);
-    }
-    inv_len[15] = inv_len[17] = 1.0f / (arm_l + arm_r);  // hand-hand, elbow-elbow
-    inv_len[16] = inv_len[18] = 1.0f / (leg_l + leg_r);  // foot-foot, knee-knee
-    inv_eff = {2.0f / (arm_l + arm_r), 1.0f / arm_l, 1.0f / arm_r, 1.0f / leg_l, 1.0f / leg_r};
-  }
-  const auto& pairs = joint_pairs();
+  std::array<float, kEffectorRows.size()> inv_eff{};
+  const bool limbs = normalise == Normalise::limbs;
+  for (std::size_t k = 0; k < kFrameFeatures; ++k) inv_len[k] = inv_length(limbs ? specs[k].length : L::height, scale);
+  for (std::size_t e = 0; e < kEffectorRows.size(); ++e) inv_eff[e] = inv_length(limbs ? kEffectorRows[e].length : L::height, scale);
   const std::size_t stride = ff.values.cols();
   glm::vec3 right(1, 0, 0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -398,30 +456,20 @@ void frame_features_into(FrameFeatures& ff, std::span<const BodyFrame> frames, c
     };
     float* values = ff.values.data() + i * stride;
     float* conf = ff.confidence.data() + i * stride;
-    for (std::size_t k = 0; k < kFrameFeatures;) {
-      const J a = pairs[k].a, b = pairs[k].b;
-      const bool ok = has(a) && has(b);
+    glm::vec3 offset(0.0f);  // an offset's body-frame vector, computed at its x and kept for y and z
+    for (std::size_t k = 0; k < kFrameFeatures; ++k) {
+      const FrameSpec& sp = specs[k];
+      if (!has(sp.a) || !has(sp.b)) continue;  // NaN, confidence 0
       // the confidence is the minimum of the joints' (and of 1)
-      const float c = std::min(std::min(1.0f, f.conf(a)), f.conf(b));
-      if (k < 15 || k >= kPaperFrameFeatures) {
-        // position: three features (x, y, z) from one body-frame vector
-        if (ok) {
-          const glm::vec3 v = body(f[a] - f[b]);
-          for (std::size_t axis = 0; axis < 3; ++axis) {
-            values[k + axis] = v[int(axis)] * inv_len[k + axis];
-            conf[k + axis] = c;
-          }
-        }
-        k += 3;
-        continue;
+      conf[k] = std::min(std::min(1.0f, f.conf(sp.a)), f.conf(sp.b));
+      switch (sp.measure) {
+        case M::offset:
+          if (sp.axis == 0) offset = body(f[sp.a] - f[sp.b]);
+          values[k] = offset[sp.axis] * inv_len[k];
+          break;
+        case M::distance: values[k] = glm::length(f[sp.a] - f[sp.b]) * inv_len[k]; break;
+        case M::tilt: values[k] = tilt(f[sp.b] - f[sp.a]); break;
       }
-      if (ok) {
-        conf[k] = c;
-        // distance, or tilt: angle between +y and (second - first) for torso->neck, neck->head,
-        // elbow->hand, knee->foot
-        values[k] = k < 19 ? glm::length(f[a] - f[b]) * inv_len[k] : tilt(f[b] - f[a]);
-      }
-      ++k;
     }
     if (has(J::torso))
       for (std::size_t e = 0; e < kEffectors.size(); ++e)

@@ -53,19 +53,48 @@ enum class FeatureKind : std::uint8_t { mean, stddev, trend, speed };
 /// so a child, a tall adult and two rigs that put joints in different places give the same
 /// numbers for the same movement; + elbow and knee directions; spread, trend and speed (116).
 enum class Layout : std::uint8_t { paper = 0, motion = 1, limbs = 2 };
+/// How a layout makes lengths comparable across people: over body height (the paper) or over
+/// each limb's own length.
+enum class Normalise : std::uint8_t { height, limbs };
 inline constexpr std::uint8_t kLastLayout = 2;
 std::string_view layout_name(Layout l);
 std::optional<Layout> layout_parse(std::string_view s);
+
+/// What a per-frame feature measures between its two joints a and b: one body-frame axis of
+/// a - b (offset), |a - b| (distance), or the angle of b - a from +y (tilt, radians).
+enum class FrameMeasure : std::uint8_t { offset, distance, tilt };
+/// The length a per-frame length is divided by under Normalise::limbs (under Normalise::height:
+/// the body height). `arms`/`legs`: the sum of both; `arms_mean`: their mean.
+enum class LimbLength : std::uint8_t {
+  height, arm_left, arm_right, leg_left, leg_right, head, upper_arm_left, upper_arm_right, thigh_left, thigh_right, arms, legs, arms_mean
+};
 
 struct FeatureDef {
   std::string name;
   FeatureKind kind = FeatureKind::mean;
   int frame_feature = -1;               ///< which per-frame feature (mean/stddev/trend), or -1
+  FrameMeasure measure = FrameMeasure::offset;  ///< per-frame features: what is measured between joints[0] and joints[1]
+  int axis = -1;                        ///< offset: 0/1/2 for body-frame x/y/z
+  LimbLength length = LimbLength::height;  ///< what a per-frame length is divided by (layouts over limbs)
   int speed_joint = -1;                 ///< BodyJoint for speed features
   int speed_axis = -1;                  ///< speed: -1 the speed, 0/1/2 its body-frame x/y/z part
   std::vector<BodyJoint> joints;        ///< joints the value depends on (confidence = their minimum)
   std::vector<Part> parts;              ///< one or two parts
 };
+
+/// A layout, as one row of the layout table (feature_layout.cpp, kLayouts): which per-frame
+/// features it takes, how it normalises lengths, and which window statistics it adds. A new
+/// layout is one new row (and its Layout value).
+struct LayoutDesc {
+  Layout id;
+  std::string_view name;
+  std::size_t frame_features;  ///< the first N of frame_feature_table(): kPaperFrameFeatures or kFrameFeatures
+  Normalise normalise;
+  bool spread_and_trend;       ///< + each feature's stddev and first-to-second-half change
+  bool speeds;                 ///< + the robust speed of head, hands and feet
+  bool speed_axes;             ///< + those speeds' body-frame x, y, z parts
+};
+const LayoutDesc& layout_desc(Layout layout);
 
 /// The table for a layout; the same table builds database windows and queries.
 const std::vector<FeatureDef>& feature_table(Layout layout);
@@ -78,9 +107,7 @@ bool joint_present(const BodyFrame& f, BodyJoint j);
 inline constexpr int kBodyMinJoints = 3;
 bool frame_has_body(const BodyFrame& f);
 
-/// How a layout makes lengths comparable across people: over body height (the paper) or over
-/// each limb's own length.
-enum class Normalise : std::uint8_t { height, limbs };
+/// How a layout makes lengths comparable across people (its row in the layout table).
 Normalise layout_normalise(Layout layout);
 
 /// A performer's size: body height and the limb lengths features are divided by (metres).
