@@ -1,6 +1,7 @@
 #include <motion_search/eval_real.hpp>
 
 #include <motion_search/retriever.hpp>
+#include <motion_search/seeds.hpp>
 
 #include <engine/anim/body_map.hpp>
 #include <engine/anim/kinect_sim.hpp>
@@ -435,7 +436,7 @@ engine::core::Result<StandInReport> evaluate_stand_in(const std::vector<ClipSour
     double window = std::min(T, truth.duration_s());
     if (tb - ta < 0.2 || tb - ta > 0.7 * window) continue;
     engine::anim::KinectSimOptions ko;
-    ko.seed = seed * 7919ull + ci;
+    ko.seed = stand_in_seed(seed, ci);
     ko.fps = settings.fps;
     auto sensed = engine::anim::kinect_simulate(clip, *mapping, ko);
     // the stand-in: the pose at the stretch's start, held through it

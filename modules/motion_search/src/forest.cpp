@@ -1,5 +1,7 @@
 #include <motion_search/forest.hpp>
 
+#include <motion_search/seeds.hpp>
+
 #include <engine/core/assert.hpp>
 
 #include <algorithm>
@@ -201,7 +203,7 @@ Forest forest_train(engine::core::Span2D<const float> samples, std::span<const s
   auto worker = [&] {
     for (int t = next++; t < trees; t = next++) {
       // tree t's generator depends only on (seed, t): the forest is the same for any thread count
-      std::seed_seq seq{std::uint32_t(params.seed), std::uint32_t(params.seed >> 32), std::uint32_t(t), 0x5eedu};
+      std::seed_seq seq{std::uint32_t(params.seed), std::uint32_t(params.seed >> 32), std::uint32_t(t), kTreeSeedSalt};
       std::array<std::uint32_t, 2> s{};
       seq.generate(s.begin(), s.end());
       TreeBuilder b(samples, classes, num_classes, params, fw, m, (std::uint64_t(s[0]) << 32) | s[1]);

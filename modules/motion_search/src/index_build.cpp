@@ -6,6 +6,7 @@
 
 #include <motion_search/augment.hpp>
 #include <motion_search/rerank.hpp>
+#include <motion_search/seeds.hpp>
 
 #include <engine/anim/body_map.hpp>
 #include <engine/anim/kinect_sim.hpp>
@@ -91,7 +92,7 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
   const auto& table = feature_table(s.layout);
   const std::size_t nf = table.size();
   const auto wf = std::size_t(std::lround(s.window_s * s.fps));
-  std::mt19937_64 rng(s.forest.seed ^ 0x9e3779b97f4a7c15ull);
+  std::mt19937_64 rng(build_rng_seed(s.forest.seed));
   std::vector<float> rows;
   std::vector<std::uint32_t> classes;
   std::vector<float> v(nf), c(nf);
@@ -125,7 +126,7 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
       engine::anim::KinectSimOptions ko;
       const std::size_t which = std::size_t(k) % cycle;
       ko.model = handset && which == 0 ? nullptr : &s.sensor_models[which - (handset ? 1 : 0)];
-      ko.seed = s.forest.seed * 1000003ull + ci * 131ull + std::uint64_t(k);
+      ko.seed = sensor_copy_seed(s.forest.seed, ci, k);
       ko.yaw_deg = std::uniform_real_distribution<double>(-35.0, 35.0)(rng);
       ko.fps = s.fps;
       auto sensed = engine::anim::kinect_simulate(clip, *mapping, ko);
