@@ -25,7 +25,7 @@ void run(const std::filesystem::path& file, int frames) {
     return;
   }
   platform::HeadlessSurface surface(1280, 720);
-  auto r = render::Renderer::create(surface);
+  auto r = render::Renderer::create(surface, render::renderer_desc_from_environment());
   if (!r) {
     std::printf("| %s | error: %s |\n", file.filename().c_str(), r.error().message.c_str());
     return;

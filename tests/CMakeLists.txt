@@ -129,6 +129,13 @@ if(ENGINE_SANITIZE)
   set_property(TARGET test_render APPEND PROPERTY COMPILE_DEFINITIONS ENGINE_SANITIZER_BUILD)
 endif()
 find_program(ENGINE_XVFB Xvfb)
+if(ENGINE_XVFB)
+  # the swapchain target's resize, under a private virtual X server (skipped elsewhere)
+  add_test(NAME RenderWindow.ResizeUnderXvfb
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh $<TARGET_FILE:test_render> --gtest_filter=RenderWindow.*)
+  set_tests_properties(RenderWindow.ResizeUnderXvfb PROPERTIES LABELS gpu WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    FAIL_REGULAR_EXPRESSION "SKIPPED|FAILED" PASS_REGULAR_EXPRESSION "\\[  PASSED  \\] 1 test" TIMEOUT 60)
+endif()
 # the samples' tests need the samples (ENGINE_BUILD_SAMPLES=OFF builds and tests the rest)
 if(ENGINE_BUILD_SAMPLES)
 add_test(NAME Viewer.HeadlessWritesFrames

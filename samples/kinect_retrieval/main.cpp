@@ -114,7 +114,12 @@ int run(int argc, char** argv) {
   if (auto s = ms::install(world, schedule, ms::ModuleConfig{index, {}}); !s) return die(s.error().message);
   if (auto s = scene::install(world, schedule); !s) return die(s.error().message);
   std::string fallback;
-  auto screen = scene::screen_open(world, {"kinect_retrieval", width, height, headless, validation, true}, &fallback);
+  // the renderer reads no environment: ENGINE_VK_VALIDATION=1 and ENGINE_VK_DEVICE are honoured here
+  render::RendererDesc vk_desc;
+  vk_desc.validation = validation;
+  vk_desc = render::renderer_desc_from_environment(vk_desc);
+  auto screen = scene::screen_open(
+      world, {"kinect_retrieval", width, height, headless, vk_desc.validation, true, vk_desc.device_name}, &fallback);
   if (!screen) return die(screen.error().message);
   if (!headless && (*screen)->headless())
     std::fprintf(stderr, "kinect_retrieval: %s; running headless into %s\n", fallback.c_str(), out_dir.c_str());

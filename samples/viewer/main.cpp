@@ -81,6 +81,7 @@ int run(int argc, char** argv) {
   if (headless) surface = std::make_unique<platform::HeadlessSurface>(width, height);
   render::RendererDesc desc;
   desc.validation = validation;
+  desc = render::renderer_desc_from_environment(desc);  // ENGINE_VK_VALIDATION=1, ENGINE_VK_DEVICE
   auto renderer = render::Renderer::create(*surface, desc);
   if (!renderer) {
     std::fprintf(stderr, "viewer: error: %s\n", renderer.error().message.c_str());

@@ -57,6 +57,7 @@ Extent GlfwSurface::extent() const {
 void GlfwSurface::poll_events() { glfwPollEvents(); }
 bool GlfwSurface::should_close() const { return glfwWindowShouldClose(win(window_)) != 0; }
 void GlfwSurface::request_close() { glfwSetWindowShouldClose(win(window_), GLFW_TRUE); }
+void GlfwSurface::resize(std::uint32_t width, std::uint32_t height) { glfwSetWindowSize(win(window_), int(width), int(height)); }
 bool GlfwSurface::key_down(int key) const { return glfwGetKey(win(window_), key) == GLFW_PRESS; }
 
 std::vector<const char*> GlfwSurface::required_instance_extensions() const {

@@ -1,6 +1,6 @@
 #pragma once
-// Vulkan plumbing private to the renderer: one move-only RAII owner for every handle, checked
-// calls, memory chosen by intent.
+// Vulkan plumbing private to the renderer: one move-only RAII owner for every handle and checked
+// calls (resources.hpp makes buffers and images; device.hpp the device they live on).
 
 #include <engine/core/error.hpp>
 #include <engine/core/log.hpp>
@@ -60,6 +60,11 @@ class Unique {
   Destroy destroy_ = nullptr;
 };
 
+template <typename T>
+Unique<T> own(VkDevice device, T handle, void (*destroy)(VkDevice, T, const VkAllocationCallbacks*)) {
+  return Unique<T>(device, handle, destroy);
+}
+
 /// A zeroed Vulkan struct with its sType set.
 template <typename T>
 T make(VkStructureType type) {
@@ -67,23 +72,5 @@ T make(VkStructureType type) {
   v.sType = type;
   return v;
 }
-
-enum class MemoryDomain { device, upload, readback };
-
-/// A buffer with its own memory; host-visible domains stay mapped.
-struct Buffer {
-  Unique<VkBuffer> buffer;
-  Unique<VkDeviceMemory> memory;
-  VkDeviceSize size = 0;
-  void* mapped = nullptr;
-};
-
-struct Image {
-  Unique<VkImage> image;
-  Unique<VkDeviceMemory> memory;
-  Unique<VkImageView> view;
-  VkFormat format = VK_FORMAT_UNDEFINED;
-  VkExtent2D extent{};
-};
 
 }  // namespace engine::render::vk

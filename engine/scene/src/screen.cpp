@@ -37,10 +37,15 @@ core::Result<Screen*> screen_open(ecs::Registry& registry, const ScreenDesc& des
   }
   if (!screen.surface) screen.surface = std::make_unique<platform::HeadlessSurface>(desc.width, desc.height);
   screen.renderer_desc.validation = desc.validation;
+  screen.renderer_desc.device_name = desc.device_name;
   auto r = render::Renderer::create(*screen.surface, screen.renderer_desc);
   if (!r) return core::unexpected(r.error());
   screen.renderer = std::move(*r);
-  if (desc.ui) ENGINE_TRY_STATUS(screen.renderer->enable_ui(screen.window));
+  if (desc.ui) {
+    auto ui = render::UiLayer::create(*screen.renderer, screen.window);
+    if (!ui) return core::unexpected(ui.error());
+    screen.ui_layer = std::move(*ui);
+  }
   screen.ui = desc.ui;
   return &registry.ctx().emplace<Screen>(std::move(screen));
 }
@@ -131,7 +136,7 @@ void begin_frame(ecs::Registry& registry, const core::FrameTime& t) {
   auto began = s->renderer->begin_frame(camera);
   if (!began) return fail(*s, began.error());
   s->frame_open = *began;
-  if (s->frame_open && s->ui) s->renderer->ui_new_frame(float(t.dt_s));
+  if (s->frame_open && s->ui_layer) s->ui_layer->new_frame(float(t.dt_s));
 }
 
 void draw_floors(ecs::Registry& registry, const core::FrameTime&) {

@@ -8,7 +8,10 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <cstdlib>
+#include <utility>
 
 using namespace engine;
 
@@ -30,6 +33,7 @@ struct Headless {
     render::RendererDesc d;
     d.validation = true;
     d.clear_color = clear;
+    d = render::renderer_desc_from_environment(d);  // ENGINE_VK_DEVICE picks the device, as in the programs
     auto r = render::Renderer::create(surface, d);
     if (!r) ADD_FAILURE() << r.error().message;
     else renderer = std::move(*r);
@@ -249,4 +253,87 @@ TEST(RenderModels, RealCharactersRenderWithoutValidationMessages) {
     EXPECT_GT(lit, 2000u);  // the model (textured or not) covers a good part of the view
   }
   EXPECT_EQ(hl.renderer->validation_messages(), 0u);
+}
+
+namespace {
+// A white silhouette of the default character framed for the image's aspect, as one frame.
+render::RgbaImage draw_framed(render::Renderer& r, render::ModelHandle h, const assets::ModelData& m, platform::Extent size) {
+  auto pose = render::model_pose_matrices(m, assets::model_pose(m, -1, 0.0f));
+  glm::vec3 lo, hi;
+  assets::model_bounds(m, pose.node_globals, lo, hi);
+  auto cam = render::Camera::frame_box(lo, hi, float(size.width) / float(size.height));
+  return draw(r, h, m, -1, 0.0f, cam, true);
+}
+}  // namespace
+
+// Issue 12 item 3: a resize works on both targets. Headless: the offscreen target follows
+// HeadlessSurface::resize between frames, read_pixels returns the new size, and the pixels are
+// those of a renderer made at that size (so nothing of the old size is left in the frame).
+TEST(RenderTarget, HeadlessResizeBetweenFramesRendersAtTheNewSize) {
+  auto model = assets::gltf_load_model(character()).value();
+  Headless hl(160, 120);
+  ASSERT_TRUE(hl.renderer);
+  auto h = hl.renderer->upload_model(model).value();
+  auto first = draw_framed(*hl.renderer, h, model, hl.surface.extent());
+  EXPECT_EQ(first.width, 160u);
+  EXPECT_EQ(first.height, 120u);
+  for (auto [w, hgt] : {std::pair{96u, 200u}, std::pair{320u, 240u}, std::pair{64u, 64u}}) {
+    SCOPED_TRACE(fmt::format("{}x{}", w, hgt));
+    hl.surface.resize(w, hgt);
+    auto img = draw_framed(*hl.renderer, h, model, hl.surface.extent());
+    ASSERT_EQ(img.width, w);
+    ASSERT_EQ(img.height, hgt);
+    ASSERT_EQ(img.pixels.size(), std::size_t(w) * hgt * 4);
+    EXPECT_EQ(hl.renderer->extent().width, w);
+    EXPECT_EQ(hl.renderer->extent().height, hgt);
+    Headless fresh(w, hgt);
+    ASSERT_TRUE(fresh.renderer);
+    auto fh = fresh.renderer->upload_model(model).value();
+    auto expected = draw_framed(*fresh.renderer, fh, model, fresh.surface.extent());
+    EXPECT_EQ(img.pixels, expected.pixels) << "a resized target renders what a new one of that size does";
+    std::size_t lit = 0;
+    for (std::size_t i = 0; i < img.pixels.size(); i += 4) lit += img.pixels[i] > 127;
+    EXPECT_GT(lit, std::size_t(w) * hgt / 50);
+  }
+  EXPECT_EQ(hl.renderer->validation_messages(), 0u);
+}
+
+// Windowed: the swapchain target follows the window's size. Needs a display (ctest runs it under
+// a private Xvfb as RenderWindow.ResizeUnderXvfb); skipped without one.
+TEST(RenderWindow, SwapchainFollowsAResizedWindow) {
+  auto w = platform::GlfwSurface::create(320, 240, "resize test");
+  if (!w) GTEST_SKIP() << w.error().message;
+  render::RendererDesc d;
+  d.validation = true;
+  d = render::renderer_desc_from_environment(d);
+  auto r = render::Renderer::create(**w, d);
+  ASSERT_TRUE(r) << r.error().message;
+  auto model = assets::gltf_load_model(character()).value();
+  auto h = (*r)->upload_model(model).value();
+  auto pose = render::model_pose_matrices(model, assets::model_pose(model, -1, 0.0f));
+  glm::vec3 lo, hi;
+  assets::model_bounds(model, pose.node_globals, lo, hi);
+  auto frame = [&] {
+    (*w)->poll_events();
+    auto began = (*r)->begin_frame(render::Camera::frame_box(lo, hi, 4.0f / 3.0f));
+    EXPECT_TRUE(began);
+    if (!began || !*began) return false;
+    (*r)->draw_grid();
+    (*r)->draw_model(h, pose);
+    EXPECT_TRUE((*r)->end_frame());
+    return true;
+  };
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(frame());
+  EXPECT_EQ((*r)->extent().width, 320u);
+  EXPECT_EQ((*r)->extent().height, 240u);
+  (*w)->resize(400, 300);
+  // the window system applies the size when it gets to it: a bounded number of frames, no clock
+  int frames = 0;
+  while (frames < 30 && ((*r)->extent().width != 400u || (*r)->extent().height != 300u)) frame(), ++frames;
+  EXPECT_EQ((*r)->extent().width, 400u);
+  EXPECT_EQ((*r)->extent().height, 300u);
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(frame());
+  EXPECT_EQ((*r)->extent().width, 400u);
+  EXPECT_FALSE((*r)->read_pixels()) << "a window does not read back";
+  EXPECT_EQ((*r)->validation_messages(), 0u);
 }

@@ -60,6 +60,10 @@ class GlfwSurface final : public Surface {
   /// Key state by GLFW key code (e.g. 32 = space), for samples.
   bool key_down(int glfw_key) const;
   void request_close();
+  /// Asks for a new client size in screen coordinates; extent() follows once the window system
+  /// has applied it (at once under X without a window manager), and the renderer's next
+  /// begin_frame remakes its swapchain at that size.
+  void resize(std::uint32_t width, std::uint32_t height);
   /// The GLFWwindow*, for integrations that need it (the UI overlay); opaque here.
   void* native_handle() const { return window_; }
 

@@ -1,12 +1,15 @@
 #pragma once
 // The Vulkan renderer: skinned glTF models with GPU skinning, a lit material, a ground grid and
-// debug lines (body-stream skeletons), drawn into a headless offscreen target (read back to
-// memory) or a GLFW window's swapchain: the same renderer either way. Vulkan types stay in src/.
+// debug lines (body-stream skeletons), drawn into a render target: a headless offscreen image
+// (read back to memory) or a GLFW window's swapchain, the same renderer either way, and either
+// follows its surface's size between frames. Vulkan types stay in src/. The Dear ImGui overlay is
+// an optional part (ui_layer.hpp, target engine::render_ui), so this core needs neither ImGui nor GLFW.
 //
-// Device choice: ENGINE_VK_DEVICE (or RendererDesc::device_name) picks a device whose name
-// contains the text; otherwise a discrete or integrated GPU, else lavapipe. Validation: the
-// Khronos layer is enabled when RendererDesc::validation or ENGINE_VK_VALIDATION=1, and every
-// warning or error it reports is counted (tests require zero).
+// Device choice: RendererDesc::device_name picks a device whose name contains the text; otherwise
+// a discrete or integrated GPU, else lavapipe. Validation: the Khronos layer is enabled when
+// RendererDesc::validation, and every warning or error it reports is counted (tests require zero).
+// The renderer reads no environment variables: a program that honours ENGINE_VK_DEVICE and
+// ENGINE_VK_VALIDATION=1 fills its desc with renderer_desc_from_environment at the top of main.
 
 #include <engine/anim/body.hpp>
 #include <engine/assets/gltf_model.hpp>
@@ -31,6 +34,10 @@ struct RendererDesc {
   glm::vec3 clear_color{0.11f, 0.12f, 0.16f};
   std::uint32_t frames_in_flight = 2;
 };
+
+/// `desc` with ENGINE_VK_VALIDATION=1 (validation on) and ENGINE_VK_DEVICE (device_name) applied
+/// when they are set; for a program's main, never called inside the engine.
+RendererDesc renderer_desc_from_environment(RendererDesc desc = {});
 
 struct Camera {
   glm::mat4 view{1.0f};
@@ -89,28 +96,26 @@ class Renderer {
 
   core::Result<ModelHandle> upload_model(const assets::ModelData& model);
 
-  /// Starts a frame; false when there is nothing to draw into (minimised window).
+  /// Starts a frame; false when there is nothing to draw into (minimised window). The target
+  /// follows the surface's current size here (a resized window or HeadlessSurface::resize).
   core::Result<bool> begin_frame(const Camera& camera, const Light& light = {});
   void draw_model(ModelHandle model, const ModelPose& pose, const DrawOptions& options = {});
   void draw_lines(std::span<const LineVertex> lines);  ///< pairs of vertices
   void draw_grid(float half_size_m = 3.0f, float step_m = 0.5f, glm::vec3 centre = glm::vec3(0.0f));
   core::Status end_frame();
 
-  /// Headless: waits for the last submitted frame and returns its pixels.
+  /// Headless: waits for the last submitted frame and returns its pixels (at that frame's size).
   core::Result<RgbaImage> read_pixels();
-
-  /// A Dear ImGui overlay drawn on top of each frame. With a GLFW surface it takes the window's
-  /// input; headless it draws at the image size (so panels show in the written frames). After
-  /// ui_new_frame() the app calls ImGui:: functions (include <imgui.h>); end_frame draws them.
-  core::Status enable_ui(platform::GlfwSurface* window);
-  void ui_new_frame(float dt_s);
 
   std::string device_name() const;
   std::uint32_t validation_messages() const;
   const FrameStats& stats() const;
+  /// Size of the target as of the last begin_frame (or creation).
   platform::Extent extent() const;
 
   struct Impl;
+  /// The renderer's parts, for its own optional pieces (UiLayer); opaque outside engine/render.
+  Impl& internals();
 
  private:
   explicit Renderer(std::unique_ptr<Impl> impl);

@@ -19,6 +19,7 @@
 #include <engine/ecs/registry.hpp>
 #include <engine/platform/surface.hpp>
 #include <engine/render/renderer.hpp>
+#include <engine/render/ui_layer.hpp>
 #include <engine/render/video.hpp>
 #include <engine/scene/rig.hpp>
 
@@ -36,13 +37,16 @@ struct ScreenDesc {
   std::uint32_t width = 1280, height = 720;
   bool headless = false;    ///< offscreen even when a display is there
   bool validation = false;  ///< the Khronos validation layer (every message counted)
-  bool ui = false;          ///< a Dear ImGui overlay (ui_new_frame called at each frame's start)
+  bool ui = false;          ///< a Dear ImGui overlay (its new_frame called at each frame's start)
+  std::string device_name;  ///< substring of the Vulkan device to use (empty: auto); the program
+                            ///< may fill it from ENGINE_VK_DEVICE (render::renderer_desc_from_environment)
 };
 
 struct Screen {
   std::unique_ptr<platform::Surface> surface;
   platform::GlfwSurface* window = nullptr;  ///< null when headless
   std::unique_ptr<render::Renderer> renderer;
+  std::unique_ptr<render::UiLayer> ui_layer;  ///< after the renderer: destroyed before it
   render::RendererDesc renderer_desc;
   std::vector<std::optional<render::ModelHandle>> models;  ///< by RigId, uploaded on first draw
   bool ui = false;
