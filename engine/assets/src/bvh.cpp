@@ -237,7 +237,7 @@ class Parser {
     for (auto& e : desc.end_sites)
       if (e) *e *= float(scale);
     auto skeleton = anim::Skeleton::create(std::move(desc));
-    if (!skeleton) return core::fail(core::ErrorCode::parse_error, "{}: {}", file_, skeleton.error().message);
+    if (!skeleton) return core::fail(core::ErrorCode::parse_error, "{}: {}", file_, excerpt(skeleton.error().message, 300));  // it quotes joint names
 
     anim::Clip clip;
     clip.name = std::filesystem::path(file_).stem().string();

@@ -48,6 +48,9 @@ core::Result<std::vector<DmJoint>> parse_character(std::string_view text, const 
       if (!parent.is_number_integer() || parent.get<std::int64_t>() < -1 || parent.get<std::int64_t>() >= std::int64_t(list.size()))
         return core::fail(core::ErrorCode::parse_error, "{}: Skeleton.Joints[{}].Parent must be -1 or a joint index, found {}",
                           name, i, excerpt(parent.dump()));
+      if (parent.get<std::int64_t>() >= std::int64_t(i))
+        return core::fail(core::ErrorCode::parse_error, "{}: Skeleton.Joints[{}].Parent {} is not an earlier joint", name, i,
+                          parent.get<std::int64_t>());
       d.parent = parent.get<int>();
       for (int k = 0; k < 3; ++k) {
         const auto& a = jj.at(std::string("Attach") + "XYZ"[k]);
@@ -115,7 +118,7 @@ core::Result<anim::Clip> deepmimic_parse(std::string_view motion_text, const std
     desc.offsets.push_back(d.attach);
   }
   auto skeleton = anim::Skeleton::create(desc);
-  if (!skeleton) return core::fail(core::ErrorCode::parse_error, "{}: {}", character_name, skeleton.error().message);
+  if (!skeleton) return core::fail(core::ErrorCode::parse_error, "{}: {}", character_name, excerpt(skeleton.error().message, 300));
   std::vector<int> index;
   std::vector<bool> hinge;
   std::size_t expect = 1 + 3 + 4;

@@ -88,6 +88,9 @@ core::Result<NodeSkeleton> node_skeleton(const tinygltf::Model& model, const std
       } else if (nd.scale.size() == 3) {
         own = glm::vec3(float(nd.scale[0]), float(nd.scale[1]), float(nd.scale[2]));
       }
+      if (!std::isfinite(t.x) || !std::isfinite(t.y) || !std::isfinite(t.z) || !std::isfinite(own.x) || !std::isfinite(own.y) ||
+          !std::isfinite(own.z))
+        return core::fail(core::ErrorCode::parse_error, "{}: nodes[{}]: translation or scale is not a finite float", file, node);
       scale_of[std::size_t(node)] = inherited * own;
       out.parent_scale.push_back(inherited);
       desc.offsets.push_back(t * inherited);
@@ -99,7 +102,7 @@ core::Result<NodeSkeleton> node_skeleton(const tinygltf::Model& model, const std
   if (desc.names.size() != n) return core::fail(core::ErrorCode::parse_error, "{}: node hierarchy has a cycle", file);
   desc.end_sites.assign(desc.names.size(), std::nullopt);
   auto sk = anim::Skeleton::create(std::move(desc));
-  if (!sk) return core::fail(core::ErrorCode::parse_error, "{}: {}", file, sk.error().message);
+  if (!sk) return core::fail(core::ErrorCode::parse_error, "{}: {}", file, excerpt(sk.error().message, 300));  // it quotes node names
   out.skeleton = std::move(*sk);
   return out;
 }

@@ -511,3 +511,28 @@ TEST(LabelsFuzz, HeaderSizeIsLimited) {
   EXPECT_NE(long_name.error().message.find("dir/labels.csv:1: column name 'nnnn"), std::string::npos) << long_name.error().message;
   EXPECT_NE(long_name.error().message.find("...' is over 200 bytes"), std::string::npos) << long_name.error().message;
 }
+
+TEST(GltfFuzz, NodeTranslationPastFloatIsAnErrorNamingTheNode) {
+  // 1e39 is a finite double but not a float: the skeleton's error quoted the node's whole name
+  // (2,000 characters here), past the one-short-line rule
+  const std::string t = R"({"asset":{"version":"2.0"},"nodes":[{"name":")" + std::string(2000, 'n') +
+                        R"(","translation":[1e39,0,0]}],"animations":[]})";
+  auto r = assets::gltf_parse_animations(t, "far.gltf", {});
+  ASSERT_FALSE(r);
+  expect_clear_error(r.error(), "far.gltf");
+  EXPECT_NE(r.error().message.find("far.gltf: nodes[0]: translation or scale is not a finite float"), std::string::npos)
+      << r.error().message;
+}
+
+TEST(DeepMimicFuzz, ParentAfterItsJointIsAShortError) {
+  // parents must come first; the skeleton's message quoted the (long) joint name whole, past the
+  // one-short-line rule
+  std::string character = kDmCharacter;
+  character.replace(character.find("\"chest\""), 7, "\"" + std::string(2000, 'c') + "\"");
+  character.replace(character.find("\"Parent\": 0, \"AttachX\": 0, \"AttachY\": 0.2"), 11, "\"Parent\": 5");
+  auto r = assets::deepmimic_parse("{\"Frames\": [" + dm_frame("0") + "]}", "m.txt", character, "c.txt");
+  ASSERT_FALSE(r);
+  expect_clear_error(r.error(), "c.txt");
+  EXPECT_NE(r.error().message.find("c.txt: Skeleton.Joints[1].Parent 5 is not an earlier joint"), std::string::npos)
+      << r.error().message;
+}
