@@ -1,5 +1,7 @@
 #include <engine/core/process.hpp>
 
+#include <engine/core/log.hpp>
+
 #include <fcntl.h>
 #include <pthread.h>
 #include <signal.h>
@@ -79,7 +81,7 @@ ChildProcess::ChildProcess(ChildProcess&& other) noexcept
 
 ChildProcess& ChildProcess::operator=(ChildProcess&& other) noexcept {
   if (this != &other) {
-    if (pid_ >= 0) (void)finish();
+    finish_quietly();
     pid_ = std::exchange(other.pid_, -1);
     input_ = std::exchange(other.input_, -1);
     name_ = std::move(other.name_);
@@ -87,8 +89,13 @@ ChildProcess& ChildProcess::operator=(ChildProcess&& other) noexcept {
   return *this;
 }
 
-ChildProcess::~ChildProcess() {
-  if (pid_ >= 0) (void)finish();
+ChildProcess::~ChildProcess() { finish_quietly(); }
+
+void ChildProcess::finish_quietly() {
+  if (pid_ < 0) return;
+  // a child dropped without finish(): reaped here so it is no zombie; how it ended is only logged
+  if (auto code = finish(); !code) log_debug("{}", code.error().message);
+  else if (*code != 0) log_debug("{}: exit status {}", name_, *code);
 }
 
 Status ChildProcess::write(const void* data, std::size_t size) {

@@ -125,7 +125,10 @@ engine::core::Result<EvalReport> evaluate(const std::vector<ClipSource>& sources
       if (kMethodTable[m].retriever == "dtw" && !stream_body_height(win)) continue;
       QueryOptions o = qo;
       kMethodTable[m].ask(o);
-      if (kMethodTable[m].retriever == "forest") (void)r->rank(*qf, win, o);  // warm caches so the timing compares methods fairly
+      if (kMethodTable[m].retriever == "forest") {
+        // a first, untimed ranking warms the caches, so the timing compares methods fairly
+        [[maybe_unused]] const QueryResult warm = r->rank(*qf, win, o);
+      }
       auto t0 = std::chrono::steady_clock::now();
       auto result = r->rank(*qf, win, o);
       double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();

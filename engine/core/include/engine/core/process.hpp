@@ -41,6 +41,7 @@ class ChildProcess {
 
  private:
   ChildProcess(pid_t pid, int input) : pid_(pid), input_(input) {}
+  void finish_quietly();
   pid_t pid_ = -1;
   int input_ = -1;
   std::string name_;
