@@ -7,6 +7,7 @@
 #include <OpenNI.h>
 
 #include "nite_abi.hpp"
+#include "oni_check.hpp"
 
 #include <dlfcn.h>
 
@@ -147,6 +148,8 @@ core::Result<std::unique_ptr<OpenNiSource>> OpenNiSource::open(const std::string
   // crash its file driver, so what is not a regular file is refused first (a URI is not a path)
   if (impl->is_file || (uri.find("://") == std::string::npos && std::filesystem::exists(uri)))
     if (auto st = core::check_regular_file(uri); !st) return core::unexpected(st.error());
+  if (impl->is_file)
+    if (auto st = oni_check(uri); !st) return core::unexpected(st.error());
   const char* target = uri.empty() ? openni::ANY_DEVICE : uri.c_str();
   if (impl->device.open(target) != openni::STATUS_OK) {
     auto devices = openni_devices();

@@ -3,6 +3,8 @@
 
 #include <engine/input/openni_source.hpp>
 
+#include <engine/core/fs.hpp>
+
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -114,4 +116,42 @@ TEST(OpenNiNite, BodiesFromTheUserTrackerWhenNiteIsInstalled) {
   EXPECT_FLOAT_EQ(b.conf(anim::BodyJoint::left_hand), 0.5f);
   EXPECT_LT(b[anim::BodyJoint::left_shoulder].x, b[anim::BodyJoint::right_shoulder].x);
   EXPECT_NE(out[out.size() - 2][anim::BodyJoint::right_hand].x, b[anim::BodyJoint::right_hand].x);  // waving
+}
+
+TEST(OpenNi, DamagedRecordingsAreRefusedBeforeOpenNiReadsThem) {
+  // OpenNI's file driver trusts every size in a recording: cut or damaged copies of a real one
+  // crashed it. Each is refused with the byte offset of the first bad record instead.
+  ENGINE_REQUIRE_DATA(dir, "openni_oni");
+  std::filesystem::path oni;
+  for (auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().extension() == ".oni") oni = e.path();
+  ASSERT_FALSE(oni.empty());
+  const auto good = *core::read_file(oni);
+  const auto tmp = engine::test::temp_dir();
+  struct Damage {
+    const char* name;
+    std::string bytes;
+    const char* says;
+  };
+  auto with = [&](std::size_t at, std::string_view bytes) {
+    auto b = good;
+    b.replace(at, bytes.size(), bytes);
+    return b;
+  };
+  const std::vector<Damage> cases = {
+      {"cut.oni", good.substr(0, good.size() / 2 + 7), "runs past the end"},
+      {"cut_header.oni", good.substr(0, 24 + 10), "cut short"},
+      {"no_mark.oni", with(100, "XXXX"), "byte 100: not a record"},
+      {"huge_fields.oni", with(24 + 12, std::string("\xff\xff\xff\x7f", 4)), "byte 24: a record of"},
+      {"tiny_fields.oni", with(24 + 12, std::string("\x04\0\0\0", 4)), "byte 24: a record of"},
+      {"not_oni.oni", with(0, "XX10"), "no NI10 header"},
+      {"empty.oni", "", "no NI10 header"},
+  };
+  for (const auto& c : cases) {
+    ASSERT_TRUE(core::write_file_atomic(tmp / c.name, c.bytes));
+    auto r = input::OpenNiSource::open((tmp / c.name).string());
+    ASSERT_FALSE(r) << c.name;
+    EXPECT_NE(r.error().message.find(c.name), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find(c.says), std::string::npos) << c.name << ": " << r.error().message;
+  }
 }
