@@ -256,6 +256,12 @@ TEST(MosearchErrors, EachFailureIsOneErrorLineNamingTheFileAndExitOne) {
       {{"convert", readme, "--out", (dir / "x.csv").string()}, "README.md: not a motion file"},
       {{"query", "--index", readme, a_stream()}, "README.md"},
       {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--part-confidence", "elbow=2"}, "--part-confidence: 'elbow=2'"},
+      // a weight that is not a number was taken as NaN and used (atof), and trailing text ignored
+      {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--part-confidence", "left_arm=nan"},
+       "--part-confidence: 'left_arm=nan'"},
+      {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--time-confidence", "0-1=0.5x"},
+       "--time-confidence: '0-1=0.5x'"},
+      {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--time-confidence", "nan-1=0"}, "--time-confidence: 'nan-1=0'"},
   };
   for (const auto& c : cases) {
     auto r = test::run_tool(ENGINE_MOSEARCH, c.args);

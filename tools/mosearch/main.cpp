@@ -23,6 +23,7 @@
 #include <motion_search/eval.hpp>
 #include <motion_search/eval_real.hpp>
 #include <motion_search/motion_index.hpp>
+#include <motion_search/options_text.hpp>
 #include <motion_search/result_json.hpp>
 
 #include <unistd.h>
@@ -33,7 +34,6 @@
 
 #include <cstdio>
 #include <optional>
-#include <sstream>
 
 namespace {
 
@@ -285,24 +285,6 @@ void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true)
                   "none, or a folder of .sensor files");
 }
 
-engine::core::Result<std::vector<motion_search::TimeConfidence>> parse_time_confidence(const std::string& text) {
-  std::vector<motion_search::TimeConfidence> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (item.empty()) continue;
-    motion_search::TimeConfidence tc;
-    char dash = 0, eq = 0;
-    std::istringstream is(item);
-    if (!(is >> tc.begin_s >> dash >> tc.end_s >> eq >> tc.weight) || dash != '-' || eq != '=' || tc.end_s < tc.begin_s ||
-        tc.weight < 0 || tc.weight > 1)
-      return engine::core::fail(engine::core::ErrorCode::invalid_argument,
-                                "--time-confidence: '{}' is not A-B=W with A <= B and W in [0, 1]", item);
-    out.push_back(tc);
-  }
-  return out;
-}
-
 engine::core::Result<motion_search::IndexSettings> settings_from(const IndexArgs& a) {
   motion_search::IndexSettings s;
   if (a.sensor_models == "shipped") {
@@ -333,21 +315,9 @@ engine::core::Result<motion_search::IndexSettings> settings_from(const IndexArgs
     return engine::core::fail(engine::core::ErrorCode::invalid_argument, "--window-s must be a number > 0.1");
   if (a.sensor_copies < -1 || a.sensor_copies > 64)
     return engine::core::fail(engine::core::ErrorCode::invalid_argument, "--sensor-copies must be 0 to 64");
-  std::stringstream ss(a.part_confidence);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (item.empty()) continue;
-    auto eq = item.find('=');
-    auto part = motion_search::part_parse(item.substr(0, eq));
-    float w = eq == std::string::npos ? -1.0f : float(std::atof(item.c_str() + eq + 1));
-    if (!part || w < 0 || w > 1)
-      return engine::core::fail(engine::core::ErrorCode::invalid_argument,
-                                "--part-confidence: '{}' is not PART=W (parts: head, torso, left_arm, right_arm, left_leg, "
-                                "right_leg; W in [0, 1])",
-                                item);
-    s.part_confidence[std::size_t(*part)] = w;
-  }
-  auto tc = parse_time_confidence(a.time_confidence);
+  if (auto st = motion_search::part_confidence_parse(a.part_confidence, s.part_confidence); !st)
+    return engine::core::unexpected(st.error());
+  auto tc = motion_search::time_confidence_parse(a.time_confidence);
   if (!tc) return engine::core::unexpected(tc.error());
   s.time_confidence = *tc;
   return s;
@@ -435,7 +405,7 @@ int cmd_query(const QueryArgs& a) {
   o.top = a.top;
   o.vote.weighted = !a.unweighted;
   o.vote.missing = a.missing == "paper" ? motion_search::MissingRule::paper : motion_search::MissingRule::both_children;
-  auto tc = parse_time_confidence(a.time_confidence);
+  auto tc = motion_search::time_confidence_parse(a.time_confidence);
   if (!tc) return fail(tc.error());
   o.time_confidence = *tc;
   int status = 0;
