@@ -166,7 +166,10 @@ max_len() {
 run_target() {
   local t="$1" log="$LOGS/$1.log" rc=0
   mkdir -p "$FUZZ/corpus/$t" "$FUZZ/artifacts/$t"
-  "$BIN/${t}_fuzz" -runs="$runs" -max_total_time="$max_time" -max_len="$(max_len "$t")" -timeout=60 -rss_limit_mb=2560 \
+  # a short run (CI) is reproducible: the same seed, the same inputs tried; a long run explores
+  local seed=0
+  [ "${long:-1}" -eq 0 ] && seed=1
+  "$BIN/${t}_fuzz" -seed="$seed" -runs="$runs" -max_total_time="$max_time" -max_len="$(max_len "$t")" -timeout=60 -rss_limit_mb=2560 \
     -print_final_stats=1 -artifact_prefix="$FUZZ/artifacts/$t/" \
     "$FUZZ/corpus/$t" "$FUZZ/seeds/$t" > "$log" 2>&1 || rc=$?
   local execs speed
