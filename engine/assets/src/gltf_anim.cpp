@@ -8,6 +8,7 @@
 #include "gltf_read.hpp"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <functional>
 #include <sstream>
@@ -65,6 +66,13 @@ core::Result<NodeSkeleton> node_skeleton(const tinygltf::Model& model, const std
       desc.names.push_back(name);
       const int p = parent[std::size_t(node)];
       desc.parents.push_back(p >= 0 ? out.joint_of_node[std::size_t(p)] : -1);
+      // a double outside float's range turns into a float by undefined behaviour (it was inf in one
+      // build and not in another): every value is checked as a double first
+      auto floats_ok = [](const std::vector<double>& v) {
+        return std::all_of(v.begin(), v.end(), [](double d) { return std::isfinite(d) && std::abs(d) <= double(FLT_MAX); });
+      };
+      if (!floats_ok(nd.matrix) || !floats_ok(nd.translation) || !floats_ok(nd.rotation) || !floats_ok(nd.scale))
+        return core::fail(core::ErrorCode::parse_error, "{}: nodes[{}]: translation or scale is not a finite float", file, node);
       glm::vec3 t(0.0f);
       glm::quat r(1, 0, 0, 0);
       if (nd.matrix.size() == 16) {

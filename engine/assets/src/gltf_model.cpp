@@ -7,6 +7,7 @@
 #include "gltf_read.hpp"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 
 namespace engine::assets {
@@ -72,6 +73,12 @@ core::Result<ModelData> model_data(const tinygltf::Model& g, const std::string& 
     ModelNode nd;
     nd.name = gn.name.empty() ? "node" + std::to_string(old) : name_sanitize(gn.name);
     nd.parent = parent[std::size_t(old)] >= 0 ? remap[std::size_t(parent[std::size_t(old)])] : -1;
+    // a double outside float's range becomes a float by undefined behaviour: checked as doubles first
+    auto floats_ok = [](const std::vector<double>& v) {
+      return std::all_of(v.begin(), v.end(), [](double d) { return std::isfinite(d) && std::abs(d) <= double(FLT_MAX); });
+    };
+    if (!floats_ok(gn.matrix) || !floats_ok(gn.translation) || !floats_ok(gn.rotation) || !floats_ok(gn.scale))
+      return fail(ErrorCode::parse_error, "{}: nodes[{}]: a transform value is not a finite float", file, old);
     if (gn.matrix.size() == 16) {
       glm::mat4 m;
       for (int k = 0; k < 16; ++k) m[k / 4][k % 4] = float(gn.matrix[std::size_t(k)]);
