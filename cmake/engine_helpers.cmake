@@ -25,6 +25,11 @@ function(engine_add_test)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 60)
   endif()
+  if(ENGINE_SANITIZE)
+    # sanitized code runs several times slower (20 times seen on a loaded 2-core machine): the
+    # timeouts are hang guards, so they grow with it
+    math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * 5")
+  endif()
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} engine_test_support GTest::gtest_main GTest::gmock)
   engine_set_warnings(${ARG_NAME})
