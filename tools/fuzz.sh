@@ -18,7 +18,9 @@
 # (BUILD/fuzz/logs-long/ for --long).
 # Corpora grow in BUILD/fuzz/corpus/ and are reused by the next run; nothing is written to git.
 set -euo pipefail
-
+# The whole script is one block, read before any of it runs: bash reads a script as it goes, so a
+# long run would otherwise execute whatever an edit of this file put at its read position.
+{
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="${ENGINE_FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
 DATA="${ENGINE_DATA_DIR:-$ROOT/../shared/data}"
@@ -194,3 +196,4 @@ else
   for t in "${targets[@]}"; do run_target "$t" || status=1; done
 fi
 exit "$status"
+}
