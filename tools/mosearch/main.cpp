@@ -273,7 +273,7 @@ void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true)
   cmd->add_option("--layout", a.layout,
                   "features: paper (25 window means over height), motion (+ spread, trend, speed) or limbs (lengths "
                   "over each limb's length, + elbow and knee directions, spread, trend, speed)")
-      ->check(CLI::IsMember({"paper", "motion", "limbs"}));
+      ->check(CLI::IsMember(motion_search::layout_names()));
   cmd->add_flag("--on-the-spot", a.on_the_spot, "add on-the-spot copies of clips whose performer travels (walks, runs)");
   cmd->add_flag("--label-balance", a.label_balance, "bootstrap draws every label equally often (default: every clip)");
   cmd->add_flag("--no-mirror", a.no_mirror, "do not add mirrored windows");
@@ -453,7 +453,16 @@ struct EvalArgs {
   std::string split = "test";
   bool steps = false;
   int seeds = 1;
+  std::string answers;  ///< real protocol: per-window answers CSV
 };
+
+// A CSV field: quoted when it holds a comma, a quote or a line break.
+std::string csv_field(std::string_view s) {
+  if (s.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(s);
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
 
 std::filesystem::path data_dir_from(const EvalArgs& e) {
   return e.data_dir.empty() ? engine::core::shared_data_dir() : std::filesystem::path(e.data_dir);
@@ -501,6 +510,18 @@ int cmd_eval_real(const IndexArgs& a, const EvalArgs& e) {
   report->split = std::string(motion_search::real_split_name(*split));
   report->skipped_files = skipped;
   report->seeds = e.seeds;
+  if (!e.answers.empty()) {
+    std::string csv = "config,dataset,subject,file,start_s,label,rank,first,second,third,refusal\n";
+    for (const auto& row : report->rows)
+      for (const auto& ans : row.answers) {
+        const auto& w = *ans.window;
+        csv += fmt::format("{},{},{},{},{:.3f},{},{},{},{},{},{}\n", csv_field(row.config), w.dataset, csv_field(w.subject),
+                           csv_field(w.file), w.start_s, w.label, ans.rank < ans.top.size() ? std::to_string(ans.rank + 1) : "",
+                           ans.top.size() > 0 ? ans.top[0] : "", ans.top.size() > 1 ? ans.top[1] : "",
+                           ans.top.size() > 2 ? ans.top[2] : "", csv_field(ans.refusal));
+      }
+    if (auto st = engine::core::write_file_atomic(e.answers, csv); !st) return fail(st.error());
+  }
   std::printf("%s", report->table().c_str());
   std::printf("(%zu database clips, %zu real windows)\n", sources->size(), windows->size());
   std::fprintf(stderr, "(%.1f s)\n", engine::core::monotonic_seconds() - t0);
@@ -659,6 +680,7 @@ int run(int argc, char** argv) {
   eval_cmd->add_option("--split", eargs.split, "real protocol: validation, test or all subjects");
   eval_cmd->add_option("--seeds", eargs.seeds, "real protocol: forests per configuration (seed, seed+1, ...), scores averaged")
       ->check(whole_in(1, 100));
+  eval_cmd->add_option("--answers", eargs.answers, "real protocol: write each window's answers (first seed) to this CSV");
   eval_cmd->add_flag("--steps", eargs.steps, "real protocol: the table from the paper's configuration to the default");
   eval_cmd->add_option("--queries-per-clip", queries_per_clip, "query windows per held-out clip")->check(whole_in(1, 1000));
   eval_cmd->add_option("--streams", eval_streams, "labelled real sensor streams to query as well");

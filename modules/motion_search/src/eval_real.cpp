@@ -362,6 +362,18 @@ engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>
         hit3 = k < 3;
       }
       std::string answer = r && !r->ranking.empty() ? index->clips[r->ranking[0].clip].label : "(refused)";
+      if (seed == 0) {
+        RealAnswer a;
+        a.window = w;
+        if (r) {
+          for (std::size_t i = 0; i < r->ranking.size() && i < 3; ++i) a.top.push_back(index->clips[r->ranking[i].clip].label);
+          a.rank = first_hit(r->ranking, 3, [&](const QueryResultEntry& e) { return index->clips[e.clip].label == w->label; });
+        } else {
+          a.rank = 3;
+          a.refusal = r.error().message;
+        }
+        row.answers.push_back(std::move(a));
+      }
       ++row.confusion[w->label][answer];
       for (RealScore* s : {&row.all, &ds[w->dataset], &cls[w->label]}) {
         s->n += 1;

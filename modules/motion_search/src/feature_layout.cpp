@@ -206,6 +206,12 @@ std::optional<Layout> layout_parse(std::string_view s) {
   return std::nullopt;
 }
 
+std::vector<std::string> layout_names() {
+  std::vector<std::string> out;
+  for (const auto& d : kLayouts) out.emplace_back(d.name);
+  return out;
+}
+
 Normalise layout_normalise(Layout layout) { return layout_desc(layout).normalise; }
 
 const std::array<FeatureDef, kFrameFeatures>& frame_feature_table() {

@@ -56,8 +56,17 @@ struct RealScore {
   double top1 = 0, top3 = 0;
 };
 
+/// One window's answer (first seed): what a user reads to see which recordings fail and why.
+struct RealAnswer {
+  const RealWindow* window = nullptr;
+  std::vector<std::string> top;  ///< the first three results' labels (empty when refused)
+  std::size_t rank = 0;          ///< rank of the first result with the true label (0-based; top.size() or more: not in the top 3)
+  std::string refusal;           ///< the refusal's message, when refused
+};
+
 struct RealEvalRow {
   std::string config;
+  std::vector<RealAnswer> answers;  ///< per answerable window, for the first seed
   RealScore all;                     ///< pooled over every window
   double macro_top1 = 0;             ///< mean over classes
   std::vector<RealScore> datasets;   ///< per dataset

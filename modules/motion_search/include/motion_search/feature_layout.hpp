@@ -59,6 +59,8 @@ enum class Normalise : std::uint8_t { height, limbs };
 inline constexpr std::uint8_t kLastLayout = 2;
 std::string_view layout_name(Layout l);
 std::optional<Layout> layout_parse(std::string_view s);
+/// Every layout's name, in table order.
+std::vector<std::string> layout_names();
 
 /// What a per-frame feature measures between its two joints a and b: one body-frame axis of
 /// a - b (offset), |a - b| (distance), or the angle of b - a from +y (tilt, radians).
