@@ -59,17 +59,17 @@ mode_t current_umask() {
   return mask;
 }
 
-bool write_all(int fd, std::string_view bytes) {
+}  // namespace
+
+std::error_code write_all(int fd, std::string_view bytes) {
   while (!bytes.empty()) {
     ssize_t n = ::write(fd, bytes.data(), bytes.size());
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
+    if (n <= 0) return {n < 0 ? errno : EIO, std::system_category()};
     bytes.remove_prefix(std::size_t(n));
   }
-  return true;
+  return {};
 }
-
-}  // namespace
 
 Status check_regular_file(const std::filesystem::path& path, std::uint64_t max_bytes) {
   struct stat st {};
@@ -80,12 +80,12 @@ Status check_regular_file(const std::filesystem::path& path, std::uint64_t max_b
 Result<std::string> read_file(const std::filesystem::path& path, std::uint64_t max_bytes) {
   // stat first, so a device is refused before it is opened (opening some has side effects), and
   // fstat after, on what was actually opened; O_NONBLOCK so that a FIFO never blocks the open
-  if (auto st = check_regular_file(path, max_bytes); !st) return unexpected(st.error());
+  ENGINE_TRY_STATUS(check_regular_file(path, max_bytes));
   Fd f{::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK)};
   if (f.fd < 0) return unexpected(stat_error(path, errno).error());
   struct stat st {};
   if (::fstat(f.fd, &st) != 0) return fail(ErrorCode::io_error, "{}: cannot stat: {}", path.string(), std::strerror(errno));
-  if (auto s = check_stat(path, st, max_bytes); !s) return unexpected(s.error());
+  ENGINE_TRY_STATUS(check_stat(path, st, max_bytes));
   // one pass into a buffer sized from the file (a stringstream grows by doubling and then copies
   // the whole text once more: most of a cold `mosearch query` on a 13 MB index)
   std::string out;
@@ -150,7 +150,7 @@ Status write_file_atomic(const std::filesystem::path& path, std::string_view byt
     ::unlink(tmp->path.c_str());
     return fail(ErrorCode::io_error, "{}: {}: {}; the old file is unchanged", path.string(), what, std::strerror(err));
   };
-  if (!write_all(f.fd, bytes)) return abandon("write failed", errno ? errno : EIO);
+  if (auto err = write_all(f.fd, bytes)) return abandon("write failed", err.value());
   if (::fsync(f.fd) != 0 && errno != EINVAL && errno != EROFS) return abandon("write failed", errno);
   const int fd = f.fd;
   f.fd = -1;

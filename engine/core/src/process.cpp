@@ -1,5 +1,6 @@
 #include <engine/core/process.hpp>
 
+#include <engine/core/fs.hpp>
 #include <engine/core/log.hpp>
 
 #include <fcntl.h>
@@ -106,18 +107,7 @@ Status ChildProcess::write(const void* data, std::size_t size) {
   sigemptyset(&pipe_set);
   sigaddset(&pipe_set, SIGPIPE);
   pthread_sigmask(SIG_BLOCK, &pipe_set, &old);
-  const char* p = static_cast<const char*>(data);
-  int err = 0;
-  while (size > 0) {
-    ssize_t n = ::write(input_, p, size);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      err = n < 0 ? errno : EIO;
-      break;
-    }
-    p += n;
-    size -= std::size_t(n);
-  }
+  const int err = write_all(input_, std::string_view(static_cast<const char*>(data), size)).value();
   if (err == EPIPE) {
     struct timespec zero {0, 0};
     sigtimedwait(&pipe_set, nullptr, &zero);

@@ -4,12 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <csignal>
+#include <thread>
 
 using namespace engine::core;
 
@@ -139,4 +141,32 @@ TEST(Fs, SameFileThroughHardAndSymbolicLinks) {
   EXPECT_NE(s.error().message.find("--out"), std::string::npos);
   EXPECT_NE(s.error().message.find("hard.bvh"), std::string::npos);
   EXPECT_TRUE(refuse_output_over_input(dir / "new.bvh", inputs));
+}
+
+// write_all goes through a pipe's short writes: 1 MiB into a 64 KiB pipe comes out whole and in
+// order on the other end; a descriptor that cannot be written gives its errno, not a success.
+TEST(Fs, WriteAllDeliversEveryByteThroughShortWritesAndNamesTheFailure) {
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  std::string bytes(std::size_t(1) << 20, '\0');
+  for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = char((i * 131 + i / 4096) & 0xff);
+  std::string received;
+  std::thread reader([&] {
+    char buf[4096];
+    for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) > 0;) received.append(buf, std::size_t(n));
+  });
+  const std::error_code err = write_all(fds[1], bytes);
+  ::close(fds[1]);
+  reader.join();
+  ::close(fds[0]);
+  EXPECT_FALSE(err) << err.message();
+  EXPECT_EQ(received.size(), bytes.size());
+  EXPECT_TRUE(received == bytes);
+
+  const int read_only = ::open("/dev/null", O_RDONLY);
+  ASSERT_GE(read_only, 0);
+  const std::error_code bad = write_all(read_only, "x");
+  ::close(read_only);
+  EXPECT_EQ(bad.value(), EBADF);
+  EXPECT_FALSE(write_all(read_only, ""));  // nothing to write: nothing is tried
 }

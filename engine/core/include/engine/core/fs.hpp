@@ -14,6 +14,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <system_error>
 
 namespace engine::core {
 
@@ -31,6 +32,11 @@ Status check_regular_file(const std::filesystem::path& path, std::uint64_t max_b
 /// Writes bytes to `path` through `.NAME.XXXXXX` in the same folder and a rename. An existing
 /// target keeps its permission bits; a new one gets 0666 less the umask.
 Status write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
+
+/// Writes every byte to the descriptor `fd` (a file, a pipe), through short writes and EINTR: no
+/// error, or the one that stopped it (EIO for a write that wrote nothing). The one write loop of
+/// write_file_atomic and ChildProcess::write.
+std::error_code write_all(int fd, std::string_view bytes);
 
 /// A new, empty, uniquely named file beside `target` (".NAME.XXXXXX", created exclusively, never
 /// through a link), with the permissions write_file_atomic gives `target`. The caller closes `fd`
