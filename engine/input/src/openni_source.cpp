@@ -147,9 +147,9 @@ core::Result<std::unique_ptr<OpenNiSource>> OpenNiSource::open(const std::string
   // OpenNI opens a recording itself: a folder, a FIFO or a device named like one would hang or
   // crash its file driver, so what is not a regular file is refused first (a URI is not a path)
   if (impl->is_file || (uri.find("://") == std::string::npos && std::filesystem::exists(uri)))
-    if (auto st = core::check_regular_file(uri); !st) return core::unexpected(st.error());
+    ENGINE_TRY_STATUS(core::check_regular_file(uri));
   if (impl->is_file)
-    if (auto st = oni_check(uri); !st) return core::unexpected(st.error());
+    ENGINE_TRY_STATUS(oni_check(uri));
   const char* target = uri.empty() ? openni::ANY_DEVICE : uri.c_str();
   if (impl->device.open(target) != openni::STATUS_OK) {
     auto devices = openni_devices();

@@ -95,8 +95,7 @@ class OffscreenTarget final : public RenderTarget {
 
 }  // namespace
 
-core::Result<std::unique_ptr<RenderTarget>> offscreen_target_create(Device& device, const platform::Surface& surface,
-                                                                    std::uint32_t slots) {
+std::unique_ptr<RenderTarget> offscreen_target_create(Device& device, const platform::Surface& surface, std::uint32_t slots) {
   return std::unique_ptr<RenderTarget>(new OffscreenTarget(device, surface, slots));
 }
 

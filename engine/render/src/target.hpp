@@ -70,8 +70,8 @@ core::Result<std::unique_ptr<RenderTarget>> render_target_create(Device& device,
 vk::Unique<VkRenderPass> render_pass_create(Device& device, VkFormat color_format, VkImageLayout color_final_layout);
 vk::Unique<VkFramebuffer> framebuffer_create(Device& device, VkRenderPass pass, VkImageView color, VkImageView depth,
                                              VkExtent2D extent);
-core::Result<std::unique_ptr<RenderTarget>> offscreen_target_create(Device& device, const platform::Surface& surface,
-                                                                    std::uint32_t slots);
+/// Cannot fail but by a Vulkan error (thrown as FatalError, caught by Renderer::create).
+std::unique_ptr<RenderTarget> offscreen_target_create(Device& device, const platform::Surface& surface, std::uint32_t slots);
 core::Result<std::unique_ptr<RenderTarget>> swapchain_target_create(Device& device, const platform::Surface& surface,
                                                                     std::uint32_t slots);
 

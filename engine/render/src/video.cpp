@@ -49,7 +49,7 @@ core::Result<VideoWriter> VideoWriter::open(const std::filesystem::path& out, st
 
 VideoWriter::~VideoWriter() {
   if (ffmpeg_) {  // never finished: the video is incomplete, so it is not kept
-    (void)ffmpeg_->finish();
+    ffmpeg_.reset();  // closes its input and reaps it; how it ended is only logged
     ::unlink(tmp_.c_str());
   }
 }

@@ -74,11 +74,10 @@ core::Status play_clip(ecs::Registry& registry, ecs::Entity character, const std
   const Drawable* d = registry.try_get<Drawable>(character);
   if (!d) return core::fail(core::ErrorCode::invalid_argument, "play_clip '{}': the entity has no Drawable", name);
   CharacterRig& rig = rig_get(registry, d->rig);
-  auto clip = rig_clip(rig, name, source);
-  if (!clip) return core::unexpected(clip.error());
+  ENGINE_TRY(clip, rig_clip(rig, name, source));
   ClipPlayer* player = registry.try_get<ClipPlayer>(character);
   if (!player) player = &registry.emplace<ClipPlayer>(character);
-  clip_player_start(*player, *registry.try_get<Drawable>(character), rig, name, **clip, offset_s);
+  clip_player_start(*player, *registry.try_get<Drawable>(character), rig, name, *clip, offset_s);
   return {};
 }
 

@@ -10,24 +10,21 @@ core::Result<input::BodyPlaylist> playlist_load(const std::vector<std::string>& 
                                                 const std::string* openni_uri) {
   input::BodyPlaylist list;
   if (openni_uri) {
-    auto sensor = input::OpenNiSource::open(*openni_uri);
-    if (!sensor) return core::unexpected(sensor.error());
+    ENGINE_TRY(sensor, input::OpenNiSource::open(*openni_uri));
     anim::BodyStream none;
     none.frames.resize(1);  // a sensor has no file: one empty frame stands for its stream
-    list.entries.push_back({(*sensor)->describe(), std::move(none), std::move(*sensor)});
+    list.entries.push_back({sensor->describe(), std::move(none), std::move(sensor)});
     return list;
   }
   if (!simulate.empty()) {
-    auto clips = assets::motion_load(simulate);
-    if (!clips) return core::unexpected(clips.error());
-    auto map = anim::body_map_auto(clips->front().skeleton);
+    ENGINE_TRY(clips, assets::motion_load(simulate));
+    auto map = anim::body_map_auto(clips.front().skeleton);
     if (!map) return core::fail(map.error().code, "{}: {}", simulate, map.error().message);
-    list.entries.push_back({simulate, anim::kinect_simulate(clips->front(), *map, {}), nullptr});
+    list.entries.push_back({simulate, anim::kinect_simulate(clips.front(), *map, {}), nullptr});
   }
   for (const auto& s : streams) {
-    auto st = assets::body_stream_load(s);
-    if (!st) return core::unexpected(st.error());
-    list.entries.push_back({s, std::move(*st), nullptr});
+    ENGINE_TRY(stream, assets::body_stream_load(s));
+    list.entries.push_back({s, std::move(stream), nullptr});
   }
   return list;
 }

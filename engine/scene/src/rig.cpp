@@ -8,12 +8,10 @@ namespace engine::scene {
 core::Result<CharacterRig> rig_load(const std::filesystem::path& gltf) {
   CharacterRig rig;
   rig.name = gltf.string();
-  auto model = assets::gltf_load_model(gltf);
-  if (!model) return core::unexpected(model.error());
-  rig.model = std::move(*model);
-  auto skeleton = assets::gltf_load_skeleton(gltf);
-  if (!skeleton) return core::unexpected(skeleton.error());
-  rig.skeleton = std::move(*skeleton);
+  ENGINE_TRY(model, assets::gltf_load_model(gltf));
+  rig.model = std::move(model);
+  ENGINE_TRY(skeleton, assets::gltf_load_skeleton(gltf));
+  rig.skeleton = std::move(skeleton);
   // both list the nodes parents-first in the same depth-first order; a pose is written into the
   // nodes joint for node, so check that they agree rather than assume it
   const auto& nodes = rig.model.nodes;
@@ -58,13 +56,11 @@ core::Result<const anim::Clip*> rig_clip(CharacterRig& rig, const std::string& n
   auto it = rig.clips.find(name);
   if (it == rig.clips.end()) {
     if (!source) return core::fail(core::ErrorCode::invalid_argument, "clip '{}': no source to retarget", name);
-    auto loaded = source();
-    if (!loaded) return core::unexpected(loaded.error());
+    ENGINE_TRY(loaded, source());
     anim::RetargetOptions o;
     o.fps = 30.0;
-    auto rt = anim::retarget_clip(rig.retargeter, *loaded, o);
-    if (!rt) return core::unexpected(rt.error());
-    it = rig.clips.emplace(name, std::move(*rt)).first;
+    ENGINE_TRY(retargeted, anim::retarget_clip(rig.retargeter, loaded, o));
+    it = rig.clips.emplace(name, std::move(retargeted)).first;
   }
   return &it->second;
 }

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <type_traits>
+
 #include <memory>
 #include <string>
 
@@ -16,7 +18,23 @@ Status chain(int v) {
   ENGINE_TRY_STATUS(parse_positive(v));
   return {};
 }
+// The doubled value of a parsed number, through ENGINE_TRY.
+Result<int> doubled(int v) {
+  ENGINE_TRY(value, parse_positive(v));
+  static_assert(std::is_same_v<decltype(value), int&>);
+  return value * 2;
+}
 }  // namespace
+
+TEST(Result, TryGivesTheValueOrReturnsTheError) {
+  auto ok = doubled(21);
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(*ok, 42);
+  auto bad = doubled(-3);
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().message, parse_positive(-3).error().message);
+  EXPECT_EQ(bad.error().code, parse_positive(-3).error().code);
+}
 
 TEST(Result, HoldsValue) {
   auto r = parse_positive(4);

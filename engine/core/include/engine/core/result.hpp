@@ -100,3 +100,14 @@ using Status = Result<void>;
     auto engine_try_result_ = (expr);                                            \
     if (!engine_try_result_) return ::engine::core::unexpected(engine_try_result_.error()); \
   } while (0)
+
+#define ENGINE_TRY_CAT_(a, b) a##b
+#define ENGINE_TRY_CAT(a, b) ENGINE_TRY_CAT_(a, b)
+/// Declares `var`, a reference to the value of an expression returning Result<T>, or returns the
+/// expression's error from the enclosing function (which returns a Result or Status):
+///   ENGINE_TRY(clips, assets::motion_load(path));  // then clips.front(), std::move(clips)
+#define ENGINE_TRY(var, expr)                                                               \
+  auto ENGINE_TRY_CAT(engine_try_value_, __LINE__) = (expr);                                \
+  if (!ENGINE_TRY_CAT(engine_try_value_, __LINE__))                                         \
+    return ::engine::core::unexpected(ENGINE_TRY_CAT(engine_try_value_, __LINE__).error()); \
+  auto& var = *ENGINE_TRY_CAT(engine_try_value_, __LINE__)
