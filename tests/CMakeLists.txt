@@ -121,7 +121,7 @@ engine_add_test(NAME test_scene
 # Render tests: headless on lavapipe, validation layer on (label gpu).
 engine_add_test(NAME test_render
   SOURCES engine/render/render_test.cpp
-  DEPS engine::render
+  DEPS engine::render engine::render_ui
   LABELS gpu
   TIMEOUT 300)
 if(ENGINE_SANITIZE)

@@ -4,6 +4,7 @@
 
 #include <sys/wait.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <unistd.h>
 
@@ -22,6 +23,11 @@ std::filesystem::path temp_dir() {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+void report_partial_skip(const std::string& what) {
+  std::printf("[ PARTIAL  ] not checked: %s\n", what.c_str());
+  ::testing::Test::RecordProperty("skipped", what);
 }
 
 ToolRun run_tool(const std::filesystem::path& program, const std::vector<std::string>& args) {

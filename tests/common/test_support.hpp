@@ -20,6 +20,11 @@ std::filesystem::path source_dir();
 /// A fresh, empty temporary folder unique to the running test.
 std::filesystem::path temp_dir();
 
+/// Says that part of a test was not checked (an optional data folder or file is absent): a line
+/// "[ PARTIAL  ] what" on the output and a `skipped` property in the test's XML record. A test that
+/// checks nothing at all skips with GTEST_SKIP() << reason instead.
+void report_partial_skip(const std::string& what);
+
 /// What a tool run printed and how it ended.
 struct ToolRun {
   int rc = -1;            ///< exit status; -1 when a signal ended it (a crash)

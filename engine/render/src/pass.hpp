@@ -19,12 +19,16 @@ struct FrameContext {
   std::vector<Buffer>* garbage = nullptr;    ///< freed once this slot's fence next signals
 };
 
-/// Something drawn last inside the frame's render pass (the ImGui layer); the renderer holds a
-/// non-owning pointer, the overlay detaches itself before it goes.
+/// Something drawn last inside the frame's render pass (the ImGui layer). The renderer holds a
+/// non-owning pointer and the two may go in either order: an overlay that goes first takes itself
+/// off the renderer; a renderer that goes first calls detach(), after which the overlay frees
+/// what it made on the device and never touches the renderer again.
 class Overlay {
  public:
   virtual ~Overlay() = default;
   virtual void record(const FrameContext& frame) = 0;
+  /// The renderer is going (its device still alive, idle): release everything made on it.
+  virtual void detach() = 0;
 };
 
 }  // namespace engine::render

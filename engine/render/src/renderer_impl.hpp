@@ -11,6 +11,7 @@
 #include <engine/render/renderer.hpp>
 
 #include <memory>
+#include <utility>
 #include <vector>
 
 namespace engine::render {
@@ -39,7 +40,7 @@ struct Renderer::Impl {
   vk::Unique<VkDescriptorPool> frame_pool;
   std::unique_ptr<MeshPass> meshes;
   std::unique_ptr<LinePass> lines;
-  Overlay* overlay = nullptr;  // not owned (UiLayer); detaches itself
+  Overlay* overlay = nullptr;  // not owned (UiLayer): detached here when the renderer goes first
   std::vector<FrameSlot> slots;
 
   // frame in progress
@@ -51,6 +52,7 @@ struct Renderer::Impl {
 
   ~Impl() {
     if (device) vkDeviceWaitIdle(*device);
+    if (overlay) std::exchange(overlay, nullptr)->detach();
   }
   void frame_set_write(FrameSlot& s);
 };

@@ -33,10 +33,25 @@ struct UiLayer::Impl final : Overlay {
     frame = false;
   }
 
+  // The backends hold the device's objects and the window's callbacks, and the renderer needs
+  // its surface alive: both are still there when the renderer calls this, as they are when the
+  // layer goes first. Afterwards the layer is only its ImGui context.
+  void detach() override {
+    if (context) {
+      ImGui::SetCurrentContext(context);
+      if (vulkan) ImGui_ImplVulkan_Shutdown();
+      if (glfw) ImGui_ImplGlfw_Shutdown();
+    }
+    vulkan = glfw = frame = false;
+    pool.reset();
+    renderer = nullptr;
+  }
+
   ~Impl() override {
     if (renderer) {
       vkDeviceWaitIdle(*renderer->device);
       if (renderer->overlay == this) renderer->overlay = nullptr;
+      detach();
     }
     if (context) {
       ImGui::SetCurrentContext(context);
@@ -105,6 +120,7 @@ core::Result<std::unique_ptr<UiLayer>> UiLayer::create(Renderer& renderer, platf
 
 void UiLayer::new_frame(float dt_s) {
   auto& I = *impl_;
+  if (!I.renderer) return;  // its renderer has gone: nothing to draw into
   ImGui::SetCurrentContext(I.context);
   ImGui_ImplVulkan_NewFrame();
   if (I.glfw) {
@@ -120,5 +136,7 @@ void UiLayer::new_frame(float dt_s) {
 }
 
 ImGuiContext* UiLayer::context() const { return impl_->context; }
+
+bool UiLayer::attached() const { return impl_->renderer != nullptr; }
 
 }  // namespace engine::render

@@ -3,12 +3,14 @@
 // CPU from CPU-skinned vertices with the same camera, so the GPU path does not check itself.
 
 #include <engine/render/renderer.hpp>
+#include <engine/render/ui_layer.hpp>
 
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
+#include <imgui.h>
 
 #include <cstdlib>
 #include <utility>
@@ -143,7 +145,10 @@ TEST(RenderSkinning, GpuMatchesCpuAssetGeneratorSkins) {
   ENGINE_REQUIRE_DATA(dir, "gltf_asset_generator_skins");
   int models = 0;
   for (const char* sub : {"Animation_Skin", "Animation_SkinType"}) {
-    if (!std::filesystem::exists(dir / sub)) continue;
+    if (!std::filesystem::exists(dir / sub)) {
+      test::report_partial_skip((dir / sub).string() + " is absent");
+      continue;
+    }
     std::vector<std::filesystem::path> files;
     for (auto& e : std::filesystem::directory_iterator(dir / sub))
       if (e.path().extension() == ".gltf") files.push_back(e.path());
@@ -238,7 +243,10 @@ TEST(RenderModels, RealCharactersRenderWithoutValidationMessages) {
   Headless hl(320, 240, glm::vec3(0.0f));
   ASSERT_TRUE(hl.renderer);
   for (const auto& f : files) {
-    if (!std::filesystem::exists(f)) continue;
+    if (!std::filesystem::exists(f)) {
+      test::report_partial_skip(f.string() + " is absent");
+      continue;
+    }
     SCOPED_TRACE(f.string());
     auto model = assets::gltf_load_model(f);
     ASSERT_TRUE(model) << model.error().message;
@@ -296,6 +304,58 @@ TEST(RenderTarget, HeadlessResizeBetweenFramesRendersAtTheNewSize) {
     EXPECT_GT(lit, std::size_t(w) * hgt / 50);
   }
   EXPECT_EQ(hl.renderer->validation_messages(), 0u);
+}
+
+namespace {
+// One headless frame over a black clear, with an ImGui window of text when `ui` is given: the
+// pixels that are not black.
+std::size_t ui_frame_lit_pixels(render::Renderer& r, render::UiLayer* ui) {
+  EXPECT_TRUE(r.begin_frame(render::Camera::frame_box(glm::vec3(-1.0f), glm::vec3(1.0f), 1.0f)).value());
+  if (ui) {
+    ui->new_frame(1.0f / 30.0f);
+    ImGui::SetNextWindowPos(ImVec2(4.0f, 4.0f));
+    ImGui::SetNextWindowSize(ImVec2(120.0f, 60.0f));
+    ImGui::Begin("panel");
+    ImGui::TextUnformatted("a panel");
+    ImGui::End();
+  }
+  EXPECT_TRUE(r.end_frame());
+  auto img = r.read_pixels().value();
+  std::size_t lit = 0;
+  for (std::size_t i = 0; i < img.pixels.size(); i += 4) lit += img.pixels[i] > 8 || img.pixels[i + 1] > 8 || img.pixels[i + 2] > 8;
+  return lit;
+}
+}  // namespace
+
+// A UiLayer and its Renderer may go in either order. The renderer going first detaches the layer:
+// the layer's device objects are freed while the device lives (the validation layer reports any
+// left at vkDestroyDevice, on stderr), and the layer draws nothing after and is destroyed cleanly.
+TEST(RenderUi, LayerAndRendererMayBeDestroyedInEitherOrder) {
+  for (const bool renderer_first : {false, true}) {
+    SCOPED_TRACE(renderer_first ? "renderer first" : "layer first");
+    auto hl = std::make_unique<Headless>(160, 120);
+    ASSERT_TRUE(hl->renderer);
+    auto ui = render::UiLayer::create(*hl->renderer, nullptr);
+    ASSERT_TRUE(ui) << ui.error().message;
+    EXPECT_TRUE((*ui)->attached());
+    EXPECT_EQ(ui_frame_lit_pixels(*hl->renderer, nullptr), 0u);
+    EXPECT_GT(ui_frame_lit_pixels(*hl->renderer, ui->get()), 120u * 60u / 2) << "the panel is drawn";
+    EXPECT_EQ(hl->renderer->validation_messages(), 0u);
+    testing::internal::CaptureStderr();
+    if (renderer_first) {
+      hl.reset();
+      EXPECT_FALSE((*ui)->attached());
+      (*ui)->new_frame(1.0f / 30.0f);  // nothing to draw into: a no-op, not a use of the dead renderer
+      EXPECT_NE((*ui)->context(), nullptr);
+      ui->reset();
+    } else {
+      ui->reset();
+      EXPECT_EQ(ui_frame_lit_pixels(*hl->renderer, nullptr), 0u) << "the layer took itself off the renderer";
+      hl.reset();
+    }
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_EQ(err.find("vulkan validation"), std::string::npos) << err;
+  }
 }
 
 // Windowed: the swapchain target follows the window's size. Needs a display (ctest runs it under

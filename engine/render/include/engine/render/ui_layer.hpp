@@ -18,14 +18,19 @@ namespace engine::render {
 
 class UiLayer {
  public:
-  /// `window` null: headless. The renderer must outlive the layer (declare the layer after it).
+  /// `window` null: headless. The layer and the renderer may be destroyed in either order: when
+  /// the renderer goes first it detaches the layer (which frees its device objects then, and
+  /// draws nothing after); the window, like the renderer's surface, must outlive the renderer.
   static core::Result<std::unique_ptr<UiLayer>> create(Renderer& renderer, platform::GlfwSurface* window);
   ~UiLayer();
   UiLayer(const UiLayer&) = delete;
   UiLayer& operator=(const UiLayer&) = delete;
 
-  /// Starts an ImGui frame for the renderer's frame in progress (call after begin_frame).
+  /// Starts an ImGui frame for the renderer's frame in progress (call after begin_frame); nothing
+  /// once the renderer has gone.
   void new_frame(float dt_s);
+  /// False once its renderer has been destroyed.
+  bool attached() const;
   /// This layer's context (current after new_frame).
   ImGuiContext* context() const;
 
