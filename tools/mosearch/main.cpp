@@ -13,6 +13,7 @@
 #include <engine/anim/retarget.hpp>
 #include <engine/assets/bvh.hpp>
 #include <engine/assets/body_stream_io.hpp>
+#include <engine/assets/input_formats.hpp>
 #include <engine/assets/kinect_datasets.hpp>
 #include <engine/assets/motion_import.hpp>
 #include <engine/core/cli_checks.hpp>
@@ -66,8 +67,8 @@ struct MotionArgs {
 void add_motion_options(CLI::App* cmd, MotionArgs& a, bool with_format) {
   cmd->add_option("FILE", a.file, "motion or dataset file")->required();
   if (with_format)
-    cmd->add_option("--format", a.format, "auto|bvh|gltf|deepmimic|utkinect|msr3d|msrc12")
-        ->check(CLI::IsMember({"auto", "bvh", "gltf", "deepmimic", "utkinect", "msr3d", "msrc12"}));
+    cmd->add_option("--format", a.format, fmt::format("{} (auto: from the file)", fmt::join(engine::assets::input_format_names(), "|")))
+        ->check(CLI::IsMember(engine::assets::input_format_names()));
   cmd->add_option("--map", a.map_file, "body map file (lines 'left_hand = MyWrist')");
   cmd->add_option("--units", a.metres_per_unit, "BVH metres per file unit (default: detected)")
       ->check(engine::core::finite_in(1e-6, 1e3));
@@ -82,9 +83,7 @@ engine::core::Result<std::vector<engine::anim::Clip>> load_motion(const MotionAr
   if (a.fps > 0) o.bvh.fps = a.fps;
   o.bvh.skip_leading_frames = a.skip;
   o.deepmimic.character = a.character;
-  if (a.format == "bvh") o.format = engine::assets::MotionFormat::bvh;
-  if (a.format == "gltf") o.format = engine::assets::MotionFormat::gltf;
-  if (a.format == "deepmimic") o.format = engine::assets::MotionFormat::deepmimic;
+  if (const auto* f = engine::assets::input_format_find(a.format)) o.format = f->motion;
   return engine::assets::motion_load(a.file, o);
 }
 
@@ -156,11 +155,8 @@ std::vector<std::filesystem::path> motion_inputs(const MotionArgs& a) {
 int cmd_convert(const MotionArgs& a, const std::string& out) {
   if (int status = 0; output_over_input(out, motion_inputs(a), status)) return status;
   using engine::assets::KinectDataset;
-  std::optional<KinectDataset> ds;
-  if (a.format == "utkinect") ds = KinectDataset::utkinect;
-  else if (a.format == "msr3d") ds = KinectDataset::msr3d;
-  else if (a.format == "msrc12") ds = KinectDataset::msrc12;
-  else if (a.format == "auto") ds = engine::assets::kinect_dataset_detect(a.file);
+  const auto* format = engine::assets::input_format_find(a.format);
+  std::optional<KinectDataset> ds = format ? format->dataset : engine::assets::kinect_dataset_detect(a.file);
   if (ds) {
     auto s = *ds == KinectDataset::utkinect ? engine::assets::utkinect_load(a.file)
              : *ds == KinectDataset::msr3d  ? engine::assets::msr3d_load(a.file)
@@ -257,7 +253,7 @@ struct IndexArgs {
 };
 
 void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true) {
-  auto* in = cmd->add_option("FILE_OR_DIR", a.inputs, "motion files or folders (bvh, gltf, glb, DeepMimic)");
+  auto* in = cmd->add_option("FILE_OR_DIR", a.inputs, "motion files or folders: " + engine::assets::motion_formats_text());
   if (inputs_required) in->required();
   cmd->add_option("--labels", a.labels, "labels.csv (columns file,class[,subject]); repeatable");
   using engine::core::finite_in, engine::core::whole_in;

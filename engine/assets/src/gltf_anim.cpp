@@ -1,3 +1,4 @@
+#include <engine/assets/input_formats.hpp>
 #include <engine/assets/limits.hpp>
 #include <engine/assets/motion_import.hpp>
 #include <engine/assets/text.hpp>
@@ -284,9 +285,10 @@ core::Result<std::vector<anim::Clip>> gltf_load_animations(const std::filesystem
 std::optional<MotionFormat> motion_format_detect(const std::filesystem::path& path) {
   auto ext = path.extension().string();
   for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  if (ext == ".bvh") return MotionFormat::bvh;
-  if (ext == ".gltf" || ext == ".glb" || ext == ".vrm") return MotionFormat::gltf;
-  if (ext == ".txt" || ext == ".json") {
+  for (const auto& format : input_formats()) {
+    if (!format.motion || std::find(format.extensions.begin(), format.extensions.end(), ext) == format.extensions.end()) continue;
+    if (*format.motion != MotionFormat::deepmimic) return format.motion;
+    // DeepMimic's .txt/.json are told from other text by their "Frames" key
     std::FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) return std::nullopt;
     char buf[512] = {};
@@ -301,8 +303,7 @@ core::Result<std::vector<anim::Clip>> motion_load(const std::filesystem::path& p
   auto fmt = options.format ? options.format : motion_format_detect(path);
   if (!fmt) {
     if (!std::filesystem::exists(path)) return core::fail(core::ErrorCode::not_found, "{}: no such file", path.string());
-    return core::fail(core::ErrorCode::unsupported, "{}: not a motion file this tool reads (bvh, gltf, glb, DeepMimic json)",
-                      path.string());
+    return core::fail(core::ErrorCode::unsupported, "{}: not a motion file this tool reads ({})", path.string(), motion_formats_text());
   }
   std::vector<anim::Clip> out;
   switch (*fmt) {

@@ -2,6 +2,7 @@
 #include <engine/anim/clip.hpp>
 #include <engine/assets/bvh.hpp>
 #include <engine/assets/gltf_model.hpp>
+#include <engine/assets/input_formats.hpp>
 #include <engine/assets/kinect_datasets.hpp>
 #include <engine/assets/labels.hpp>
 #include <engine/assets/motion_import.hpp>
@@ -535,4 +536,51 @@ TEST(DeepMimicFuzz, ParentAfterItsJointIsAShortError) {
   expect_clear_error(r.error(), "c.txt");
   EXPECT_NE(r.error().message.find("c.txt: Skeleton.Joints[1].Parent 5 is not an earlier joint"), std::string::npos)
       << r.error().message;
+}
+
+// The input format table: every --format name finds its own row and reader, the motion rows'
+// extensions are what motion_format_detect goes by, and the help text lists each of them.
+TEST(InputFormats, NamesFindTheirRowAndDetectionFollowsTheExtensions) {
+  const auto names = assets::input_format_names();
+  const std::vector<std::string> expected = {"auto", "bvh", "gltf", "deepmimic", "utkinect", "msr3d", "msrc12"};
+  EXPECT_EQ(names, expected);
+  EXPECT_EQ(assets::input_format_find("auto"), nullptr);
+  EXPECT_EQ(assets::input_format_find("fbx"), nullptr);
+  EXPECT_EQ(assets::input_format_find("gltf")->motion, assets::MotionFormat::gltf);
+  EXPECT_EQ(assets::input_format_find("deepmimic")->motion, assets::MotionFormat::deepmimic);
+  EXPECT_EQ(assets::input_format_find("msr3d")->dataset, assets::KinectDataset::msr3d);
+  EXPECT_FALSE(assets::input_format_find("msr3d")->motion);
+  EXPECT_FALSE(assets::input_format_find("bvh")->dataset);
+  EXPECT_EQ(assets::motion_formats_text(), "BVH .bvh, glTF .gltf/.glb/.vrm, DeepMimic .txt/.json");
+
+  const auto dir = test::temp_dir();
+  auto detect = [&](const std::string& name, const std::string& text) {
+    EXPECT_TRUE(core::write_file_atomic(dir / name, text));
+    return assets::motion_format_detect(dir / name);
+  };
+  EXPECT_EQ(detect("a.bvh", "HIERARCHY"), assets::MotionFormat::bvh);
+  EXPECT_EQ(detect("a.BVH", "HIERARCHY"), assets::MotionFormat::bvh);
+  EXPECT_EQ(detect("a.glb", "glTF"), assets::MotionFormat::gltf);
+  EXPECT_EQ(detect("a.vrm", "glTF"), assets::MotionFormat::gltf);
+  EXPECT_EQ(detect("a.json", "{\"Loop\": \"wrap\", \"Frames\": []}"), assets::MotionFormat::deepmimic);
+  EXPECT_EQ(detect("a.txt", "{\"Frames\": []}"), assets::MotionFormat::deepmimic);
+  EXPECT_EQ(detect("b.txt", "1 2 3"), std::nullopt);  // text that is not DeepMimic
+  EXPECT_EQ(detect("a.fbx", "Kaydara"), std::nullopt);
+  auto refused = assets::motion_load(dir / "a.fbx");
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message.find("a.fbx: not a motion file this tool reads (BVH .bvh, glTF"), std::string::npos)
+      << refused.error().message;
+}
+
+TEST(InputFormats, BodyStreamFilesAreTheCsvFilesButLabelsSorted) {
+  const auto dir = test::temp_dir();
+  for (const char* name : {"b.csv", "a.csv", "labels.csv", "notes.txt"}) ASSERT_TRUE(core::write_file_atomic(dir / name, "x"));
+  std::filesystem::create_directory(dir / "folder.csv");
+  auto files = assets::body_stream_files(dir);
+  ASSERT_TRUE(files) << files.error().message;
+  const std::vector<std::filesystem::path> expected = {dir / "a.csv", dir / "b.csv"};
+  EXPECT_EQ(*files, expected);
+  auto missing = assets::body_stream_files(dir / "nowhere");
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().message.find("nowhere"), std::string::npos) << missing.error().message;
 }
