@@ -10,6 +10,7 @@
 // Headless: PNG frames, gameplay_prototype.mp4 (with ffmpeg) and trace.json (both characters'
 // bodies, clips and body frames, frame by frame). Windowed: until the window closes (Esc).
 
+#include <engine/assets/input_formats.hpp>
 #include <engine/core/cli_checks.hpp>
 #include <engine/core/fs.hpp>
 #include <engine/core/log.hpp>
@@ -19,7 +20,6 @@
 #include <motion_search/module.hpp>
 
 #include <CLI/CLI.hpp>
-#include <fmt/format.h>
 
 #include <cstdio>
 
@@ -41,7 +41,7 @@ int run(int argc, char** argv) {
   std::uint32_t width = 1280, height = 720;
   int frames = 0, png_every = 5;
   app.add_option("--stream", streams, "body stream CSV of the performer (repeatable: played in turn)")->capture_default_str();
-  app.add_option("--simulate", simulate, "a motion clip performed through the Kinect simulator");
+  app.add_option("--simulate", simulate, "a motion clip performed through the Kinect simulator (" + assets::motion_formats_text() + ")");
   auto* openni = app.add_option("--openni", openni_uri, "an OpenNI2 device URI or .oni file ('' = any device)")->expected(0, 1);
   app.add_option("--index", index_path, "motion index (default: the embedded library, indexed into the output folder)");
   app.add_option("--live-character", live_path, "glTF character the performer drives");
@@ -77,15 +77,14 @@ int run(int argc, char** argv) {
   ecs::Schedule schedule;
   if (auto s = ms::install(world, schedule, ms::ModuleConfig{shared_index, {}}); !s) return die(s.error().message);
   if (auto s = scene::install(world, schedule); !s) return die(s.error().message);
-  std::string fallback;
   // the renderer reads no environment: ENGINE_VK_VALIDATION=1 and ENGINE_VK_DEVICE are honoured here
-  render::RendererDesc vk_desc;
-  vk_desc.validation = validation;
-  vk_desc = render::renderer_desc_from_environment(vk_desc);
-  auto screen = scene::screen_open(
-      world, {"gameplay_prototype", width, height, headless, vk_desc.validation, false, vk_desc.device_name}, &fallback);
+  render::RendererDesc vk;
+  vk.validation = validation;
+  vk = render::renderer_desc_from_environment(vk);
+  auto screen = scene::program_screen_open(
+      world, {.screen = {"gameplay_prototype", width, height, headless, vk.validation, false, vk.device_name},
+              .out = out_dir, .png_every = png_every});
   if (!screen) return die(screen.error().message);
-  if (!fallback.empty()) std::fprintf(stderr, "gameplay_prototype: %s; running headless into %s\n", fallback.c_str(), out_dir.c_str());
 
   // the entities: a performer, a puppet, an actor, a camera over both and a floor
   auto performer = world.create(), puppet = world.create(), actor = world.create(), camera = world.create();
@@ -131,19 +130,15 @@ int run(int argc, char** argv) {
                  schedule.add_system("update", "gameplay.playlist", input::update_body_playlists),
                  schedule.add_system("update", "gameplay.end", end_of_inputs)})
     if (!s) return die(s.error().message);
-  if ((*screen)->headless())
-    if (auto out = scene::frame_output_open(world, out_dir, png_every, "gameplay_prototype.mp4", 30.0); !out) return die(out.error().message);
   input::body_playlist_start(world, performer, 0.0);
 
   auto stats = scene::run(world, schedule, {frames});
   if (!stats) return die(stats.error().message);
-  if ((*screen)->headless()) {
+  if ((*screen)->headless())
     if (auto s = scene::motion_traces_save(world, std::filesystem::path(out_dir) / "trace.json"); !s) return die(s.error().message);
-    if (auto video = scene::frame_output_finish(world); !video) std::fprintf(stderr, "gameplay_prototype: warning: %s\n", video.error().message.c_str());
-  }
   std::printf("gameplay_prototype: %d frames, %zu clips played, %s on %s\n", stats->frames, plays, (*screen)->headless() ? "headless" : "windowed",
               (*screen)->renderer->device_name().c_str());
-  if (auto n = (*screen)->renderer->validation_messages(); n > 0) return die(fmt::format("{} Vulkan validation messages", n));
+  if (auto closed = scene::program_screen_close(world); !closed) return die(closed.error().message);
   return 0;
 }
 

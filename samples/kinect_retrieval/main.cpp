@@ -15,6 +15,7 @@
 
 #include "retrieval_demo.hpp"
 
+#include <engine/assets/input_formats.hpp>
 #include <engine/core/cli_checks.hpp>
 #include <engine/core/fs.hpp>
 #include <engine/core/main_guard.hpp>
@@ -50,7 +51,7 @@ int run(int argc, char** argv) {
   int max_frames = 0, png_every = 5;
   app.add_option("--index", index_path, "motion index (default: index the embedded library into the output folder)");
   app.add_option("--stream", streams, "body stream CSV to replay (repeatable)");
-  app.add_option("--simulate", simulate, "a motion clip to perform through the Kinect simulator");
+  app.add_option("--simulate", simulate, "a motion clip to perform through the Kinect simulator (" + assets::motion_formats_text() + ")");
   auto* openni_opt = app.add_option("--openni", openni_uri, "an OpenNI2 device URI or .oni file ('' = any device)")->expected(0, 1);
   app.add_option("--character", character_path, "glTF character");
   app.add_flag("--headless", headless, "render offscreen: PNG frames, mp4, contact sheet, results.json");
@@ -90,10 +91,9 @@ int run(int argc, char** argv) {
 
   // the inputs, played in turn: a simulated performance and streams, or a sensor
   if (streams.empty() && simulate.empty()) {
-    const auto dir = core::assets_dir() / "motion" / "streams";
-    for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
-      if (it->path().extension() == ".csv" && it->path().filename() != "labels.csv") streams.push_back(it->path().string());
-    if (ec) return die(fmt::format("{}: cannot list the default streams: {}", dir.string(), ec.message()));
+    auto found = assets::body_stream_files(core::assets_dir() / "motion" / "streams");
+    if (!found) return die(found.error().message);
+    streams.assign(found->begin(), found->end());
   }
   std::sort(streams.begin(), streams.end());
   auto loaded_inputs = scene::playlist_load(streams, simulate, use_openni ? &openni_uri : nullptr);
@@ -113,16 +113,15 @@ int run(int argc, char** argv) {
   ecs::Schedule schedule;
   if (auto s = ms::install(world, schedule, ms::ModuleConfig{index, {}}); !s) return die(s.error().message);
   if (auto s = scene::install(world, schedule); !s) return die(s.error().message);
-  std::string fallback;
   // the renderer reads no environment: ENGINE_VK_VALIDATION=1 and ENGINE_VK_DEVICE are honoured here
-  render::RendererDesc vk_desc;
-  vk_desc.validation = validation;
-  vk_desc = render::renderer_desc_from_environment(vk_desc);
-  auto screen = scene::screen_open(
-      world, {"kinect_retrieval", width, height, headless, vk_desc.validation, true, vk_desc.device_name}, &fallback);
+  render::RendererDesc vk;
+  vk.validation = validation;
+  vk = render::renderer_desc_from_environment(vk);
+  // headless, every frame goes to ffmpeg through a pipe (raw RGBA), when ffmpeg is there
+  auto screen = scene::program_screen_open(
+      world, {.screen = {"kinect_retrieval", width, height, headless, vk.validation, true, vk.device_name},
+              .out = out_dir, .png_every = png_every});
   if (!screen) return die(screen.error().message);
-  if (!headless && (*screen)->headless())
-    std::fprintf(stderr, "kinect_retrieval: %s; running headless into %s\n", fallback.c_str(), out_dir.c_str());
   headless = (*screen)->headless();
   kinect_retrieval::Demo demo;
   demo.index = index;
@@ -148,9 +147,6 @@ int run(int argc, char** argv) {
   std::printf("kinect_retrieval: %zu clips indexed, %zu input streams, character %s, %s on %s\n", index->clips.size(),
               world.get<input::BodyPlaylist>(performer).entries.size(), character_path.c_str(), headless ? "headless" : "windowed",
               (*screen)->renderer->device_name().c_str());
-  if (headless)  // every frame goes to ffmpeg through a pipe (raw RGBA), when ffmpeg is there
-    if (auto out = scene::frame_output_open(world, out_dir, png_every, "kinect_retrieval.mp4", 30.0); !out)
-      return die(out.error().message);
   input::body_playlist_start(world, performer, 0.0);
 
   auto stats = scene::run(world, schedule, {max_frames});
@@ -161,10 +157,6 @@ int run(int argc, char** argv) {
     auto sheet = kinect_retrieval::contact_sheet_save(world, std::filesystem::path(out_dir) / "contact_sheet.png", (*screen)->renderer_desc);
     if (!sheet) return die(sheet.error().message);
     if (*sheet) std::printf("wrote %s/contact_sheet.png\n", out_dir.c_str());
-    if (auto video = scene::frame_output_finish(world); !video)
-      std::fprintf(stderr, "kinect_retrieval: warning: %s\n", video.error().message.c_str());
-    else if (!video->empty())
-      std::printf("wrote %s\n", video->c_str());
   }
   int correct = 0, labelled = 0;
   for (const auto& rec : done.records)
@@ -175,7 +167,9 @@ int run(int argc, char** argv) {
               "window close -> first frame of the new clip median %.2f ms\n",
               stats->frames, done.records.size(), correct, labelled, frame_median, frame_median, median(done.latencies));
   if (headless) std::printf("wrote %s/results.json\n", out_dir.c_str());
-  if (auto n = (*screen)->renderer->validation_messages(); n > 0) return die(fmt::format("{} Vulkan validation messages", n));
+  auto video = scene::program_screen_close(world);
+  if (!video) return die(video.error().message);
+  if (!video->empty()) std::printf("wrote %s\n", video->c_str());
   return 0;
 }
 

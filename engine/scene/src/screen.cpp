@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 
@@ -38,16 +39,40 @@ core::Result<Screen*> screen_open(ecs::Registry& registry, const ScreenDesc& des
   if (!screen.surface) screen.surface = std::make_unique<platform::HeadlessSurface>(desc.width, desc.height);
   screen.renderer_desc.validation = desc.validation;
   screen.renderer_desc.device_name = desc.device_name;
-  auto r = render::Renderer::create(*screen.surface, screen.renderer_desc);
-  if (!r) return core::unexpected(r.error());
-  screen.renderer = std::move(*r);
+  ENGINE_TRY(renderer, render::Renderer::create(*screen.surface, screen.renderer_desc));
+  screen.renderer = std::move(renderer);
   if (desc.ui) {
-    auto ui = render::UiLayer::create(*screen.renderer, screen.window);
-    if (!ui) return core::unexpected(ui.error());
-    screen.ui_layer = std::move(*ui);
+    ENGINE_TRY(ui, render::UiLayer::create(*screen.renderer, screen.window));
+    screen.ui_layer = std::move(ui);
   }
   screen.ui = desc.ui;
+  screen.title = desc.title;
   return &registry.ctx().emplace<Screen>(std::move(screen));
+}
+
+core::Result<Screen*> program_screen_open(ecs::Registry& registry, const ProgramScreenDesc& desc) {
+  std::string fallback;
+  auto screen = screen_open(registry, desc.screen, &fallback);
+  if (!screen) return screen;
+  if (!desc.screen.headless && (*screen)->headless())
+    std::fprintf(stderr, "%s: %s; running headless into %s\n", desc.screen.title.c_str(), fallback.c_str(), desc.out.c_str());
+  if ((*screen)->headless())
+    if (auto out = frame_output_open(registry, desc.out, desc.png_every, desc.screen.title + ".mp4", desc.fps); !out)
+      return core::unexpected(out.error());
+  return screen;
+}
+
+core::Result<std::filesystem::path> program_screen_close(ecs::Registry& registry) {
+  const auto* screen = registry.ctx().find<Screen>();
+  auto video = frame_output_finish(registry);
+  if (!video) {
+    std::fprintf(stderr, "%s: warning: %s\n", screen ? screen->title.c_str() : "engine", video.error().message.c_str());
+    video = std::filesystem::path();
+  }
+  if (screen && screen->renderer)
+    if (auto n = screen->renderer->validation_messages(); n > 0)
+      return core::fail(core::ErrorCode::device_error, "{} Vulkan validation messages", n);
+  return video;
 }
 
 core::Result<FrameOutput*> frame_output_open(ecs::Registry& registry, const std::filesystem::path& folder, int png_every,

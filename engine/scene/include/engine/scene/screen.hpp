@@ -46,10 +46,12 @@ struct Screen {
   std::unique_ptr<platform::Surface> surface;
   platform::GlfwSurface* window = nullptr;  ///< null when headless
   std::unique_ptr<render::Renderer> renderer;
-  std::unique_ptr<render::UiLayer> ui_layer;  ///< after the renderer: destroyed before it
+  std::unique_ptr<render::UiLayer> ui_layer;  ///< after the renderer, so destroyed before it; the other
+                                              ///< order is safe too (the renderer detaches the layer)
   render::RendererDesc renderer_desc;
   std::vector<std::optional<render::ModelHandle>> models;  ///< by RigId, uploaded on first draw
   bool ui = false;
+  std::string title;  ///< ScreenDesc::title: the program's name in its messages
   bool frame_open = false;  ///< between begin_frame and end_frame of this frame
   bool presented = false;   ///< this frame was submitted
   std::chrono::steady_clock::time_point presented_at;  ///< when it was
@@ -60,6 +62,24 @@ struct Screen {
 /// Opens the screen into the world's context: a window, or offscreen when desc.headless or when
 /// no window can open (then `fallback_reason`, when given, says why; headless from then on).
 core::Result<Screen*> screen_open(ecs::Registry& registry, const ScreenDesc& desc, std::string* fallback_reason = nullptr);
+
+/// A program's screen and frame files from its usual options, as the samples open them: the
+/// screen of `screen` (a window that cannot open is said once on stderr, "<title>: <why>; running
+/// headless into <out>"), then, when it is headless, a FrameOutput into `out`: every png_every-th
+/// frame as PNG and every frame to <title>.mp4 at `fps`. The program fills `screen.validation` and
+/// `screen.device_name` (render::renderer_desc_from_environment): nothing here reads the environment.
+struct ProgramScreenDesc {
+  ScreenDesc screen;
+  std::filesystem::path out;
+  int png_every = 5;
+  double fps = 30.0;
+};
+core::Result<Screen*> program_screen_open(ecs::Registry& registry, const ProgramScreenDesc& desc);
+
+/// The end of such a program's run: the mp4 finished (a failure is a warning on stderr, as the
+/// video is optional; its path, or an empty one, is returned), then an error when the Vulkan
+/// validation layer reported anything.
+core::Result<std::filesystem::path> program_screen_close(ecs::Registry& registry);
 
 /// A camera that keeps its targets' drawables in view: the box from the lowest to the highest of
 /// their bounds' centres, widened by `margin` (x, z) and from the floor to `height_m`.
