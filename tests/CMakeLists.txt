@@ -97,14 +97,15 @@ add_dependencies(test_mosearch_query mosearch)
 # each mosearch failure checked for its one error line and exit status
 engine_add_test(NAME test_tools_hostile
   SOURCES tools/hostile_input_test.cpp
-  DEPS engine::assets nlohmann_json::nlohmann_json
+  DEPS engine::assets nlohmann_json::nlohmann_json CLI11::CLI11
   TIMEOUT 300)
 target_compile_definitions(test_tools_hostile PRIVATE ENGINE_MOSEARCH="$<TARGET_FILE:mosearch>")
 add_dependencies(test_tools_hostile mosearch)
 if(ENGINE_BUILD_SAMPLES)
   target_compile_definitions(test_tools_hostile PRIVATE ENGINE_VIEWER="$<TARGET_FILE:viewer>"
-    ENGINE_KINECT_RETRIEVAL="$<TARGET_FILE:kinect_retrieval>" ENGINE_ENGINE_TOUR="$<TARGET_FILE:engine_tour>")
-  add_dependencies(test_tools_hostile viewer kinect_retrieval engine_tour)
+    ENGINE_KINECT_RETRIEVAL="$<TARGET_FILE:kinect_retrieval>" ENGINE_ENGINE_TOUR="$<TARGET_FILE:engine_tour>"
+    ENGINE_GAMEPLAY_PROTOTYPE="$<TARGET_FILE:gameplay_prototype>")
+  add_dependencies(test_tools_hostile viewer kinect_retrieval engine_tour gameplay_prototype)
 endif()
 
 # body polling and playlists in the ECS (engine/input/body_input.hpp); no sensor needed
@@ -142,8 +143,8 @@ add_test(NAME Viewer.HeadlessWritesFrames
   COMMAND viewer ${PROJECT_SOURCE_DIR}/assets/characters/humanoid.glb --headless --frames 3
           --width 320 --height 240 --validation --out ${CMAKE_CURRENT_BINARY_DIR}/viewer_out)
 set_tests_properties(Viewer.HeadlessWritesFrames PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "wrote 3 frames")
-add_test(NAME Viewer.BadFileFails COMMAND viewer ${PROJECT_SOURCE_DIR}/README.md --headless)
-set_tests_properties(Viewer.BadFileFails PROPERTIES WILL_FAIL TRUE)
+# Viewer.BadFileFails, GameplayPrototype.BadStreamFails and KinectRetrieval.BadIndexFails are in
+# test_tools_hostile: the exit status and the one error line naming the file
 if(ENGINE_XVFB)
   # the windowed path: a real GLFW window and swapchain under a private virtual X server
   add_test(NAME Viewer.WindowedUnderXvfb
@@ -170,9 +171,6 @@ engine_add_test(NAME test_gameplay_prototype
   TIMEOUT 300)
 target_compile_definitions(test_gameplay_prototype PRIVATE ENGINE_GAMEPLAY_PROTOTYPE="$<TARGET_FILE:gameplay_prototype>")
 add_dependencies(test_gameplay_prototype gameplay_prototype)
-add_test(NAME GameplayPrototype.BadStreamFails COMMAND gameplay_prototype --headless --stream ${PROJECT_SOURCE_DIR}/README.md
-         --out ${CMAKE_CURRENT_BINARY_DIR}/gameplay_bad)
-set_tests_properties(GameplayPrototype.BadStreamFails PROPERTIES WILL_FAIL TRUE)
 endif()
 
 add_test(NAME Mosearch.ExportGlbAndBvh

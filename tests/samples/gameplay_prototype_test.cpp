@@ -69,7 +69,7 @@ TEST(GameplayPrototype, LiveCharacterFollowsTheBodyAndTheOtherPlaysTheRetrievedC
   const std::vector<std::string> names = {"p5_kick.csv", "p5_wave.csv", "p5_bow.csv"};
   std::filesystem::path clip_character = test::data_dir() / "gltf_humanoids" / "RobotExpressive" / "RobotExpressive.glb";
   if (test::data_dir().empty() || !std::filesystem::exists(clip_character)) {
-    std::printf("note: ../shared/data/gltf_humanoids is absent: the clip character is the default one\n");
+    test::report_partial_skip("../shared/data/gltf_humanoids is absent: the clip character is the default one");
     clip_character = test::source_dir() / "assets" / "characters" / "humanoid.glb";
   }
   std::vector<std::string> args = {"--headless", "--validation", "--width", "320", "--height", "240", "--png-every", "10",

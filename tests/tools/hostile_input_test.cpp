@@ -9,12 +9,14 @@
 
 #include "test_support.hpp"
 
+#include <CLI/CLI.hpp>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <sys/resource.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <csignal>
 
 #include <string>
@@ -29,11 +31,14 @@ std::string a_clip() { return (test::source_dir() / "assets" / "motion" / "clips
 std::string a_stream() { return (test::source_dir() / "assets" / "motion" / "streams" / "p5_kick.csv").string(); }
 std::string character() { return (test::source_dir() / "assets" / "characters" / "humanoid.glb").string(); }
 
-// A refusal: a normal exit with a failure status (never a signal), the expected text in the
-// errors, and no sign of an escaped exception.
-void expect_refused(const test::ToolRun& r, const std::string& needle, const std::string& what) {
+// A refusal: a normal exit with the failure status `rc` (never a signal), errors that start with
+// `starts` (a tool's "mosearch: error: " line; CLI11's usage errors start with the option's name)
+// and say `needle`, and no sign of an escaped exception.
+void expect_refused(const test::ToolRun& r, const std::string& needle, const std::string& what, int rc = 1,
+                    const std::string& starts = "mosearch: error: ") {
   EXPECT_EQ(r.signal, 0) << what << " ended by a signal:\n" << r.err;
-  EXPECT_GT(r.rc, 0) << what << " was accepted:\n" << r.out;
+  EXPECT_EQ(r.rc, rc) << what << (r.rc == 0 ? " was accepted:\n" : ": another exit status:\n") << r.out << r.err;
+  EXPECT_EQ(r.err.rfind(starts, 0), 0u) << what << ": the errors do not start with '" << starts << "':\n" << r.err;
   EXPECT_NE(r.err.find(needle), std::string::npos) << what << ": the errors do not say '" << needle << "':\n" << r.err;
   EXPECT_EQ(r.err.find("terminate called"), std::string::npos) << what;
   EXPECT_LT(r.err.size(), 2000u) << what << ": one short message, not a dump";
@@ -55,7 +60,9 @@ void check_bad_options(const std::vector<BadOption>& cases) {
       auto args = c.before;
       args.push_back(c.option);
       args.push_back(v);
-      expect_refused(test::run_tool(c.tool, args), c.option, c.tool.filename().string() + " " + c.option + " " + v);
+      // a usage error: CLI11's exit status, its first line "OPTION: why"
+      expect_refused(test::run_tool(c.tool, args), c.option, c.tool.filename().string() + " " + c.option + " " + v,
+                     static_cast<int>(CLI::ExitCodes::ValidationError), c.option + ": ");
     }
   }
 }
@@ -111,9 +118,9 @@ TEST(HostileOptions, SamplesRefuseEveryBadNumberUnderTheOptionsOwnName) {
       {ENGINE_KINECT_RETRIEVAL, demo, "--png-every", {"0", "-1"}},
   });
   auto r = test::run_tool(ENGINE_ENGINE_TOUR, {"-5"});
-  expect_refused(r, "usage: engine_tour", "engine_tour -5");
+  expect_refused(r, "FRAMES: a whole number", "engine_tour -5", 2, "usage: engine_tour");
   r = test::run_tool(ENGINE_ENGINE_TOUR, {"lots"});
-  expect_refused(r, "usage: engine_tour", "engine_tour lots");
+  expect_refused(r, "FRAMES: a whole number", "engine_tour lots", 2, "usage: engine_tour");
 }
 #endif
 
@@ -274,3 +281,41 @@ TEST(MosearchErrors, EachFailureIsOneErrorLineNamingTheFileAndExitOne) {
   EXPECT_FALSE(std::filesystem::exists(dir / "x.csv"));
   EXPECT_FALSE(std::filesystem::exists(dir / "never.idx"));
 }
+
+// A sample given a file it cannot read: exit status 1 and one "<tool>: error:" line that names
+// the file (these were ctest WILL_FAIL tests, which pass on any failure, a crash included).
+namespace {
+void expect_one_error_line(const test::ToolRun& r, const std::string& tool, const std::string& names) {
+  EXPECT_EQ(r.signal, 0) << r.err;
+  EXPECT_EQ(r.rc, 1) << r.out << r.err;
+  EXPECT_EQ(r.err.rfind(tool + ": error: ", 0), 0u) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+  EXPECT_NE(r.err.find(names), std::string::npos) << "expected '" << names << "' in: " << r.err;
+}
+}  // namespace
+
+#ifdef ENGINE_VIEWER
+TEST(Viewer, BadFileFails) {
+  const auto readme = (test::source_dir() / "README.md").string();
+  expect_one_error_line(test::run_tool(ENGINE_VIEWER, {readme, "--headless", "--out", (test::temp_dir() / "v").string()}), "viewer",
+                        readme);
+  const auto missing = (test::temp_dir() / "missing.csv").string();
+  expect_one_error_line(test::run_tool(ENGINE_VIEWER, {character(), "--headless", "--stream", missing}), "viewer", missing);
+}
+
+TEST(GameplayPrototype, BadStreamFails) {
+  const auto readme = (test::source_dir() / "README.md").string();
+  const auto out = test::temp_dir() / "g";
+  expect_one_error_line(test::run_tool(ENGINE_GAMEPLAY_PROTOTYPE, {"--headless", "--stream", readme, "--out", out.string()}),
+                        "gameplay_prototype", readme);
+  const auto missing = (test::temp_dir() / "missing.bvh").string();
+  expect_one_error_line(test::run_tool(ENGINE_GAMEPLAY_PROTOTYPE, {"--headless", "--simulate", missing, "--out", out.string()}),
+                        "gameplay_prototype", missing);
+}
+
+TEST(KinectRetrieval, BadIndexFails) {
+  const auto readme = (test::source_dir() / "README.md").string();
+  expect_one_error_line(test::run_tool(ENGINE_KINECT_RETRIEVAL, {"--headless", "--index", readme, "--out", (test::temp_dir() / "k").string()}),
+                        "kinect_retrieval", readme);
+}
+#endif

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdlib>
+#include <algorithm>
 #include <string>
 
 TEST(SensorModelRealData, RefitReproducesShippedFiles) {
@@ -15,8 +15,8 @@ TEST(SensorModelRealData, RefitReproducesShippedFiles) {
   for (const char* sub : {"cmu_bvh_mb", "utkinect_action3d", "msr_action3d", "msrc12_kinect_gestures"})
     if (!std::filesystem::exists(data / sub)) GTEST_SKIP() << "real data folder '" << sub << "' not found";
   auto out = engine::test::temp_dir();
-  std::string cmd = std::string(ENGINE_FIT_SENSOR_MODELS) + " --data '" + data.string() + "' --out '" + out.string() + "'";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  auto r = engine::test::run_tool(ENGINE_FIT_SENSOR_MODELS, {"--data", data.string(), "--out", out.string()});
+  ASSERT_EQ(r.rc, 0) << r.err;
   for (const char* name : {"utkinect.sensor", "msr3d.sensor", "msrc12.sensor"}) {
     auto fresh = engine::core::read_file(out / name);
     auto shipped = engine::core::read_file(engine::test::source_dir() / "assets/sensors" / name);
@@ -29,12 +29,9 @@ TEST(SensorModelRealData, RefitReproducesShippedFiles) {
 
 TEST(SensorModelRealData, ToolFailsWithOneLineOnMissingData) {
   auto out = engine::test::temp_dir();
-  std::string cmd = std::string(ENGINE_FIT_SENSOR_MODELS) + " --data /no/such/folder --out '" + out.string() + "' 2>'" +
-                    (out / "err.txt").string() + "'";
-  int rc = std::system(cmd.c_str());
-  EXPECT_NE(rc, 0);
-  auto err = engine::core::read_file(out / "err.txt");
-  ASSERT_TRUE(err);
-  EXPECT_EQ(err->rfind("fit_sensor_models: error: ", 0), 0u) << *err;
-  EXPECT_EQ(std::count(err->begin(), err->end(), '\n'), 1) << *err;
+  auto r = engine::test::run_tool(ENGINE_FIT_SENSOR_MODELS, {"--data", "/no/such/folder", "--out", out.string()});
+  EXPECT_EQ(r.signal, 0) << r.err;
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_EQ(r.err.rfind("fit_sensor_models: error: /no/such/folder", 0), 0u) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }

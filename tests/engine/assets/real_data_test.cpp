@@ -30,7 +30,10 @@ TEST(RealData, EveryBvhImportsWithHumanInvariants) {
   ENGINE_REQUIRE_DATA(root, "");
   int files = 0;
   for (const char* sub : {"cmu_bvh_mb", "cmu_bvh_daz", "cmu_bvh_asfnames", "bandai_namco_motion", "cmu_bvh_more"}) {
-    if (!std::filesystem::exists(root / sub)) continue;
+    if (!std::filesystem::exists(root / sub)) {
+      test::report_partial_skip((root / sub).string() + " is absent");
+      continue;
+    }
     for (const auto& path : files_with_ext(root / sub, ".bvh")) {
       SCOPED_TRACE(path.string());
       assets::BvhOptions o;

@@ -19,6 +19,7 @@ TEST(RealDataEval, LeaveOneSubjectOut) {
   for (const char* sub : {"cmu_bvh_mb", "cmu_bvh_daz", "cmu_bvh_asfnames", "bandai_namco_motion",
                           "deepmimic_motions/motions", "cmu_bvh_more"})
     if (std::filesystem::exists(test::data_dir() / sub)) inputs.push_back(test::data_dir() / sub);
+    else test::report_partial_skip((test::data_dir() / sub).string() + " is absent: the evaluation runs without it");
   auto sources = load_clip_sources(inputs, {});
   ASSERT_TRUE(sources) << sources.error().message;
   IndexSettings st;
