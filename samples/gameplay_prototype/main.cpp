@@ -78,9 +78,7 @@ int run(int argc, char** argv) {
   if (auto s = ms::install(world, schedule, ms::ModuleConfig{shared_index, {}}); !s) return die(s.error().message);
   if (auto s = scene::install(world, schedule); !s) return die(s.error().message);
   // the renderer reads no environment: ENGINE_VK_VALIDATION=1 and ENGINE_VK_DEVICE are honoured here
-  render::RendererDesc vk;
-  vk.validation = validation;
-  vk = render::renderer_desc_from_environment(vk);
+  const auto vk = render::renderer_desc_from_environment(validation);
   auto screen = scene::program_screen_open(
       world, {.screen = {"gameplay_prototype", width, height, headless, vk.validation, false, vk.device_name},
               .out = out_dir, .png_every = png_every});

@@ -114,9 +114,7 @@ int run(int argc, char** argv) {
   if (auto s = ms::install(world, schedule, ms::ModuleConfig{index, {}}); !s) return die(s.error().message);
   if (auto s = scene::install(world, schedule); !s) return die(s.error().message);
   // the renderer reads no environment: ENGINE_VK_VALIDATION=1 and ENGINE_VK_DEVICE are honoured here
-  render::RendererDesc vk;
-  vk.validation = validation;
-  vk = render::renderer_desc_from_environment(vk);
+  const auto vk = render::renderer_desc_from_environment(validation);
   // headless, every frame goes to ffmpeg through a pipe (raw RGBA), when ffmpeg is there
   auto screen = scene::program_screen_open(
       world, {.screen = {"kinect_retrieval", width, height, headless, vk.validation, true, vk.device_name},

@@ -14,4 +14,10 @@ RendererDesc renderer_desc_from_environment(RendererDesc desc) {
   return desc;
 }
 
+RendererDesc renderer_desc_from_environment(bool validation) {
+  RendererDesc desc;
+  desc.validation = validation;
+  return renderer_desc_from_environment(desc);
+}
+
 }  // namespace engine::render

@@ -38,6 +38,8 @@ struct RendererDesc {
 /// `desc` with ENGINE_VK_VALIDATION=1 (validation on) and ENGINE_VK_DEVICE (device_name) applied
 /// when they are set; for a program's main, never called inside the engine.
 RendererDesc renderer_desc_from_environment(RendererDesc desc = {});
+/// The same over a default desc with `validation` (a program's --validation flag).
+RendererDesc renderer_desc_from_environment(bool validation);
 
 struct Camera {
   glm::mat4 view{1.0f};
