@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <limits>
 
 using namespace motion_search;
@@ -177,6 +178,20 @@ TEST(RealKinectData, NoWindowIsRefused) {
   // every dataset answers, and better than guessing
   EXPECT_EQ(row.datasets.size(), 3u);
   EXPECT_GT(row.all.top1, 3.0 * report->chance_top1) << report->table();
+  // one answer per window (what `mosearch eval --answers` writes), agreeing with the pooled score
+  ASSERT_EQ(row.answers.size(), report->windows);
+  std::size_t first = 0, top3 = 0;
+  for (const auto& a : row.answers) {
+    ASSERT_NE(a.window, nullptr);
+    EXPECT_TRUE(a.refusal.empty()) << a.window->file;
+    EXPECT_EQ(a.top.size(), 3u) << a.window->file;
+    const auto hit = std::find(a.top.begin(), a.top.end(), a.window->label);
+    EXPECT_EQ(a.rank == 0, !a.top.empty() && a.top[0] == a.window->label) << a.window->file;
+    first += a.rank == 0;
+    top3 += hit != a.top.end();
+  }
+  EXPECT_NEAR(double(first) / double(row.answers.size()), row.all.top1, 1e-9);
+  EXPECT_NEAR(double(top3) / double(row.answers.size()), row.all.top3, 1e-9);
 }
 
 namespace {
