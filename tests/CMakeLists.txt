@@ -163,6 +163,15 @@ target_compile_definitions(test_kinect_retrieval PRIVATE ENGINE_KINECT_RETRIEVAL
                                                     ENGINE_MOSEARCH="$<TARGET_FILE:mosearch>")
 add_dependencies(test_kinect_retrieval kinect_retrieval mosearch)
 
+# Every known humanoid through the main demo's path: framing checked against the rendered pixels
+engine_add_test(NAME test_character_framing
+  SOURCES samples/character_framing_test.cpp
+  DEPS engine::render nlohmann_json::nlohmann_json
+  LABELS "gpu;slow"
+  TIMEOUT 600)
+target_compile_definitions(test_character_framing PRIVATE ENGINE_KINECT_RETRIEVAL="$<TARGET_FILE:kinect_retrieval>")
+add_dependencies(test_character_framing kinect_retrieval)
+
 # End-to-end: the gameplay sample, headless on lavapipe, its trace checked against the inputs
 engine_add_test(NAME test_gameplay_prototype
   SOURCES samples/gameplay_prototype_test.cpp

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 
 namespace kinect_retrieval {
 namespace {
@@ -188,6 +189,34 @@ void measure_latency(ecs::Registry& reg, const core::FrameTime&) {
   demo.pending_latency = false;
 }
 
+void record_framing(ecs::Registry& reg, const core::FrameTime&) {
+  auto& demo = reg.ctx().get<Demo>();
+  const auto& screen = reg.ctx().get<scene::Screen>();
+  const auto* out = reg.ctx().find<scene::FrameOutput>();
+  const auto* ctl = reg.ctx().find<scene::RunControl>();
+  if (!out || !ctl || !screen.presented || !screen.headless() || ctl->frame % out->png_every != 0) return;
+  const auto& d = reg.get<scene::Drawable>(demo.character);
+  const auto& rig = scene::rig_get(reg, d.rig);
+  glm::vec3 lo, hi;
+  scene::drawable_bounds(rig, scene::drawable_matrices(rig, d), lo, hi);
+  const auto ext = screen.renderer->extent();
+  const glm::mat4 vp = reg.get<scene::FollowCamera>(demo.camera).camera.view_proj();
+  FrameRecord rec;
+  rec.frame = ctl->frame;
+  rec.width = ext.width;
+  rec.height = ext.height;
+  rec.box = {std::numeric_limits<float>::max(), std::numeric_limits<float>::max(), std::numeric_limits<float>::lowest(),
+             std::numeric_limits<float>::lowest()};
+  for (int c = 0; c < 8; ++c) {
+    const glm::vec4 p = vp * glm::vec4(c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z, 1.0f);
+    if (!(p.w > 1e-6f)) continue;
+    const float x = (p.x / p.w * 0.5f + 0.5f) * float(ext.width), y = (p.y / p.w * 0.5f + 0.5f) * float(ext.height);  // Vulkan: y down
+    rec.box = {std::min(rec.box[0], x), std::min(rec.box[1], y), std::max(rec.box[2], x), std::max(rec.box[3], y)};
+  }
+  if (const auto* player = reg.try_get<scene::ClipPlayer>(demo.character)) rec.clip = player->clip_name;
+  demo.frames.push_back(rec);
+}
+
 }  // namespace
 
 core::Status demo_install(ecs::Registry& registry, ecs::Schedule& schedule, Demo demo) {
@@ -199,6 +228,7 @@ core::Status demo_install(ecs::Registry& registry, ecs::Schedule& schedule, Demo
   ENGINE_TRY_STATUS(schedule.add_system("render", "demo.panel", draw_panel));
   ENGINE_TRY_STATUS(schedule.add_system("render", "demo.capture_bar", draw_capture_bar));
   ENGINE_TRY_STATUS(schedule.add_system("present", "demo.latency", measure_latency));
+  ENGINE_TRY_STATUS(schedule.add_system("present", "demo.framing", record_framing));
   return {};
 }
 
@@ -214,6 +244,9 @@ core::Status results_save(const Demo& demo, const std::filesystem::path& path) {
     q["body_scale"] = rec.body_scale;
     j["queries"].push_back(q);
   }
+  j["frames"] = nlohmann::json::array();
+  for (const auto& f : demo.frames)
+    j["frames"].push_back({{"frame", f.frame}, {"box", f.box}, {"width", f.width}, {"height", f.height}, {"clip", f.clip}});
   // names that are not UTF-8 (a file or joint name in another encoding) are replaced, not thrown on
   return core::write_file_atomic(path, ms::json_text(j, 2));
 }

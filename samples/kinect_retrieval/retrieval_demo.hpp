@@ -12,6 +12,7 @@
 //                   "demo.next_input":  the next stream when this one and its window ended
 //   render phase    "demo.panel", "demo.capture_bar"
 //   present phase   "demo.latency":     window close -> first presented frame of the new clip
+//                   "demo.framing":     headless: the character's screen box in every written PNG
 
 #include <motion_search/module.hpp>
 
@@ -21,6 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <chrono>
 #include <filesystem>
 #include <memory>
@@ -43,6 +45,16 @@ struct QueryRecord {
   std::vector<double> offsets;
 };
 
+/// Where the character is in one written frame: its mesh bounds (the CPU's idea of the pose)
+/// projected through the frame's camera, in pixels (x right, y down), so a test can check the
+/// rendered pixels against them.
+struct FrameRecord {
+  int frame = 0;
+  std::array<float, 4> box{};  ///< x0, y0, x1, y1
+  std::uint32_t width = 0, height = 0;
+  std::string clip;            ///< what the character plays (empty: idle)
+};
+
 /// The demo's state (registry ctx).
 struct Demo {
   std::shared_ptr<const motion_search::MotionIndex> index;
@@ -57,6 +69,7 @@ struct Demo {
   std::chrono::steady_clock::time_point pending_since;
   bool pending_latency = false;
   std::vector<double> latencies;
+  std::vector<FrameRecord> frames;  ///< headless: one per written PNG
 };
 
 /// Adds the demo's systems (after scene::install, so its drawing lands in an open frame).

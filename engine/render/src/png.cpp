@@ -10,7 +10,10 @@
 
 #include <engine/core/fs.hpp>
 
+#include <stb_image.h>
 #include <stb_image_write.h>
+
+#include <memory>
 
 #include <string>
 
@@ -33,6 +36,19 @@ core::Status write_png(const std::filesystem::path& path, const RgbaImage& image
   if (!stbi_write_png_to_func(sink, &bytes, int(image.width), int(image.height), 4, image.pixels.data(), int(image.width * 4)))
     return core::fail(core::ErrorCode::io_error, "{}: PNG encoding failed", path.string());
   return core::write_file_atomic(path, bytes);
+}
+
+core::Result<RgbaImage> read_png(const std::filesystem::path& path) {
+  ENGINE_TRY(bytes, core::read_file(path));
+  int w = 0, h = 0, comp = 0;
+  std::unique_ptr<stbi_uc, void (*)(void*)> data(
+      stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(bytes.data()), int(bytes.size()), &w, &h, &comp, 4), stbi_image_free);
+  if (!data) return core::fail(core::ErrorCode::parse_error, "{}: not a readable image ({})", path.string(), stbi_failure_reason());
+  RgbaImage img;
+  img.width = std::uint32_t(w);
+  img.height = std::uint32_t(h);
+  img.pixels.assign(data.get(), data.get() + std::size_t(w) * std::size_t(h) * 4);
+  return img;
 }
 
 }  // namespace engine::render

@@ -30,6 +30,7 @@ core::Result<CharacterRig> rig_load(const std::filesystem::path& gltf) {
   auto rt = anim::retarget_prepare(rig.skeleton);
   if (!rt) return core::fail(rt.error().code, "{}: {}", rig.name, rt.error().message);
   rig.retargeter = std::move(*rt);
+  rig.rest_height = rig_height(rig);
   return rig;
 }
 

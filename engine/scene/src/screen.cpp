@@ -123,6 +123,7 @@ void update_cameras(ecs::Registry& registry, const core::FrameTime&) {
   registry.view<FollowCamera>().each([&](FollowCamera& cam) {
     glm::vec3 lo_c(std::numeric_limits<float>::max()), hi_c(std::numeric_limits<float>::lowest());
     bool any = false;
+    float tallest = 0.0f;  // the tallest target's rest height, as placed by its transform
     for (ecs::Entity e : cam.targets) {
       const Drawable* d = registry.alive(e) ? registry.try_get<Drawable>(e) : nullptr;
       if (!d || !rigs || d->rig >= rigs->rigs.size()) continue;
@@ -132,12 +133,17 @@ void update_cameras(ecs::Registry& registry, const core::FrameTime&) {
       const glm::vec3 c = 0.5f * (lo + hi);
       lo_c = glm::min(lo_c, c);
       hi_c = glm::max(hi_c, c);
+      tallest = std::max(tallest, rig.rest_height * glm::length(glm::vec3(d->transform[1])));
       any = true;
     }
     if (!any) lo_c = hi_c = glm::vec3(0.0f);
     cam.centre = 0.5f * (lo_c + hi_c);
-    cam.camera = render::Camera::frame_box(glm::vec3(lo_c.x - cam.margin.x, 0.0f, lo_c.z - cam.margin.y),
-                                           glm::vec3(hi_c.x + cam.margin.x, cam.height_m, hi_c.z + cam.margin.y), aspect,
+    // a character taller than the framed height: frame its own height, margins in proportion
+    const float k = std::max(1.0f, tallest / (0.9f * cam.height_m));
+    cam.framing_scale = k;
+    const glm::vec2 margin = cam.margin * k;
+    cam.camera = render::Camera::frame_box(glm::vec3(lo_c.x - margin.x, 0.0f, lo_c.z - margin.y),
+                                           glm::vec3(hi_c.x + margin.x, cam.height_m * k, hi_c.z + margin.y), aspect,
                                            cam.yaw_deg, cam.pitch_deg);
   });
 }
@@ -208,12 +214,14 @@ void draw_skeletons(ecs::Registry& registry, const core::FrameTime&) {
     if (!o.last) return;
     const auto& bf = *o.last;
     glm::vec3 centre(0.0f);
-    if (const auto* cam = registry.alive(o.camera) ? registry.try_get<FollowCamera>(o.camera) : nullptr) centre = cam->centre;
+    float spread = 1.0f;  // beside a tall character, as far out as the framing grew
+    if (const auto* cam = registry.alive(o.camera) ? registry.try_get<FollowCamera>(o.camera) : nullptr)
+      centre = cam->centre, spread = cam->framing_scale;
     // feet on the floor, the torso over the anchor, turned to face the camera
     glm::vec3 torso = bf[anim::BodyJoint::torso];
     float feet = std::min(bf[anim::BodyJoint::left_foot].y, bf[anim::BodyJoint::right_foot].y);
     if (!std::isfinite(feet) || !std::isfinite(torso.x)) feet = 0.0f, torso = glm::vec3(0.0f);
-    glm::mat4 xf = glm::translate(glm::mat4(1.0f), glm::vec3(centre.x + o.offset.x, o.offset.y - feet, centre.z + o.offset.z)) *
+    glm::mat4 xf = glm::translate(glm::mat4(1.0f), glm::vec3(centre.x + o.offset.x * spread, o.offset.y - feet, centre.z + o.offset.z * spread)) *
                    glm::rotate(glm::mat4(1.0f), glm::radians(o.yaw_deg), glm::vec3(0, 1, 0)) *
                    glm::translate(glm::mat4(1.0f), glm::vec3(-torso.x, 0.0f, -torso.z));
     r->draw_lines(render::body_skeleton_lines(bf, xf));

@@ -132,5 +132,7 @@ std::vector<LineVertex> body_skeleton_lines(const anim::BodyFrame& frame, const 
 
 /// PNG file of an image (atomic write).
 core::Status write_png(const std::filesystem::path& path, const RgbaImage& image);
+/// An image file (PNG, or another format stb_image reads) as RGBA; an error names the file.
+core::Result<RgbaImage> read_png(const std::filesystem::path& path);
 
 }  // namespace engine::render

@@ -27,6 +27,7 @@ struct CharacterRig {
   anim::Retargeter retargeter;   ///< onto `skeleton`
   std::vector<glm::vec3> parent_scale;  ///< each node's ancestors' accumulated scale (skeleton offsets include it)
   std::map<std::string, anim::Clip, std::less<>> clips;  ///< retargeted so far, by name
+  float rest_height = 0.0f;      ///< rig_height, measured once at load (metres)
 };
 
 /// Every rig of the world (registry ctx). A deque: adding a rig moves none, so a clip pointer

@@ -86,10 +86,13 @@ core::Result<std::filesystem::path> program_screen_close(ecs::Registry& registry
 struct FollowCamera {
   std::vector<ecs::Entity> targets;
   glm::vec2 margin{1.3f, 0.5f};
+  /// the height framed: at least this, and a character taller than 0.9 of it is framed by its own
+  /// rest height (the margins grow with it), so a character of any size stands in frame
   float height_m = 2.0f;
   float yaw_deg = 0.0f, pitch_deg = 10.0f;
   // state
   glm::vec3 centre{0.0f};  ///< the targets' centre (bounds centre of one target)
+  float framing_scale = 1.0f;  ///< how much larger than height_m the framing is (1: not)
   render::Camera camera;
 };
 
