@@ -1,4 +1,7 @@
+#include "body_map_internal.hpp"
+
 #include <engine/anim/body_map.hpp>
+#include <engine/core/log.hpp>
 #include <engine/core/fs.hpp>
 
 #include <algorithm>
@@ -68,27 +71,6 @@ std::vector<std::string> candidates(BodyJoint j) {
   return {};
 }
 
-// The spine joint (on the path from the hips' common ancestor to the neck) whose rest position
-// is nearest the midpoint of hip centre and neck: NiTE's torso is the middle of the trunk.
-int pick_torso(const Skeleton& s, int neck, int lhip, int rhip, const std::vector<glm::vec3>& rest) {
-  int common = -1;
-  for (int a = lhip; a >= 0; a = s.parent(std::size_t(a)))
-    if (s.is_ancestor(a, rhip)) {
-      common = a;
-      break;
-    }
-  if (common < 0) return -1;
-  glm::vec3 mid = 0.5f * (0.5f * (rest[std::size_t(lhip)] + rest[std::size_t(rhip)]) + rest[std::size_t(neck)]);
-  int best = -1;
-  float best_d = 1e30f;
-  for (int j = s.parent(std::size_t(neck)); j >= 0; j = s.parent(std::size_t(j))) {
-    float d = glm::length(rest[std::size_t(j)] - mid);
-    if (d < best_d) best_d = d, best = j;
-    if (j == common) break;
-  }
-  return best;
-}
-
 std::vector<glm::vec3> rest_positions(const Skeleton& s) { return global_positions(s, Pose::rest(s)); }
 
 // Map-file text quoted in an error message: printable ASCII as it is, other bytes as \xNN, cut
@@ -124,13 +106,11 @@ std::optional<float> offset_number(std::string_view s) {
   return v;
 }
 
-}  // namespace
-
-core::Result<BodyMapping> body_map_auto(const Skeleton& skeleton) {
+// By names alone; `missing` gets every body joint left unmapped.
+BodyMapping map_by_names(const Skeleton& skeleton, std::vector<std::string>& missing) {
   std::vector<std::string> norm;
   for (const auto& n : skeleton.names()) norm.push_back(normalise(n));
   BodyMapping m;
-  std::vector<std::string> missing;
   for (std::size_t b = 0; b < kBodyJoints; ++b) {
     auto joint = BodyJoint(b);
     if (joint == BodyJoint::torso) continue;
@@ -158,19 +138,84 @@ core::Result<BodyMapping> body_map_auto(const Skeleton& skeleton) {
               : -1;
   if (t < 0 && src(BodyJoint::neck).joint >= 0 && src(BodyJoint::left_hip).joint >= 0 &&
       src(BodyJoint::right_hip).joint >= 0)
-    t = pick_torso(skeleton, src(BodyJoint::neck).joint, src(BodyJoint::left_hip).joint,
-                   src(BodyJoint::right_hip).joint, rest);
+    t = detail::body_pick_torso(skeleton, src(BodyJoint::neck).joint, src(BodyJoint::left_hip).joint,
+                                src(BodyJoint::right_hip).joint, rest);
   src(BodyJoint::torso).joint = t;
   for (std::size_t b = 0; b < kBodyJoints; ++b)
     if (m.sources[b].joint < 0) missing.emplace_back(body_joint_name(b));
-  if (!missing.empty()) {
+  return m;
+}
+
+// Names found some joints, the structure all: a named joint stays when it lies on the same chain
+// as the structure's pick for that body joint (one is the other's ancestor: "LeftHand" against
+// the structure's wrist, a clavicle named "LeftShoulder" against the upper arm); one that does
+// not (names that say left for the structure's right) means the names cannot be trusted, and
+// the structure's mapping is taken whole. The torso is picked again for the merged neck and hips.
+BodyMapping merge_names_into_structure(const Skeleton& skeleton, const BodyMapping& named, const BodyMapping& structural) {
+  BodyMapping merged = structural;
+  for (std::size_t b = 0; b < kBodyJoints; ++b) {
+    if (BodyJoint(b) == BodyJoint::torso) continue;
+    const int n = named.sources[b].joint, s = structural.sources[b].joint;
+    if (n < 0) continue;
+    if (!skeleton.is_ancestor(n, s) && !skeleton.is_ancestor(s, n)) return structural;
+    merged.sources[b] = named.sources[b];
+  }
+  auto joint = [&](BodyJoint j) { return merged.sources[std::size_t(j)].joint; };
+  int t = detail::body_pick_torso(skeleton, joint(BodyJoint::neck), joint(BodyJoint::left_hip), joint(BodyJoint::right_hip),
+                                  rest_positions(skeleton));
+  if (t >= 0) merged.sources[std::size_t(BodyJoint::torso)] = {t, glm::vec3(0.0f)};
+  merged.method = BodyMapMethod::names_and_structure;
+  return merged;
+}
+
+}  // namespace
+
+int detail::body_pick_torso(const Skeleton& s, int neck, int lhip, int rhip, const std::vector<glm::vec3>& rest) {
+  int common = -1;
+  for (int a = lhip; a >= 0; a = s.parent(std::size_t(a)))
+    if (s.is_ancestor(a, rhip)) {
+      common = a;
+      break;
+    }
+  if (common < 0) return -1;
+  glm::vec3 mid = 0.5f * (0.5f * (rest[std::size_t(lhip)] + rest[std::size_t(rhip)]) + rest[std::size_t(neck)]);
+  int best = -1;
+  float best_d = 1e30f;
+  for (int j = s.parent(std::size_t(neck)); j >= 0; j = s.parent(std::size_t(j))) {
+    float d = glm::length(rest[std::size_t(j)] - mid);
+    if (d < best_d) best_d = d, best = j;
+    if (j == common) break;
+  }
+  return best;
+}
+
+std::string_view body_map_method_name(BodyMapMethod method) {
+  switch (method) {
+    case BodyMapMethod::names: return "names";
+    case BodyMapMethod::structure: return "structure";
+    case BodyMapMethod::names_and_structure: return "names and structure";
+    case BodyMapMethod::map_file: return "map file";
+  }
+  return "?";
+}
+
+core::Result<BodyMapping> body_map_auto(const Skeleton& skeleton, std::string_view source) {
+  std::vector<std::string> missing;
+  BodyMapping named = map_by_names(skeleton, missing);
+  if (missing.empty()) return named;
+  const std::string who = source.empty() ? std::string() : fmt::format("{}: ", source);
+  auto structural = body_map_structure(skeleton);
+  if (!structural) {
     std::string list;
     for (const auto& s : missing) list += (list.empty() ? "" : ", ") + s;
     return core::fail(core::ErrorCode::not_found,
-                      "cannot map body joints onto this skeleton: {} (give a map file with lines like "
-                      "'left_hand = MyLeftWrist')",
-                      list);
+                      "{}cannot map body joints onto this skeleton: no joint names for {}, and by structure: {} (give a map file "
+                      "with lines like 'left_hand = MyLeftWrist')",
+                      who, list, structural.error().message);
   }
+  BodyMapping m = missing.size() == kBodyJoints ? *structural : merge_names_into_structure(skeleton, named, *structural);
+  core::log_info("{}body joints mapped by {} ({} of {} joint names not recognised)", who, body_map_method_name(m.method),
+                 missing.size(), kBodyJoints);
   return m;
 }
 
@@ -209,6 +254,7 @@ core::Result<BodyMapping> body_map_parse(std::string_view text, const std::strin
       off[int(k - 1)] = *v;
     }
     m.sources[std::size_t(*bj)] = {idx, off};
+    m.method = BodyMapMethod::map_file;
     given[std::size_t(*bj)] = true;
   }
   if (!base) {
