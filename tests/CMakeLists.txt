@@ -26,6 +26,11 @@ engine_add_test(NAME test_anim
 engine_add_test(NAME test_anim_retarget
   SOURCES engine/anim/blend_retarget_test.cpp
   DEPS engine::anim engine::assets)
+# body mapping by skeleton structure: synthetic generic-named rigs, and the glTF characters of
+# ../shared/data (CesiumMan, Fox, the robot, VRM samples; those parts skip when it is absent)
+engine_add_test(NAME test_anim_body_structure
+  SOURCES engine/anim/body_map_structure_test.cpp
+  DEPS engine::anim engine::assets)
 
 # sensor models: file format, simulator with a model, fit recovery, the shipped assets/sensors files
 engine_add_test(NAME test_anim_sensor
