@@ -54,6 +54,7 @@ struct RestGeometry {
   std::vector<std::vector<int>> kids;
   std::vector<float> reach;  ///< farthest distance of a joint in j's subtree from j's parent
   std::vector<bool> helper;  ///< a twist/roll helper bone by its name
+  std::vector<std::size_t> sizes;  ///< joints in j's subtree, j included
 
   explicit RestGeometry(const Skeleton& skeleton) : s(skeleton) {
     const std::size_t n = s.size();
@@ -69,6 +70,9 @@ struct RestGeometry {
       for (char c : s.name(j)) lower += char(std::tolower(static_cast<unsigned char>(c)));
       helper[j] = lower.find("twist") != std::string::npos || lower.find("roll") != std::string::npos;
     }
+    sizes.assign(n, 1);
+    for (std::size_t j = n; j-- > 0;)  // parents precede children
+      if (s.parent(j) >= 0) sizes[std::size_t(s.parent(j))] += sizes[j];
     for (std::size_t d = 0; d < n; ++d)
       for (int c = int(d); s.parent(std::size_t(c)) >= 0; c = s.parent(std::size_t(c)))
         reach[std::size_t(c)] =
@@ -326,6 +330,9 @@ core::Result<BodyMapping> body_map_structure(const Skeleton& skeleton) {
   for (std::size_t h = 0; h < skeleton.size(); ++h) {
     auto limbs = g.limbs(int(h), 0.02f);
     if (limbs.size() < 3) continue;
+    // the spine and the legs are among the eight longest limbs (a joint may have thousands)
+    std::sort(limbs.begin(), limbs.end(), [&](int a, int b) { return g.reach[std::size_t(a)] > g.reach[std::size_t(b)]; });
+    if (limbs.size() > 8) limbs.resize(8);
     for (int spine : limbs) {
       std::vector<int> others;
       for (int c : limbs)
@@ -352,7 +359,7 @@ core::Result<BodyMapping> body_map_structure(const Skeleton& skeleton) {
       const float span = std::min(g.reach[std::size_t((*legs)[0])], g.reach[std::size_t((*legs)[1])]) +
                          glm::length(spine_dir) +
                          std::min(g.reach[std::size_t((*arms)[0])], g.reach[std::size_t((*arms)[1])]);
-      const std::size_t joints = g.subtree((*legs)[0]).size() + g.subtree((*legs)[1]).size() + g.subtree(spine).size();
+      const std::size_t joints = g.sizes[std::size_t((*legs)[0])] + g.sizes[std::size_t((*legs)[1])] + g.sizes[std::size_t(spine)];
       found.push_back({int(h), chest, neck, *legs, *arms, joints, span});
     }
   }
