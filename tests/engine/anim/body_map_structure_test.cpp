@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <array>
 #include <string>
 #include <vector>
@@ -143,6 +145,36 @@ TEST(BodyMapStructure, RotatedScaledRootsChangeNothing) {
     ASSERT_TRUE(m) << m.error().message;
     expect_joints(*m, kGenericExpected);
   }
+}
+
+TEST(BodyMapStructure, GltfFileWithScaledRotatedArmature) {
+  // the same rig as a glTF file, as Blender writes one: an armature node turned -90 deg about x
+  // with scale 100, the joints' translations in its (centimetre-scaled) frame; the loader bakes
+  // the scale, the mapping sees a 1.7 m person standing up
+  const Layout l = generic_humanoid();
+  const glm::quat root = glm::angleAxis(glm::radians(-90.0f), glm::vec3(1, 0, 0));
+  std::string nodes;
+  for (std::size_t j = 0; j < l.parents.size(); ++j) {
+    const glm::vec3 t = j == 0 ? glm::vec3(0.0f) : glm::inverse(root) * l.offsets[j] / 100.0f;
+    std::string children;
+    for (std::size_t c = 0; c < l.parents.size(); ++c)
+      if (l.parents[c] == int(j)) children += (children.empty() ? "" : ",") + std::to_string(c);
+    nodes += fmt::format("{}{{\"name\":\"j{}\",\"translation\":[{},{},{}]{}{}}}", j ? "," : "", j, t.x, t.y, t.z,
+                         j == 0 ? fmt::format(",\"rotation\":[{},{},{},{}],\"scale\":[100,100,100]", root.x, root.y, root.z, root.w)
+                                : std::string(),
+                         children.empty() ? std::string() : ",\"children\":[" + children + "]");
+  }
+  const auto path = test::temp_dir() / "generic_armature.gltf";
+  ASSERT_TRUE(core::write_file_atomic(path, "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"nodes\":[0]}],"
+                                            "\"nodes\":[" + nodes + "]}"));
+  auto s = assets::gltf_load_skeleton(path);
+  ASSERT_TRUE(s) << s.error().message;
+  auto m = anim::body_map_auto(*s, path.string());
+  ASSERT_TRUE(m) << m.error().message;
+  EXPECT_EQ(m->method, anim::BodyMapMethod::structure);
+  for (std::size_t b = 0; b < anim::kBodyJoints; ++b)
+    EXPECT_EQ(s->name(std::size_t(m->sources[b].joint)), "j" + std::to_string(kGenericExpected[b])) << anim::body_joint_name(b);
+  EXPECT_NEAR(anim::body_standing_height(*s, *m), 1.6, 0.15);
 }
 
 TEST(BodyMapStructure, NamesFirstThenStructureForTheRest) {
