@@ -232,6 +232,9 @@ core::Result<BodyMapping> map_candidate(const RestGeometry& g, const Candidate& 
   std::array<std::vector<int>, 2> leg_paths{g.main_path(best.legs[0]), g.main_path(best.legs[1])};
   const glm::vec3 hips = g.at(best.hips);
   const glm::vec3 feet = 0.5f * (g.at(leg_paths[0].back()) + g.at(leg_paths[1].back()));
+  if (!(glm::length(g.at(best.chest) - hips) > 0.0f) || !(glm::length(feet - hips) > 0.0f))
+    return core::fail(core::ErrorCode::not_found, "not a humanoid: the spine or the legs from '{}' have no length in the rest pose",
+                      skeleton.name(std::size_t(best.hips)));
   const glm::vec3 spine_dir = glm::normalize(g.at(best.chest) - hips);
   const glm::vec3 leg_dir = glm::normalize(feet - hips);
   const float tilt_deg = glm::degrees(std::acos(std::clamp(glm::dot(spine_dir, -leg_dir), -1.0f, 1.0f)));
