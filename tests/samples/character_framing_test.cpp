@@ -48,13 +48,13 @@ double off_background(const render::RgbaImage& img, int x0, int y0, int x1, int 
 // its skeleton, such as the VRM samples; it is checked for presence and framing, not height).
 void check_character(const std::filesystem::path& character, const std::string& name, bool body_mesh = true) {
   const auto out = test::temp_dir() / name;
-  const auto log = test::temp_dir() / (name + ".log");
+  const auto log = test::temp_dir() / (name + ".out"), err = test::temp_dir() / (name + ".err");
   auto rc = core::run_program(ENGINE_KINECT_RETRIEVAL,
                               {"--headless", "--character", character.string(), "--frames", "260", "--png-every", "20",
                                "--width", "1280", "--height", "720", "--out", out.string()},
-                              log, log);
+                              log, err);
   ASSERT_TRUE(rc) << rc.error().message;
-  ASSERT_EQ(*rc, 0) << core::read_file(log).value_or("");
+  ASSERT_EQ(*rc, 0) << core::read_file(err).value_or("");
   auto text = core::read_file(out / "results.json");
   ASSERT_TRUE(text) << text.error().message;
   const auto j = nlohmann::json::parse(*text);
@@ -116,4 +116,23 @@ TEST(CharacterFraming, VrmHumanoids) {
       ++n;
     }
   EXPECT_GE(n, 2u);
+}
+
+TEST(CharacterFraming, CesiumManMappedByStructure) {
+  ENGINE_REQUIRE_DATA(dir, "gltf_khronos_samples/CesiumMan/glTF-Binary");
+  check_character(dir / "CesiumMan.glb", "cesium_man");
+}
+
+TEST(CharacterFraming, TheFoxIsRefusedWithOneMessage) {
+  ENGINE_REQUIRE_DATA(dir, "gltf_khronos_samples/Fox/glTF-Binary");
+  const auto log = test::temp_dir() / "fox.out", err = test::temp_dir() / "fox.err";
+  auto rc = core::run_program(ENGINE_KINECT_RETRIEVAL, {"--headless", "--character", (dir / "Fox.glb").string(), "--frames", "10",
+                                                        "--out", (test::temp_dir() / "fox").string()},
+                              log, err);
+  ASSERT_TRUE(rc) << rc.error().message;
+  EXPECT_EQ(*rc, 1);
+  const auto text = core::read_file(err).value_or("");
+  EXPECT_NE(text.find("kinect_retrieval: error: "), std::string::npos) << text;
+  EXPECT_NE(text.find("Fox.glb"), std::string::npos) << text;
+  EXPECT_NE(text.find("not a humanoid"), std::string::npos) << text;
 }
