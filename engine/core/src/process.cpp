@@ -54,7 +54,11 @@ Result<ChildProcess> ChildProcess::spawn(const std::filesystem::path& program, c
   else
     posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
   if (!out.empty()) posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (!err.empty()) posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  // one file for both: stderr shares stdout's descriptor (two opens with O_TRUNC would write over each other)
+  if (!err.empty() && !out.empty() && err == out)
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  else if (!err.empty())
+    posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   // the child starts with default signal dispositions (this process may ignore SIGPIPE)
   posix_spawnattr_t attr;
   posix_spawnattr_init(&attr);

@@ -48,3 +48,15 @@ TEST(Process, WritingToAChildThatHasGoneIsAnErrorNotASignal) {
   EXPECT_NE(st.error().message.find("true: writing to it failed"), std::string::npos) << st.error().message;
   EXPECT_EQ(*child->finish(), 0);
 }
+
+TEST(Process, OneFileForOutputAndErrorsKeepsBoth) {
+  auto dir = engine::test::temp_dir();
+  auto log = dir / "both.log";
+  // ls lists the folder on stdout and complains about the missing one on stderr
+  auto rc = run_program(find_program("ls"), {"ls", "-d", dir.string(), (dir / "no-such-entry").string()}, log, log);
+  ASSERT_TRUE(rc) << rc.error().message;
+  EXPECT_NE(*rc, 0);
+  const auto text = read_file(log).value_or("");
+  EXPECT_NE(text.find(dir.string() + "\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("no-such-entry"), std::string::npos) << text;
+}

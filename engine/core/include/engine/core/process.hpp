@@ -22,6 +22,7 @@ class ChildProcess {
  public:
   /// Starts `program` with `args` (args[0] is the program's own name as it sees it). Given an
   /// `out` or `err` file, the child's standard output or errors go there (created or truncated).
+  /// The same path for both: one file holding both, in the order they were written.
   static Result<ChildProcess> spawn(const std::filesystem::path& program, const std::vector<std::string>& args,
                                     bool pipe_stdin, const std::filesystem::path& out = {},
                                     const std::filesystem::path& err = {});
