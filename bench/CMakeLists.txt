@@ -14,3 +14,8 @@ engine_set_warnings(bench_motion_search)
 add_executable(bench_render render_bench.cpp)
 target_link_libraries(bench_render PRIVATE engine::render)
 engine_set_warnings(bench_render)
+
+# Retargeting quality per character (foot slide, bone directions): a deterministic table, no timing
+add_executable(bench_retarget_quality retarget_quality.cpp)
+target_link_libraries(bench_retarget_quality PRIVATE engine::scene engine::assets fmt::fmt)
+engine_set_warnings(bench_retarget_quality)

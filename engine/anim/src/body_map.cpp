@@ -141,6 +141,29 @@ BodyMapping map_by_names(const Skeleton& skeleton, std::vector<std::string>& mis
     t = detail::body_pick_torso(skeleton, src(BodyJoint::neck).joint, src(BodyJoint::left_hip).joint,
                                 src(BodyJoint::right_hip).joint, rest);
   src(BodyJoint::torso).joint = t;
+  // A name is only the body joint when it lies on the body's chain: the knee below the hip, the
+  // foot below the knee, the hand below the elbow, the neck below the torso. Rigs also name IK
+  // controls and mesh holders "LegL", "FootL", "HandL", "Torso" beside or outside the bones
+  // (RobotExpressive); those are left to the structure.
+  auto below = [&](int parent, int child) { return parent >= 0 && child >= 0 && (parent == child || skeleton.is_ancestor(parent, child)); };
+  using B = BodyJoint;
+  const std::array<std::array<B, 3>, 5> chains = {{{B::left_hip, B::left_knee, B::left_foot},
+                                                   {B::right_hip, B::right_knee, B::right_foot},
+                                                   {B::left_shoulder, B::left_elbow, B::left_hand},
+                                                   {B::right_shoulder, B::right_elbow, B::right_hand},
+                                                   {B::torso, B::neck, B::head}}};
+  for (const auto& c : chains)
+    for (std::size_t k = 1; k < c.size(); ++k)
+      if (src(c[k]).joint >= 0 && src(c[k - 1]).joint >= 0 && !below(src(c[k - 1]).joint, src(c[k]).joint)) {
+        if (c[k - 1] == B::torso) {  // a torso off the spine: the spine joint the rule would pick
+          src(B::torso).joint = -1;
+          break;
+        }
+        for (std::size_t r = k; r < c.size(); ++r) src(c[r]) = {};
+        break;
+      }
+  if (src(B::torso).joint < 0 && src(B::neck).joint >= 0 && src(B::left_hip).joint >= 0 && src(B::right_hip).joint >= 0)
+    src(B::torso).joint = detail::body_pick_torso(skeleton, src(B::neck).joint, src(B::left_hip).joint, src(B::right_hip).joint, rest);
   for (std::size_t b = 0; b < kBodyJoints; ++b)
     if (m.sources[b].joint < 0) missing.emplace_back(body_joint_name(b));
   return m;

@@ -1,5 +1,6 @@
 #include <engine/anim/retarget.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace engine::anim {
@@ -102,9 +103,136 @@ void pose_from_body(Pose& pose, const Retargeter& rt, const RestBody& rb, const 
   }
 }
 
+// Two-bone IK: turns joints a (hip) and b (knee) of `pose` so that the point c (the foot body
+// point, carried by b's descendants) reaches `target`, keeping the chain's bend plane; the foot
+// joint `f` keeps its global rotation (the sole stays as it was). gp/gr: scratch for FK.
+// `forward`: the way a knee bends, for a straight leg (which has no bend plane of its own).
+void two_bone_ik(Pose& pose, const Skeleton& ts, int a, int b, int f, const BodyJointSource& foot, glm::vec3 target,
+                 glm::vec3 forward, std::vector<glm::vec3>& gp, std::vector<glm::quat>& gr) {
+  forward_kinematics(gp, gr, ts, pose);
+  const glm::vec3 pa = gp[std::size_t(a)], pb = gp[std::size_t(b)];
+  const glm::vec3 pc = gp[std::size_t(foot.joint)] + gr[std::size_t(foot.joint)] * foot.local_offset;
+  const glm::quat foot_global = gr[std::size_t(f)];
+  const float lab = glm::length(pb - pa), lcb = glm::length(pc - pb);
+  if (lab < 1e-5f || lcb < 1e-5f || glm::length(target - pa) < 1e-5f || glm::length(pc - pa) < 1e-5f) return;
+  const float eps = 1e-4f * (lab + lcb);
+  const float lat = std::clamp(glm::length(target - pa), eps, lab + lcb - eps);
+  auto angle = [](glm::vec3 u, glm::vec3 v) { return std::acos(std::clamp(glm::dot(glm::normalize(u), glm::normalize(v)), -1.0f, 1.0f)); };
+  const float ac_ab_0 = angle(pc - pa, pb - pa), ba_bc_0 = angle(pa - pb, pc - pb), ac_at_0 = angle(pc - pa, target - pa);
+  const float ac_ab_1 = std::acos(std::clamp((lcb * lcb - lab * lab - lat * lat) / (-2.0f * lab * lat), -1.0f, 1.0f));
+  const float ba_bc_1 = std::acos(std::clamp((lat * lat - lab * lab - lcb * lcb) / (-2.0f * lab * lcb), -1.0f, 1.0f));
+  glm::vec3 axis0 = glm::cross(pc - pa, pb - pa);
+  if (glm::length(axis0) < 1e-4f * lab * (lab + lcb)) axis0 = glm::cross(pc - pa, pb + forward * (0.1f * lab) - pa);  // straight: bend forward
+  if (glm::length(axis0) < 1e-8f) return;
+  axis0 = glm::normalize(axis0);
+  glm::vec3 axis1 = glm::cross(pc - pa, target - pa);
+  const glm::quat ga = gr[std::size_t(a)], gb = gr[std::size_t(b)];
+  const glm::quat r0 = glm::angleAxis(ac_ab_1 - ac_ab_0, glm::inverse(ga) * axis0);
+  const glm::quat r1 = glm::angleAxis(ba_bc_1 - ba_bc_0, glm::inverse(gb) * axis0);
+  const glm::quat r2 = glm::length(axis1) > 1e-8f ? glm::angleAxis(ac_at_0, glm::inverse(ga) * glm::normalize(axis1)) : glm::quat(1, 0, 0, 0);
+  auto& la = pose.local_rotations[std::size_t(a)];
+  auto& lb = pose.local_rotations[std::size_t(b)];
+  la = glm::normalize(la * (r0 * r2));
+  lb = glm::normalize(lb * r1);
+  if (f != b) {  // the foot keeps its global rotation
+    forward_kinematics(gp, gr, ts, pose);
+    const int fp = ts.parent(std::size_t(f));
+    if (fp >= 0) pose.local_rotations[std::size_t(f)] = glm::normalize(glm::inverse(gr[std::size_t(fp)]) * foot_global);
+  }
+}
+
 bool joint_tracked(const BodyFrame& f, J j) {
   const glm::vec3& p = f[j];
   return f.conf(j) > 0.0f && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+}
+
+}  // namespace
+
+std::vector<ContactPhase> foot_contacts(std::span<const glm::vec3> foot, double fps) {
+  std::vector<ContactPhase> out;
+  const std::size_t n = foot.size();
+  if (n < 3 || !(fps > 0)) return out;
+  std::vector<float> heights;
+  for (const auto& p : foot)
+    if (std::isfinite(p.y)) heights.push_back(p.y);
+  if (heights.empty()) return out;
+  auto nth = heights.begin() + long(heights.size() / 20);
+  std::nth_element(heights.begin(), nth, heights.end());
+  const float floor_y = *nth;
+  std::vector<char> on(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t lo = i > 0 ? i - 1 : i, hi = i + 1 < n ? i + 1 : i;
+    const glm::vec3 d = foot[hi] - foot[lo];
+    const float speed = std::sqrt(d.x * d.x + d.z * d.z) * float(fps) / float(std::max<std::size_t>(1, hi - lo));
+    on[i] = std::isfinite(speed) && foot[i].y < floor_y + 0.06f && speed < 0.35f;
+  }
+  for (std::size_t i = 1; i + 1 < n; ++i)
+    if (!on[i] && on[i - 1] && on[i + 1]) on[i] = 1;  // bridge a one-frame gap
+  for (std::size_t i = 0; i < n;) {
+    if (!on[i]) {
+      ++i;
+      continue;
+    }
+    std::size_t e = i;
+    while (e < n && on[e]) ++e;
+    if (e - i >= 3) out.push_back({i, e});
+    i = e;
+  }
+  return out;
+}
+
+double foot_slide_cm(std::span<const glm::vec3> foot, std::span<const ContactPhase> phases) {
+  if (phases.empty()) return 0.0;
+  double sum = 0;
+  for (const auto& ph : phases) {
+    double d = 0;
+    for (std::size_t i = ph.begin + 1; i < ph.end && i < foot.size(); ++i)
+      d += std::hypot(double(foot[i].x - foot[i - 1].x), double(foot[i].z - foot[i - 1].z));
+    sum += d;
+  }
+  return 100.0 * sum / double(phases.size());
+}
+
+namespace {
+// Holds each foot of the retargeted clip where its contact phase began (the source's contacts;
+// the floor position is pinned, the height follows the clip), released over kRelease frames.
+void pin_feet(Clip& out, const Retargeter& rt, const std::array<std::vector<glm::vec3>, 2>& source_feet, double fps,
+              std::vector<glm::vec3>& gp, std::vector<glm::quat>& gr) {
+  constexpr std::size_t kRelease = 4;
+  const Skeleton& ts = rt.target;
+  const auto& m = rt.target_map.sources;
+  const std::array<std::array<J, 3>, 2> legs = {{{J::left_hip, J::left_knee, J::left_foot}, {J::right_hip, J::right_knee, J::right_foot}}};
+  for (std::size_t side = 0; side < 2; ++side) {
+    const int a = m[std::size_t(legs[side][0])].joint, b = m[std::size_t(legs[side][1])].joint;
+    const BodyJointSource foot = m[std::size_t(legs[side][2])];
+    if (a < 0 || b < 0 || foot.joint < 0 || a == b || !ts.is_ancestor(a, b) || !ts.is_ancestor(b, foot.joint)) continue;
+    // the joint whose rotation is the foot's: the knee's child on the way to the foot point
+    int f = foot.joint;
+    while (f >= 0 && ts.parent(std::size_t(f)) != b) f = ts.parent(std::size_t(f));
+    if (f < 0) continue;
+    auto foot_at = [&](const Pose& p) {
+      forward_kinematics(gp, gr, ts, p);
+      return gp[std::size_t(foot.joint)] + gr[std::size_t(foot.joint)] * foot.local_offset;
+    };
+    for (const auto& ph : foot_contacts(source_feet[side], fps)) {
+      if (ph.begin >= out.frames()) break;
+      const glm::vec3 pin = foot_at(out.pose(ph.begin));
+      const std::size_t last = std::min(out.frames(), ph.end + kRelease);
+      for (std::size_t i = ph.begin + 1; i < last; ++i) {
+        Pose p = out.pose(i);
+        const glm::vec3 natural = foot_at(p);
+        // the character's forward this frame (a straight knee bends that way)
+        const auto body = body_positions(rt.target_map, gp, gr);
+        glm::vec3 right = at(body, J::right_hip) - at(body, J::left_hip);
+        right.y = 0.0f;
+        const glm::vec3 forward = glm::length(right) > 1e-6f ? glm::cross(glm::vec3(0, 1, 0), glm::normalize(right)) : glm::vec3(0, 0, 1);
+        const float w = i < ph.end ? 1.0f : 1.0f - float(i - ph.end + 1) / float(kRelease + 1);
+        const glm::vec3 want(glm::mix(natural.x, pin.x, w), natural.y, glm::mix(natural.z, pin.z, w));
+        two_bone_ik(p, ts, a, b, f, foot, want, forward, gp, gr);
+        out.set_pose(i, p);
+      }
+    }
+  }
 }
 
 }  // namespace
@@ -163,9 +291,12 @@ core::Result<Clip> retarget_clip(const Retargeter& rt, const Clip& source_in, co
   out.resize(source.frames());
   std::vector<glm::vec3> gp(tn);
   std::vector<glm::quat> gr(tn);
+  std::array<std::vector<glm::vec3>, 2> source_feet;  // left, right: where the source's feet are (for contacts)
   for (std::size_t f = 0; f < source.frames(); ++f) {
     forward_kinematics(sgp, sgr, source.skeleton, source.pose(f));
     auto sb = body_positions(*src_map, sgp, sgr);
+    source_feet[0].push_back(at(sb, J::left_foot));
+    source_feet[1].push_back(at(sb, J::right_foot));
     for (auto& p : sb) p = align * p;  // into the character's heading
     // root motion: hip centre relative to the start, scaled by leg ratio, from the origin
     glm::vec3 hip = 0.5f * (at(sb, J::left_hip) + at(sb, J::right_hip));
@@ -175,6 +306,7 @@ core::Result<Clip> retarget_clip(const Retargeter& rt, const Clip& source_in, co
     pose_from_body(pose, rt, rb, sb, pelvis_world, nullptr, nullptr, gp, gr);
     out.set_pose(f, pose);
   }
+  if (o.pin_feet) pin_feet(out, rt, source_feet, source.fps, gp, gr);
   return out;
 }
 

@@ -90,6 +90,7 @@ TEST(Retarget, BoneDirectionsFollowTheSourceOnAnotherRig) {
   RetargetOptions o;
   o.origin = glm::vec3(2.0f, 0.0f, -1.0f);
   o.heading_rad = 1.0f;
+  o.pin_feet = false;  // direction matching alone (pinned feet bend the legs a little: FootPinning)
   auto out = retarget_clip(rt, src, o).value();
   ASSERT_EQ(out.frames(), src.frames());
   auto sm = body_map_auto(src.skeleton).value();
@@ -133,4 +134,61 @@ TEST(Retarget, RootMotionScaledByLegLength) {
   auto s_out = clip_to_body_stream(out, rt.target_map);
   ASSERT_GT(travel(s_src), 1.0f);
   EXPECT_NEAR(travel(s_out) / travel(s_src), leg(s_out) / leg(s_src), 0.03f);
+}
+
+TEST(FootPinning, ContactsOfAKnownTrajectory) {
+  // 30 fps: planted for 10 frames, a 0.5 s swing 20 cm up and 40 cm on, planted 12 frames
+  std::vector<glm::vec3> foot;
+  for (int i = 0; i < 10; ++i) foot.emplace_back(0.0f, 0.05f, 0.0f);
+  for (int i = 1; i <= 15; ++i) {
+    const float t = float(i) / 15.0f;
+    foot.emplace_back(0.0f, 0.05f + 0.2f * std::sin(t * 3.14159f), 0.4f * t);
+  }
+  for (int i = 0; i < 12; ++i) foot.emplace_back(0.0f, 0.05f, 0.4f);
+  const auto phases = foot_contacts(foot, 30.0);
+  ASSERT_EQ(phases.size(), 2u);
+  EXPECT_LE(phases[0].begin, 0u);
+  EXPECT_GE(phases[0].end, 9u);
+  EXPECT_LE(phases[0].end, 12u);
+  EXPECT_GE(phases[1].begin, 23u);
+  EXPECT_EQ(phases[1].end, foot.size());
+  EXPECT_LT(foot_slide_cm(foot, phases), 1.5);  // planted (at most a swing frame at a phase's edge)
+  // a foot dragged 1 cm a frame along the floor through one phase: 9 cm over 10 frames
+  std::vector<glm::vec3> drag;
+  for (int i = 0; i < 10; ++i) drag.emplace_back(0.01f * float(i), 0.05f, 0.0f);
+  const ContactPhase all{0, drag.size()};
+  EXPECT_NEAR(foot_slide_cm(drag, std::span<const ContactPhase>(&all, 1)), 9.0, 1e-4);
+}
+
+TEST(FootPinning, PlantedFeetStayWhereTheContactBegan) {
+  // a walk of another performer: each foot the source plants stays within a centimetre of where
+  // its contact began (measured on the character's own joints), and slides without pinning
+  auto src = engine::assets::bvh_load(clip_path("p4_walk.bvh")).value();
+  auto tgt = engine::assets::bvh_load(clip_path("p1_walk.bvh")).value();
+  auto rt = retarget_prepare(tgt.skeleton).value();
+  auto sm = body_map_auto(src.skeleton).value();
+  RetargetOptions o;
+  o.fps = src.fps;
+  std::array<float, 2> worst{};  // [0] swing only, [1] pinned
+  std::size_t phases_seen = 0;
+  for (int pinned = 0; pinned < 2; ++pinned) {
+    o.pin_feet = pinned == 1;
+    auto out = retarget_clip(rt, src, o).value();
+    auto s = clip_to_body_stream(src, sm), t = clip_to_body_stream(out, rt.target_map);
+    for (BodyJoint foot : {BodyJoint::left_foot, BodyJoint::right_foot}) {
+      std::vector<glm::vec3> sf;
+      for (const auto& f : s.frames) sf.push_back(f[foot]);
+      for (const auto& ph : foot_contacts(sf, src.fps)) {
+        phases_seen += pinned;
+        const glm::vec3 start = t.frames[ph.begin][foot];
+        for (std::size_t i = ph.begin; i < ph.end; ++i) {
+          const glm::vec3 d = t.frames[i][foot] - start;
+          worst[std::size_t(pinned)] = std::max(worst[std::size_t(pinned)], std::hypot(d.x, d.z));
+        }
+      }
+    }
+  }
+  EXPECT_GE(phases_seen, 2u);
+  EXPECT_LT(worst[1], 0.01f);
+  EXPECT_GT(worst[0], worst[1]);
 }

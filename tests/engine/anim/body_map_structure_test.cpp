@@ -268,12 +268,39 @@ TEST(BodyMapStructure, FoxIsRefusedAsNotHumanoid) {
   EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
 }
 
+TEST(BodyMapStructure, NamesOffTheBodysChainAreLeftToTheStructure) {
+  // RobotExpressive names an IK control "LegL" (beside LowerLegL), an IK-driven "FootL" outside
+  // the leg, mesh holders "HandL"/"HandR" outside the armature and a control "Torso" off the
+  // spine; the bones are UpperLegL > LowerLegL > LowerLegL_end and LowerArmL > Palm*L (read off
+  // the file's node tree). Names that leave the chain go; the structure maps the body.
+  ENGINE_REQUIRE_DATA(dir, "gltf_humanoids/RobotExpressive");
+  auto s = assets::gltf_load_skeleton(dir / "RobotExpressive.glb");
+  ASSERT_TRUE(s) << s.error().message;
+  auto m = anim::body_map_auto(*s, "RobotExpressive.glb");
+  ASSERT_TRUE(m) << m.error().message;
+  EXPECT_NE(m->method, anim::BodyMapMethod::names);
+  const BodyNames got = mapped_names(*s, *m);
+  using J = anim::BodyJoint;
+  auto at = [&](J j) { return got[std::size_t(j)]; };
+  EXPECT_EQ(at(J::left_knee), "LowerLegL");
+  EXPECT_EQ(at(J::right_knee), "LowerLegR");
+  EXPECT_EQ(at(J::left_foot), "LowerLegL_end");
+  EXPECT_EQ(at(J::right_foot), "LowerLegR_end");
+  EXPECT_EQ(at(J::left_elbow), "LowerArmL");
+  EXPECT_EQ(at(J::right_elbow), "LowerArmR");
+  EXPECT_EQ(at(J::left_hand).rfind("Palm", 0), 0u) << at(J::left_hand);
+  EXPECT_EQ(at(J::right_hand).rfind("Palm", 0), 0u) << at(J::right_hand);
+  EXPECT_EQ(at(J::head), "Head");
+  EXPECT_NE(at(J::torso), "Torso");
+  for (J j : {J::left_knee, J::left_foot, J::left_hand, J::torso}) EXPECT_NE(at(j), "LegL") << anim::body_joint_name(j);
+}
+
 TEST(BodyMapStructure, NamedCharactersKeepTheirMapping) {
   // the mappings names gave before structure mapping existed (read off the files' joint names)
   struct Case {
     std::filesystem::path path;
     BodyNames expected;
-    bool structure_agrees;  ///< structure alone finds the same joints (not the cartoon robot)
+    bool structure_agrees;  ///< structure alone finds the same joints
   };
   const auto data = test::data_dir() / "gltf_humanoids";
   const std::vector<Case> cases = {
@@ -281,10 +308,7 @@ TEST(BodyMapStructure, NamedCharactersKeepTheirMapping) {
        {"Head", "Neck", "LeftArm", "RightArm", "LeftForeArm", "RightForeArm", "LeftHand", "RightHand", "Spine1", "LeftUpLeg",
         "RightUpLeg", "LeftLeg", "RightLeg", "LeftFoot", "RightFoot"},
        true},
-      {data / "RobotExpressive/RobotExpressive.glb",
-       {"Head", "Neck", "UpperArmL", "UpperArmR", "LowerArmL", "LowerArmR", "HandL", "HandR", "Torso", "UpperLegL",
-        "UpperLegR", "LegL", "LegR", "FootL", "FootR"},
-       false},
+
       {data / "vrm_samples/VRMC_materials_mtoon_UV_Animation_Test/VRMC_materials_mtoon_UV_Animation_Test.vrm",
        {"head", "neck", "upper_arm.L", "upper_arm.R", "lower_arm.L", "lower_arm.R", "hand.L", "hand.R", "chest",
         "upper_leg.L", "upper_leg.R", "lower_leg.L", "lower_leg.R", "foot.L", "foot.R"},

@@ -18,13 +18,32 @@
 #include <engine/anim/clip.hpp>
 #include <engine/core/result.hpp>
 
+#include <span>
+#include <vector>
+
 namespace engine::anim {
 
 struct RetargetOptions {
   glm::vec3 origin{0.0f};   ///< where the character stands (floor position of its pelvis) at the start
   float heading_rad = 0.0f; ///< the character's facing at the start, about +y (0 = facing +z)
   double fps = 0.0;         ///< output rate (0: the source's)
+  /// Keep planted feet planted: where the source's foot is in contact (foot_contacts), the
+  /// character's foot is held where the contact began (floor position; its height follows the
+  /// clip) by a two-bone IK of hip and knee, and released over a few frames after it lifts.
+  bool pin_feet = true;
 };
+
+/// A stretch of frames [begin, end) in which a foot is planted.
+struct ContactPhase {
+  std::size_t begin = 0, end = 0;
+};
+/// Contact phases of one foot's trajectory (metres, y up, sampled at fps): the foot is within
+/// 6 cm of the clip's floor (the 5th percentile of its height) and moves horizontally slower than
+/// 0.35 m/s; one-frame gaps are bridged and phases shorter than 3 frames dropped.
+std::vector<ContactPhase> foot_contacts(std::span<const glm::vec3> foot, double fps);
+/// Horizontal distance the foot travels during each phase (cm), averaged over the phases (0 with
+/// none): how far a planted foot slides.
+double foot_slide_cm(std::span<const glm::vec3> foot, std::span<const ContactPhase> phases);
 
 struct Retargeter {
   Skeleton target;
