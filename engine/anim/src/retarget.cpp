@@ -29,6 +29,10 @@ float leg_length(const std::array<glm::vec3, kBodyJoints>& b) {
 struct Bone {
   J from, to;
 };
+// For an upper arm or thigh (index into kBones), the bone below its hinge (forearm, shank): the
+// upper bone is also turned about its own axis so the hinge bends in the source's plane, which
+// carries the upper arm's twist over and leaves the elbow or knee a pure bend; -1 otherwise.
+constexpr int kHingeChild[] = {-1, -1, 3, -1, 5, -1, 7, -1, 9, -1};
 constexpr Bone kBones[] = {
     {J::torso, J::neck},        {J::neck, J::head},
     {J::left_shoulder, J::left_elbow},   {J::left_elbow, J::left_hand},
@@ -69,7 +73,7 @@ RestBody rest_body(const Retargeter& rt) {
 // direction. A bone with an untracked end (tracked given and false) keeps hold's local rotation.
 void pose_from_body(Pose& pose, const Retargeter& rt, const RestBody& rb, const std::array<glm::vec3, kBodyJoints>& sb,
                     glm::vec3 pelvis_world, const std::array<bool, kBodyJoints>* tracked, const Pose* hold,
-                    std::vector<glm::vec3>& gp, std::vector<glm::quat>& gr) {
+                    std::vector<glm::vec3>& gp, std::vector<glm::quat>& gr, bool hinge_twist = true) {
   const Skeleton& ts = rt.target;
   const auto& tmap = rt.target_map;
   // pelvis orientation: the target's rest pelvis frame turned into the source's current one
@@ -81,7 +85,8 @@ void pose_from_body(Pose& pose, const Retargeter& rt, const RestBody& rb, const 
   glm::vec3 parent_pos = pp >= 0 ? rb.gp[std::size_t(pp)] : glm::vec3(0.0f);
   pose.local_positions[std::size_t(rt.target_pelvis)] = glm::inverse(parent_global) * (pelvis_world - parent_pos);
   // swing each bone, parents first, to the source's direction
-  for (const Bone& b : kBones) {
+  for (std::size_t bi = 0; bi < std::size(kBones); ++bi) {
+    const Bone& b = kBones[bi];
     const auto& src_a = tmap.sources[std::size_t(b.from)];
     const auto& src_b = tmap.sources[std::size_t(b.to)];
     int j = src_a.joint;
@@ -96,6 +101,24 @@ void pose_from_body(Pose& pose, const Retargeter& rt, const RestBody& rb, const 
     glm::vec3 cur = pb - pa, want = at(sb, b.to) - at(sb, b.from);
     if (glm::length(cur) < 1e-6f || glm::length(want) < 1e-6f) continue;
     glm::quat swing = glm::rotation(glm::normalize(cur), glm::normalize(want));
+    if (const int ci = kHingeChild[bi]; hinge_twist && ci >= 0) {
+      // twist about the bone so the bone below bends in the source's plane (both bent 10+ degrees)
+      const Bone& c = kBones[ci];
+      const auto& src_c = tmap.sources[std::size_t(c.to)];
+      const bool child_seen = !tracked || (*tracked)[std::size_t(c.to)];
+      if (child_seen && src_c.joint >= 0) {
+        const glm::vec3 pc = gp[std::size_t(src_c.joint)] + gr[std::size_t(src_c.joint)] * src_c.local_offset;
+        const glm::vec3 u = glm::normalize(want);
+        const glm::vec3 below_now = swing * (pc - pb), below_want = at(sb, c.to) - at(sb, c.from);
+        const glm::vec3 tp = below_now - glm::dot(below_now, u) * u, sp = below_want - glm::dot(below_want, u) * u;
+        constexpr float kBent = 0.17f;  // sin 10 degrees
+        if (glm::length(tp) > kBent * glm::length(below_now) && glm::length(sp) > kBent * glm::length(below_want))
+        {
+          const glm::vec3 a = glm::normalize(tp), c2 = glm::normalize(sp);
+          swing = glm::angleAxis(std::atan2(glm::dot(glm::cross(a, c2), u), glm::dot(a, c2)), u) * swing;
+        }
+      }
+    }
     glm::quat new_global = swing * gr[std::size_t(j)];
     int pj = ts.parent(std::size_t(j));
     glm::quat pg = pj >= 0 ? gr[std::size_t(pj)] : glm::quat(1, 0, 0, 0);
@@ -237,6 +260,41 @@ void pin_feet(Clip& out, const Retargeter& rt, const std::array<std::vector<glm:
 
 }  // namespace
 
+double hinge_off_axis_deg(const Retargeter& rt, const Clip& clip) {
+  const Skeleton& ts = rt.target;
+  if (clip.skeleton.size() != ts.size() || clip.frames() == 0) return 0.0;
+  const Pose rest = Pose::rest(ts);
+  std::vector<glm::vec3> gp(ts.size());
+  std::vector<glm::quat> gr(ts.size());
+  forward_kinematics(gp, gr, ts, rest);
+  const auto rb = body_positions(rt.target_map, gp, gr);
+  glm::vec3 lateral = at(rb, J::right_hip) - at(rb, J::left_hip);
+  lateral.y = 0.0f;
+  if (glm::length(lateral) < 1e-6f) return 0.0;
+  const glm::vec3 forward = glm::normalize(glm::cross(glm::vec3(0, 1, 0), glm::normalize(lateral)));
+  double sum = 0;
+  std::size_t n = 0;
+  for (auto [top, hinge] : {std::pair{J::left_shoulder, J::left_elbow}, std::pair{J::right_shoulder, J::right_elbow},
+                            std::pair{J::left_hip, J::left_knee}, std::pair{J::right_hip, J::right_knee}}) {
+    const glm::vec3 above = at(rb, hinge) - at(rb, top);
+    if (glm::length(above) < 1e-6f) continue;
+    const glm::vec3 world_axis = glm::cross(glm::normalize(above), forward);
+    if (glm::length(world_axis) < 0.3f) continue;  // the bone above points forward: no hinge to speak of
+    const int j = rt.target_map.sources[std::size_t(hinge)].joint;
+    if (j < 0) continue;
+    const glm::vec3 h = glm::normalize(glm::inverse(gr[std::size_t(j)]) * world_axis);
+    for (std::size_t f = 0; f < clip.frames(); ++f) {
+      const glm::quat rel = glm::inverse(rest.local_rotations[std::size_t(j)]) * clip.pose(f).local_rotations[std::size_t(j)];
+      const glm::vec3 v(rel.x, rel.y, rel.z);
+      const double bend = 2.0 * std::atan2(double(glm::length(v)), std::abs(double(rel.w)));
+      if (bend < 20.0 * M_PI / 180.0) continue;
+      sum += std::acos(std::clamp(std::abs(double(glm::dot(glm::normalize(v), h))), 0.0, 1.0)) * 180.0 / M_PI;
+      ++n;
+    }
+  }
+  return n ? sum / double(n) : 0.0;
+}
+
 float body_heading(const std::array<glm::vec3, kBodyJoints>& b) {
   glm::vec3 right = (at(b, J::right_hip) - at(b, J::left_hip)) + (at(b, J::right_shoulder) - at(b, J::left_shoulder));
   right.y = 0.0f;
@@ -303,7 +361,7 @@ core::Result<Clip> retarget_clip(const Retargeter& rt, const Clip& source_in, co
     glm::vec3 rel = (hip - align * hip0) * scale;
     glm::vec3 pelvis_world(o.origin.x + rel.x, hip.y * scale + rb.pelvis_above_hips, o.origin.z + rel.z);
     Pose pose = rb.rest;
-    pose_from_body(pose, rt, rb, sb, pelvis_world, nullptr, nullptr, gp, gr);
+    pose_from_body(pose, rt, rb, sb, pelvis_world, nullptr, nullptr, gp, gr, o.hinge_twist);
     out.set_pose(f, pose);
   }
   if (o.pin_feet) pin_feet(out, rt, source_feet, source.fps, gp, gr);

@@ -4,6 +4,7 @@
 #include "test_support.hpp"
 
 #include <engine/assets/bvh.hpp>
+#include <engine/assets/motion_import.hpp>
 
 #include <gtest/gtest.h>
 
@@ -191,4 +192,40 @@ TEST(FootPinning, PlantedFeetStayWhereTheContactBegan) {
   EXPECT_GE(phases_seen, 2u);
   EXPECT_LT(worst[1], 0.01f);
   EXPECT_GT(worst[0], worst[1]);
+}
+
+TEST(UpperLimbTwist, ElbowsAndKneesBendAboutTheirHinge) {
+  // RobotExpressive rests with its arms down; the embedded library raises and bends them.
+  // Turning the upper arm and thigh about themselves (the source's bend plane) keeps the elbow
+  // and knee turning about their own hinge; swinging each bone alone bends them sideways.
+  ENGINE_REQUIRE_DATA(dir, "gltf_humanoids/RobotExpressive");
+  auto skeleton = engine::assets::gltf_load_skeleton(dir / "RobotExpressive.glb");
+  ASSERT_TRUE(skeleton) << skeleton.error().message;
+  auto rt = retarget_prepare(*skeleton).value();
+  double swing_sum = 0, twisted_sum = 0;
+  int clips = 0;
+  for (const auto& e : std::filesystem::directory_iterator(engine::test::source_dir() / "assets" / "motion" / "clips")) {
+    if (e.path().extension() != ".bvh") continue;
+    SCOPED_TRACE(e.path().filename().string());
+    auto src = engine::assets::bvh_load(e.path()).value();
+    RetargetOptions o;
+    o.pin_feet = false;
+    o.hinge_twist = false;
+    swing_sum += hinge_off_axis_deg(rt, retarget_clip(rt, src, o).value());
+    o.hinge_twist = true;
+    auto twisted_clip = retarget_clip(rt, src, o).value();
+    twisted_sum += hinge_off_axis_deg(rt, twisted_clip);
+    ++clips;
+    // the bones still point where the source's do
+    auto sm = body_map_auto(src.skeleton).value();
+    auto s = clip_to_body_stream(src, sm), t = clip_to_body_stream(twisted_clip, rt.target_map);
+    const glm::quat align = glm::angleAxis(-body_heading(s.frames[0].positions), glm::vec3(0, 1, 0));
+    for (std::size_t f = 0; f < t.frames.size(); f += 7) {
+      const glm::vec3 ds = align * glm::normalize(s.frames[f][BodyJoint::left_hand] - s.frames[f][BodyJoint::left_elbow]);
+      const glm::vec3 dt = glm::normalize(t.frames[f][BodyJoint::left_hand] - t.frames[f][BodyJoint::left_elbow]);
+      EXPECT_GT(glm::dot(ds, dt), std::cos(glm::radians(2.0f))) << "frame " << f;
+    }
+  }
+  ASSERT_GE(clips, 8);
+  EXPECT_LT(twisted_sum, 0.75 * swing_sum) << "mean off-hinge: swing only " << swing_sum / clips << ", twisted " << twisted_sum / clips;
 }

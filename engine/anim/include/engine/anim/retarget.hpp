@@ -4,7 +4,9 @@
 // pelvis takes the source pelvis's orientation (a frame from the hips and the spine), and each
 // limb and spine bone of the character is swung, parent first, so it points where the source's
 // bone points. Matching directions rather than rotations makes rest-pose differences (T-pose vs
-// A-pose, Bandai's bones along local X) irrelevant. Root motion is scaled by the ratio of leg
+// A-pose, Bandai's bones along local X) irrelevant. An upper arm or thigh is also turned about
+// its own axis so the elbow or knee below bends in the source's plane (the upper limb's twist),
+// and feet the source plants stay planted (RetargetOptions::pin_feet). Root motion is scaled by the ratio of leg
 // lengths and re-based so the clip starts at the character's position and heading: it neither
 // teleports nor spins at the transition.
 //
@@ -31,6 +33,9 @@ struct RetargetOptions {
   /// character's foot is held where the contact began (floor position; its height follows the
   /// clip) by a two-bone IK of hip and knee, and released over a few frames after it lifts.
   bool pin_feet = true;
+  /// Twist the upper arms and thighs about themselves so the elbow and knee below bend in the
+  /// source's plane (about their own hinge), instead of swinging each bone alone.
+  bool hinge_twist = true;
 };
 
 /// A stretch of frames [begin, end) in which a foot is planted.
@@ -78,6 +83,13 @@ core::Result<BodyPlacement> body_placement(const Retargeter& rt, const BodyFrame
 /// `hold`, when given, must be a pose of rt.target.
 core::Result<Pose> retarget_body(const Retargeter& rt, const BodyFrame& body, const BodyPlacement& placement,
                                  const Pose* hold = nullptr);
+
+/// How far a retargeted clip's bent elbows and knees (20+ degrees from rest) turn off their hinge:
+/// the angle between each joint's turn axis (in its rest frame) and the axis across the bone
+/// above it and the body's forward in the rest pose (arms out: up; arms or legs down: left-right),
+/// degrees, mean over bent frames. An upper arm or thigh that did not twist makes the joint
+/// below it bend sideways. `clip` must be on rt.target.
+double hinge_off_axis_deg(const Retargeter& rt, const Clip& clip);
 
 /// Facing of a body (about +y; 0 = facing +z) from its hips and shoulders.
 float body_heading(const std::array<glm::vec3, kBodyJoints>& body);
