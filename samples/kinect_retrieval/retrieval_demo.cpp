@@ -213,6 +213,9 @@ void record_framing(ecs::Registry& reg, const core::FrameTime&) {
     const float x = (p.x / p.w * 0.5f + 0.5f) * float(ext.width), y = (p.y / p.w * 0.5f + 0.5f) * float(ext.height);  // Vulkan: y down
     rec.box = {std::min(rec.box[0], x), std::min(rec.box[1], y), std::max(rec.box[2], x), std::max(rec.box[3], y)};
   }
+  rec.lowest_m = lo.y;
+  rec.highest_m = hi.y;
+  rec.rest_height_m = rig.rest_height * glm::length(glm::vec3(d.transform[1]));
   if (const auto* player = reg.try_get<scene::ClipPlayer>(demo.character)) rec.clip = player->clip_name;
   demo.frames.push_back(rec);
 }
@@ -246,7 +249,8 @@ core::Status results_save(const Demo& demo, const std::filesystem::path& path) {
   }
   j["frames"] = nlohmann::json::array();
   for (const auto& f : demo.frames)
-    j["frames"].push_back({{"frame", f.frame}, {"box", f.box}, {"width", f.width}, {"height", f.height}, {"clip", f.clip}});
+    j["frames"].push_back({{"frame", f.frame}, {"box", f.box}, {"width", f.width}, {"height", f.height}, {"clip", f.clip},
+                           {"lowest_m", f.lowest_m}, {"highest_m", f.highest_m}, {"rest_height_m", f.rest_height_m}});
   // names that are not UTF-8 (a file or joint name in another encoding) are replaced, not thrown on
   return core::write_file_atomic(path, ms::json_text(j, 2));
 }

@@ -51,6 +51,8 @@ struct QueryRecord {
 struct FrameRecord {
   int frame = 0;
   std::array<float, 4> box{};  ///< x0, y0, x1, y1
+  float lowest_m = 0, highest_m = 0;  ///< the meshes' lowest and highest world points (the floor is y = 0)
+  float rest_height_m = 0;            ///< the character's rest height (as placed)
   std::uint32_t width = 0, height = 0;
   std::string clip;            ///< what the character plays (empty: idle)
 };

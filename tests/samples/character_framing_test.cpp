@@ -5,7 +5,8 @@
 // image must hold a silhouette there: far more pixels off the background inside that box than in
 // the same-size floor strips beside it, the box inside the frame, and the character neither
 // tiny nor filling the screen (its box 30-95% of the image height: the camera frames a
-// character by its own rest height). The pixel test: inside the box at least 10% of the pixels
+// character by its own rest height), standing on the floor (its lowest point within 8% of its
+// height of y = 0, or above it by at most a jump). The pixel test: inside the box at least 10% of the pixels
 // are off the background, and at least twice the share in the emptier strip plus 5% (a test
 // panel: the share plus 5%).
 
@@ -78,6 +79,12 @@ void check_character(const std::filesystem::path& character, const std::string& 
     if (body_mesh) {
       EXPECT_GE(bh, 0.30f * h);
       EXPECT_LE(bh, 0.95f * h);
+      // on the ground: the lowest point of the meshes at the floor (y = 0) within 8% of the
+      // character's height (soles sink a little in a bow), or above it by at most a jump
+      const float rest = f["rest_height_m"].get<float>(), lowest = f["lowest_m"].get<float>();
+      ASSERT_GT(rest, 0.0f);
+      EXPECT_GE(lowest, -0.08f * rest);
+      EXPECT_LE(lowest, f["clip"].get<std::string>().empty() ? 0.08f * rest : 0.35f * rest);
     }
     // the silhouette is where the CPU puts the character: the background is the top right corner
     // (the panel is top left), the floor strips beside the box hold the grid and no character
