@@ -159,7 +159,12 @@ BodyMapping map_by_names(const Skeleton& skeleton, std::vector<std::string>& mis
           src(B::torso).joint = -1;
           break;
         }
-        for (std::size_t r = k; r < c.size(); ++r) src(c[r]) = {};
+        for (std::size_t r = k; r < c.size(); ++r) {
+          // a bone named for the chain's end (foot, hand) beside the chain follows its end
+          if (r + 1 == c.size() && src(c[r]).joint >= 0 && !skeleton.is_ancestor(src(c[r]).joint, src(c[k - 1]).joint))
+            m.followers[std::size_t(c[r])] = src(c[r]).joint;
+          src(c[r]) = {};
+        }
         break;
       }
   if (src(B::torso).joint < 0 && src(B::neck).joint >= 0 && src(B::left_hip).joint >= 0 && src(B::right_hip).joint >= 0)
@@ -237,6 +242,9 @@ core::Result<BodyMapping> body_map_auto(const Skeleton& skeleton, std::string_vi
                       who, list, structural.error().message);
   }
   BodyMapping m = missing.size() == kBodyJoints ? *structural : merge_names_into_structure(skeleton, named, *structural);
+  for (std::size_t b = 0; b < kBodyJoints; ++b)  // a follower is never a joint the body is mapped to
+    if (int f = named.followers[b]; f >= 0 && std::none_of(m.sources.begin(), m.sources.end(), [&](const BodyJointSource& s) { return s.joint == f; }))
+      m.followers[b] = f;
   core::log_info("{}body joints mapped by {} ({} of {} joint names not recognised)", who, body_map_method_name(m.method),
                  missing.size(), kBodyJoints);
   return m;

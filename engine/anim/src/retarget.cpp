@@ -164,6 +164,33 @@ void two_bone_ik(Pose& pose, const Skeleton& ts, int a, int b, int f, const Body
   }
 }
 
+// Bones named for a chain's end but beside the chain (an IK-driven foot or hand, BodyMapping::
+// followers) keep their rest placement relative to the chain's end: turned with the bone that
+// carries the end (the shank, the forearm) and moved with the end point.
+void move_followers(Pose& pose, const Retargeter& rt, const RestBody& rb, std::vector<glm::vec3>& gp, std::vector<glm::quat>& gr) {
+  const Skeleton& ts = rt.target;
+  const auto& m = rt.target_map;
+  bool any = false;
+  for (int f : m.followers) any = any || f >= 0;
+  if (!any) return;
+  forward_kinematics(gp, gr, ts, pose);
+  const auto body = body_positions(m, gp, gr);
+  for (auto [end, carrier] : {std::pair{J::left_foot, J::left_knee}, std::pair{J::right_foot, J::right_knee},
+                              std::pair{J::left_hand, J::left_elbow}, std::pair{J::right_hand, J::right_elbow}}) {
+    const int f = m.followers[std::size_t(end)], c = m.sources[std::size_t(carrier)].joint;
+    if (f < 0 || c < 0 || f == c || ts.is_ancestor(f, c)) continue;
+    const int p = ts.parent(std::size_t(f));
+    const glm::quat delta = gr[std::size_t(c)] * glm::inverse(rb.gr[std::size_t(c)]);
+    const glm::vec3 want_pos = at(body, end) + delta * (rb.gp[std::size_t(f)] - at(rb.body, end));
+    const glm::quat want_rot = delta * rb.gr[std::size_t(f)];
+    const glm::quat pg = p >= 0 ? gr[std::size_t(p)] : glm::quat(1, 0, 0, 0);
+    const glm::vec3 pp = p >= 0 ? gp[std::size_t(p)] : glm::vec3(0.0f);
+    pose.local_rotations[std::size_t(f)] = glm::normalize(glm::inverse(pg) * want_rot);
+    pose.local_positions[std::size_t(f)] = glm::inverse(pg) * (want_pos - pp);
+    forward_kinematics(gp, gr, ts, pose);  // the next follower may hang below this one
+  }
+}
+
 bool joint_tracked(const BodyFrame& f, J j) {
   const glm::vec3& p = f[j];
   return f.conf(j) > 0.0f && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
@@ -365,6 +392,11 @@ core::Result<Clip> retarget_clip(const Retargeter& rt, const Clip& source_in, co
     out.set_pose(f, pose);
   }
   if (o.pin_feet) pin_feet(out, rt, source_feet, source.fps, gp, gr);
+  for (std::size_t f = 0; f < out.frames(); ++f) {
+    Pose p = out.pose(f);
+    move_followers(p, rt, rb, gp, gr);
+    out.set_pose(f, p);
+  }
   return out;
 }
 
@@ -408,6 +440,7 @@ core::Result<Pose> retarget_body(const Retargeter& rt, const BodyFrame& body, co
   std::vector<glm::vec3> gp(rt.target.size());
   std::vector<glm::quat> gr(rt.target.size());
   pose_from_body(pose, rt, rb, sb, pelvis_world, &tracked, hold, gp, gr);
+  move_followers(pose, rt, rb, gp, gr);
   return pose;
 }
 

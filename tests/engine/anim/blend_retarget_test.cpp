@@ -229,3 +229,33 @@ TEST(UpperLimbTwist, ElbowsAndKneesBendAboutTheirHinge) {
   ASSERT_GE(clips, 8);
   EXPECT_LT(twisted_sum, 0.75 * swing_sum) << "mean off-hinge: swing only " << swing_sum / clips << ", twisted " << twisted_sum / clips;
 }
+
+TEST(Followers, AnIkDrivenFootMovesWithTheLeg) {
+  // RobotExpressive's foot meshes hang on "FootL"/"FootR", IK-driven bones under the root, not
+  // on the leg chain (UpperLegL > LowerLegL > LowerLegL_end). Retargeted, each stays where it
+  // sat on the leg's end at rest: same distance from the end point, turned with the shank.
+  ENGINE_REQUIRE_DATA(dir, "gltf_humanoids/RobotExpressive");
+  auto skeleton = engine::assets::gltf_load_skeleton(dir / "RobotExpressive.glb");
+  ASSERT_TRUE(skeleton) << skeleton.error().message;
+  auto rt = retarget_prepare(*skeleton).value();
+  const int foot = skeleton->find("FootL"), shank = skeleton->find("LowerLegL");
+  ASSERT_GE(foot, 0);
+  ASSERT_GE(shank, 0);
+  EXPECT_EQ(rt.target_map.followers[std::size_t(BodyJoint::left_foot)], foot);
+  auto src = engine::assets::bvh_load(clip_path("p2_kick.bvh")).value();
+  auto out = retarget_clip(rt, src, {}).value();
+  std::vector<glm::vec3> gp(skeleton->size());
+  std::vector<glm::quat> gr(skeleton->size());
+  forward_kinematics(gp, gr, *skeleton, Pose::rest(*skeleton));
+  const glm::vec3 rest_end = body_positions(rt.target_map, gp, gr)[std::size_t(BodyJoint::left_foot)];
+  const glm::vec3 rest_offset = glm::inverse(gr[std::size_t(shank)]) * (gp[std::size_t(foot)] - rest_end);  // in the shank's frame
+  float moved = 0;
+  for (std::size_t f = 0; f < out.frames(); f += 3) {
+    forward_kinematics(gp, gr, *skeleton, out.pose(f));
+    const glm::vec3 end = body_positions(rt.target_map, gp, gr)[std::size_t(BodyJoint::left_foot)];
+    const glm::vec3 want = end + gr[std::size_t(shank)] * rest_offset;
+    EXPECT_LT(glm::length(gp[std::size_t(foot)] - want), 1e-3f * (1.0f + glm::length(rest_offset))) << "frame " << f;
+    moved = std::max(moved, glm::length(end - rest_end));
+  }
+  EXPECT_GT(moved, 0.05f);  // the kick does move the foot
+}

@@ -43,6 +43,15 @@ std::string_view body_map_method_name(BodyMapMethod method);
 struct BodyMapping {
   std::array<BodyJointSource, kBodyJoints> sources{};
   BodyMapMethod method = BodyMapMethod::names;
+  /// Per body joint, a bone named for it that is not on the body's chain (-1: none): an IK-driven
+  /// foot or hand beside the leg or arm (RobotExpressive's FootL under its root bone). Meshes are
+  /// skinned to it, so retargeting moves it with the chain's end (retarget.hpp).
+  std::array<int, kBodyJoints> followers = make_no_followers();
+  static constexpr std::array<int, kBodyJoints> make_no_followers() {
+    std::array<int, kBodyJoints> a{};
+    for (auto& v : a) v = -1;
+    return a;
+  }
 };
 
 /// Automatic mapping: by names, else (or for what names leave out) by structure. The error lists
