@@ -99,6 +99,12 @@ void check_character(const std::filesystem::path& character, const std::string& 
     const double factor = body_mesh ? 2.0 : 1.0;
     EXPECT_GE(inside, factor * std::min(left, right) + 0.05) << "inside " << inside << " left " << left << " right " << right;
   }
+  // a second after each transition the character holds the clip's pose (within a degree)
+  for (const auto& q : j["queries"])
+    if (q["follow_error_deg"].get<double>() >= 0) {
+      EXPECT_LT(q["follow_error_deg"].get<double>(), 1.0) << name;
+    }
+  EXPECT_TRUE(std::filesystem::exists(out / "contact_sheet.png")) << name;
   // idle, then at least two retrievals, each playing its top clip
   EXPECT_TRUE(clips.count("")) << name;
   EXPECT_GE(clips.size(), 2u) << name;
