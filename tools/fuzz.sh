@@ -26,7 +26,7 @@ BUILD="${ENGINE_FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
 DATA="${ENGINE_DATA_DIR:-$ROOT/../shared/data}"
 ASSETS="$ROOT/assets"
 # .oni recordings have no target: no code of ours reads their bytes (docs/RELIABILITY.md)
-ALL_TARGETS=(bvh gltf_model gltf_anim deepmimic body_stream utkinect msr3d msrc12 labels body_map index)
+ALL_TARGETS=(bvh gltf_model gltf_anim deepmimic body_stream utkinect msr3d msrc12 labels body_map index sensor_model)
 
 runs=2000
 long=0
@@ -150,10 +150,15 @@ make_seeds() {
   # partial one over the automatic mapping (leading ' ': byte 0 odd)
   printf '#full map of the embedded library skeleton\nhead = Head 0 0.1 0\nneck = Neck\ntorso = Spine1\nleft_shoulder = LeftArm\nright_shoulder = RightArm\nleft_elbow = LeftForeArm\nright_elbow = RightForeArm\nleft_hand = LeftHand\nright_hand = RightHand\nleft_hip = LeftUpLeg\nright_hip = RightUpLeg\nleft_knee = LeftLeg\nright_knee = RightLeg\nleft_foot = LeftFoot\nright_foot = RightFoot\n' > "$s.tmp/body_map/full.map"
   printf ' # over the automatic mapping\nhead = Neck 0 0.2 0\r\ntorso = Spine\n' > "$s.tmp/body_map/partial.map"
+  # the shipped sensor models (fitted from the real recordings)
+  for f in "$ASSETS"/sensors/*.sensor; do [ -f "$f" ] && cp "$f" "$s.tmp/sensor_model/"; done
   rm -rf "$s"
   mv "$s.tmp" "$s"
 }
-[ -d "$FUZZ/seeds/index" ] || make_seeds
+# (made again when a target has none: a build folder from before that target existed)
+have_seeds=1
+for t in "${ALL_TARGETS[@]}"; do [ -d "$FUZZ/seeds/$t" ] || have_seeds=0; done
+[ "$have_seeds" -eq 1 ] || make_seeds
 
 # ---- run --------------------------------------------------------------------------------------------
 # Inputs are kept short (max_len): real headers and a few frames fit, and a target runs thousands

@@ -1,5 +1,7 @@
 #include <engine/anim/sensor_model.hpp>
+
 #include <engine/core/fs.hpp>
+#include <engine/core/text.hpp>
 
 #include <fmt/core.h>
 
@@ -147,7 +149,7 @@ core::Result<SensorModel> sensor_model_parse(std::string_view text, const std::s
                           kSensorModelMagic, kSensorModelVersion);
       if (tok.size() != 2 || tok[1] != std::to_string(kSensorModelVersion))
         return core::fail(ErrorCode::unsupported, "{}:{}: unsupported sensor model version '{}' (this build reads {})",
-                          file, line_no, tok.size() > 1 ? std::string(tok[1]) : std::string(), kSensorModelVersion);
+                          file, line_no, tok.size() > 1 ? core::excerpt(tok[1]) : std::string(), kSensorModelVersion);
       header = true;
       continue;
     }
@@ -160,9 +162,9 @@ core::Result<SensorModel> sensor_model_parse(std::string_view text, const std::s
       std::vector<double> v;
       for (std::size_t i = first; i < tok.size(); ++i) {
         auto d = parse_double(tok[i]);
-        if (!d) return core::fail(ErrorCode::parse_error, "{}:{}: '{}': '{}' is not a number", file, line_no, key, tok[i]);
+        if (!d) return core::fail(ErrorCode::parse_error, "{}:{}: '{}': '{}' is not a number", file, line_no, core::excerpt(key), core::excerpt(tok[i]));
         if (!std::isfinite(*d))
-          return core::fail(ErrorCode::parse_error, "{}:{}: '{}': value {} is not finite", file, line_no, key, tok[i]);
+          return core::fail(ErrorCode::parse_error, "{}:{}: '{}': value {} is not finite", file, line_no, core::excerpt(key), core::excerpt(tok[i]));
         v.push_back(*d);
       }
       return v;
@@ -177,9 +179,9 @@ core::Result<SensorModel> sensor_model_parse(std::string_view text, const std::s
     if (key == "joint") {
       if (tok.size() < 2) return core::fail(ErrorCode::parse_error, "{}:{}: 'joint' needs a joint name", file, line_no);
       auto bj = body_joint_parse(tok[1]);
-      if (!bj) return core::fail(ErrorCode::parse_error, "{}:{}: unknown joint '{}'", file, line_no, tok[1]);
+      if (!bj) return core::fail(ErrorCode::parse_error, "{}:{}: unknown joint '{}'", file, line_no, core::excerpt(tok[1]));
       auto j = std::size_t(*bj);
-      if (joint_seen[j]) return core::fail(ErrorCode::parse_error, "{}:{}: joint '{}' given twice", file, line_no, tok[1]);
+      if (joint_seen[j]) return core::fail(ErrorCode::parse_error, "{}:{}: joint '{}' given twice", file, line_no, core::excerpt(tok[1]));
       joint_seen[j] = true;
       auto v = numbers(2, 7);
       if (!v) return core::unexpected(v.error());
@@ -197,8 +199,8 @@ core::Result<SensorModel> sensor_model_parse(std::string_view text, const std::s
     static const std::set<std::string> kKeys = {"name", "fps", "shoulder_width_ratio", "hip_width_ratio",
                                                 "hand_offset", "foot_offset", "head_offset", "neck_offset",
                                                 "torso_offset", "body_loss", "inferred_jitter_scale"};
-    if (!kKeys.count(key)) return core::fail(ErrorCode::parse_error, "{}:{}: unknown key '{}'", file, line_no, key);
-    if (!seen.insert(key).second) return core::fail(ErrorCode::parse_error, "{}:{}: '{}' given twice", file, line_no, key);
+    if (!kKeys.count(key)) return core::fail(ErrorCode::parse_error, "{}:{}: unknown key '{}'", file, line_no, core::excerpt(key));
+    if (!seen.insert(key).second) return core::fail(ErrorCode::parse_error, "{}:{}: '{}' given twice", file, line_no, core::excerpt(key));
     if (key == "name") {
       if (tok.size() != 2 || !valid_name(tok[1]))
         return core::fail(ErrorCode::parse_error, "{}:{}: 'name' takes one word of letters, digits, '_', '-', '.'", file,

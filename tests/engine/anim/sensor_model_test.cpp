@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstring>
 
@@ -117,6 +119,18 @@ TEST(SensorModel, MalformedFilesRejectedWithLineNumbers) {
     auto r = sensor_model_parse(c.text, "g.sensor");
     ASSERT_FALSE(r) << c.expect;
     EXPECT_NE(r.error().message.find(c.expect), std::string::npos) << r.error().message << "\n  expected: " << c.expect;
+  }
+  // found by the sensor_model fuzz target: a joint name or key with NUL and control bytes was
+  // echoed raw into the message; it is quoted as \xNN and cut short
+  const std::string binary_name = "righ" + std::string(40, '\0') + "t_shoulder";
+  for (const std::string& bad : {replace_line(good, "joint neck", "joint " + binary_name + " 0.01 0.5 0 0.1 0 0.1 0.5"),
+                                 replace_line(good, "body_loss", "k\x01\x7f" + std::string(200, 'x') + " 1")}) {
+    auto r = sensor_model_parse(bad, "g.sensor");
+    ASSERT_FALSE(r);
+    const auto& m = r.error().message;
+    EXPECT_EQ(m.rfind("g.sensor:", 0), 0u) << m;
+    EXPECT_TRUE(std::none_of(m.begin(), m.end(), [](char ch) { return (unsigned char)ch < 0x20 || ch == 0x7f; })) << m;
+    EXPECT_LT(m.size(), 200u) << m;
   }
   auto missing = sensor_model_load(test::temp_dir() / "none.sensor");
   ASSERT_FALSE(missing);

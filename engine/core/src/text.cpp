@@ -1,8 +1,8 @@
-#include <engine/assets/text.hpp>
+#include <engine/core/text.hpp>
 
 #include <fmt/format.h>
 
-namespace engine::assets {
+namespace engine::core {
 namespace {
 
 // Length of the well-formed UTF-8 sequence at the start of `s`, or 0 when it is not one
@@ -66,4 +66,4 @@ std::string excerpt(std::string_view text, std::size_t max_chars) {
   return out;
 }
 
-}  // namespace engine::assets
+}  // namespace engine::core

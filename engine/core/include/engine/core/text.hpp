@@ -1,0 +1,24 @@
+#pragma once
+// Text that comes from a file but goes somewhere else: into an error message, a log line, a name
+// that JSON writers and terminals print. Input files may hold any bytes (Latin-1 names, binary
+// garbage); what leaves the importers is valid UTF-8 without control characters.
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+
+namespace engine::core {
+
+/// True when `text` is well-formed UTF-8 (no overlong forms, surrogates or code points past U+10FFFF).
+bool utf8_valid(std::string_view text);
+
+/// A name as the importers keep it: valid UTF-8 characters as they are; every byte that is not part
+/// of one, and every control character (C0, DEL), as the four characters `\xNN`. Distinct inputs
+/// stay distinct, and valid printable names are unchanged.
+std::string name_sanitize(std::string_view text);
+
+/// Offending input quoted for an error message: sanitized like a name and cut after `max_chars`
+/// characters (then "..." is appended), so a message stays one short printable line.
+std::string excerpt(std::string_view text, std::size_t max_chars = 40);
+
+}  // namespace engine::core
