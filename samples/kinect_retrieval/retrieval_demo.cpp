@@ -258,8 +258,10 @@ core::Status results_save(const Demo& demo, const std::filesystem::path& path) {
 core::Result<bool> contact_sheet_save(ecs::Registry& registry, const std::filesystem::path& path, const render::RendererDesc& desc) {
   const auto& demo = registry.ctx().get<Demo>();
   const std::uint32_t tw = 192, th = 144;
-  std::size_t rows = std::min<std::size_t>(demo.records.size(), 12), cols = 5;
-  if (rows == 0) return false;
+  // row 0: the character idle (its rest pose); then one row per transition (the last 12): the
+  // clip it played first, then the query's other results
+  const std::size_t queries = std::min<std::size_t>(demo.records.size(), 12), rows = queries + 1, cols = 5;
+  if (queries == 0) return false;
   auto& rig = scene::rig_get(registry, registry.get<scene::Drawable>(demo.character).rig);
   platform::HeadlessSurface tile_surface(tw, th);
   auto tr = render::Renderer::create(tile_surface, desc);
@@ -270,9 +272,26 @@ core::Result<bool> contact_sheet_save(ecs::Registry& registry, const std::filesy
   sheet.width = std::uint32_t(cols) * tw;
   sheet.height = std::uint32_t(rows) * th;
   sheet.pixels.assign(std::size_t(sheet.width) * sheet.height * 4, 0);
-  std::size_t first = demo.records.size() - rows;
-  for (std::size_t ri = 0; ri < rows; ++ri) {
-    const auto& rec = demo.records[first + ri];
+  for (std::size_t i = 3; i < sheet.pixels.size(); i += 4) sheet.pixels[i] = 255;  // empty tiles: opaque black
+  auto draw_tile = [&](const scene::Drawable& tile, std::size_t ri, std::size_t ci) -> core::Status {
+    auto tp = scene::drawable_matrices(rig, tile);
+    glm::vec3 lo, hi;
+    scene::drawable_bounds(rig, tp, lo, hi);
+    auto began = (*tr)->begin_frame(render::Camera::frame_box(lo, hi, float(tw) / float(th)));
+    if (!began) return core::unexpected(began.error());
+    (*tr)->draw_grid(1.5f, 0.5f, glm::vec3(0.5f * (lo.x + hi.x), 0.0f, 0.5f * (lo.z + hi.z)));
+    (*tr)->draw_model(*handle, tp);
+    ENGINE_TRY_STATUS((*tr)->end_frame());
+    auto img = (*tr)->read_pixels();
+    if (!img) return core::unexpected(img.error());
+    for (std::uint32_t y = 0; y < th; ++y)
+      std::memcpy(&sheet.pixels[((ri * th + y) * sheet.width + ci * tw) * 4], &img->pixels[std::size_t(y) * tw * 4], tw * 4);
+    return {};
+  };
+  ENGINE_TRY_STATUS(draw_tile(scene::Drawable{}, 0, 0));  // idle: the model's own node transforms
+  const std::size_t first = demo.records.size() - queries;
+  for (std::size_t qi = 0; qi < queries; ++qi) {
+    const auto& rec = demo.records[first + qi];
     for (std::size_t ci = 0; ci < cols && ci < rec.clips.size(); ++ci) {
       // the character (and its rig's cache of retargeted clips) poses for each tile, at the
       // origin, without blending from the previous tile
@@ -284,18 +303,7 @@ core::Result<bool> contact_sheet_save(ecs::Registry& registry, const std::filesy
       scene::clip_player_start(player, tile, rig, demo.index->clips[clip].name, **retargeted, rec.offsets[ci]);
       tile.pose = scene::clip_player_sample(player, player.time_s);
       tile.posed = true;
-      auto tp = scene::drawable_matrices(rig, tile);
-      glm::vec3 lo, hi;
-      scene::drawable_bounds(rig, tp, lo, hi);
-      auto began = (*tr)->begin_frame(render::Camera::frame_box(lo, hi, float(tw) / float(th)));
-      if (!began) return core::unexpected(began.error());
-      (*tr)->draw_grid(1.5f, 0.5f, glm::vec3(0.5f * (lo.x + hi.x), 0.0f, 0.5f * (lo.z + hi.z)));
-      (*tr)->draw_model(*handle, tp);
-      ENGINE_TRY_STATUS((*tr)->end_frame());
-      auto img = (*tr)->read_pixels();
-      if (!img) return core::unexpected(img.error());
-      for (std::uint32_t y = 0; y < th; ++y)
-        std::memcpy(&sheet.pixels[((ri * th + y) * sheet.width + ci * tw) * 4], &img->pixels[std::size_t(y) * tw * 4], tw * 4);
+      ENGINE_TRY_STATUS(draw_tile(tile, qi + 1, ci));
     }
   }
   ENGINE_TRY_STATUS(render::write_png(path, sheet));

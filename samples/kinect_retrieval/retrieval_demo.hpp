@@ -80,7 +80,8 @@ engine::core::Status demo_install(engine::ecs::Registry& registry, engine::ecs::
 /// results.json: every query with its ranking, window, usage, body size, latency, follow error.
 engine::core::Status results_save(const Demo& demo, const std::filesystem::path& path);
 
-/// contact_sheet.png: a row per query (the last 12), its top 5 at their offsets, each posed on
+/// contact_sheet.png: the character idle (first row), then a row per transition (the last 12
+/// queries): the clip it played and the query's other results at their offsets, each posed on
 /// the character at the origin. False when there was no query.
 engine::core::Result<bool> contact_sheet_save(engine::ecs::Registry& registry, const std::filesystem::path& path,
                                               const engine::render::RendererDesc& desc);

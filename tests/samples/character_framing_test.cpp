@@ -104,7 +104,11 @@ void check_character(const std::filesystem::path& character, const std::string& 
     if (q["follow_error_deg"].get<double>() >= 0) {
       EXPECT_LT(q["follow_error_deg"].get<double>(), 1.0) << name;
     }
-  EXPECT_TRUE(std::filesystem::exists(out / "contact_sheet.png")) << name;
+  // the contact sheet: the idle row, then one row per transition, five 192 x 144 tiles wide
+  auto sheet = render::read_png(out / "contact_sheet.png");
+  ASSERT_TRUE(sheet) << sheet.error().message;
+  EXPECT_EQ(sheet->width, 5u * 192u);
+  EXPECT_EQ(sheet->height, 144u * std::uint32_t(std::min<std::size_t>(j["queries"].size(), 12) + 1));
   // idle, then at least two retrievals, each playing its top clip
   EXPECT_TRUE(clips.count("")) << name;
   EXPECT_GE(clips.size(), 2u) << name;
