@@ -4,8 +4,9 @@
 //               travels over the floor during the contact, cm of the character, mean per phase;
 //   direction:  the angle between each of the ten limb and spine bones of the character and the
 //               same bone of the source (heading aligned), degrees, mean over bones and frames;
-//   off-hinge:  how far each bent elbow's and knee's turn axis is from its hinge (degrees).
-// "before" is swing-only retargeting (no foot pinning, no upper-limb twist); "after" the default.
+//   off-hinge:  how far each bent elbow's and knee's turn axis is from its hinge (degrees);
+//   hand roll:  the character's hand roll about its forearm against the source's (degrees).
+// "before" is swing-only retargeting (no foot pinning, upper-limb twist or hand roll); "after" the default.
 // Deterministic (no timing). Usage: bench_retarget_quality [DATA_DIR]  (default ENGINE_DATA_DIR
 // or ../shared/data; characters and the CMU clip there are skipped with a note when absent).
 
@@ -32,7 +33,7 @@ using J = anim::BodyJoint;
 namespace {
 
 struct Quality {
-  double slide_cm = 0, direction_deg = 0, hinge_twist_deg = 0;
+  double slide_cm = 0, direction_deg = 0, hinge_twist_deg = 0, hand_roll_deg = 0;
   std::size_t phases = 0;
 };
 
@@ -61,6 +62,7 @@ core::Result<Quality> measure(const anim::Retargeter& rt, const anim::Clip& sour
   o.fps = 30.0;
   o.pin_feet = pin;
   o.hinge_twist = pin;
+  o.hand_roll = pin;
   ENGINE_TRY(target, anim::retarget_clip(rt, source, o));
   const anim::Clip src = anim::clip_resample(source, 30.0);
   ENGINE_TRY(src_map, anim::body_map_auto(src.skeleton, source.name));
@@ -88,6 +90,18 @@ core::Result<Quality> measure(const anim::Retargeter& rt, const anim::Clip& sour
     }
   q.direction_deg = count ? sum / double(count) : 0.0;
   q.hinge_twist_deg = anim::hinge_off_axis_deg(rt, target);
+  // hand roll: the character's hand roll about its forearm against the source's (degrees, mean
+  // over hands and frames)
+  double roll = 0;
+  const std::size_t frames = std::min(src.frames(), target.frames());
+  for (std::size_t f = 0; f < frames; ++f)
+    for (bool left : {true, false}) {
+      double d = double(anim::body_hand_roll(target.skeleton, rt.target_map, target.pose(f), left)) -
+                 double(anim::body_hand_roll(src.skeleton, src_map, src.pose(f), left));
+      d = std::remainder(d, 2.0 * M_PI);
+      roll += std::abs(d) * 180.0 / M_PI;
+    }
+  q.hand_roll_deg = frames ? roll / double(2 * frames) : 0.0;
   return q;
 }
 
@@ -112,8 +126,8 @@ core::Status report(const std::filesystem::path& data) {
   } else {
     std::fprintf(stderr, "note: %s not found: the CMU row is left out\n", walk.string().c_str());
   }
-  std::printf("| character | clips | contact phases | foot slide cm before | after | bone direction error deg before | after | elbow/knee off-hinge deg before | after |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| character | clips | contact phases | foot slide cm before | after | bone direction error deg before | after | elbow/knee off-hinge deg before | after | hand roll error deg before | after |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& [name, path] : characters) {
     if (!std::filesystem::exists(path)) {
       std::fprintf(stderr, "note: %s not found: left out\n", path.string().c_str());
@@ -129,12 +143,14 @@ core::Status report(const std::filesystem::path& data) {
         before.slide_cm += b.slide_cm * double(b.phases), before.direction_deg += b.direction_deg, before.phases += b.phases;
         after.slide_cm += a.slide_cm * double(a.phases), after.direction_deg += a.direction_deg, after.phases += a.phases;
         after.hinge_twist_deg += a.hinge_twist_deg, before.hinge_twist_deg += b.hinge_twist_deg;
+        after.hand_roll_deg += a.hand_roll_deg, before.hand_roll_deg += b.hand_roll_deg;
       }
       const double k = double(set->size());
-      std::printf("| %s | %s | %zu | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n", name.c_str(),
+      std::printf("| %s | %s | %zu | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n", name.c_str(),
                   set == &library ? fmt::format("embedded library ({})", set->size()).c_str() : "CMU 02_01 (walk)", before.phases,
                   before.phases ? before.slide_cm / double(before.phases) : 0.0, after.phases ? after.slide_cm / double(after.phases) : 0.0,
-                  before.direction_deg / k, after.direction_deg / k, before.hinge_twist_deg / k, after.hinge_twist_deg / k);
+                  before.direction_deg / k, after.direction_deg / k, before.hinge_twist_deg / k, after.hinge_twist_deg / k,
+                  before.hand_roll_deg / k, after.hand_roll_deg / k);
     }
   }
   return {};

@@ -191,6 +191,42 @@ void move_followers(Pose& pose, const Retargeter& rt, const RestBody& rb, std::v
   }
 }
 
+// The hand's roll about its forearm beyond the forearm's own turn, from the rest pose (radians,
+// right-handed about elbow->hand): the wrist's share of pronation. 0 when the hand body point is
+// not a joint of its own.
+float hand_roll(const BodyMapping& m, J elbow, J hand, std::span<const glm::quat> gr,
+                std::span<const glm::vec3> gp0, std::span<const glm::quat> gr0) {
+  const int e = m.sources[std::size_t(elbow)].joint, h = m.sources[std::size_t(hand)].joint;
+  if (e < 0 || h < 0 || e == h) return 0.0f;
+  const glm::vec3 axis0 = gp0[std::size_t(h)] + gr0[std::size_t(h)] * m.sources[std::size_t(hand)].local_offset -
+                          (gp0[std::size_t(e)] + gr0[std::size_t(e)] * m.sources[std::size_t(elbow)].local_offset);
+  if (glm::length(axis0) < 1e-6f) return 0.0f;
+  const glm::quat fore = gr[std::size_t(e)] * glm::inverse(gr0[std::size_t(e)]);
+  const glm::quat hnd = gr[std::size_t(h)] * glm::inverse(gr0[std::size_t(h)]);
+  const glm::quat extra = glm::inverse(fore) * hnd;  // in the rest pose's frame
+  const float along = glm::dot(glm::vec3(extra.x, extra.y, extra.z), glm::normalize(axis0));
+  float angle = 2.0f * std::atan2(along, extra.w);
+  if (angle > float(M_PI)) angle -= 2.0f * float(M_PI);
+  if (angle < -float(M_PI)) angle += 2.0f * float(M_PI);
+  return angle;
+}
+
+// Turns the target's hand joint about its forearm (elbow -> hand) by `roll` beyond the forearm.
+void apply_hand_roll(Pose& pose, const Retargeter& rt, J elbow, J hand, float roll, std::vector<glm::vec3>& gp,
+                     std::vector<glm::quat>& gr) {
+  const auto& m = rt.target_map;
+  const int e = m.sources[std::size_t(elbow)].joint, h = m.sources[std::size_t(hand)].joint;
+  if (e < 0 || h < 0 || e == h || std::abs(roll) < 1e-5f) return;
+  forward_kinematics(gp, gr, rt.target, pose);
+  const glm::vec3 axis = gp[std::size_t(h)] + gr[std::size_t(h)] * m.sources[std::size_t(hand)].local_offset -
+                         (gp[std::size_t(e)] + gr[std::size_t(e)] * m.sources[std::size_t(elbow)].local_offset);
+  if (glm::length(axis) < 1e-6f) return;
+  const int p = rt.target.parent(std::size_t(h));
+  const glm::quat pg = p >= 0 ? gr[std::size_t(p)] : glm::quat(1, 0, 0, 0);
+  const glm::quat g = glm::angleAxis(roll, glm::normalize(axis)) * gr[std::size_t(h)];
+  pose.local_rotations[std::size_t(h)] = glm::normalize(glm::inverse(pg) * g);
+}
+
 bool joint_tracked(const BodyFrame& f, J j) {
   const glm::vec3& p = f[j];
   return f.conf(j) > 0.0f && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
@@ -322,6 +358,14 @@ double hinge_off_axis_deg(const Retargeter& rt, const Clip& clip) {
   return n ? sum / double(n) : 0.0;
 }
 
+float body_hand_roll(const Skeleton& s, const BodyMapping& m, const Pose& pose, bool left) {
+  std::vector<glm::vec3> gp(s.size()), gp0(s.size());
+  std::vector<glm::quat> gr(s.size()), gr0(s.size());
+  forward_kinematics(gp, gr, s, pose);
+  forward_kinematics(gp0, gr0, s, Pose::rest(s));
+  return left ? hand_roll(m, J::left_elbow, J::left_hand, gr, gp0, gr0) : hand_roll(m, J::right_elbow, J::right_hand, gr, gp0, gr0);
+}
+
 float body_heading(const std::array<glm::vec3, kBodyJoints>& b) {
   glm::vec3 right = (at(b, J::right_hip) - at(b, J::left_hip)) + (at(b, J::right_shoulder) - at(b, J::left_shoulder));
   right.y = 0.0f;
@@ -377,6 +421,9 @@ core::Result<Clip> retarget_clip(const Retargeter& rt, const Clip& source_in, co
   std::vector<glm::vec3> gp(tn);
   std::vector<glm::quat> gr(tn);
   std::array<std::vector<glm::vec3>, 2> source_feet;  // left, right: where the source's feet are (for contacts)
+  std::vector<glm::vec3> sgp0(source.skeleton.size());  // the source's rest pose, for the hands' roll
+  std::vector<glm::quat> sgr0(source.skeleton.size());
+  forward_kinematics(sgp0, sgr0, source.skeleton, Pose::rest(source.skeleton));
   for (std::size_t f = 0; f < source.frames(); ++f) {
     forward_kinematics(sgp, sgr, source.skeleton, source.pose(f));
     auto sb = body_positions(*src_map, sgp, sgr);
@@ -389,6 +436,9 @@ core::Result<Clip> retarget_clip(const Retargeter& rt, const Clip& source_in, co
     glm::vec3 pelvis_world(o.origin.x + rel.x, hip.y * scale + rb.pelvis_above_hips, o.origin.z + rel.z);
     Pose pose = rb.rest;
     pose_from_body(pose, rt, rb, sb, pelvis_world, nullptr, nullptr, gp, gr, o.hinge_twist);
+    if (o.hand_roll)
+      for (auto [e, h] : {std::pair{J::left_elbow, J::left_hand}, std::pair{J::right_elbow, J::right_hand}})
+        apply_hand_roll(pose, rt, e, h, hand_roll(*src_map, e, h, sgr, sgp0, sgr0), gp, gr);
     out.set_pose(f, pose);
   }
   if (o.pin_feet) pin_feet(out, rt, source_feet, source.fps, gp, gr);

@@ -259,3 +259,45 @@ TEST(Followers, AnIkDrivenFootMovesWithTheLeg) {
   }
   EXPECT_GT(moved, 0.05f);  // the kick does move the foot
 }
+
+TEST(HandRoll, TheWristsTurnAboutTheForearmCarriesOver) {
+  // a wave whose left hand is turned about its forearm by a known, varying angle (the embedded
+  // clips have none of their own), onto another performer's skeleton
+  auto src = engine::assets::bvh_load(clip_path("p1_wave.bvh")).value();
+  auto sm = body_map_auto(src.skeleton).value();
+  const int elbow = sm.sources[std::size_t(BodyJoint::left_elbow)].joint, hand = sm.sources[std::size_t(BodyJoint::left_hand)].joint;
+  ASSERT_GE(hand, 0);
+  ASSERT_NE(hand, elbow);
+  std::vector<glm::vec3> gp(src.skeleton.size());
+  std::vector<glm::quat> gr(src.skeleton.size());
+  std::vector<float> injected;
+  for (std::size_t f = 0; f < src.frames(); ++f) {
+    Pose p = src.pose(f);
+    forward_kinematics(gp, gr, src.skeleton, p);
+    const glm::vec3 fore = gp[std::size_t(hand)] - gp[std::size_t(elbow)];
+    const float theta = 0.8f * std::sin(float(f) / 10.0f);
+    const glm::vec3 local_axis = glm::normalize(glm::inverse(gr[std::size_t(hand)]) * fore);
+    p.local_rotations[std::size_t(hand)] = p.local_rotations[std::size_t(hand)] * glm::angleAxis(theta, local_axis);
+    src.set_pose(f, p);
+    injected.push_back(theta);
+  }
+  auto tgt = engine::assets::bvh_load(clip_path("p4_walk.bvh")).value();
+  auto rt = retarget_prepare(tgt.skeleton).value();
+  RetargetOptions o;
+  for (int on = 0; on < 2; ++on) {
+    o.hand_roll = on == 1;
+    auto out = retarget_clip(rt, src, o).value();
+    ASSERT_EQ(out.frames(), src.frames());
+    float worst_source = 0, worst = 0, largest = 0;
+    for (std::size_t f = 0; f < src.frames(); ++f) {
+      const float s = body_hand_roll(src.skeleton, sm, src.pose(f), true);
+      const float t = body_hand_roll(out.skeleton, rt.target_map, out.pose(f), true);
+      worst_source = std::max(worst_source, std::abs(s - injected[f]));
+      worst = std::max(worst, std::abs(t - s));
+      largest = std::max(largest, std::abs(s));
+    }
+    EXPECT_LT(worst_source, glm::radians(1.0f));  // the measure sees the injected roll
+    if (on) EXPECT_LT(worst, glm::radians(1.0f)) << "hand roll carried over";
+    else EXPECT_GT(worst, 0.5f * largest) << "without it the character's hand does not roll";
+  }
+}

@@ -36,7 +36,15 @@ struct RetargetOptions {
   /// Twist the upper arms and thighs about themselves so the elbow and knee below bend in the
   /// source's plane (about their own hinge), instead of swinging each bone alone.
   bool hinge_twist = true;
+  /// Roll each hand about its forearm as the source's hand rolls beyond its forearm (pronation
+  /// carried by the wrist joint), measured from each rig's rest pose.
+  bool hand_roll = true;
 };
+
+/// The hand's roll about its forearm beyond the forearm's own turn since the rest pose, radians
+/// (right-handed about elbow -> hand), of skeleton `s` in `pose` mapped by `m`: what
+/// RetargetOptions::hand_roll carries over. 0 when the hand is not a joint of its own.
+float body_hand_roll(const Skeleton& s, const BodyMapping& m, const Pose& pose, bool left);
 
 /// A stretch of frames [begin, end) in which a foot is planted.
 struct ContactPhase {
