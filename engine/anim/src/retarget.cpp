@@ -442,11 +442,12 @@ core::Result<Clip> retarget_clip(const Retargeter& rt, const Clip& source_in, co
     out.set_pose(f, pose);
   }
   if (o.pin_feet) pin_feet(out, rt, source_feet, source.fps, gp, gr);
-  for (std::size_t f = 0; f < out.frames(); ++f) {
-    Pose p = out.pose(f);
-    move_followers(p, rt, rb, gp, gr);
-    out.set_pose(f, p);
-  }
+  if (std::any_of(rt.target_map.followers.begin(), rt.target_map.followers.end(), [](int j) { return j >= 0; }))
+    for (std::size_t f = 0; f < out.frames(); ++f) {
+      Pose p = out.pose(f);
+      move_followers(p, rt, rb, gp, gr);
+      out.set_pose(f, p);
+    }
   return out;
 }
 

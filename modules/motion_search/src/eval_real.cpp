@@ -352,24 +352,22 @@ engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>
       auto r = retriever_query(**retriever, *index, w->frames, w->start_s, qo);
       us += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
       ++timed;
-      bool hit1 = false, hit3 = false;
+      std::size_t k = 3;  // rank of the first result with the true label (3: not in the top 3, or refused)
       if (!r) {
         ++row.refused;
         if (log) log(fmt::format("  refused {} {} {}: {}", w->dataset, w->file, w->label, r.error().message));
       } else {
-        const std::size_t k = first_hit(r->ranking, 3, [&](const QueryResultEntry& e) { return index->clips[e.clip].label == w->label; });
-        hit1 = k == 0;
-        hit3 = k < 3;
+        k = first_hit(r->ranking, 3, [&](const QueryResultEntry& e) { return index->clips[e.clip].label == w->label; });
       }
+      const bool hit1 = k == 0, hit3 = k < 3;
       std::string answer = r && !r->ranking.empty() ? index->clips[r->ranking[0].clip].label : "(refused)";
       if (seed == 0) {
         RealAnswer a;
         a.window = w;
+        a.rank = k;
         if (r) {
           for (std::size_t i = 0; i < r->ranking.size() && i < 3; ++i) a.top.push_back(index->clips[r->ranking[i].clip].label);
-          a.rank = first_hit(r->ranking, 3, [&](const QueryResultEntry& e) { return index->clips[e.clip].label == w->label; });
         } else {
-          a.rank = 3;
           a.refusal = r.error().message;
         }
         row.answers.push_back(std::move(a));
