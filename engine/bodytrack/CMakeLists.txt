@@ -1,0 +1,3 @@
+engine_add_library(NAME engine_bodytrack ALIAS engine::bodytrack
+  SOURCES src/depth.cpp
+  DEPS engine::anim engine::core)
