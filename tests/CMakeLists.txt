@@ -215,3 +215,9 @@ if(ENGINE_XVFB AND ENGINE_BUILD_SAMPLES)
             --out ${CMAKE_CURRENT_BINARY_DIR}/gameplay_window)
   set_tests_properties(GameplayPrototype.WindowedUnderXvfb PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "gameplay_prototype: 60 frames, .* windowed" TIMEOUT 120)
 endif()
+
+# the depth body tracker: forest, segmentation and sensor artefacts on synthetic depth
+engine_add_test(NAME test_bodytrack
+  SOURCES engine/bodytrack/forest_test.cpp
+  DEPS engine::bodytrack
+  TIMEOUT 120)

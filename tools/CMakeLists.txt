@@ -13,3 +13,7 @@ engine_set_warnings(make_character)
 add_executable(fit_sensor_models fit_sensor_models/main.cpp)
 target_link_libraries(fit_sensor_models PRIVATE engine::assets engine::anim)
 engine_set_warnings(fit_sensor_models)
+
+add_executable(bodytrack bodytrack/main.cpp)
+target_link_libraries(bodytrack PRIVATE engine::scene engine::bodytrack engine::assets CLI11::CLI11)
+engine_set_warnings(bodytrack)

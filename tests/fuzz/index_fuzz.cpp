@@ -5,6 +5,7 @@
 // checksum is right but whose content is wrong) as well as the checksum check itself.
 #include <engine/assets/body_stream_io.hpp>
 #include <engine/core/fs.hpp>
+#include <engine/core/text.hpp>
 #include <motion_search/motion_index.hpp>
 
 #include "fuzz_support.hpp"
@@ -20,13 +21,6 @@ using namespace engine;
 namespace {
 
 std::vector<anim::BodyFrame>* g_stream = nullptr;
-
-// FNV-1a 64, as the index format defines its checksum.
-std::uint64_t fnv1a(std::string_view bytes) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
-  return h;
-}
 
 }  // namespace
 
@@ -46,7 +40,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string name = "fuzz.idx";
   std::string bytes(reinterpret_cast<const char*>(data), size);
   if (size >= 8 && size % 2 == 0) {
-    const std::uint64_t sum = fnv1a(std::string_view(bytes).substr(0, size - 8));
+    const std::uint64_t sum = core::fnv1a64(std::string_view(bytes).substr(0, size - 8));
     std::memcpy(bytes.data() + size - 8, &sum, 8);
   }
   auto index = motion_search::index_deserialize(bytes, name);

@@ -1,6 +1,8 @@
 #include <engine/bodytrack/depth.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 
 namespace engine::bodytrack {
 
@@ -34,6 +36,39 @@ glm::vec3 depth_to_camera(const DepthIntrinsics& k, float u, float v, float dept
 
 glm::vec2 camera_to_depth(const DepthIntrinsics& k, glm::vec3 p) {
   return {k.cx + p.x * k.fx / p.z, k.cy - p.y * k.fy / p.z};
+}
+
+void depth_sensor_artifacts(DepthFrame& f, std::uint64_t seed, const DepthArtifacts& a) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<float> noise(0.0f, a.noise_disparity);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  const int w = f.width(), h = f.height();
+  const std::vector<std::uint16_t> clean = f.mm;
+  // disparity in 1/8 pixel units: d = 8 f b / z
+  const float k = 8.0f * a.focal_px * a.baseline_m * 1000.0f;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = std::size_t(y) * std::size_t(w) + std::size_t(x);
+      const float z = clean[i];
+      if (z == 0) continue;
+      bool edge = false;
+      float slope = 0.0f;
+      const int nx[4] = {x - 1, x + 1, x, x}, ny[4] = {y, y, y - 1, y + 1};
+      for (int n = 0; n < 4; ++n) {
+        if (nx[n] < 0 || ny[n] < 0 || nx[n] >= w || ny[n] >= h) { edge = true; continue; }
+        const float zn = clean[std::size_t(ny[n]) * std::size_t(w) + std::size_t(nx[n])];
+        if (zn == 0 || zn - z > 100.0f) edge = true;
+        else slope = std::max(slope, std::abs(zn - z));
+      }
+      // the size of one pixel on the surface at this depth, in mm
+      const float pixel_mm = z / f.intrinsics.fx;
+      if ((edge && unit(rng) < a.edge_drop) || slope > a.oblique_drop_slope * pixel_mm * (1.0f + unit(rng))) {
+        f.mm[i] = 0;
+        continue;
+      }
+      float d = std::round(k / z + noise(rng));
+      f.mm[i] = d > 0.0f ? std::uint16_t(std::clamp(k / d, 1.0f, 65535.0f)) : std::uint16_t(0);
+    }
 }
 
 core::Status depth_frame_check(const DepthFrame& frame, std::string_view source) {

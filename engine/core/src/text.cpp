@@ -66,4 +66,13 @@ std::string excerpt(std::string_view text, std::size_t max_chars) {
   return out;
 }
 
+std::uint64_t fnv1a64(std::string_view bytes) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
 }  // namespace engine::core

@@ -48,4 +48,57 @@ std::vector<LineVertex> body_skeleton_lines(const anim::BodyFrame& frame, const 
   return out;
 }
 
+assets::ModelData depth_parts_model(const assets::ModelData& model, std::span<const std::vector<std::uint8_t>> triangle_parts) {
+  assets::ModelData out = model;
+  out.materials.clear();
+  out.textures.clear();
+  std::size_t k = 0;
+  for (auto& mesh : out.meshes) {
+    for (auto& p : mesh.primitives) {
+      const std::vector<std::uint8_t>* parts = k < triangle_parts.size() ? &triangle_parts[k] : nullptr;
+      ++k;
+      assets::ModelPrimitive q;
+      q.material = -1;
+      const std::size_t triangles = p.indices.size() / 3;
+      for (std::size_t t = 0; t < triangles; ++t) {
+        float part = (parts && t < parts->size()) ? float((*parts)[t]) : 255.0f;
+        for (int c = 0; c < 3; ++c) {
+          std::uint32_t i = p.indices[t * 3 + std::size_t(c)];
+          q.indices.push_back(std::uint32_t(q.positions.size()));
+          q.positions.push_back(p.positions[i]);
+          q.normals.push_back(p.normals[i]);
+          q.uvs.push_back(glm::vec2(part, 0.0f));
+          if (!p.joints.empty()) q.joints.push_back(p.joints[i]);
+          if (!p.weights.empty()) q.weights.push_back(p.weights[i]);
+        }
+      }
+      p = std::move(q);
+    }
+  }
+  return out;
+}
+
+DepthPartsImage decode_depth_parts(const RgbaImage& image, const Camera& camera) {
+  // window depth d of a perspective projection with depth 0..1 (glm::perspectiveRH_ZO): clip
+  // z = P22 z_e + P32 and w = -z_e, so the distance along the view axis is -z_e = P32 / (d + P22)
+  const float p22 = camera.proj[2][2], p32 = camera.proj[3][2];
+  DepthPartsImage out;
+  out.width = image.width;
+  out.height = image.height;
+  const std::size_t n = std::size_t(image.width) * image.height;
+  out.depth_mm.assign(n, 0);
+  out.parts.assign(n, 255);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* px = &image.pixels[i * 4];
+    std::uint32_t q = (std::uint32_t(px[0]) << 16) | (std::uint32_t(px[1]) << 8) | px[2];
+    if (q >= 0xFFFFFFu) continue;  // the white clear: nothing hit
+    float d = float(q) / 16777215.0f;
+    float z_mm = 1000.0f * p32 / (d + p22);
+    if (!(z_mm > 0.0f) || z_mm > 65535.0f) continue;
+    out.depth_mm[i] = std::uint16_t(std::lround(z_mm));
+    out.parts[i] = px[3];
+  }
+  return out;
+}
+
 }  // namespace engine::render

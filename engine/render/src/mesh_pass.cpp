@@ -142,10 +142,10 @@ void MeshPass::record(const FrameContext& frame) const {
           if (t >= 0) tex = gm.texture_sets[std::size_t(t)], has_tex = true;
         }
         pc.base_color = d.options.override_color ? d.options.tint : color * d.options.tint;
-        if (d.options.override_color) has_tex = false;
+        if (d.options.override_color || d.options.depth_parts) has_tex = false;
         pc.skinned = (prim.skinned && node.skin >= 0) ? 1u : 0u;
         pc.palette_offset = pc.skinned ? d.palette_base + d.skin_offsets[std::size_t(node.skin)] : 0u;
-        pc.flags = d.options.unlit ? 1u : 0u;
+        pc.flags = (d.options.unlit ? 1u : 0u) | (d.options.depth_parts ? 2u : 0u);
         pc.has_texture = has_tex ? 1u : 0u;
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 1, 1, &tex, 0, nullptr);
         vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(pc), &pc);

@@ -9,6 +9,7 @@
 
 #include <engine/assets/text.hpp>
 #include <engine/core/fs.hpp>
+#include <engine/core/text.hpp>
 
 #include <cmath>
 #include <cstring>
@@ -31,15 +32,6 @@ static_assert(std::is_trivially_copyable_v<ForestNode> && sizeof(ForestNode) == 
 static_assert(std::is_trivially_copyable_v<glm::vec3> && sizeof(glm::vec3) == 12);
 static_assert(std::is_trivially_copyable_v<BodyScale> && sizeof(BodyScale) == 88);
 static_assert(sizeof(SampleKind) == 1 && sizeof(std::array<float, kParts>) == 4 * kParts);
-
-std::uint64_t fnv1a(std::string_view bytes) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 // The samples matrix as stored: rows, columns, then the values (validated before use).
 struct SamplesField {
@@ -283,7 +275,7 @@ std::string index_serialize(const MotionIndex& idx) {
   w.value(kEndianTag);
   SamplesField unused;
   index_fields(w, idx, unused);
-  w.value(fnv1a(w.out));
+  w.value(engine::core::fnv1a64(w.out));
   return std::move(w.out);
 }
 
@@ -300,7 +292,7 @@ engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, cons
   if (version != kIndexFormatVersion)
     return fail(ErrorCode::unsupported, "{}: index format version {} (this build reads version {}); rebuild the index", name,
                 version, kIndexFormatVersion);
-  if (fnv1a(bytes.substr(0, bytes.size() - 8)) != stored)
+  if (engine::core::fnv1a64(bytes.substr(0, bytes.size() - 8)) != stored)
     return fail(ErrorCode::parse_error, "{}: checksum mismatch (the file is corrupt or truncated)", name);
   MotionIndex idx;
   SamplesField samples;

@@ -39,6 +39,22 @@ glm::vec3 depth_to_camera(const DepthIntrinsics& k, float u, float v, float dept
 /// The pixel a camera-space point (metres, z > 0) projects to.
 glm::vec2 camera_to_depth(const DepthIntrinsics& k, glm::vec3 p);
 
+/// What a structured-light depth sensor (Kinect v1) does to a clean rendered depth image, so that
+/// a tracker trained on rendered depth meets what a sensor gives:
+/// - depth comes from disparity in 1/8 pixel steps, so it is quantised in steps that grow with
+///   the square of the distance (about 3 mm at 1 m, 4.5 cm at 4 m);
+/// - noise of the same growth;
+/// - pixels go missing along silhouette edges (the projector and the camera see the edge from
+///   two places) and on surfaces seen at a grazing angle.
+struct DepthArtifacts {
+  float baseline_m = 0.075f;        ///< projector-camera baseline
+  float focal_px = 580.0f;          ///< focal length the disparity is measured at (VGA)
+  float noise_disparity = 0.35f;    ///< noise, in 1/8-pixel disparity steps (1 sigma)
+  float edge_drop = 0.5f;           ///< probability a silhouette-edge pixel is lost
+  float oblique_drop_slope = 4.0f;  ///< depth change per pixel, in pixel widths, above which pixels go missing
+};
+void depth_sensor_artifacts(DepthFrame& frame, std::uint64_t seed, const DepthArtifacts& artifacts = {});
+
 /// Checks a frame's shape (sizes at least 16x12 and at most 4096x4096, mm the right length,
 /// finite positive focal lengths); the error names `source`.
 core::Status depth_frame_check(const DepthFrame& frame, std::string_view source);

@@ -36,6 +36,28 @@ struct TrackerView {
   std::vector<std::int8_t> parts;
 };
 
+/// The nearest person in front of the sensor: pixels in the working range, the floor plane (found
+/// by RANSAC among the lower image's points, its normal within 35 degrees of camera up) removed,
+/// connected by depth continuity, the nearest region of a person's size (at least 0.6 m tall and
+/// 0.06 m^2), plus what lies in front of it within its reach (a hand held towards the sensor).
+/// A frame of the person alone (0 elsewhere), or nullopt when no region is a person's size.
+std::optional<DepthFrame> person_segment(const DepthFrame& frame, const TrackerOptions& options = {});
+
+/// Joint proposals of one person-only frame without smoothing or calibration applied: per part,
+/// the mean-shift mode of its pixels' points (camera space, metres, not pushed back) and its mass.
+struct PartProposals {
+  std::array<glm::vec3, kParts> mode{};
+  std::array<float, kParts> mass{};
+};
+PartProposals part_proposals(const PartForest& forest, const DepthFrame& person, const TrackerOptions& options,
+                             TrackerView* view = nullptr);
+
+/// Fits the forest's push_back_m (median depth from the surface mode to the true joint) and
+/// full_mass (median mass where the mode is within 10 cm of the true joint) on rendered frames
+/// of people alone with their true joints (camera space).
+core::Status tracker_calibrate(PartForest& forest, std::span<const PartImage> images,
+                               std::span<const std::array<glm::vec3, kParts>> joints, const TrackerOptions& options = {});
+
 class BodyTracker {
  public:
   explicit BodyTracker(PartForest forest, TrackerOptions options = {});

@@ -4,6 +4,7 @@
 // garbage); what leaves the importers is valid UTF-8 without control characters.
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -20,5 +21,8 @@ std::string name_sanitize(std::string_view text);
 /// Offending input quoted for an error message: sanitized like a name and cut after `max_chars`
 /// characters (then "..." is appended), so a message stays one short printable line.
 std::string excerpt(std::string_view text, std::size_t max_chars = 40);
+
+/// FNV-1a, 64 bits: the checksum our binary files (motion index, body-part forest) end with.
+std::uint64_t fnv1a64(std::string_view bytes);
 
 }  // namespace engine::core

@@ -76,6 +76,10 @@ struct DrawOptions {
   bool unlit = false;             ///< flat base colour (silhouette tests)
   glm::vec4 tint{1.0f};           ///< multiplies the material colour
   bool override_color = false;    ///< use tint instead of the material
+  /// Writes depth and a body part per pixel instead of colour, for depth training images: the
+  /// model's u coordinate carries the part (depth_parts_model); decode with decode_depth_parts.
+  /// The renderer's clear colour must be white (no hit).
+  bool depth_parts = false;
 };
 
 struct RgbaImage {
@@ -129,6 +133,21 @@ class Renderer {
 std::vector<LineVertex> body_skeleton_lines(const anim::BodyFrame& frame, const glm::mat4& transform,
                                             glm::vec3 color = {0.2f, 0.9f, 0.4f},
                                             glm::vec3 inferred_color = {0.95f, 0.75f, 0.2f});
+
+/// A copy of a model for depth_parts drawing: every triangle gets its own three vertices, whose
+/// u coordinate is `triangle_parts` of that triangle (per primitive, in draw order: one value per
+/// triangle of each primitive of each mesh), textures and materials dropped.
+assets::ModelData depth_parts_model(const assets::ModelData& model, std::span<const std::vector<std::uint8_t>> triangle_parts);
+
+/// Depth along the view axis (millimetres, 0 where nothing was hit) and the part per pixel
+/// (255 where nothing was hit) of a depth_parts frame drawn with `camera`'s projection (a
+/// perspective projection with depth 0..1, as Camera uses).
+struct DepthPartsImage {
+  std::uint32_t width = 0, height = 0;
+  std::vector<std::uint16_t> depth_mm;
+  std::vector<std::uint8_t> parts;
+};
+DepthPartsImage decode_depth_parts(const RgbaImage& image, const Camera& camera);
 
 /// PNG file of an image (atomic write).
 core::Status write_png(const std::filesystem::path& path, const RgbaImage& image);

@@ -1,0 +1,334 @@
+// The depth body tracker: segmentation of the nearest person, per-pixel parts, per-part mean
+// shift, confidence and smoothing (tracker.hpp says what each step is for).
+
+#include <engine/bodytrack/tracker.hpp>
+
+#include <engine/core/fs.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+namespace engine::bodytrack {
+namespace {
+
+using core::ErrorCode;
+using core::fail;
+
+struct Plane {
+  glm::vec3 n{0, 1, 0};
+  float d = 0;  // n . p + d = 0
+};
+
+// RANSAC over points of the lower half of the image for a plane whose normal is near camera up
+// (the sensor may tilt by up to its motor's 27 degrees, and stand on a table looking down).
+std::optional<Plane> floor_plane(const DepthFrame& f, const TrackerOptions& o) {
+  std::vector<glm::vec3> pts;
+  const int w = f.width(), h = f.height();
+  for (int y = h / 2; y < h; y += 2)
+    for (int x = 0; x < w; x += 2) {
+      std::uint16_t z = f.at(x, y);
+      if (z == 0 || z < o.min_depth_m * 1000.0f || z > o.max_depth_m * 1000.0f) continue;
+      pts.push_back(depth_to_camera(f.intrinsics, float(x), float(y), float(z)));
+    }
+  if (pts.size() < 200) return std::nullopt;
+  std::mt19937 rng(12345);  // the same answer for the same frame
+  std::uniform_int_distribution<std::size_t> pick(0, pts.size() - 1);
+  Plane best;
+  std::size_t best_in = 0;
+  const float tol = 0.03f;
+  for (int it = 0; it < 120; ++it) {
+    glm::vec3 a = pts[pick(rng)], b = pts[pick(rng)], c = pts[pick(rng)];
+    glm::vec3 n = glm::cross(b - a, c - a);
+    float len = glm::length(n);
+    if (len < 1e-6f) continue;
+    n /= len;
+    if (n.y < 0) n = -n;
+    if (n.y < 0.82f) continue;  // within 35 degrees of up
+    Plane p{n, -glm::dot(n, a)};
+    std::size_t in = 0;
+    for (const auto& q : pts)
+      if (std::abs(glm::dot(p.n, q) + p.d) < tol) ++in;
+    if (in > best_in) best_in = in, best = p;
+  }
+  // a floor covers a good part of the lower image; a few points on a plane are a body's chance
+  if (best_in < pts.size() / 8 || best_in < 150) return std::nullopt;
+  return best;
+}
+
+struct Region {
+  std::vector<std::uint32_t> pixels;
+  float median_z = 0, area = 0;
+  glm::vec3 lo{1e9f}, hi{-1e9f};
+};
+
+}  // namespace
+
+std::optional<DepthFrame> person_segment(const DepthFrame& frame, const TrackerOptions& o) {
+  const int w = frame.width(), h = frame.height();
+  const std::size_t n = frame.mm.size();
+  const float zmin = o.min_depth_m * 1000.0f, zmax = o.max_depth_m * 1000.0f;
+  std::vector<std::uint8_t> usable(n, 0);
+  for (std::size_t i = 0; i < n; ++i) usable[i] = frame.mm[i] != 0 && frame.mm[i] >= zmin && frame.mm[i] <= zmax;
+  if (auto floor = floor_plane(frame, o)) {
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        std::size_t i = std::size_t(y) * std::size_t(w) + std::size_t(x);
+        if (!usable[i]) continue;
+        glm::vec3 p = depth_to_camera(frame.intrinsics, float(x), float(y), float(frame.mm[i]));
+        if (glm::dot(floor->n, p) + floor->d < 0.04f) usable[i] = 0;  // on or below the floor
+      }
+  }
+  // regions of depth continuity (neighbours within 5 cm + 2% of depth), by an explicit stack
+  std::vector<std::int32_t> region(n, -1);
+  std::vector<Region> regions;
+  std::vector<std::uint32_t> stack;
+  for (std::size_t s = 0; s < n; ++s) {
+    if (!usable[s] || region[s] >= 0) continue;
+    Region r;
+    const std::int32_t id = std::int32_t(regions.size());
+    stack.assign(1, std::uint32_t(s));
+    region[s] = id;
+    while (!stack.empty()) {
+      std::uint32_t p = stack.back();
+      stack.pop_back();
+      r.pixels.push_back(p);
+      int x = int(p % std::uint32_t(w)), y = int(p / std::uint32_t(w));
+      float z = frame.mm[p];
+      const int nx[4] = {x - 1, x + 1, x, x}, ny[4] = {y, y, y - 1, y + 1};
+      for (int k = 0; k < 4; ++k) {
+        if (nx[k] < 0 || ny[k] < 0 || nx[k] >= w || ny[k] >= h) continue;
+        std::size_t q = std::size_t(ny[k]) * std::size_t(w) + std::size_t(nx[k]);
+        if (!usable[q] || region[q] >= 0) continue;
+        if (std::abs(float(frame.mm[q]) - z) > 50.0f + 0.02f * z) continue;
+        region[q] = id;
+        stack.push_back(std::uint32_t(q));
+      }
+    }
+    regions.push_back(std::move(r));
+  }
+  // measure the regions: size on the image plane, extent in space, median depth
+  std::vector<float> zs;
+  for (auto& r : regions) {
+    if (r.pixels.size() < 30) continue;
+    zs.clear();
+    for (std::uint32_t p : r.pixels) {
+      float z = frame.mm[p];
+      zs.push_back(z);
+      float pixel_m = z * 0.001f / frame.intrinsics.fx;
+      r.area += pixel_m * pixel_m;
+      glm::vec3 c = depth_to_camera(frame.intrinsics, float(p % std::uint32_t(w)), float(p / std::uint32_t(w)), z);
+      r.lo = glm::min(r.lo, c);
+      r.hi = glm::max(r.hi, c);
+    }
+    std::nth_element(zs.begin(), zs.begin() + std::ptrdiff_t(zs.size() / 2), zs.end());
+    r.median_z = zs[zs.size() / 2];
+  }
+  int best = -1;
+  for (std::size_t i = 0; i < regions.size(); ++i) {
+    const auto& r = regions[i];
+    if (r.pixels.size() < 30 || r.area < 0.06f || r.hi.y - r.lo.y < 0.6f || r.hi.y - r.lo.y > 2.6f || r.hi.x - r.lo.x > 2.5f) continue;
+    if (best < 0 || r.median_z < regions[std::size_t(best)].median_z) best = int(i);
+  }
+  if (best < 0) return std::nullopt;
+  DepthFrame out;
+  out.time_s = frame.time_s;
+  out.intrinsics = frame.intrinsics;
+  out.mm.assign(n, 0);
+  const Region& body = regions[std::size_t(best)];
+  for (std::uint32_t p : body.pixels) out.mm[p] = frame.mm[p];
+  // what is in front of the body within its reach (a hand or forearm that the depth jump cut off)
+  const glm::vec3 lo = body.lo - glm::vec3(0.3f, 0.3f, 0.9f), hi = body.hi + glm::vec3(0.3f, 0.3f, 0.05f);
+  for (std::size_t i = 0; i < regions.size(); ++i) {
+    const auto& r = regions[i];
+    // regions under 30 pixels were not measured above, and are noise at this size anyway
+    if (int(i) == best || r.pixels.size() < 30 || r.pixels.size() > body.pixels.size()) continue;
+    glm::vec3 c = 0.5f * (r.lo + r.hi);
+    if (c.x < lo.x || c.y < lo.y || c.z < lo.z || c.x > hi.x || c.y > hi.y || c.z > hi.z) continue;
+    if (r.median_z > body.median_z + 50.0f) continue;  // behind the body: the background
+    for (std::uint32_t p : r.pixels) out.mm[p] = frame.mm[p];
+  }
+  return out;
+}
+
+PartProposals part_proposals(const PartForest& forest, const DepthFrame& person, const TrackerOptions& o, TrackerView* view) {
+  const int w = person.width(), h = person.height(), step = std::max(1, o.pixel_step);
+  struct Point {
+    glm::vec3 p;
+    float area;
+    std::array<float, kParts> prob;
+  };
+  std::vector<Point> pts;
+  if (view) {
+    view->width = w;
+    view->height = h;
+    view->parts.assign(person.mm.size(), -1);
+  }
+  std::array<float, kParts> prob{};
+  for (int y = 0; y < h; y += step)
+    for (int x = 0; x < w; x += step) {
+      std::uint16_t z = person.at(x, y);
+      if (z == 0) continue;
+      forest_classify(forest, person, x, y, prob);
+      float pixel_m = float(z) * 0.001f / person.intrinsics.fx;
+      pts.push_back({depth_to_camera(person.intrinsics, float(x), float(y), float(z)), pixel_m * pixel_m * float(step * step), prob});
+      if (view) {
+        auto best = std::max_element(prob.begin(), prob.end());
+        auto part = std::int8_t(best - prob.begin());
+        for (int dy = 0; dy < step && y + dy < h; ++dy)
+          for (int dx = 0; dx < step && x + dx < w; ++dx)
+            if (person.at(x + dx, y + dy) != 0) view->parts[std::size_t(y + dy) * std::size_t(w) + std::size_t(x + dx)] = part;
+      }
+    }
+  PartProposals out;
+  const float b2 = o.bandwidth_m * o.bandwidth_m;
+  std::vector<std::pair<glm::vec3, float>> cand;
+  for (int c = 0; c < kParts; ++c) {
+    cand.clear();
+    for (const auto& q : pts)
+      if (q.prob[std::size_t(c)] > 0.14f) cand.push_back({q.p, q.prob[std::size_t(c)] * q.area});
+    if (cand.empty()) continue;
+    // seeds: the strongest points; each climbs to its mode; the densest mode wins
+    std::vector<std::size_t> order(cand.size());
+    std::iota(order.begin(), order.end(), 0);
+    const std::size_t seeds = std::min<std::size_t>(5, cand.size());
+    std::partial_sort(order.begin(), order.begin() + std::ptrdiff_t(seeds), order.end(),
+                      [&](std::size_t a, std::size_t b) { return cand[a].second > cand[b].second; });
+    glm::vec3 best_mode(0.0f);
+    float best_density = -1.0f;
+    for (std::size_t s = 0; s < seeds; ++s) {
+      glm::vec3 m = cand[order[s]].first;
+      float density = 0;
+      for (int it = 0; it < 12; ++it) {
+        glm::vec3 sum(0.0f);
+        float wsum = 0;
+        for (const auto& [p, wt] : cand) {
+          glm::vec3 d = p - m;
+          float k = std::exp(-glm::dot(d, d) / b2);
+          sum += k * wt * p;
+          wsum += k * wt;
+        }
+        if (wsum <= 0) break;
+        glm::vec3 next = sum / wsum;
+        density = wsum;
+        bool done = glm::length(next - m) < 1e-3f;
+        m = next;
+        if (done) break;
+      }
+      if (density > best_density) best_density = density, best_mode = m;
+    }
+    float mass = 0;
+    for (const auto& [p, wt] : cand)
+      if (glm::length(p - best_mode) < 3.0f * o.bandwidth_m) mass += wt;
+    out.mode[std::size_t(c)] = best_mode;
+    out.mass[std::size_t(c)] = mass;
+  }
+  return out;
+}
+
+core::Status tracker_calibrate(PartForest& forest, std::span<const PartImage> images, std::span<const std::array<glm::vec3, kParts>> joints,
+                               const TrackerOptions& o) {
+  if (images.size() != joints.size() || images.empty())
+    return fail(ErrorCode::invalid_argument, "tracker_calibrate: {} images and {} joint sets", images.size(), joints.size());
+  std::array<std::vector<float>, kParts> push, mass;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    PartProposals pp = part_proposals(forest, images[i].depth, o);
+    for (int c = 0; c < kParts; ++c) {
+      if (pp.mass[std::size_t(c)] <= 0) continue;
+      glm::vec3 truth = joints[i][std::size_t(c)], mode = pp.mode[std::size_t(c)];
+      // only where the mode found the joint (in x, y) does its depth say how deep the joint lies
+      if (glm::length(glm::vec2(truth - mode)) > 0.10f) continue;
+      push[std::size_t(c)].push_back(truth.z - mode.z);
+      mass[std::size_t(c)].push_back(pp.mass[std::size_t(c)]);
+    }
+  }
+  auto median = [](std::vector<float>& v) {
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  for (int c = 0; c < kParts; ++c) {
+    auto& pv = push[std::size_t(c)];
+    if (pv.empty()) continue;
+    forest.push_back_m[std::size_t(c)] = std::clamp(median(pv), -0.3f, 0.3f);
+    forest.full_mass[std::size_t(c)] = median(mass[std::size_t(c)]);
+  }
+  return {};
+}
+
+// One Euro filter (Casiez et al. 2012) per joint coordinate: the cutoff rises with speed, so a
+// kick is followed with little lag and a still pose is smoothed hard.
+struct BodyTracker::Filter {
+  bool primed = false;
+  double last_t = 0;
+  std::array<glm::vec3, kParts> x{}, dx{};
+
+  static float alpha(float cutoff, float dt) {
+    float tau = 1.0f / (2.0f * 3.14159265f * cutoff);
+    return 1.0f / (1.0f + tau / dt);
+  }
+};
+
+BodyTracker::BodyTracker(PartForest forest, TrackerOptions options)
+    : forest_(std::move(forest)), options_(options), filter_(std::make_shared<Filter>()) {}
+
+core::Result<BodyTracker> BodyTracker::load(const std::filesystem::path& model, TrackerOptions options) {
+  ENGINE_TRY(forest, forest_load(model));
+  return BodyTracker(std::move(forest), options);
+}
+
+std::filesystem::path BodyTracker::default_model_path() { return core::assets_dir() / "bodytrack" / "body_parts.forest"; }
+
+void BodyTracker::reset() { *filter_ = Filter{}; }
+
+core::Result<std::optional<anim::BodyFrame>> BodyTracker::track(const DepthFrame& frame) {
+  ENGINE_TRY_STATUS(depth_frame_check(frame, "depth frame"));
+  auto person = person_segment(frame, options_);
+  if (!person) {
+    view_.width = frame.width();
+    view_.height = frame.height();
+    view_.parts.assign(frame.mm.size(), -1);
+    return std::optional<anim::BodyFrame>{};
+  }
+  PartProposals pp = part_proposals(forest_, *person, options_, &view_);
+  anim::BodyFrame b;
+  b.time_s = frame.time_s;
+  Filter& f = *filter_;
+  const float dt = f.primed ? float(std::clamp(frame.time_s - f.last_t, 1e-3, 0.5)) : 1.0f / 30.0f;
+  if (f.primed && frame.time_s - f.last_t > 0.5) f.primed = false;  // a gap: start again
+  for (int c = 0; c < kParts; ++c) {
+    const std::size_t j = std::size_t(c);
+    float full = forest_.full_mass[j];
+    float conf = pp.mass[j] <= 0 ? 0.0f : full > 0 ? std::clamp(pp.mass[j] / full, 0.0f, 1.0f) : 0.5f;
+    glm::vec3 p = pp.mode[j] + glm::vec3(0, 0, forest_.push_back_m[j]);
+    if (conf <= 0.0f) {
+      // nothing of this part is seen: keep the last position if there is one, trusted at 0
+      b.positions[j] = f.primed ? f.x[j] : glm::vec3(0.0f);
+      b.confidence[j] = 0.0f;
+      continue;
+    }
+    if (f.primed) {
+      // agreement over time: a joint that jumps further than a limb can move in one frame
+      // (4 m/s) is less trusted
+      float jump = glm::length(p - f.x[j]);
+      if (jump > 4.0f * dt + 0.05f) conf *= 0.5f;
+    }
+    if (options_.smooth && f.primed) {
+      glm::vec3 dx = (p - f.x[j]) / dt;
+      float ad = Filter::alpha(1.0f, dt);
+      f.dx[j] = f.dx[j] + ad * (dx - f.dx[j]);
+      float cutoff = options_.smooth_min_cutoff_hz + options_.smooth_beta * glm::length(f.dx[j]);
+      float a = Filter::alpha(cutoff, dt);
+      p = f.x[j] + a * (p - f.x[j]);
+    }
+    b.positions[j] = p;
+    b.confidence[j] = conf;
+  }
+  for (int c = 0; c < kParts; ++c)
+    if (b.confidence[std::size_t(c)] > 0.0f || !f.primed) f.x[std::size_t(c)] = b.positions[std::size_t(c)];
+  f.primed = true;
+  f.last_t = frame.time_s;
+  return std::optional<anim::BodyFrame>(b);
+}
+
+}  // namespace engine::bodytrack

@@ -1,0 +1,137 @@
+#include <engine/scene/depth_render.hpp>
+
+#include <engine/platform/surface.hpp>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <cmath>
+#include <limits>
+
+namespace engine::scene {
+
+std::vector<std::vector<std::uint8_t>> rig_triangle_parts(const CharacterRig& rig) {
+  using anim::kBodyJoints;
+  const auto& model = rig.model;
+  const auto& map = rig.retargeter.target_map;
+  // rest-pose body joints, and which body joint each node's segment belongs to
+  const auto rest_body = rig_body(rig, anim::Pose::rest(rig.skeleton));
+  std::vector<int> segment(model.nodes.size(), -1);
+  for (std::size_t n = 0; n < model.nodes.size(); ++n) {
+    for (int j = 0; j < int(kBodyJoints); ++j)
+      if (map.sources[std::size_t(j)].joint == int(n)) segment[n] = j;
+    if (segment[n] < 0 && model.nodes[n].parent >= 0) segment[n] = segment[std::size_t(model.nodes[n].parent)];
+  }
+  // candidates per segment: the joint, its body parent and its body children
+  std::array<std::vector<int>, kBodyJoints> near;
+  for (int j = 0; j < int(kBodyJoints); ++j) near[std::size_t(j)].push_back(j);
+  for (auto [a, b] : anim::body_bones()) {
+    near[std::size_t(a)].push_back(int(b));
+    near[std::size_t(b)].push_back(int(a));
+  }
+  auto part_of = [&](glm::vec3 p, int seg) {
+    int best = 0;
+    float best_d = std::numeric_limits<float>::max();
+    auto consider = [&](int j) {
+      float d = glm::length(p - rest_body[std::size_t(j)]);
+      if (d < best_d) best_d = d, best = j;
+    };
+    if (seg >= 0) {
+      for (int j : near[std::size_t(seg)]) consider(j);
+    } else {
+      for (int j = 0; j < int(kBodyJoints); ++j) consider(j);
+    }
+    return std::uint8_t(best);
+  };
+
+  const auto rest = render::model_pose_matrices(model, model.nodes);
+  std::vector<int> mesh_node(model.meshes.size(), -1);
+  for (std::size_t n = 0; n < model.nodes.size(); ++n)
+    if (model.nodes[n].mesh >= 0 && mesh_node[std::size_t(model.nodes[n].mesh)] < 0) mesh_node[std::size_t(model.nodes[n].mesh)] = int(n);
+  std::vector<std::vector<std::uint8_t>> out;
+  for (std::size_t m = 0; m < model.meshes.size(); ++m) {
+    const int node = mesh_node[m];
+    for (const auto& prim : model.meshes[m].primitives) {
+      std::vector<std::uint8_t> vertex_part(prim.positions.size(), 255);
+      const int skin = node >= 0 ? model.nodes[std::size_t(node)].skin : -1;
+      for (std::size_t v = 0; v < prim.positions.size(); ++v) {
+        glm::vec3 world;
+        int seg = node >= 0 ? segment[std::size_t(node)] : -1;
+        if (skin >= 0 && !prim.joints.empty()) {
+          glm::mat4 m4(0.0f);
+          int dominant = 0;
+          for (int k = 0; k < 4; ++k) {
+            const std::size_t pj = rest.skin_offsets[std::size_t(skin)] + prim.joints[v][k];
+            if (pj < rest.palette.size()) m4 += prim.weights[v][k] * rest.palette[pj];
+            if (prim.weights[v][k] > prim.weights[v][dominant]) dominant = k;
+          }
+          world = glm::vec3(m4 * glm::vec4(prim.positions[v], 1.0f));
+          const auto& joints = model.skins[std::size_t(skin)].joints;
+          const std::size_t sj = prim.joints[v][dominant];
+          if (sj < joints.size() && joints[sj] >= 0) seg = segment[std::size_t(joints[sj])];
+        } else {
+          world = node >= 0 ? glm::vec3(rest.node_globals[std::size_t(node)] * glm::vec4(prim.positions[v], 1.0f)) : prim.positions[v];
+        }
+        vertex_part[v] = part_of(world, seg);
+      }
+      std::vector<std::uint8_t> tri(prim.indices.size() / 3);
+      for (std::size_t t = 0; t < tri.size(); ++t) {
+        std::uint8_t a = vertex_part[prim.indices[3 * t]], b = vertex_part[prim.indices[3 * t + 1]],
+                     c = vertex_part[prim.indices[3 * t + 2]];
+        tri[t] = (b == c) ? b : a;  // the majority, else the first vertex's
+      }
+      out.push_back(std::move(tri));
+    }
+  }
+  return out;
+}
+
+core::Result<std::unique_ptr<DepthRenderer>> DepthRenderer::create(const bodytrack::DepthIntrinsics& k, const render::RendererDesc& desc) {
+  if (k.width < 16 || k.height < 12 || k.width > 4096 || k.height > 4096 || !(k.fy > 1.0f))
+    return core::fail(core::ErrorCode::invalid_argument, "depth renderer: intrinsics {}x{} fy {} are not usable", k.width, k.height, k.fy);
+  std::unique_ptr<DepthRenderer> r(new DepthRenderer());
+  r->intrinsics_ = k;
+  r->surface_ = std::make_unique<platform::HeadlessSurface>(std::uint32_t(k.width), std::uint32_t(k.height));
+  render::RendererDesc d = desc;
+  d.clear_color = glm::vec3(1.0f);  // white: no hit (render::decode_depth_parts)
+  d.frames_in_flight = 1;
+  ENGINE_TRY(renderer, render::Renderer::create(*r->surface_, d));
+  r->renderer_ = std::move(renderer);
+  return r;
+}
+
+DepthRenderer::~DepthRenderer() = default;
+
+core::Result<render::ModelHandle> DepthRenderer::add_rig(const CharacterRig& rig) {
+  auto parts = rig_triangle_parts(rig);
+  return renderer_->upload_model(render::depth_parts_model(rig.model, parts));
+}
+
+core::Result<DepthShot> DepthRenderer::render(render::ModelHandle model, const CharacterRig& rig, const Drawable& drawable,
+                                              const SensorPlacement& placement) {
+  const auto& k = intrinsics_;
+  render::Camera cam;
+  cam.view = glm::lookAt(placement.eye, placement.target, glm::vec3(0, 1, 0));
+  const float fovy = 2.0f * std::atan(0.5f * float(k.height) / k.fy);
+  cam.proj = glm::perspectiveRH_ZO(fovy, float(k.width) / float(k.height), 0.2f, 12.0f);
+  cam.proj[1][1] *= -1.0f;  // Vulkan clip space has y down
+  ENGINE_TRY(started, renderer_->begin_frame(cam));
+  if (!started) return core::fail(core::ErrorCode::device_error, "depth renderer: no frame to draw into");
+  render::DrawOptions o;
+  o.depth_parts = true;
+  renderer_->draw_model(model, drawable_matrices(rig, drawable), o);
+  ENGINE_TRY_STATUS(renderer_->end_frame());
+  ENGINE_TRY(pixels, renderer_->read_pixels());
+  auto decoded = render::decode_depth_parts(pixels, cam);
+  DepthShot shot;
+  shot.depth.intrinsics = k;
+  shot.depth.mm = std::move(decoded.depth_mm);
+  shot.parts = std::move(decoded.parts);
+  auto body = drawable_body(rig, drawable);
+  for (std::size_t j = 0; j < anim::kBodyJoints; ++j) {
+    glm::vec3 v = glm::vec3(cam.view * glm::vec4(body[j], 1.0f));
+    shot.joints[j] = glm::vec3(v.x, v.y, -v.z);  // NiTE camera space: z away from the sensor
+  }
+  return shot;
+}
+
+}  // namespace engine::scene

@@ -1,0 +1,222 @@
+// The body-part forest and the tracker's steps on synthetic depth built here: a figure of known
+// parts, a room with a floor, a wall and a person-sized column; the forest file's validation;
+// the sensor artefacts' quantisation against the disparity formula.
+
+#include <engine/bodytrack/tracker.hpp>
+#include <engine/core/fs.hpp>
+#include <engine/core/text.hpp>
+
+#include <test_support.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstddef>
+#include <cstring>
+#include <random>
+#include <set>
+
+using namespace engine;
+using namespace engine::bodytrack;
+
+namespace {
+
+// A "figure" of two stacked boxes facing the sensor at depth z: the upper one is part 0, the
+// lower one part 1, each 0.4 m wide and 0.5 m tall, its centre at (x, 0) metres.
+PartImage figure(float x_m, float z_m) {
+  PartImage im;
+  im.depth.intrinsics = DepthIntrinsics::kinect_v1(160, 120);
+  const auto& k = im.depth.intrinsics;
+  im.depth.mm.assign(std::size_t(k.width) * std::size_t(k.height), 0);
+  im.labels.assign(im.depth.mm.size(), kNoPart);
+  for (int y = 0; y < k.height; ++y)
+    for (int u = 0; u < k.width; ++u) {
+      glm::vec3 ray = depth_to_camera(k, float(u), float(y), z_m * 1000.0f);
+      if (std::abs(ray.x - x_m) > 0.2f || std::abs(ray.y) > 0.5f) continue;
+      std::size_t i = std::size_t(y) * std::size_t(k.width) + std::size_t(u);
+      im.depth.mm[i] = std::uint16_t(z_m * 1000.0f);
+      im.labels[i] = ray.y > 0.0f ? 0 : 1;
+    }
+  return im;
+}
+
+std::vector<PartImage> figures(int n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> x(-0.4f, 0.4f), z(1.5f, 3.5f);
+  std::vector<PartImage> out;
+  for (int i = 0; i < n; ++i) out.push_back(figure(x(rng), z(rng)));
+  return out;
+}
+
+ForestTrainOptions small_options() {
+  ForestTrainOptions o;
+  o.trees = 2;
+  o.max_depth = 12;
+  o.pixels_per_image = 200;
+  o.candidate_features = 80;
+  o.min_samples_leaf = 10;
+  o.max_offset_m = 0.7f;  // every pixel of the 1 m figure can reach beyond its top or bottom
+  return o;
+}
+
+double accuracy(const PartForest& f, const std::vector<PartImage>& images) {
+  std::size_t right = 0, n = 0;
+  std::array<float, kParts> p{};
+  for (const auto& im : images)
+    for (int y = 0; y < im.depth.height(); ++y)
+      for (int x = 0; x < im.depth.width(); ++x) {
+        auto label = im.labels[std::size_t(y) * std::size_t(im.depth.width()) + std::size_t(x)];
+        if (label == kNoPart) continue;
+        forest_classify(f, im.depth, x, y, p);
+        right += std::size_t(std::max_element(p.begin(), p.end()) - p.begin()) == label ? 1 : 0;
+        ++n;
+      }
+  return double(right) / double(n);
+}
+
+}  // namespace
+
+TEST(PartForest, LearnsThePartsOfAFigureAtAnyDistance) {
+  auto train = figures(60, 1), test = figures(20, 2);
+  auto forest = forest_train(train, small_options());
+  ASSERT_TRUE(forest) << forest.error().to_string();
+  // upper and lower halves differ only in what lies above and below: depth-difference probes see it
+  EXPECT_GT(accuracy(*forest, test), 0.9);
+}
+
+TEST(PartForest, TrainingIsDeterministic) {
+  auto train = figures(20, 3);
+  auto a = forest_train(train, small_options()), b = forest_train(train, small_options());
+  ASSERT_TRUE(a && b);
+  const auto dir = test::temp_dir();
+  ASSERT_TRUE(forest_save(dir / "a.forest", *a));
+  ASSERT_TRUE(forest_save(dir / "b.forest", *b));
+  EXPECT_EQ(*core::read_file(dir / "a.forest"), *core::read_file(dir / "b.forest"));
+}
+
+TEST(PartForest, SaveLoadKeepsEveryAnswer) {
+  auto train = figures(20, 4);
+  auto forest = forest_train(train, small_options());
+  ASSERT_TRUE(forest);
+  forest->push_back_m[3] = 0.042f;
+  forest->full_mass[5] = 0.0123f;
+  forest->provenance = "test";
+  const auto path = test::temp_dir() / "f.forest";
+  ASSERT_TRUE(forest_save(path, *forest));
+  auto loaded = forest_load(path);
+  ASSERT_TRUE(loaded) << loaded.error().to_string();
+  EXPECT_EQ(loaded->push_back_m[3], 0.042f);
+  EXPECT_EQ(loaded->full_mass[5], 0.0123f);
+  EXPECT_EQ(loaded->provenance, "test");
+  std::array<float, kParts> a{}, b{};
+  const auto& im = train.front();
+  for (int y = 0; y < im.depth.height(); y += 3)
+    for (int x = 0; x < im.depth.width(); x += 3) {
+      if (im.depth.at(x, y) == 0) continue;
+      forest_classify(*forest, im.depth, x, y, a);
+      forest_classify(*loaded, im.depth, x, y, b);
+      ASSERT_EQ(a, b);
+    }
+}
+
+TEST(PartForest, LoadRefusesDamagedFilesNamingThem) {
+  auto train = figures(10, 5);
+  auto forest = forest_train(train, small_options());
+  ASSERT_TRUE(forest);
+  const auto dir = test::temp_dir();
+  ASSERT_TRUE(forest_save(dir / "good.forest", *forest));
+  const std::string good = *core::read_file(dir / "good.forest");
+
+  auto expect_error = [&](const std::string& bytes, const std::string& name, const std::string& says) {
+    ASSERT_TRUE(core::write_file_atomic(dir / name, bytes));
+    auto r = forest_load(dir / name);
+    ASSERT_FALSE(r) << name;
+    EXPECT_NE(r.error().message.find(name), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find(says), std::string::npos) << r.error().message;
+  };
+  std::string flipped = good;
+  flipped[flipped.size() / 2] ^= 0x40;
+  expect_error(flipped, "flipped.forest", "checksum");
+  expect_error(good.substr(0, good.size() - 100), "short.forest", "checksum");
+  expect_error("not a forest at all, just text", "text.forest", "magic");
+  // right checksum, wrong content: the root's child points back at the root
+  std::string loop = good.substr(0, good.size() - 8);
+  const std::size_t root = 8 + 4 * 3 + 4 * 2;  // magic, version, parts, trees, then nodes and leaves of tree 0
+  std::int32_t back = 0;
+  std::memcpy(loop.data() + root + offsetof(PartNode, left), &back, 4);
+  std::uint64_t sum = core::fnv1a64(loop);
+  loop.append(reinterpret_cast<const char*>(&sum), 8);
+  expect_error(loop, "loop.forest", "out of range");
+}
+
+TEST(PersonSegment, KeepsThePersonDropsFloorWallAndSmallThings) {
+  // a sensor 1 m above a level floor, a wall 4 m away, a 1.7 m column (0.45 m wide, 0.3 m deep)
+  // standing on the floor 2.5 m away, and a 0.25 m box on the floor 1.6 m away (too small)
+  DepthFrame f;
+  f.intrinsics = DepthIntrinsics::kinect_v1(320, 240);
+  const auto& k = f.intrinsics;
+  f.mm.assign(std::size_t(k.width) * std::size_t(k.height), 0);
+  std::vector<std::uint8_t> truth(f.mm.size(), 0);  // 1: person
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u) {
+      glm::vec3 dir = depth_to_camera(k, float(u), float(v), 1000.0f);  // the ray at z = 1 m
+      float z = 4.0f;                                                    // the wall
+      if (dir.y < 0.0f) z = std::min(z, 1.0f / -dir.y);                  // the floor at y = -1
+      int what = 0;
+      float zp = 2.5f;  // the column's front face
+      glm::vec3 p = dir * zp;
+      if (std::abs(p.x) < 0.225f && p.y > -1.0f && p.y < 0.7f && zp < z) z = zp, what = 1;
+      float zb = 1.6f;
+      glm::vec3 b = dir * zb;
+      if (std::abs(b.x - 0.6f) < 0.125f && b.y > -1.0f && b.y < -0.75f && zb < z) z = zb, what = 2;
+      std::size_t i = std::size_t(v) * std::size_t(k.width) + std::size_t(u);
+      f.mm[i] = std::uint16_t(z * 1000.0f);
+      truth[i] = std::uint8_t(what);
+    }
+  auto person = person_segment(f);
+  ASSERT_TRUE(person.has_value());
+  std::size_t kept = 0, people = 0, wrong = 0;
+  for (std::size_t i = 0; i < f.mm.size(); ++i) {
+    people += truth[i] == 1 ? 1 : 0;
+    if (person->mm[i] == 0) continue;
+    if (truth[i] == 1) ++kept;
+    else ++wrong;
+  }
+  ASSERT_GT(people, 1000u);
+  // the column's lowest 4 cm are on the floor's band and go with it
+  EXPECT_GT(double(kept) / double(people), 0.95);
+  EXPECT_EQ(wrong, 0u);
+
+  // the same room with nobody in it
+  for (std::size_t i = 0; i < f.mm.size(); ++i)
+    if (truth[i] == 1) {
+      glm::vec3 dir = depth_to_camera(k, float(i % std::size_t(k.width)), float(i / std::size_t(k.width)), 1000.0f);
+      f.mm[i] = std::uint16_t(std::min(4.0f, dir.y < 0.0f ? 1.0f / -dir.y : 4.0f) * 1000.0f);
+    }
+  EXPECT_FALSE(person_segment(f).has_value());
+}
+
+TEST(DepthArtifacts, QuantisationStepGrowsWithTheSquareOfDistance) {
+  // a flat wall at z: the depth values that come out are the disparity steps d = round(8 f b / z)
+  // mapped back, so neighbouring levels differ by about z^2 / (8 f b)
+  DepthArtifacts a;
+  a.noise_disparity = 1.0f;  // spread the values over several levels
+  a.edge_drop = 0.0f;
+  for (float z : {1.0f, 3.0f}) {
+    DepthFrame f;
+    f.intrinsics = DepthIntrinsics::kinect_v1(64, 48);
+    f.mm.assign(64 * 48, std::uint16_t(z * 1000.0f));
+    depth_sensor_artifacts(f, 7, a);
+    std::set<std::uint16_t> levels;
+    for (std::size_t i = 0; i < f.mm.size(); ++i) {
+      int x = int(i % 64), y = int(i / 64);
+      if (x == 0 || y == 0 || x == 63 || y == 47) continue;  // the image border counts as an edge
+      if (f.mm[i] != 0) levels.insert(f.mm[i]);
+    }
+    ASSERT_GE(levels.size(), 3u);
+    std::vector<int> v(levels.begin(), levels.end());
+    const double expected_step_mm = (z * 1000.0) * (z * 1000.0) / (8.0 * 580.0 * 75.0);
+    double step = double(v[v.size() / 2 + 1] - v[v.size() / 2]);
+    EXPECT_NEAR(step, expected_step_mm, expected_step_mm * 0.15 + 1.0) << "z = " << z;
+  }
+}

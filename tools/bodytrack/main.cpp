@@ -1,0 +1,385 @@
+// bodytrack: trains and measures the depth body tracker (engine/bodytrack) on depth images the
+// Vulkan renderer draws of characters posed by mocap (engine/scene/depth_render.hpp).
+//
+//   bodytrack train --data ../shared/data --out assets/bodytrack/body_parts.forest
+//   bodytrack eval  --data ../shared/data [--model FILE] [--json FILE]
+//   bodytrack shots --data ../shared/data --out DIR [--count N]   (PNG: depth, parts, joints)
+//
+// Who is used for what (fixed, so that eval measures people and a body the forest never saw):
+//   training poses:  the embedded library's performers 1-3 and CMU subjects 1, 2, 5, 6 (cmu_bvh_mb)
+//   training bodies: the default character at 0.65x (a child), 0.85x, 1.0x and 1.12x, and the VRM
+//                    sample with a humanoid skeleton when ../shared/data has it
+//   held out:        performer 4 and CMU subjects 7, 8, 9 (poses), CesiumMan (a body) and the
+//                    default character at 0.75x
+// Every sensor placement, pose time and noise draw comes from --seed: the same command writes
+// the same file.
+
+#include <engine/anim/body_map.hpp>
+#include <engine/anim/retarget.hpp>
+#include <engine/assets/labels.hpp>
+#include <engine/assets/motion_import.hpp>
+#include <engine/bodytrack/tracker.hpp>
+#include <engine/core/fs.hpp>
+#include <engine/core/main_guard.hpp>
+#include <engine/render/renderer.hpp>
+#include <engine/scene/depth_render.hpp>
+#include <engine/scene/rig.hpp>
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace engine;
+
+[[noreturn]] void die(const std::string& message) {
+  std::fprintf(stderr, "bodytrack: error: %s\n", message.c_str());
+  std::exit(1);
+}
+
+template <typename T>
+T must(core::Result<T> r) {
+  if (!r) die(r.error().to_string());
+  return std::move(*r);
+}
+
+struct Body {
+  scene::CharacterRig* rig = nullptr;
+  render::ModelHandle handle;
+  float scale = 1.0f;
+  std::string name;
+};
+
+struct ClipFile {
+  fs::path path;
+  std::string key;  // rig clip cache key
+};
+
+// The clip files of a split: embedded performers by number, CMU subjects by number.
+std::vector<ClipFile> clip_files(const fs::path& data, const std::vector<int>& performers, const std::vector<int>& cmu_subjects) {
+  std::vector<ClipFile> out;
+  const fs::path lib = core::assets_dir() / "motion";
+  auto subject_of = [](const assets::LabelRow& row) {
+    auto it = row.columns.find("subject");
+    return it == row.columns.end() ? -1 : std::atoi(it->second.c_str());
+  };
+  for (const auto& row : must(assets::labels_load(lib / "labels.csv")))
+    if (std::find(performers.begin(), performers.end(), subject_of(row)) != performers.end())
+      out.push_back({row.file, "lib/" + row.file.filename().string()});
+  const fs::path cmu = data / "cmu_bvh_mb";
+  if (!data.empty() && fs::exists(cmu / "labels.csv"))
+    for (const auto& row : must(assets::labels_load(cmu / "labels.csv")))
+      if (std::find(cmu_subjects.begin(), cmu_subjects.end(), subject_of(row)) != cmu_subjects.end())
+        out.push_back({row.file, "cmu/" + row.file.filename().string()});
+  if (out.empty()) die("no clips for this split");
+  return out;
+}
+
+const anim::Clip& rig_clip_of(scene::CharacterRig& rig, const ClipFile& f) {
+  auto clip = scene::rig_clip(rig, f.key, [&]() -> core::Result<anim::Clip> {
+    ENGINE_TRY(clips, assets::motion_load(f.path));
+    if (clips.empty()) return core::fail(core::ErrorCode::parse_error, "{}: no clip", f.path.string());
+    return std::move(clips.front());
+  });
+  if (!clip) die(clip.error().to_string());
+  return **clip;
+}
+
+struct Shots {
+  std::vector<bodytrack::PartImage> images;
+  std::vector<std::array<glm::vec3, bodytrack::kParts>> joints;
+};
+
+// `count` shots of random bodies, clips, times and sensor placements, each seen through the
+// sensor artefacts and cut out by the tracker's own segmentation.
+Shots make_shots(scene::DepthRenderer& renderer, std::vector<Body>& bodies, const std::vector<ClipFile>& clips, int count,
+                 std::uint64_t seed, bool verbose) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  auto range = [&](float a, float b) { return a + (b - a) * unit(rng); };
+  Shots out;
+  int tries = 0;
+  const auto& k = renderer.intrinsics();
+  while (int(out.images.size()) < count) {
+    if (++tries > count * 4) die("too many shots fell outside the image or were not segmented");
+    Body& b = bodies[std::uniform_int_distribution<std::size_t>(0, bodies.size() - 1)(rng)];
+    const ClipFile& cf = clips[std::uniform_int_distribution<std::size_t>(0, clips.size() - 1)(rng)];
+    const anim::Clip& clip = rig_clip_of(*b.rig, cf);
+    scene::Drawable d;
+    d.posed = true;
+    d.pose = anim::clip_sample(clip, range(0.0f, float(clip.duration_s())));
+    d.transform = glm::scale(glm::mat4(1.0f), glm::vec3(b.scale));
+    const auto world = scene::drawable_body(*b.rig, d);
+    const glm::vec3 torso = world[std::size_t(anim::BodyJoint::torso)];
+    // the performer faces the sensor, give or take 70 degrees; the sensor stands 1.5-3.8 m away
+    // at 0.5-1.6 m, aimed near the torso (as a user sets a Kinect up to see the whole body)
+    const float heading = anim::body_heading(world) + glm::radians(range(-70.0f, 70.0f));
+    const glm::vec3 dir(std::sin(heading), 0.0f, std::cos(heading)), side(dir.z, 0.0f, -dir.x);
+    const float dist = range(1.5f, 3.8f);
+    scene::SensorPlacement p;
+    p.eye = glm::vec3(torso.x, range(0.5f, 1.6f), torso.z) + dist * dir;
+    p.target = glm::vec3(torso.x, torso.y + range(-0.3f, 0.3f), torso.z) + range(-0.35f, 0.35f) * side;
+    auto shot = must(renderer.render(b.handle, *b.rig, d, p));
+    int inside = 0;
+    for (const auto& j : shot.joints) {
+      glm::vec2 px = bodytrack::camera_to_depth(k, j);
+      inside += (j.z > 0.3f && px.x >= 0 && px.y >= 0 && px.x < float(k.width) && px.y < float(k.height)) ? 1 : 0;
+    }
+    if (inside < 13) continue;
+    bodytrack::depth_sensor_artifacts(shot.depth, rng());
+    auto person = bodytrack::person_segment(shot.depth);
+    if (!person) continue;
+    bodytrack::PartImage im;
+    im.depth = std::move(*person);
+    im.labels.assign(im.depth.mm.size(), bodytrack::kNoPart);
+    for (std::size_t i = 0; i < im.labels.size(); ++i)
+      if (im.depth.mm[i] != 0) im.labels[i] = shot.parts[i];
+    out.images.push_back(std::move(im));
+    out.joints.push_back(shot.joints);
+    if (verbose && out.images.size() % 200 == 0) std::fprintf(stderr, "bodytrack: %zu of %d shots\n", out.images.size(), count);
+  }
+  return out;
+}
+
+struct World {
+  std::deque<scene::CharacterRig> rigs;
+  std::unique_ptr<scene::DepthRenderer> renderer;
+};
+
+Body add_body(World& w, const fs::path& file, float scale, std::vector<std::unique_ptr<scene::CharacterRig>>*) {
+  w.rigs.push_back(must(scene::rig_load(file)));
+  Body b;
+  b.rig = &w.rigs.back();
+  b.handle = must(w.renderer->add_rig(*b.rig));
+  b.scale = scale;
+  b.name = fmt::format("{} x{:.2f}", file.filename().string(), scale);
+  return b;
+}
+
+std::vector<Body> training_bodies(World& w, const fs::path& data) {
+  std::vector<Body> out;
+  const fs::path def = core::assets_dir() / "characters" / "humanoid.glb";
+  for (float s : {0.65f, 0.85f, 1.0f, 1.12f}) {
+    Body b = add_body(w, def, s, nullptr);
+    if (!out.empty()) {  // one rig, several sizes: share the first load
+      w.rigs.pop_back();
+      b.rig = out.front().rig;
+      b.handle = out.front().handle;
+    }
+    out.push_back(b);
+  }
+  const fs::path vrm = data / "gltf_humanoids" / "vrm_samples" / "VRMC_vrm_expressions_isBinary_Overrides";
+  std::error_code ec;
+  if (!data.empty() && fs::is_directory(vrm, ec))
+    for (const auto& e : fs::directory_iterator(vrm))
+      if (e.path().extension() == ".vrm" || e.path().extension() == ".glb") {
+        auto rig = scene::rig_load(e.path());
+        if (!rig) continue;
+        w.rigs.push_back(std::move(*rig));
+        Body b;
+        b.rig = &w.rigs.back();
+        b.handle = must(w.renderer->add_rig(*b.rig));
+        // VRM samples are about 1.4-1.6 m: keep them at their own size
+        b.name = e.path().filename().string();
+        out.push_back(b);
+        break;
+      }
+  return out;
+}
+
+std::vector<Body> held_out_bodies(World& w, const fs::path& data) {
+  std::vector<Body> out;
+  const fs::path cesium = data / "gltf_khronos_samples" / "CesiumMan" / "CesiumMan.glb";
+  std::error_code ec;
+  if (!data.empty() && fs::exists(cesium, ec)) out.push_back(add_body(w, cesium, 1.0f, nullptr));
+  out.push_back(add_body(w, core::assets_dir() / "characters" / "humanoid.glb", 0.75f, nullptr));
+  return out;
+}
+
+const std::vector<int> kTrainPerformers = {1, 2, 3}, kTrainCmu = {1, 2, 5, 6};
+const std::vector<int> kTestPerformers = {4}, kTestCmu = {7, 8, 9};
+
+struct JointStats {
+  std::array<double, bodytrack::kParts> err_sum{}, within{};
+  std::size_t n = 0;
+};
+
+JointStats measure(bodytrack::BodyTracker& tracker, const Shots& shots, std::array<std::array<double, bodytrack::kParts>, bodytrack::kParts>* confusion,
+                   double* seconds) {
+  JointStats s;
+  auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < shots.images.size(); ++i) {
+    tracker.reset();
+    auto body = tracker.track(shots.images[i].depth);
+    if (!body) die(body.error().to_string());
+    ++s.n;
+    if (!*body) {
+      for (int j = 0; j < bodytrack::kParts; ++j) s.err_sum[std::size_t(j)] += 1.0;  // not found: 1 m
+      continue;
+    }
+    for (int j = 0; j < bodytrack::kParts; ++j) {
+      double e = glm::length((**body).positions[std::size_t(j)] - shots.joints[i][std::size_t(j)]);
+      s.err_sum[std::size_t(j)] += e;
+      s.within[std::size_t(j)] += e < 0.10 ? 1.0 : 0.0;
+    }
+    if (confusion) {
+      const auto& v = tracker.view();
+      for (std::size_t p = 0; p < v.parts.size(); ++p) {
+        auto truth = shots.images[i].labels[p];
+        if (truth < bodytrack::kParts && v.parts[p] >= 0) (*confusion)[truth][std::size_t(v.parts[p])] += 1.0;
+      }
+    }
+  }
+  if (seconds) *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return s;
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"bodytrack: train and measure the depth body tracker on rendered depth"};
+  app.require_subcommand(1);
+  std::string data_arg = "../shared/data", out, model_arg, json_out;
+  int images = 1600, count = 400, trees = 3, depth = 18;
+  std::uint64_t seed = 1;
+  auto* train = app.add_subcommand("train", "render training depth, train the part forest, calibrate it, write it");
+  train->add_option("--data", data_arg, "the real-data folder (CMU clips, VRM body); ENGINE_DATA_DIR overrides")->capture_default_str();
+  train->add_option("--out", out, "the forest file to write")->required();
+  train->add_option("--images", images, "training images")->check(CLI::Range(50, 20000))->capture_default_str();
+  train->add_option("--trees", trees, "trees")->check(CLI::Range(1, 16))->capture_default_str();
+  train->add_option("--depth", depth, "maximum tree depth")->check(CLI::Range(4, 26))->capture_default_str();
+  train->add_option("--seed", seed, "seed of every random draw")->capture_default_str();
+  auto* eval = app.add_subcommand("eval", "measure the tracker on held-out performers and a held-out body");
+  eval->add_option("--data", data_arg, "the real-data folder")->capture_default_str();
+  eval->add_option("--model", model_arg, "the forest file (default: the shipped one)");
+  eval->add_option("--count", count, "shots per held-out set")->check(CLI::Range(10, 20000))->capture_default_str();
+  eval->add_option("--json", json_out, "also write the figures as JSON");
+  auto* shots_cmd = app.add_subcommand("shots", "write a few training shots as PNG (depth, parts and true joints)");
+  shots_cmd->add_option("--data", data_arg, "the real-data folder")->capture_default_str();
+  shots_cmd->add_option("--out", out, "folder for the PNG files")->required();
+  shots_cmd->add_option("--count", count, "shots")->check(CLI::Range(1, 200))->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  const fs::path data = core::shared_data_dir(data_arg);
+  World w;
+  w.renderer = must(scene::DepthRenderer::create(bodytrack::DepthIntrinsics::kinect_v1(320, 240), render::renderer_desc_from_environment()));
+
+  if (train->parsed()) {
+    if (data.empty()) std::fprintf(stderr, "bodytrack: no real-data folder: training on the embedded library only\n");
+    auto bodies = training_bodies(w, data);
+    auto clips = clip_files(data, kTrainPerformers, kTrainCmu);
+    std::fprintf(stderr, "bodytrack: %zu bodies, %zu clips; rendering %d shots\n", bodies.size(), clips.size(), images);
+    auto shots = make_shots(*w.renderer, bodies, clips, images, seed, true);
+    bodytrack::ForestTrainOptions o;
+    o.trees = trees;
+    o.max_depth = depth;
+    o.seed = seed;
+    std::fprintf(stderr, "bodytrack: training %d trees on %zu images\n", trees, shots.images.size());
+    auto forest = must(bodytrack::forest_train(shots.images, o));
+    if (auto st = bodytrack::tracker_calibrate(forest, shots.images, shots.joints); !st) die(st.error().to_string());
+    forest.provenance = fmt::format("bodytrack train --images {} --trees {} --depth {} --seed {}; {} bodies, {} clips{}", images, trees,
+                                    depth, seed, bodies.size(), clips.size(), data.empty() ? " (embedded library only)" : "");
+    if (auto st = bodytrack::forest_save(out, forest); !st) die(st.error().to_string());
+    std::size_t nodes = 0;
+    for (const auto& t : forest.trees) nodes += t.nodes.size();
+    std::printf("wrote %s: %zu trees, %zu nodes\n", out.c_str(), forest.trees.size(), nodes);
+    return 0;
+  }
+  if (shots_cmd->parsed()) {
+    auto bodies = training_bodies(w, data);
+    auto clips = clip_files(data, kTrainPerformers, kTrainCmu);
+    auto shots = make_shots(*w.renderer, bodies, clips, count, seed, false);
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    for (std::size_t i = 0; i < shots.images.size(); ++i) {
+      const auto& im = shots.images[i];
+      render::RgbaImage png;
+      png.width = std::uint32_t(im.depth.width());
+      png.height = std::uint32_t(im.depth.height());
+      png.pixels.assign(std::size_t(png.width) * png.height * 4, 0);
+      for (std::size_t p = 0; p < im.labels.size(); ++p) {
+        std::uint8_t* px = &png.pixels[p * 4];
+        px[3] = 255;
+        if (im.labels[p] >= bodytrack::kParts) continue;
+        // a colour per part, shaded by depth
+        const std::uint32_t hue = 0x9E3779B9u * (im.labels[p] + 1u);
+        float shade = std::clamp(1.4f - float(im.depth.mm[p]) / 4000.0f, 0.3f, 1.0f);
+        px[0] = std::uint8_t(float(64 + (hue >> 24) % 192) * shade);
+        px[1] = std::uint8_t(float(64 + (hue >> 16) % 192) * shade);
+        px[2] = std::uint8_t(float(64 + (hue >> 8) % 192) * shade);
+      }
+      for (const auto& j : shots.joints[i]) {
+        glm::vec2 c = bodytrack::camera_to_depth(im.depth.intrinsics, j);
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            int x = int(c.x) + dx, y = int(c.y) + dy;
+            if (x < 0 || y < 0 || x >= int(png.width) || y >= int(png.height)) continue;
+            std::uint8_t* px = &png.pixels[(std::size_t(y) * png.width + std::size_t(x)) * 4];
+            px[0] = 255, px[1] = 255, px[2] = 255;
+          }
+      }
+      if (auto st = render::write_png(fs::path(out) / fmt::format("shot_{:03}.png", i), png); !st) die(st.error().to_string());
+    }
+    std::printf("wrote %zu shots to %s\n", shots.images.size(), out.c_str());
+    return 0;
+  }
+  // eval
+  const fs::path model = model_arg.empty() ? bodytrack::BodyTracker::default_model_path() : fs::path(model_arg);
+  bodytrack::TrackerOptions to;
+  to.smooth = false;  // independent shots
+  auto tracker = must(bodytrack::BodyTracker::load(model, to));
+  auto train_bodies = training_bodies(w, data);
+  auto test_bodies = held_out_bodies(w, data);
+  auto test_clips = clip_files(data, kTestPerformers, kTestCmu);
+  struct Set {
+    std::string name;
+    std::vector<Body>* bodies;
+  };
+  std::vector<Set> sets = {{"held-out performers, training bodies", &train_bodies}, {"held-out performers, held-out bodies", &test_bodies}};
+  std::string json = "{\n  \"model\": \"" + model.filename().string() + "\",\n  \"sets\": [\n";
+  for (std::size_t si = 0; si < sets.size(); ++si) {
+    auto shots = make_shots(*w.renderer, *sets[si].bodies, test_clips, count, seed + 1000 + si, false);
+    std::array<std::array<double, bodytrack::kParts>, bodytrack::kParts> conf{};
+    double secs = 0;
+    auto s = measure(tracker, shots, &conf, &secs);
+    std::printf("\n%s (%zu shots; %.1f frames/s tracking, one core)\n", sets[si].name.c_str(), s.n, double(s.n) / secs);
+    std::printf("| joint | mean error cm | within 10 cm | pixels labelled right |\n|---|---|---|---|\n");
+    double all_err = 0, all_within = 0, all_right = 0, all_pixels = 0;
+    json += fmt::format("    {{\"name\": \"{}\", \"shots\": {}, \"joints\": {{", sets[si].name, s.n);
+    for (int j = 0; j < bodytrack::kParts; ++j) {
+      double row = 0;
+      for (double v : conf[std::size_t(j)]) row += v;
+      double right = row > 0 ? conf[std::size_t(j)][std::size_t(j)] / row : 0;
+      all_right += conf[std::size_t(j)][std::size_t(j)];
+      all_pixels += row;
+      double err = 100.0 * s.err_sum[std::size_t(j)] / double(s.n), within = s.within[std::size_t(j)] / double(s.n);
+      all_err += err;
+      all_within += within;
+      std::printf("| %s | %.1f | %.2f | %.2f |\n", std::string(anim::body_joint_name(std::size_t(j))).c_str(), err, within, right);
+      json += fmt::format("{}\"{}\": {{\"error_cm\": {:.2f}, \"within_10cm\": {:.3f}, \"parts_right\": {:.3f}}}", j ? ", " : "",
+                          anim::body_joint_name(std::size_t(j)), err, within, right);
+    }
+    std::printf("| all | %.1f | %.2f | %.2f |\n", all_err / bodytrack::kParts, all_within / bodytrack::kParts, all_right / std::max(1.0, all_pixels));
+    json += fmt::format("}}, \"mean_error_cm\": {:.2f}, \"within_10cm\": {:.3f}, \"parts_right\": {:.3f}}}{}\n", all_err / bodytrack::kParts,
+                        all_within / bodytrack::kParts, all_right / std::max(1.0, all_pixels), si + 1 < sets.size() ? "," : "");
+  }
+  json += "  ]\n}\n";
+  if (!json_out.empty())
+    if (auto st = core::write_file_atomic(json_out, json); !st) die(st.error().to_string());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return engine::core::guarded_main("bodytrack", [&] { return run(argc, argv); });
+}
