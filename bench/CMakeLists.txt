@@ -19,3 +19,8 @@ engine_set_warnings(bench_render)
 add_executable(bench_retarget_quality retarget_quality.cpp)
 target_link_libraries(bench_retarget_quality PRIVATE engine::scene engine::assets fmt::fmt)
 engine_set_warnings(bench_retarget_quality)
+
+# The depth body tracker's frame rate on one core (timing)
+add_executable(bench_bodytrack bodytrack_bench.cpp)
+target_link_libraries(bench_bodytrack PRIVATE engine::scene engine::bodytrack engine::assets benchmark::benchmark)
+engine_set_warnings(bench_bodytrack)

@@ -221,3 +221,12 @@ engine_add_test(NAME test_bodytrack
   SOURCES engine/bodytrack/forest_test.cpp
   DEPS engine::bodytrack
   TIMEOUT 120)
+# depth shots of a character drawn on lavapipe, and the shipped body tracker on them
+engine_add_test(NAME test_depth_render
+  SOURCES engine/scene/depth_render_test.cpp
+  DEPS engine::scene engine::bodytrack engine::assets
+  LABELS gpu
+  TIMEOUT 300)
+if(ENGINE_SANITIZE)
+  set_property(TARGET test_depth_render APPEND PROPERTY COMPILE_DEFINITIONS ENGINE_SANITIZER_BUILD)
+endif()

@@ -8,7 +8,8 @@
 // Who is used for what (fixed, so that eval measures people and a body the forest never saw):
 //   training poses:  the embedded library's performers 1-3 and CMU subjects 1, 2, 5, 6 (cmu_bvh_mb)
 //   training bodies: the default character at 0.65x (a child), 0.85x, 1.0x and 1.12x, and the VRM
-//                    sample with a humanoid skeleton when ../shared/data has it
+//                    sample with a humanoid skeleton when ../shared/data has it, each shot 0.9-1.35x
+//                    as wide (girth)
 //   held out:        performer 4 and CMU subjects 7, 8, 9 (poses), CesiumMan (a body) and the
 //                    default character at 0.75x
 // Every sensor placement, pose time and noise draw comes from --seed: the same command writes
@@ -24,6 +25,7 @@
 #include <engine/render/renderer.hpp>
 #include <engine/scene/depth_render.hpp>
 #include <engine/scene/rig.hpp>
+#include <motion_search/motion_index.hpp>
 
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
@@ -119,7 +121,10 @@ Shots make_shots(scene::DepthRenderer& renderer, std::vector<Body>& bodies, cons
     scene::Drawable d;
     d.posed = true;
     d.pose = anim::clip_sample(clip, range(0.0f, float(clip.duration_s())));
-    d.transform = glm::scale(glm::mat4(1.0f), glm::vec3(b.scale));
+    // girth: 0.9-1.35x across (world x and z), so that bodies wider than the characters' are
+    // seen too (an arm held out sideways grows with it: a small price for broader bodies)
+    const float girth = range(0.9f, 1.35f);
+    d.transform = glm::scale(glm::mat4(1.0f), glm::vec3(b.scale * girth, b.scale, b.scale * girth));
     const auto world = scene::drawable_body(*b.rig, d);
     const glm::vec3 torso = world[std::size_t(anim::BodyJoint::torso)];
     // the performer faces the sensor, give or take 70 degrees; the sensor stands 1.5-3.8 m away
@@ -136,7 +141,7 @@ Shots make_shots(scene::DepthRenderer& renderer, std::vector<Body>& bodies, cons
       glm::vec2 px = bodytrack::camera_to_depth(k, j);
       inside += (j.z > 0.3f && px.x >= 0 && px.y >= 0 && px.x < float(k.width) && px.y < float(k.height)) ? 1 : 0;
     }
-    if (inside < 13) continue;
+    if (inside < int(anim::kBodyJoints)) continue;  // the whole body in view, as a user stands for a Kinect
     bodytrack::depth_sensor_artifacts(shot.depth, rng());
     auto person = bodytrack::person_segment(shot.depth);
     if (!person) continue;
@@ -212,6 +217,7 @@ const std::vector<int> kTestPerformers = {4}, kTestCmu = {7, 8, 9};
 
 struct JointStats {
   std::array<double, bodytrack::kParts> err_sum{}, within{};
+  std::vector<double> errors;  // every joint of every shot, for the median
   std::size_t n = 0;
 };
 
@@ -232,6 +238,7 @@ JointStats measure(bodytrack::BodyTracker& tracker, const Shots& shots, std::arr
       double e = glm::length((**body).positions[std::size_t(j)] - shots.joints[i][std::size_t(j)]);
       s.err_sum[std::size_t(j)] += e;
       s.within[std::size_t(j)] += e < 0.10 ? 1.0 : 0.0;
+      s.errors.push_back(e);
     }
     if (confusion) {
       const auto& v = tracker.view();
@@ -243,6 +250,76 @@ JointStats measure(bodytrack::BodyTracker& tracker, const Shots& shots, std::arr
   }
   if (seconds) *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
+}
+
+// End to end: held-out performer 4's clips performed by a body in front of a sensor, as depth,
+// tracked; each window is queried with the tracked skeleton and with the true one (the same
+// joints, exact and fully trusted), against an index of performers 1-3 (shipped settings).
+struct RetrievalCounts {
+  int windows = 0, truth_top1 = 0, truth_top3 = 0, tracked_top1 = 0, tracked_top3 = 0, tracked_failed = 0;
+};
+
+void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, std::uint64_t seed, bodytrack::BodyTracker& tracker,
+                    const motion_search::MotionIndex& index, const std::vector<ClipFile>& clips, const std::vector<std::string>& labels,
+                    std::vector<RetrievalCounts>& out) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  out.assign(bodies.size(), {});
+  for (std::size_t bi = 0; bi < bodies.size(); ++bi) {
+    Body& b = bodies[bi];
+    for (std::size_t ci = 0; ci < clips.size(); ++ci) {
+      const anim::Clip& clip = rig_clip_of(*b.rig, clips[ci]);
+      const auto mat = glm::scale(glm::mat4(1.0f), glm::vec3(b.scale));
+      // the sensor 3 m in front of where the performer starts, facing them within 25 degrees
+      scene::Drawable d0;
+      d0.posed = true;
+      d0.pose = clip.pose(0);
+      d0.transform = mat;
+      const auto start = scene::drawable_body(*b.rig, d0);
+      const glm::vec3 torso = start[std::size_t(anim::BodyJoint::torso)];
+      const float heading = anim::body_heading(start) + glm::radians(-25.0f + 50.0f * unit(rng));
+      scene::SensorPlacement p;
+      p.eye = glm::vec3(torso.x, 0.9f, torso.z) + 3.0f * glm::vec3(std::sin(heading), 0.0f, std::cos(heading));
+      p.target = glm::vec3(torso.x, torso.y, torso.z);
+      std::vector<anim::BodyFrame> tracked, truth;
+      tracker.reset();
+      for (std::size_t f = 0; f < clip.frames(); ++f) {
+        scene::Drawable d = d0;
+        d.pose = clip.pose(f);
+        auto shot = must(renderer.render(b.handle, *b.rig, d, p));
+        const double t = double(f) / clip.fps;
+        shot.depth.time_s = t;
+        anim::BodyFrame g;
+        g.time_s = t;
+        for (std::size_t j = 0; j < anim::kBodyJoints; ++j) g.positions[j] = shot.joints[j], g.confidence[j] = 1.0f;
+        truth.push_back(g);
+        bodytrack::depth_sensor_artifacts(shot.depth, rng());
+        auto body = tracker.track(shot.depth);
+        if (!body) die(body.error().to_string());
+        if (*body) tracked.push_back(**body);
+      }
+      const double T = index.settings.window_s, dur = clip.duration_s();
+      for (double t0 = 0.0; t0 == 0.0 || t0 + T <= dur + 1e-6; t0 += 1.0) {
+        motion_search::QueryOptions qo;
+        qo.top = 3;
+        auto grade = [&](const std::vector<anim::BodyFrame>& frames, int& top1, int& top3) {
+          auto r = motion_search::index_query(index, frames, t0, qo);
+          if (!r) return false;
+          for (std::size_t k = 0; k < r->ranking.size() && k < 3; ++k)
+            if (index.clips[r->ranking[k].clip].label == labels[ci]) {
+              top3 += 1;
+              top1 += k == 0 ? 1 : 0;
+              break;
+            }
+          return true;
+        };
+        auto& c = out[bi];
+        c.windows += 1;
+        grade(truth, c.truth_top1, c.truth_top3);
+        if (!grade(tracked, c.tracked_top1, c.tracked_top3)) c.tracked_failed += 1;
+      }
+    }
+  }
 }
 
 int run(int argc, char** argv) {
@@ -258,15 +335,23 @@ int run(int argc, char** argv) {
   train->add_option("--trees", trees, "trees")->check(CLI::Range(1, 16))->capture_default_str();
   train->add_option("--depth", depth, "maximum tree depth")->check(CLI::Range(4, 26))->capture_default_str();
   train->add_option("--seed", seed, "seed of every random draw")->capture_default_str();
+  std::string trees_from;
+  train->add_option("--trees-from", trees_from, "keep this forest file's trees and only recalibrate them on the shots");
   auto* eval = app.add_subcommand("eval", "measure the tracker on held-out performers and a held-out body");
   eval->add_option("--data", data_arg, "the real-data folder")->capture_default_str();
   eval->add_option("--model", model_arg, "the forest file (default: the shipped one)");
   eval->add_option("--count", count, "shots per held-out set")->check(CLI::Range(10, 20000))->capture_default_str();
   eval->add_option("--json", json_out, "also write the figures as JSON");
+  bodytrack::TrackerOptions to;
+  eval->add_option("--pixel-step", to.pixel_step, "classify every n-th pixel")->check(CLI::Range(1, 8))->capture_default_str();
+  eval->add_option("--bandwidth", to.bandwidth_m, "mean shift bandwidth (m)")->check(CLI::Range(0.01, 0.5))->capture_default_str();
   auto* shots_cmd = app.add_subcommand("shots", "write a few training shots as PNG (depth, parts and true joints)");
   shots_cmd->add_option("--data", data_arg, "the real-data folder")->capture_default_str();
   shots_cmd->add_option("--out", out, "folder for the PNG files")->required();
   shots_cmd->add_option("--count", count, "shots")->check(CLI::Range(1, 200))->capture_default_str();
+  auto* retrieval = app.add_subcommand("retrieval", "retrieval from tracked skeletons against the true skeletons of the same windows");
+  retrieval->add_option("--data", data_arg, "the real-data folder (CesiumMan)")->capture_default_str();
+  retrieval->add_option("--model", model_arg, "the forest file (default: the shipped one)");
   CLI11_PARSE(app, argc, argv);
 
   const fs::path data = core::shared_data_dir(data_arg);
@@ -283,8 +368,8 @@ int run(int argc, char** argv) {
     o.trees = trees;
     o.max_depth = depth;
     o.seed = seed;
-    std::fprintf(stderr, "bodytrack: training %d trees on %zu images\n", trees, shots.images.size());
-    auto forest = must(bodytrack::forest_train(shots.images, o));
+    if (trees_from.empty()) std::fprintf(stderr, "bodytrack: training %d trees on %zu images\n", trees, shots.images.size());
+    auto forest = trees_from.empty() ? must(bodytrack::forest_train(shots.images, o)) : must(bodytrack::forest_load(trees_from));
     if (auto st = bodytrack::tracker_calibrate(forest, shots.images, shots.joints); !st) die(st.error().to_string());
     forest.provenance = fmt::format("bodytrack train --images {} --trees {} --depth {} --seed {}; {} bodies, {} clips{}", images, trees,
                                     depth, seed, bodies.size(), clips.size(), data.empty() ? " (embedded library only)" : "");
@@ -332,9 +417,49 @@ int run(int argc, char** argv) {
     std::printf("wrote %zu shots to %s\n", shots.images.size(), out.c_str());
     return 0;
   }
+  if (retrieval->parsed()) {
+    const fs::path model = model_arg.empty() ? bodytrack::BodyTracker::default_model_path() : fs::path(model_arg);
+    auto tracker = must(bodytrack::BodyTracker::load(model));
+    auto sources = must(motion_search::load_clip_sources({core::assets_dir() / "motion" / "clips"}, {core::assets_dir() / "motion" / "labels.csv"}));
+    std::vector<motion_search::ClipSource> train_sources;
+    std::vector<ClipFile> query_clips;
+    std::vector<std::string> query_labels;
+    for (auto& src : sources) {
+      if (src.subject == "4") {
+        query_clips.push_back({src.path, "lib/" + fs::path(src.path).filename().string()});
+        query_labels.push_back(src.label);
+      } else {
+        train_sources.push_back(std::move(src));
+      }
+    }
+    if (query_clips.empty() || train_sources.empty()) die("the embedded library has no performer 4 or no others");
+    std::string warning;
+    auto settings = motion_search::shipped_index_settings(&warning);
+    if (!warning.empty()) std::fprintf(stderr, "bodytrack: %s\n", warning.c_str());
+    auto index = must(motion_search::index_build(std::move(train_sources), settings));
+    std::vector<Body> train_body = training_bodies(w, data);
+    train_body.resize(std::min<std::size_t>(train_body.size(), 3));  // the default character at 0.65x, 0.85x, 1.0x
+    auto test_bodies = held_out_bodies(w, data);
+    std::vector<Body> bodies = train_body;
+    bodies.insert(bodies.end(), test_bodies.begin(), test_bodies.end());
+    std::vector<RetrievalCounts> counts;
+    retrieval_eval(*w.renderer, bodies, seed + 77, tracker, index, query_clips, query_labels, counts);
+    std::printf("| body | windows | true skeleton top-1 | top-3 | tracked from depth top-1 | top-3 | tracked windows with no body |\n|---|---|---|---|---|---|---|\n");
+    RetrievalCounts all;
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      const auto& c = counts[i];
+      std::printf("| %s | %d | %.3f | %.3f | %.3f | %.3f | %d |\n", bodies[i].name.c_str(), c.windows, double(c.truth_top1) / c.windows,
+                  double(c.truth_top3) / c.windows, double(c.tracked_top1) / c.windows, double(c.tracked_top3) / c.windows, c.tracked_failed);
+      all.windows += c.windows, all.truth_top1 += c.truth_top1, all.truth_top3 += c.truth_top3;
+      all.tracked_top1 += c.tracked_top1, all.tracked_top3 += c.tracked_top3, all.tracked_failed += c.tracked_failed;
+    }
+    std::printf("| all | %d | %.3f | %.3f | %.3f | %.3f | %d |\n", all.windows, double(all.truth_top1) / all.windows,
+                double(all.truth_top3) / all.windows, double(all.tracked_top1) / all.windows, double(all.tracked_top3) / all.windows,
+                all.tracked_failed);
+    return 0;
+  }
   // eval
   const fs::path model = model_arg.empty() ? bodytrack::BodyTracker::default_model_path() : fs::path(model_arg);
-  bodytrack::TrackerOptions to;
   to.smooth = false;  // independent shots
   auto tracker = must(bodytrack::BodyTracker::load(model, to));
   auto train_bodies = training_bodies(w, data);
@@ -369,8 +494,15 @@ int run(int argc, char** argv) {
                           anim::body_joint_name(std::size_t(j)), err, within, right);
     }
     std::printf("| all | %.1f | %.2f | %.2f |\n", all_err / bodytrack::kParts, all_within / bodytrack::kParts, all_right / std::max(1.0, all_pixels));
-    json += fmt::format("}}, \"mean_error_cm\": {:.2f}, \"within_10cm\": {:.3f}, \"parts_right\": {:.3f}}}{}\n", all_err / bodytrack::kParts,
-                        all_within / bodytrack::kParts, all_right / std::max(1.0, all_pixels), si + 1 < sets.size() ? "," : "");
+    double median_cm = 0;
+    if (!s.errors.empty()) {
+      std::nth_element(s.errors.begin(), s.errors.begin() + std::ptrdiff_t(s.errors.size() / 2), s.errors.end());
+      median_cm = 100.0 * s.errors[s.errors.size() / 2];
+    }
+    std::printf("median joint error %.1f cm\n", median_cm);
+    json += fmt::format("}}, \"mean_error_cm\": {:.2f}, \"median_error_cm\": {:.2f}, \"within_10cm\": {:.3f}, \"parts_right\": {:.3f}, \"frames_per_s\": {:.1f}}}{}\n",
+                        all_err / bodytrack::kParts, median_cm, all_within / bodytrack::kParts, all_right / std::max(1.0, all_pixels),
+                        double(s.n) / secs, si + 1 < sets.size() ? "," : "");
   }
   json += "  ]\n}\n";
   if (!json_out.empty())

@@ -234,6 +234,7 @@ class Reader {
 };
 
 static_assert(std::is_trivially_copyable_v<PartNode> && sizeof(PartNode) == 20);
+static_assert(sizeof(glm::vec3) == 12);
 
 }  // namespace
 
@@ -320,7 +321,7 @@ core::Status forest_save(const std::filesystem::path& path, const PartForest& fo
     for (const auto& n : t.nodes) w.put(n);
     for (const auto& l : t.leaves) w.put(l);
   }
-  w.put(forest.push_back_m);
+  w.put(forest.joint_offset_m);
   w.put(forest.full_mass);
   w.put(std::uint32_t(forest.provenance.size()));
   w.out += forest.provenance;
@@ -366,10 +367,11 @@ core::Result<PartForest> forest_load(const std::filesystem::path& path) {
         return fail(ErrorCode::parse_error, "{}: tree {} node {}: child {} / leaf {} out of range", file, t, n, node.left, node.leaf);
     }
   }
-  ENGINE_TRY_STATUS(r.get(f.push_back_m, "push_back_m"));
+  ENGINE_TRY_STATUS(r.get(f.joint_offset_m, "joint_offset_m"));
   ENGINE_TRY_STATUS(r.get(f.full_mass, "full_mass"));
   for (int c = 0; c < kParts; ++c)
-    if (!std::isfinite(f.push_back_m[std::size_t(c)]) || std::abs(f.push_back_m[std::size_t(c)]) > 1.0f ||
+    if (!std::isfinite(f.joint_offset_m[std::size_t(c)].x) || !std::isfinite(f.joint_offset_m[std::size_t(c)].y) ||
+        !std::isfinite(f.joint_offset_m[std::size_t(c)].z) || glm::length(f.joint_offset_m[std::size_t(c)]) > 1.0f ||
         !std::isfinite(f.full_mass[std::size_t(c)]) || f.full_mass[std::size_t(c)] < 0.0f)
       return fail(ErrorCode::parse_error, "{}: part {} calibration is not finite or out of range", file, c);
   std::uint32_t prov = 0;

@@ -47,9 +47,16 @@ std::optional<Plane> floor_plane(const DepthFrame& f, const TrackerOptions& o) {
     if (n.y < 0) n = -n;
     if (n.y < 0.82f) continue;  // within 35 degrees of up
     Plane p{n, -glm::dot(n, a)};
-    std::size_t in = 0;
-    for (const auto& q : pts)
-      if (std::abs(glm::dot(p.n, q) + p.d) < tol) ++in;
+    std::size_t in = 0, below = 0;
+    float lo_x = 1e9f, hi_x = -1e9f;
+    for (const auto& q : pts) {
+      float dist = glm::dot(p.n, q) + p.d;
+      if (std::abs(dist) < tol) ++in, lo_x = std::min(lo_x, q.x), hi_x = std::max(hi_x, q.x);
+      else if (dist < -0.1f) ++below;
+    }
+    // a floor has nothing under it and spreads across the view; a raised thigh or a forearm
+    // held level is a small plane with the rest of the body below it
+    if (below > pts.size() / 50 || hi_x - lo_x < 0.8f) continue;
     if (in > best_in) best_in = in, best = p;
   }
   // a floor covers a good part of the lower image; a few points on a plane are a body's chance
@@ -231,27 +238,34 @@ core::Status tracker_calibrate(PartForest& forest, std::span<const PartImage> im
                                const TrackerOptions& o) {
   if (images.size() != joints.size() || images.empty())
     return fail(ErrorCode::invalid_argument, "tracker_calibrate: {} images and {} joint sets", images.size(), joints.size());
-  std::array<std::vector<float>, kParts> push, mass;
+  std::array<std::vector<glm::vec3>, kParts> offset;
+  std::array<std::vector<float>, kParts> mass;
   for (std::size_t i = 0; i < images.size(); ++i) {
     PartProposals pp = part_proposals(forest, images[i].depth, o);
     for (int c = 0; c < kParts; ++c) {
       if (pp.mass[std::size_t(c)] <= 0) continue;
       glm::vec3 truth = joints[i][std::size_t(c)], mode = pp.mode[std::size_t(c)];
-      // only where the mode found the joint (in x, y) does its depth say how deep the joint lies
-      if (glm::length(glm::vec2(truth - mode)) > 0.10f) continue;
-      push[std::size_t(c)].push_back(truth.z - mode.z);
-      mass[std::size_t(c)].push_back(pp.mass[std::size_t(c)]);
+      // only a mode on the joint's own limb says where the joint lies from its surface
+      if (glm::length(truth - mode) > 0.25f) continue;
+      offset[std::size_t(c)].push_back(truth - mode);
+      if (glm::length(truth - mode) < 0.12f) mass[std::size_t(c)].push_back(pp.mass[std::size_t(c)]);
     }
   }
-  auto median = [](std::vector<float>& v) {
+  auto median = [](std::vector<float> v) {
     std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
     return v[v.size() / 2];
   };
   for (int c = 0; c < kParts; ++c) {
-    auto& pv = push[std::size_t(c)];
-    if (pv.empty()) continue;
-    forest.push_back_m[std::size_t(c)] = std::clamp(median(pv), -0.3f, 0.3f);
-    forest.full_mass[std::size_t(c)] = median(mass[std::size_t(c)]);
+    const auto& ov = offset[std::size_t(c)];
+    if (ov.empty()) continue;
+    glm::vec3 m;
+    for (int a = 0; a < 3; ++a) {
+      std::vector<float> comp;
+      for (const auto& v : ov) comp.push_back(v[a]);
+      m[a] = std::clamp(median(std::move(comp)), -0.3f, 0.3f);
+    }
+    forest.joint_offset_m[std::size_t(c)] = m;
+    if (!mass[std::size_t(c)].empty()) forest.full_mass[std::size_t(c)] = median(mass[std::size_t(c)]);
   }
   return {};
 }
@@ -281,8 +295,31 @@ std::filesystem::path BodyTracker::default_model_path() { return core::assets_di
 
 void BodyTracker::reset() { *filter_ = Filter{}; }
 
-core::Result<std::optional<anim::BodyFrame>> BodyTracker::track(const DepthFrame& frame) {
-  ENGINE_TRY_STATUS(depth_frame_check(frame, "depth frame"));
+namespace {
+
+DepthFrame halve(const DepthFrame& f) {
+  DepthFrame h;
+  h.time_s = f.time_s;
+  h.intrinsics = f.intrinsics;
+  h.intrinsics.width = f.width() / 2;
+  h.intrinsics.height = f.height() / 2;
+  h.intrinsics.fx *= 0.5f;
+  h.intrinsics.fy *= 0.5f;
+  // pixel x of the half image is pixel 2x of the full one
+  h.intrinsics.cx *= 0.5f;
+  h.intrinsics.cy *= 0.5f;
+  h.mm.resize(std::size_t(h.width()) * std::size_t(h.height()));
+  for (int y = 0; y < h.height(); ++y)
+    for (int x = 0; x < h.width(); ++x) h.mm[std::size_t(y) * std::size_t(h.width()) + std::size_t(x)] = f.at(2 * x, 2 * y);
+  return h;
+}
+
+}  // namespace
+
+core::Result<std::optional<anim::BodyFrame>> BodyTracker::track(const DepthFrame& input) {
+  ENGINE_TRY_STATUS(depth_frame_check(input, "depth frame"));
+  const DepthFrame halved = input.width() >= 640 ? halve(input) : DepthFrame{};
+  const DepthFrame& frame = input.width() >= 640 ? halved : input;
   auto person = person_segment(frame, options_);
   if (!person) {
     view_.width = frame.width();
@@ -300,7 +337,7 @@ core::Result<std::optional<anim::BodyFrame>> BodyTracker::track(const DepthFrame
     const std::size_t j = std::size_t(c);
     float full = forest_.full_mass[j];
     float conf = pp.mass[j] <= 0 ? 0.0f : full > 0 ? std::clamp(pp.mass[j] / full, 0.0f, 1.0f) : 0.5f;
-    glm::vec3 p = pp.mode[j] + glm::vec3(0, 0, forest_.push_back_m[j]);
+    glm::vec3 p = pp.mode[j] + forest_.joint_offset_m[j];
     if (conf <= 0.0f) {
       // nothing of this part is seen: keep the last position if there is one, trusted at 0
       b.positions[j] = f.primed ? f.x[j] : glm::vec3(0.0f);

@@ -7,6 +7,7 @@
 // the renderer draws (tools/bodytrack), stored as a versioned, checksummed file
 // (../shared/formats is not involved: only this code writes it).
 
+#include <engine/anim/glm.hpp>
 #include <engine/bodytrack/depth.hpp>
 #include <engine/core/result.hpp>
 
@@ -37,8 +38,11 @@ struct PartTree {
 
 struct PartForest {
   std::vector<PartTree> trees;
-  /// Per part, how far behind the visible surface the joint lies (metres, Shotton's zeta).
-  std::array<float, kParts> push_back_m{};
+  /// Per part, from the mode of its visible surface to the joint (camera space, metres). The z
+  /// part is Shotton's push-back (the joint lies behind the surface); x and y take up where a
+  /// part's region is not centred on its joint (a head's region is centred above the head joint
+  /// of most rigs, a foot's ahead of the ankle).
+  std::array<glm::vec3, kParts> joint_offset_m{};
   /// Per part, the probability mass (pixel area in m^2 times probability) of a part seen whole:
   /// the median over training images; confidence is the mass seen over this.
   std::array<float, kParts> full_mass{};
@@ -68,7 +72,7 @@ struct ForestTrainOptions {
   int threads = 2;
 };
 
-/// Trains the forest's trees (not push_back_m or full_mass: see tracker.hpp's calibration).
+/// Trains the forest's trees (not joint_offset_m or full_mass: see tracker.hpp's calibration).
 core::Result<PartForest> forest_train(std::span<const PartImage> images, const ForestTrainOptions& options);
 
 /// The file: magic, version, sizes, nodes and leaves, calibration, provenance, FNV-1a checksum.

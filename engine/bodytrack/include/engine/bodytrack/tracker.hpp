@@ -23,7 +23,7 @@ namespace engine::bodytrack {
 
 struct TrackerOptions {
   float min_depth_m = 0.5f, max_depth_m = 4.5f;  ///< the working range of the sensor
-  int pixel_step = 2;           ///< classify every n-th pixel in x and y (1: every pixel)
+  int pixel_step = 1;           ///< classify every n-th pixel in x and y (1: every pixel)
   float bandwidth_m = 0.065f;   ///< mean shift kernel width
   bool smooth = true;           ///< One Euro filter over time
   float smooth_min_cutoff_hz = 1.5f, smooth_beta = 4.0f;
@@ -52,8 +52,9 @@ struct PartProposals {
 PartProposals part_proposals(const PartForest& forest, const DepthFrame& person, const TrackerOptions& options,
                              TrackerView* view = nullptr);
 
-/// Fits the forest's push_back_m (median depth from the surface mode to the true joint) and
-/// full_mass (median mass where the mode is within 10 cm of the true joint) on rendered frames
+/// Fits the forest's joint_offset_m (per axis, the median from the surface mode to the true
+/// joint, over modes within 25 cm of it) and full_mass (the median mass of modes within 12 cm)
+/// on rendered frames
 /// of people alone with their true joints (camera space).
 core::Status tracker_calibrate(PartForest& forest, std::span<const PartImage> images,
                                std::span<const std::array<glm::vec3, kParts>> joints, const TrackerOptions& options = {});
@@ -67,7 +68,8 @@ class BodyTracker {
   static std::filesystem::path default_model_path();
 
   /// One depth frame in; the nearest person's 15 joints out (camera space, metres), time_s from
-  /// the frame. nullopt when no person is in front of the sensor; an error for a malformed frame.
+  /// the frame. Frames 640 pixels wide or more are first halved (every second pixel of every
+  /// second row; the features are metric, so the forest reads any resolution the same way). nullopt when no person is in front of the sensor; an error for a malformed frame.
   core::Result<std::optional<anim::BodyFrame>> track(const DepthFrame& frame);
   /// Forget the previous frames (a new performer, a gap in the stream).
   void reset();

@@ -1,0 +1,188 @@
+// Depth shots drawn on lavapipe (label gpu): the depth and parts of a character against geometry
+// computed here, and the shipped body tracker on a held-out performer and body size.
+
+#include <engine/anim/retarget.hpp>
+#include <engine/assets/motion_import.hpp>
+#include <engine/bodytrack/tracker.hpp>
+#include <engine/core/fs.hpp>
+#include <engine/scene/depth_render.hpp>
+
+#include <test_support.hpp>
+
+#include <gtest/gtest.h>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <cmath>
+
+using namespace engine;
+
+#ifdef ENGINE_SANITIZER_BUILD
+// lavapipe's unloaded driver module reads as a leak (as in render_test.cpp); other errors still fail
+extern "C" const char* __asan_default_options() { return "detect_leaks=0"; }
+#endif
+
+namespace {
+
+render::RendererDesc validated() {
+  render::RendererDesc d;
+  d.validation = true;
+  return d;
+}
+
+scene::CharacterRig default_rig() {
+  auto rig = scene::rig_load(test::source_dir() / "assets/characters/humanoid.glb");
+  EXPECT_TRUE(rig) << rig.error().to_string();
+  return std::move(*rig);
+}
+
+}  // namespace
+
+TEST(DepthRender, DepthPartsAndJointsMatchTheSensorsGeometry) {
+  auto k = bodytrack::DepthIntrinsics::kinect_v1(320, 240);
+  auto dr = scene::DepthRenderer::create(k, validated());
+  ASSERT_TRUE(dr) << dr.error().to_string();
+  auto rig = default_rig();
+  auto model = (*dr)->add_rig(rig);
+  ASSERT_TRUE(model);
+  scene::Drawable d;  // the rest pose at the origin
+  scene::SensorPlacement p;
+  p.eye = {0.0f, 1.0f, 3.0f};
+  p.target = {0.0f, 1.0f, 0.0f};
+  auto shot = (*dr)->render(*model, rig, d, p);
+  ASSERT_TRUE(shot) << shot.error().to_string();
+
+  // joints: the sensor looks down -z from (0, 1, 3), so a world point (x, y, z) is at
+  // (x, y - 1, 3 - z) in its camera space
+  auto world = scene::drawable_body(rig, d);
+  for (std::size_t j = 0; j < anim::kBodyJoints; ++j) {
+    glm::vec3 expected(world[j].x, world[j].y - 1.0f, 3.0f - world[j].z);
+    EXPECT_NEAR(glm::length(shot->joints[j] - expected), 0.0f, 1e-4f) << anim::body_joint_name(j);
+  }
+  // the character faces +z, towards the sensor: its left is the sensor's right (+x)
+  EXPECT_GT(shot->joints[std::size_t(anim::BodyJoint::left_hand)].x, shot->joints[std::size_t(anim::BodyJoint::right_hand)].x);
+
+  std::size_t hits = 0;
+  for (std::size_t i = 0; i < shot->depth.mm.size(); ++i) {
+    EXPECT_EQ(shot->depth.mm[i] != 0, shot->parts[i] != 255) << "pixel " << i;
+    if (shot->depth.mm[i] == 0) continue;
+    ++hits;
+    EXPECT_LT(shot->parts[i], 15);
+  }
+  EXPECT_GT(hits, 1500u);
+  // at the pixel each of these joints projects to, the surface lies in front of the joint by less
+  // than a body's half depth, and belongs to that joint's part or a neighbour's
+  for (auto j : {anim::BodyJoint::head, anim::BodyJoint::torso, anim::BodyJoint::left_knee, anim::BodyJoint::right_knee}) {
+    glm::vec3 c = shot->joints[std::size_t(j)];
+    glm::vec2 px = bodytrack::camera_to_depth(k, c);
+    std::size_t i = std::size_t(std::lround(px.y)) * std::size_t(k.width) + std::size_t(std::lround(px.x));
+    ASSERT_NE(shot->depth.mm[i], 0) << anim::body_joint_name(j);
+    float z = float(shot->depth.mm[i]) * 0.001f;
+    EXPECT_LT(z, c.z + 0.01f) << anim::body_joint_name(j);
+    EXPECT_GT(z, c.z - 0.2f) << anim::body_joint_name(j);
+    EXPECT_EQ(shot->parts[i], std::uint8_t(j)) << anim::body_joint_name(j);
+  }
+  EXPECT_EQ((*dr)->intrinsics().width, 320);
+}
+
+TEST(BodyTracker, TracksAHeldOutPerformerAtAHeldOutSize) {
+  const auto model_path = test::source_dir() / "assets/bodytrack/body_parts.forest";
+  if (!std::filesystem::exists(model_path)) GTEST_SKIP() << "no shipped tracker model at " << model_path;
+  auto tracker = bodytrack::BodyTracker::load(model_path);
+  ASSERT_TRUE(tracker) << tracker.error().to_string();
+  auto k = bodytrack::DepthIntrinsics::kinect_v1(320, 240);
+  auto dr = scene::DepthRenderer::create(k, validated());
+  ASSERT_TRUE(dr);
+  auto rig = default_rig();
+  auto model = (*dr)->add_rig(rig);
+  ASSERT_TRUE(model);
+  // performer 4 of the embedded library is never used in training; 0.75x is not a training size
+  std::size_t frames = 0, within = 0, shoulders_right = 0;
+  double err = 0;
+  for (const char* name : {"p4_wave.bvh", "p4_walk.bvh", "p4_kick.bvh"}) {
+    auto clips = assets::motion_load(test::source_dir() / "assets/motion/clips" / name);
+    ASSERT_TRUE(clips) << clips.error().to_string();
+    auto clip = scene::rig_clip(rig, name, [&]() -> core::Result<anim::Clip> { return clips->front(); });
+    ASSERT_TRUE(clip);
+    tracker->reset();
+    for (std::size_t f = 0; f < (*clip)->frames(); f += 2) {
+      scene::Drawable d;
+      d.posed = true;
+      d.pose = (*clip)->pose(f);
+      d.transform = glm::scale(glm::mat4(1.0f), glm::vec3(0.75f));
+      auto world = scene::drawable_body(rig, d);
+      glm::vec3 torso = world[std::size_t(anim::BodyJoint::torso)];
+      scene::SensorPlacement p;
+      // facing the sensor 2.4 m away at 0.9 m, as a Kinect stands in front of a player
+      p.eye = glm::vec3(torso.x, 0.9f, torso.z + 2.4f);
+      p.target = glm::vec3(torso.x, torso.y, torso.z);
+      auto shot = (*dr)->render(*model, rig, d, p);
+      ASSERT_TRUE(shot);
+      shot->depth.time_s = double(f) / (*clip)->fps;
+      bodytrack::depth_sensor_artifacts(shot->depth, f);
+      auto body = tracker->track(shot->depth);
+      ASSERT_TRUE(body) << body.error().to_string();
+      ASSERT_TRUE(body->has_value()) << name << " frame " << f << ": nobody found";
+      for (std::size_t j = 0; j < anim::kBodyJoints; ++j) {
+        double e = glm::length((**body).positions[j] - shot->joints[j]);
+        err += e;
+        within += e < 0.10 ? 1 : 0;
+        EXPECT_GE((**body).confidence[j], 0.0f);
+        EXPECT_LE((**body).confidence[j], 1.0f);
+      }
+      shoulders_right += (**body)[anim::BodyJoint::left_shoulder].x > (**body)[anim::BodyJoint::right_shoulder].x ? 1 : 0;
+      ++frames;
+    }
+  }
+  ASSERT_GT(frames, 30u);
+  const double share = double(within) / double(frames * anim::kBodyJoints), mean_cm = 100.0 * err / double(frames * anim::kBodyJoints);
+  std::printf("tracked %zu frames: %.2f of joints within 10 cm, mean error %.1f cm\n", frames, share, mean_cm);
+  // measured 0.97 and 3.8 cm with the shipped model (docs/BODYTRACK.md)
+  EXPECT_GT(share, 0.85);
+  EXPECT_LT(mean_cm, 8.0);
+  // the subject's left is on the sensor's right, as NiTE reports it
+  EXPECT_GT(double(shoulders_right) / double(frames), 0.9);
+  EXPECT_EQ((*dr)->intrinsics().height, 240);
+}
+
+TEST(BodyTracker, JointsTheBodyHidesGetLowerConfidence) {
+  const auto model_path = test::source_dir() / "assets/bodytrack/body_parts.forest";
+  if (!std::filesystem::exists(model_path)) GTEST_SKIP() << "no shipped tracker model at " << model_path;
+  auto tracker = bodytrack::BodyTracker::load(model_path);
+  ASSERT_TRUE(tracker);
+  auto k = bodytrack::DepthIntrinsics::kinect_v1(320, 240);
+  auto dr = scene::DepthRenderer::create(k, validated());
+  ASSERT_TRUE(dr);
+  auto rig = default_rig();
+  auto model = (*dr)->add_rig(rig);
+  ASSERT_TRUE(model);
+  auto clips = assets::motion_load(test::source_dir() / "assets/motion/clips/p4_walk.bvh");
+  ASSERT_TRUE(clips);
+  auto clip = scene::rig_clip(rig, "walk", [&]() -> core::Result<anim::Clip> { return clips->front(); });
+  ASSERT_TRUE(clip);
+  // the sensor on the performer's left (their heading plus 90 degrees): the right arm and leg
+  // are behind the body for most of the walk
+  double near_conf = 0, far_conf = 0;
+  int frames = 0;
+  for (std::size_t f = 0; f < (*clip)->frames(); f += 3) {
+    scene::Drawable d;
+    d.posed = true;
+    d.pose = (*clip)->pose(f);
+    auto world = scene::drawable_body(rig, d);
+    glm::vec3 torso = world[std::size_t(anim::BodyJoint::torso)];
+    float h = anim::body_heading(world) + glm::radians(90.0f);
+    scene::SensorPlacement p{torso + glm::vec3(2.5f * std::sin(h), 0.0f, 2.5f * std::cos(h)), torso};
+    p.eye.y = 1.0f;
+    auto shot = (*dr)->render(*model, rig, d, p);
+    ASSERT_TRUE(shot);
+    shot->depth.time_s = double(f) / (*clip)->fps;
+    auto body = tracker->track(shot->depth);
+    ASSERT_TRUE(body && body->has_value());
+    using J = anim::BodyJoint;
+    for (J j : {J::left_elbow, J::left_hand, J::left_knee, J::left_foot}) near_conf += (**body).conf(j);
+    for (J j : {J::right_elbow, J::right_hand, J::right_knee, J::right_foot}) far_conf += (**body).conf(j);
+    ++frames;
+  }
+  ASSERT_GT(frames, 10);
+  std::printf("side view: near limbs' confidence %.2f, far limbs' %.2f\n", near_conf / (4 * frames), far_conf / (4 * frames));
+  EXPECT_LT(far_conf, 0.8 * near_conf);
+}
