@@ -17,6 +17,7 @@
 
 #include <engine/anim/body_map.hpp>
 #include <engine/anim/retarget.hpp>
+#include <engine/anim/sensor_model.hpp>
 #include <engine/assets/labels.hpp>
 #include <engine/assets/motion_import.hpp>
 #include <engine/bodytrack/tracker.hpp>
@@ -205,7 +206,7 @@ std::vector<Body> training_bodies(World& w, const fs::path& data) {
 
 std::vector<Body> held_out_bodies(World& w, const fs::path& data) {
   std::vector<Body> out;
-  const fs::path cesium = data / "gltf_khronos_samples" / "CesiumMan" / "CesiumMan.glb";
+  const fs::path cesium = data / "gltf_khronos_samples" / "CesiumMan" / "glTF-Binary" / "CesiumMan.glb";
   std::error_code ec;
   if (!data.empty() && fs::exists(cesium, ec)) out.push_back(add_body(w, cesium, 1.0f, nullptr));
   out.push_back(add_body(w, core::assets_dir() / "characters" / "humanoid.glb", 0.75f, nullptr));
@@ -257,47 +258,70 @@ JointStats measure(bodytrack::BodyTracker& tracker, const Shots& shots, std::arr
 // joints, exact and fully trusted), against an index of performers 1-3 (shipped settings).
 struct RetrievalCounts {
   int windows = 0, truth_top1 = 0, truth_top3 = 0, tracked_top1 = 0, tracked_top3 = 0, tracked_failed = 0;
+  double joint_error_sum = 0, joints_within = 0, joints = 0;  // tracked against true, every joint of every tracked frame
 };
+
+// A clip performed by `b` in front of a sensor 3 m from where the performer starts (facing it
+// within 25 degrees), drawn as depth at the clip's rate and tracked: the tracked frames (only
+// those with a body) and the true ones (every frame, exact and fully trusted), camera space.
+struct TrackedClip {
+  anim::BodyStream tracked, truth;
+  double error_sum = 0, within = 0, joints = 0;
+};
+
+TrackedClip track_clip(scene::DepthRenderer& renderer, Body& b, const anim::Clip& clip, std::mt19937_64& rng,
+                       bodytrack::BodyTracker& tracker) {
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  scene::Drawable d0;
+  d0.posed = true;
+  d0.pose = clip.pose(0);
+  d0.transform = glm::scale(glm::mat4(1.0f), glm::vec3(b.scale));
+  const auto start = scene::drawable_body(*b.rig, d0);
+  const glm::vec3 torso = start[std::size_t(anim::BodyJoint::torso)];
+  const float heading = anim::body_heading(start) + glm::radians(-25.0f + 50.0f * unit(rng));
+  scene::SensorPlacement p;
+  p.eye = glm::vec3(torso.x, 0.9f, torso.z) + 3.0f * glm::vec3(std::sin(heading), 0.0f, std::cos(heading));
+  p.target = glm::vec3(torso.x, torso.y, torso.z);
+  TrackedClip out;
+  tracker.reset();
+  for (std::size_t f = 0; f < clip.frames(); ++f) {
+    scene::Drawable d = d0;
+    d.pose = clip.pose(f);
+    auto shot = must(renderer.render(b.handle, *b.rig, d, p));
+    const double t = double(f) / clip.fps;
+    shot.depth.time_s = t;
+    anim::BodyFrame g;
+    g.time_s = t;
+    for (std::size_t j = 0; j < anim::kBodyJoints; ++j) g.positions[j] = shot.joints[j], g.confidence[j] = 1.0f;
+    out.truth.frames.push_back(g);
+    bodytrack::depth_sensor_artifacts(shot.depth, rng());
+    auto body = tracker.track(shot.depth);
+    if (!body) die(body.error().to_string());
+    if (!*body) continue;
+    out.tracked.frames.push_back(**body);
+    for (std::size_t j = 0; j < anim::kBodyJoints; ++j) {
+      double e = glm::length((**body).positions[j] - g.positions[j]);
+      out.error_sum += e;
+      out.within += e < 0.1 ? 1 : 0;
+      out.joints += 1;
+    }
+  }
+  return out;
+}
 
 void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, std::uint64_t seed, bodytrack::BodyTracker& tracker,
                     const motion_search::MotionIndex& index, const std::vector<ClipFile>& clips, const std::vector<std::string>& labels,
                     std::vector<RetrievalCounts>& out) {
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
   out.assign(bodies.size(), {});
   for (std::size_t bi = 0; bi < bodies.size(); ++bi) {
     Body& b = bodies[bi];
     for (std::size_t ci = 0; ci < clips.size(); ++ci) {
       const anim::Clip& clip = rig_clip_of(*b.rig, clips[ci]);
-      const auto mat = glm::scale(glm::mat4(1.0f), glm::vec3(b.scale));
-      // the sensor 3 m in front of where the performer starts, facing them within 25 degrees
-      scene::Drawable d0;
-      d0.posed = true;
-      d0.pose = clip.pose(0);
-      d0.transform = mat;
-      const auto start = scene::drawable_body(*b.rig, d0);
-      const glm::vec3 torso = start[std::size_t(anim::BodyJoint::torso)];
-      const float heading = anim::body_heading(start) + glm::radians(-25.0f + 50.0f * unit(rng));
-      scene::SensorPlacement p;
-      p.eye = glm::vec3(torso.x, 0.9f, torso.z) + 3.0f * glm::vec3(std::sin(heading), 0.0f, std::cos(heading));
-      p.target = glm::vec3(torso.x, torso.y, torso.z);
-      std::vector<anim::BodyFrame> tracked, truth;
-      tracker.reset();
-      for (std::size_t f = 0; f < clip.frames(); ++f) {
-        scene::Drawable d = d0;
-        d.pose = clip.pose(f);
-        auto shot = must(renderer.render(b.handle, *b.rig, d, p));
-        const double t = double(f) / clip.fps;
-        shot.depth.time_s = t;
-        anim::BodyFrame g;
-        g.time_s = t;
-        for (std::size_t j = 0; j < anim::kBodyJoints; ++j) g.positions[j] = shot.joints[j], g.confidence[j] = 1.0f;
-        truth.push_back(g);
-        bodytrack::depth_sensor_artifacts(shot.depth, rng());
-        auto body = tracker.track(shot.depth);
-        if (!body) die(body.error().to_string());
-        if (*body) tracked.push_back(**body);
-      }
+      TrackedClip tc = track_clip(renderer, b, clip, rng, tracker);
+      out[bi].joint_error_sum += tc.error_sum;
+      out[bi].joints_within += tc.within;
+      out[bi].joints += tc.joints;
       const double T = index.settings.window_s, dur = clip.duration_s();
       for (double t0 = 0.0; t0 == 0.0 || t0 + T <= dur + 1e-6; t0 += 1.0) {
         motion_search::QueryOptions qo;
@@ -315,8 +339,8 @@ void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, s
         };
         auto& c = out[bi];
         c.windows += 1;
-        grade(truth, c.truth_top1, c.truth_top3);
-        if (!grade(tracked, c.tracked_top1, c.tracked_top3)) c.tracked_failed += 1;
+        grade(tc.truth.frames, c.truth_top1, c.truth_top3);
+        if (!grade(tc.tracked.frames, c.tracked_top1, c.tracked_top3)) c.tracked_failed += 1;
       }
     }
   }
@@ -352,6 +376,9 @@ int run(int argc, char** argv) {
   auto* retrieval = app.add_subcommand("retrieval", "retrieval from tracked skeletons against the true skeletons of the same windows");
   retrieval->add_option("--data", data_arg, "the real-data folder (CesiumMan)")->capture_default_str();
   retrieval->add_option("--model", model_arg, "the forest file (default: the shipped one)");
+  bool tracker_sensor = false;
+  retrieval->add_flag("--tracker-sensor", tracker_sensor,
+                      "also train the index through a sensor model of this tracker, fitted on the training performers' tracked clips");
   CLI11_PARSE(app, argc, argv);
 
   const fs::path data = core::shared_data_dir(data_arg);
@@ -436,6 +463,26 @@ int run(int argc, char** argv) {
     std::string warning;
     auto settings = motion_search::shipped_index_settings(&warning);
     if (!warning.empty()) std::fprintf(stderr, "bodytrack: %s\n", warning.c_str());
+    if (tracker_sensor) {
+      // the tracker as a sensor: its output on performers 1-3 (default character, 1.0x) against
+      // the true joints, fitted like the real recordings' sensor models (anim/sensor_model.hpp)
+      std::vector<Body> fit_body = training_bodies(w, data);
+      fit_body.resize(1);
+      fit_body[0].scale = 1.0f;
+      std::vector<anim::BodyStream> tracked, truth;
+      std::mt19937_64 rng(seed + 5);
+      for (const auto& src : train_sources) {
+        ClipFile cf{src.path, "lib/" + fs::path(src.path).filename().string()};
+        TrackedClip tc = track_clip(*w.renderer, fit_body[0], rig_clip_of(*fit_body[0].rig, cf), rng, tracker);
+        tracked.push_back(std::move(tc.tracked));
+        truth.push_back(std::move(tc.truth));
+      }
+      auto model_fit = must(anim::sensor_model_fit(tracked, truth));
+      model_fit.name = "bodytrack";
+      std::fprintf(stderr, "bodytrack: %s\n", anim::sensor_model_to_text(model_fit).c_str());
+      settings.sensor_models.push_back(model_fit);
+      settings.sensor_copies += 1;
+    }
     auto index = must(motion_search::index_build(std::move(train_sources), settings));
     std::vector<Body> train_body = training_bodies(w, data);
     train_body.resize(std::min<std::size_t>(train_body.size(), 3));  // the default character at 0.65x, 0.85x, 1.0x
@@ -444,12 +491,13 @@ int run(int argc, char** argv) {
     bodies.insert(bodies.end(), test_bodies.begin(), test_bodies.end());
     std::vector<RetrievalCounts> counts;
     retrieval_eval(*w.renderer, bodies, seed + 77, tracker, index, query_clips, query_labels, counts);
-    std::printf("| body | windows | true skeleton top-1 | top-3 | tracked from depth top-1 | top-3 | tracked windows with no body |\n|---|---|---|---|---|---|---|\n");
+    std::printf("| body | windows | true skeleton top-1 | top-3 | tracked from depth top-1 | top-3 | tracked windows with no body | joints within 10 cm | mean joint error cm |\n|---|---|---|---|---|---|---|---|---|\n");
     RetrievalCounts all;
     for (std::size_t i = 0; i < bodies.size(); ++i) {
       const auto& c = counts[i];
-      std::printf("| %s | %d | %.3f | %.3f | %.3f | %.3f | %d |\n", bodies[i].name.c_str(), c.windows, double(c.truth_top1) / c.windows,
-                  double(c.truth_top3) / c.windows, double(c.tracked_top1) / c.windows, double(c.tracked_top3) / c.windows, c.tracked_failed);
+      std::printf("| %s | %d | %.3f | %.3f | %.3f | %.3f | %d | %.2f | %.1f |\n", bodies[i].name.c_str(), c.windows, double(c.truth_top1) / c.windows,
+                  double(c.truth_top3) / c.windows, double(c.tracked_top1) / c.windows, double(c.tracked_top3) / c.windows, c.tracked_failed,
+                  c.joints_within / std::max(1.0, c.joints), 100.0 * c.joint_error_sum / std::max(1.0, c.joints));
       all.windows += c.windows, all.truth_top1 += c.truth_top1, all.truth_top3 += c.truth_top3;
       all.tracked_top1 += c.tracked_top1, all.tracked_top3 += c.tracked_top3, all.tracked_failed += c.tracked_failed;
     }

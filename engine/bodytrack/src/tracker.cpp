@@ -336,7 +336,9 @@ core::Result<std::optional<anim::BodyFrame>> BodyTracker::track(const DepthFrame
   for (int c = 0; c < kParts; ++c) {
     const std::size_t j = std::size_t(c);
     float full = forest_.full_mass[j];
-    float conf = pp.mass[j] <= 0 ? 0.0f : full > 0 ? std::clamp(pp.mass[j] / full, 0.0f, 1.0f) : 0.5f;
+    // a part seen with at least half the mass of a typical well-found one is fully trusted (as
+    // NiTE reports a tracked joint at 1); less than that, in proportion
+    float conf = pp.mass[j] <= 0 ? 0.0f : full > 0 ? std::clamp(2.0f * pp.mass[j] / full, 0.0f, 1.0f) : 0.5f;
     glm::vec3 p = pp.mode[j] + forest_.joint_offset_m[j];
     if (conf <= 0.0f) {
       // nothing of this part is seen: keep the last position if there is one, trusted at 0

@@ -6,8 +6,8 @@
 // (weighted by part probability and pixel area) finds the joint, pushed into the body by a
 // learned depth offset. The 15 parts are the regions of the 15 NiTE joints (parts.hpp).
 //
-// Confidence per joint: the part's probability mass relative to what a fully visible part of
-// that size holds, and agreement with the previous frame; a part the body hides gets low
+// Confidence per joint: the part's probability mass relative to what a well-found part holds
+// (half of that or more: 1), and agreement with the previous frame; a part the body hides gets low
 // confidence, never a guess at 1. Smoothing is a One Euro filter per joint (little lag on fast
 // moves such as a kick, strong smoothing at rest).
 
