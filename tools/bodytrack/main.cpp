@@ -350,7 +350,7 @@ int run(int argc, char** argv) {
   CLI::App app{"bodytrack: train and measure the depth body tracker on rendered depth"};
   app.require_subcommand(1);
   std::string data_arg = "../shared/data", out, model_arg, json_out;
-  int images = 1600, count = 400, trees = 3, depth = 18;
+  int images = 4000, count = 300, trees = 3, depth = 20;
   std::uint64_t seed = 1;
   auto* train = app.add_subcommand("train", "render training depth, train the part forest, calibrate it, write it");
   train->add_option("--data", data_arg, "the real-data folder (CMU clips, VRM body); ENGINE_DATA_DIR overrides")->capture_default_str();

@@ -225,11 +225,14 @@ PartProposals part_proposals(const PartForest& forest, const DepthFrame& person,
       }
       if (density > best_density) best_density = density, best_mode = m;
     }
-    float mass = 0;
+    float mass = 0, area = 0;
     for (const auto& [p, wt] : cand)
       if (glm::length(p - best_mode) < 3.0f * o.bandwidth_m) mass += wt;
+    for (const auto& q : pts)
+      if (glm::length(q.p - best_mode) < 3.0f * o.bandwidth_m && q.prob[std::size_t(c)] > 0.14f) area += q.area;
     out.mode[std::size_t(c)] = best_mode;
     out.mass[std::size_t(c)] = mass;
+    out.strength[std::size_t(c)] = area > 0 ? mass / area : 0.0f;
   }
   return out;
 }
@@ -339,6 +342,7 @@ core::Result<std::optional<anim::BodyFrame>> BodyTracker::track(const DepthFrame
     // a part seen with at least half the mass of a typical well-found one is fully trusted (as
     // NiTE reports a tracked joint at 1); less than that, in proportion
     float conf = pp.mass[j] <= 0 ? 0.0f : full > 0 ? std::clamp(2.0f * pp.mass[j] / full, 0.0f, 1.0f) : 0.5f;
+    conf *= std::clamp(pp.strength[j] / 0.5f, 0.0f, 1.0f);
     glm::vec3 p = pp.mode[j] + forest_.joint_offset_m[j];
     if (conf <= 0.0f) {
       // nothing of this part is seen: keep the last position if there is one, trusted at 0

@@ -98,14 +98,14 @@ TEST(PartForest, SaveLoadKeepsEveryAnswer) {
   auto train = figures(20, 4);
   auto forest = forest_train(train, small_options());
   ASSERT_TRUE(forest);
-  forest->push_back_m[3] = 0.042f;
+  forest->joint_offset_m[3] = glm::vec3(0.01f, -0.02f, 0.042f);
   forest->full_mass[5] = 0.0123f;
   forest->provenance = "test";
   const auto path = test::temp_dir() / "f.forest";
   ASSERT_TRUE(forest_save(path, *forest));
   auto loaded = forest_load(path);
   ASSERT_TRUE(loaded) << loaded.error().to_string();
-  EXPECT_EQ(loaded->push_back_m[3], 0.042f);
+  EXPECT_EQ(loaded->joint_offset_m[3], glm::vec3(0.01f, -0.02f, 0.042f));
   EXPECT_EQ(loaded->full_mass[5], 0.0123f);
   EXPECT_EQ(loaded->provenance, "test");
   std::array<float, kParts> a{}, b{};

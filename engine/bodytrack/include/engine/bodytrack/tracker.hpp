@@ -7,7 +7,8 @@
 // learned depth offset. The 15 parts are the regions of the 15 NiTE joints (parts.hpp).
 //
 // Confidence per joint: the part's probability mass relative to what a well-found part holds
-// (half of that or more: 1), and agreement with the previous frame; a part the body hides gets low
+// (half of that or more: 1), times how convinced its pixels are (mean probability 0.5 or more:
+// 1), and agreement with the previous frame; a part the body hides gets low
 // confidence, never a guess at 1. Smoothing is a One Euro filter per joint (little lag on fast
 // moves such as a kick, strong smoothing at rest).
 
@@ -48,6 +49,9 @@ std::optional<DepthFrame> person_segment(const DepthFrame& frame, const TrackerO
 struct PartProposals {
   std::array<glm::vec3, kParts> mode{};
   std::array<float, kParts> mass{};
+  /// the mean part probability of the pixels near the mode (a part seen is labelled with
+  /// conviction; one the body hides leaks onto its neighbours with little)
+  std::array<float, kParts> strength{};
 };
 PartProposals part_proposals(const PartForest& forest, const DepthFrame& person, const TrackerOptions& options,
                              TrackerView* view = nullptr);
