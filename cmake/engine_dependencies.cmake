@@ -41,6 +41,12 @@ engine_find_config(nlohmann_json nlohmann-json3-dev)
 engine_find_config(fmt libfmt-dev)             # fmt::fmt
 engine_find_pkgconfig(STB stb libstb-dev)              # PkgConfig::STB
 engine_find_pkgconfig(OPENNI2 libopenni2 libopenni2-dev) # PkgConfig::OPENNI2
+# libfreenect (Kinect for Xbox 360): found here for its header; engine::input loads the library
+# itself at run time (dlopen of its soname, so a missing libfreenect0.5 is one clear message, not
+# a program that cannot start, and LD_LIBRARY_PATH can swap in fakenect's replay library)
+engine_find_pkgconfig(FREENECT libfreenect libfreenect-dev)  # PkgConfig::FREENECT (headers only)
+set(ENGINE_FREENECT_SONAME "libfreenect.so.${FREENECT_VERSION}" CACHE INTERNAL "")
+find_file(ENGINE_FAKENECT_LIBRARY ${ENGINE_FREENECT_SONAME} PATHS ${FREENECT_LIBDIR}/fakenect NO_DEFAULT_PATH)
 if(ENGINE_BUILD_TESTS)
   engine_find_module(GTest libgtest-dev)       # GTest::gtest_main, GTest::gmock
   include(GoogleTest)

@@ -12,7 +12,7 @@ ENGINE_PACKAGES=(
   mesa-vulkan-drivers libvulkan-dev vulkan-tools vulkan-validationlayers spirv-tools
   glslang-tools glslang-dev libglfw3-dev xvfb xauth
   libglm-dev libtinygltf-dev libstb-dev nlohmann-json3-dev
-  libopenni2-dev libopenni2-0
+  libopenni2-dev libopenni2-0 libfreenect-dev libfreenect0.5
   libcli11-dev libfmt-dev libimgui-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   ffmpeg
