@@ -115,7 +115,7 @@ endif()
 
 # body polling and playlists in the ECS (engine/input/body_input.hpp); no sensor needed
 engine_add_test(NAME test_input
-  SOURCES engine/input/body_input_test.cpp
+  SOURCES engine/input/body_input_test.cpp engine/input/depth_source_test.cpp
   DEPS engine::input)
 
 # the scene's components and systems without a screen: clip players, puppets, the camera
@@ -230,3 +230,21 @@ engine_add_test(NAME test_depth_render
 if(ENGINE_SANITIZE)
   set_property(TARGET test_depth_render APPEND PROPERTY COMPILE_DEFINITIONS ENGINE_SANITIZER_BUILD)
 endif()
+
+# libfreenect (engine/input/freenect_source.hpp): the disparity model and the fakenect writer; the
+# real library without a Kinect; replays under Debian's fakenect library, put first on
+# LD_LIBRARY_PATH as Debian's `fakenect` wrapper does. fakenect reads one recording per process,
+# so each replay is a ctest test (a process) of its own. Skipped when fakenect is not installed.
+add_executable(test_freenect engine/input/freenect_test.cpp)
+target_link_libraries(test_freenect PRIVATE engine::input engine_test_support GTest::gtest_main)
+engine_set_warnings(test_freenect)
+get_filename_component(_fakenect_dir "${ENGINE_FAKENECT_LIBRARY}" DIRECTORY)
+add_test(NAME Freenect.DepthModelAndWriter COMMAND test_freenect --gtest_filter=KinectDepth.*:FakenectWrite.*:FreenectLibrary.*)
+add_test(NAME Freenect.NoKinectWithTheRealLibrary COMMAND test_freenect --gtest_filter=FreenectDevice.*)
+add_test(NAME Fakenect.MissingOrDamagedRecording COMMAND test_freenect --gtest_filter=FakenectMissing.*)
+add_test(NAME Fakenect.ReplaysTheWrittenDepthInMm COMMAND test_freenect --gtest_filter=FakenectReplay.ReplaysTheWrittenDepthInMm)
+add_test(NAME Fakenect.TrackedBodiesFollowTheMovingFigure COMMAND test_freenect --gtest_filter=FakenectReplay.TrackedBodiesFollowTheMovingFigure)
+set_tests_properties(Freenect.DepthModelAndWriter Freenect.NoKinectWithTheRealLibrary PROPERTIES
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
+set_tests_properties(Fakenect.MissingOrDamagedRecording Fakenect.ReplaysTheWrittenDepthInMm Fakenect.TrackedBodiesFollowTheMovingFigure
+  PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_fakenect_dir}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)

@@ -19,6 +19,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <limits>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -504,6 +505,8 @@ core::Status fakenect_write(const std::filesystem::path& folder, std::span<const
   if (!std::filesystem::is_directory(folder, ec))
     return core::fail(core::ErrorCode::io_error, "{}: cannot make the folder{}", folder.string(), ec ? ": " + ec.message() : "");
   const auto table = kinect_raw_to_mm_table(calibration);
+  std::vector<std::uint16_t> to_raw(std::size_t(std::numeric_limits<std::uint16_t>::max()) + 1);  // mm -> raw, once
+  for (std::size_t mm = 0; mm < to_raw.size(); ++mm) to_raw[mm] = kinect_mm_to_raw(table, std::uint16_t(mm));
   // names carry time from 1 s (fakenect sleeps only the differences, and skips the pacing while
   // the previous time reads 0) and the frame number as the device timestamp (unique names)
   const double t0 = frames.front().time_s;
@@ -512,7 +515,7 @@ core::Status fakenect_write(const std::filesystem::path& folder, std::span<const
   std::string bytes;
   std::vector<std::uint16_t> raw(kPixels);
   for (std::size_t k = 0; k < frames.size(); ++k) {
-    for (std::size_t i = 0; i < kPixels; ++i) raw[i] = kinect_mm_to_raw(table, frames[k].mm[i]);
+    for (std::size_t i = 0; i < kPixels; ++i) raw[i] = to_raw[frames[k].mm[i]];
     bytes.assign(header);
     bytes.append(reinterpret_cast<const char*>(raw.data()), kFrameBytes);
     const std::string name = pgm_name(1.0 + (frames[k].time_s - t0), unsigned(k));
