@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <mutex>
 
 namespace engine::input {
@@ -48,8 +49,8 @@ Nite* find_nite() {
     Nite n;
     n.lib = dlopen("libNiTE2.so", RTLD_NOW | RTLD_LOCAL);
     if (!n.lib) {
-      core::log_warn("no skeleton tracker: NiTE2 (libNiTE2.so) is not installed, so OpenNI2 devices give depth but no bodies; "
-                     "use --stream or --simulate for body input");
+      core::log_warn("no NiTE2 skeleton tracker: libNiTE2.so is not installed, so OpenNI2 bodies come from the engine's depth "
+                     "tracker where one is chosen (BodyTracking::depth or automatic), else depth only");
       return n;
     }
     auto sym = [&](const char* name) { return dlsym(n.lib, name); };
@@ -106,6 +107,10 @@ struct OpenNiSource::Impl {
   Nite* nite = nullptr;
   nite_abi::TrackerHandle tracker = nullptr;
   std::uint64_t bodies = 0;
+  std::size_t keep_max = 0;                  // OpenNiOptions::keep_depth
+  std::deque<bodytrack::DepthFrame> kept;
+  float hfov = 0.0f, vfov = 0.0f;            // radians, as the stream reports them
+  bool warned_format = false;
   ~Impl() {
     if (tracker) nite->shutdown_tracker(tracker);
     if (listener) {
@@ -137,10 +142,39 @@ core::Result<std::vector<OpenNiDeviceInfo>> openni_devices() {
   return out;
 }
 
+// A depth frame in mm for take_depth: 1 mm and 100 um pixels (the formats OpenNI2's depth
+// drivers and recordings use) are converted, others skipped with one warning.
+static void keep_depth_frame(OpenNiSource::Impl& I, const openni::VideoFrameRef& f, const openni::DepthPixel* px) {
+  const auto format = f.getVideoMode().getPixelFormat();
+  if (format != openni::PIXEL_FORMAT_DEPTH_1_MM && format != openni::PIXEL_FORMAT_DEPTH_100_UM) {
+    if (!I.warned_format) core::log_warn("{}: depth pixel format {} is not in mm or 100 um; its frames are not tracked", I.uri, int(format));
+    I.warned_format = true;
+    return;
+  }
+  bodytrack::DepthFrame d;
+  d.time_s = double(f.getTimestamp()) * 1e-6;
+  // the stream's fields of view where it reports them (the Kinect v1 / PS1080 values otherwise)
+  const bool fov_ok = std::isfinite(I.hfov) && std::isfinite(I.vfov) && I.hfov > 0.1f && I.hfov < 3.0f && I.vfov > 0.1f && I.vfov < 3.0f;
+  d.intrinsics = fov_ok ? bodytrack::DepthIntrinsics::from_fov(I.width, I.height, I.hfov, I.vfov)
+                        : bodytrack::DepthIntrinsics::kinect_v1(I.width, I.height);
+  d.mm.resize(std::size_t(I.width) * std::size_t(I.height));
+  const int stride = f.getStrideInBytes() / int(sizeof(openni::DepthPixel));
+  const bool tenths = format == openni::PIXEL_FORMAT_DEPTH_100_UM;
+  for (int y = 0; y < I.height; ++y)
+    for (int x = 0; x < I.width; ++x) {
+      const std::uint16_t v = px[std::size_t(y) * std::size_t(stride) + std::size_t(x)];
+      d.mm[std::size_t(y) * std::size_t(I.width) + std::size_t(x)] = tenths ? std::uint16_t((v + 5) / 10) : v;
+    }
+  I.kept.push_back(std::move(d));
+  if (I.kept.size() > I.keep_max) I.kept.pop_front();  // a live device: the newest frames matter
+}
+
 OpenNiSource::OpenNiSource(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 OpenNiSource::~OpenNiSource() = default;
 
-core::Result<std::unique_ptr<OpenNiSource>> OpenNiSource::open(const std::string& uri) {
+bool openni_nite_available() { return find_nite() != nullptr; }
+
+core::Result<std::unique_ptr<OpenNiSource>> OpenNiSource::open(const std::string& uri, const OpenNiOptions& options) {
   ENGINE_TRY_STATUS(ensure_openni());
   auto impl = std::make_unique<Impl>();
   impl->is_file = uri.size() > 4 && uri.compare(uri.size() - 4, 4, ".oni") == 0;
@@ -167,10 +201,13 @@ core::Result<std::unique_ptr<OpenNiSource>> OpenNiSource::open(const std::string
     impl->device.getPlaybackControl()->setSpeed(-1);  // manual: every frame, in order (TOOLCHAIN.md 6)
     impl->device.getPlaybackControl()->setRepeatEnabled(false);
   }
+  impl->keep_max = options.keep_depth;
+  impl->hfov = impl->depth.getHorizontalFieldOfView();
+  impl->vfov = impl->depth.getVerticalFieldOfView();
   impl->listener = std::make_unique<Listener>(impl->uri);
   openni::OpenNI::addDeviceConnectedListener(impl->listener.get());
   openni::OpenNI::addDeviceDisconnectedListener(impl->listener.get());
-  impl->nite = find_nite();
+  impl->nite = options.nite ? find_nite() : nullptr;
   if (impl->nite && impl->nite->init_tracker(impl->device._getHandle(), &impl->tracker) != 0) {
     core::log_warn("NiTE2 could not start a user tracker on {}; depth only", impl->uri);
     impl->tracker = nullptr;
@@ -189,6 +226,7 @@ core::Result<std::size_t> OpenNiSource::poll(double now_s, std::vector<anim::Bod
   // recording waits for each frame it asked for, up to kRecordingWaitMs (reached only at its end).
   constexpr int kRecordingWaitMs = 200;
   for (int k = 0; k < 8; ++k) {
+    if (I.keep_max > 0 && I.is_file && I.kept.size() >= I.keep_max) break;  // read no further ahead than kept
     openni::VideoStream* streams[] = {&I.depth};
     int ready = -1;
     if (openni::OpenNI::waitForAnyStream(streams, 1, &ready, I.is_file ? kRecordingWaitMs : 0) != openni::STATUS_OK) {
@@ -207,6 +245,7 @@ core::Result<std::size_t> OpenNiSource::poll(double now_s, std::vector<anim::Bod
     const auto* px = static_cast<const openni::DepthPixel*>(f.getData());
     if (px && I.width > 0 && I.height > 0)
       I.centre = px[(I.height / 2) * (f.getStrideInBytes() / int(sizeof(openni::DepthPixel))) + I.width / 2];
+    if (I.keep_max > 0 && px && I.width > 0 && I.height > 0) keep_depth_frame(I, f, px);
   }
   if (!I.tracker) return std::size_t(0);  // depth only: bodies need NiTE2
   // bodies: the first tracked user of the latest user-tracker frame, in metres
@@ -240,5 +279,82 @@ int OpenNiSource::depth_width() const { return impl_->width; }
 int OpenNiSource::depth_height() const { return impl_->height; }
 std::uint16_t OpenNiSource::last_centre_depth_mm() const { return impl_->centre; }
 bool OpenNiSource::has_skeleton_tracker() const { return impl_->tracker != nullptr; }
+bool OpenNiSource::is_recording() const { return impl_->is_file; }
+
+std::size_t OpenNiSource::take_depth(std::vector<bodytrack::DepthFrame>& out) {
+  const std::size_t n = impl_->kept.size();
+  for (auto& d : impl_->kept) out.push_back(std::move(d));
+  impl_->kept.clear();
+  return n;
+}
+
+core::Result<std::unique_ptr<OpenNiDepthSource>> OpenNiDepthSource::open(const std::string& uri) {
+  OpenNiOptions options;
+  options.nite = false;
+  options.keep_depth = 4;
+  ENGINE_TRY(sensor, OpenNiSource::open(uri, options));
+  return std::unique_ptr<OpenNiDepthSource>(new OpenNiDepthSource(std::move(sensor)));
+}
+
+core::Result<std::size_t> OpenNiDepthSource::poll(double now_s, std::vector<bodytrack::DepthFrame>& out) {
+  // a recording is read ahead only a few frames (pending_), then handed out as their time comes
+  if (pending_.size() < 4) {
+    no_bodies_.clear();
+    auto polled = sensor_->poll(now_s, no_bodies_);
+    if (!polled) return core::unexpected(polled.error());
+    taken_.clear();
+    sensor_->take_depth(taken_);
+    if (!sensor_->is_recording() && !taken_.empty()) {
+      // live: the newest frame is now, earlier ones back-dated by the device clock
+      const double newest = taken_.back().time_s;
+      for (auto& d : taken_) d.time_s = now_s - (newest - d.time_s);
+    }
+    for (auto& d : taken_) pending_.push_back(std::move(d));
+  }
+  std::size_t n = 0;
+  while (!pending_.empty()) {
+    auto& d = pending_.front();
+    double t = d.time_s;
+    if (sensor_->is_recording()) {
+      if (!paced_) clock_offset_s_ = now_s - t, paced_ = true;  // the first frame plays at the first poll
+      t += clock_offset_s_;
+      if (t < last_time_s_) t = last_time_s_ + 1.0 / 30.0;  // a timestamp that goes back: one frame later
+      if (t > now_s) break;  // not due yet
+    }
+    t = std::min(now_s, std::max(t, last_time_s_));
+    last_time_s_ = t;
+    d.time_s = t;
+    out.push_back(std::move(d));
+    pending_.pop_front();
+    ++n;
+  }
+  return n;
+}
+
+core::Result<std::unique_ptr<BodySource>> openni_body_source(const std::string& uri, BodyTracking tracking,
+                                                             const DepthTrackerFactory& make_tracker) {
+  auto with_depth_tracker = [&]() -> core::Result<std::unique_ptr<BodySource>> {
+    if (!make_tracker) return core::fail(core::ErrorCode::invalid_argument, "{}: no depth tracker was given", uri.empty() ? "OpenNI2" : uri);
+    ENGINE_TRY(track, make_tracker());
+    ENGINE_TRY(depth, OpenNiDepthSource::open(uri));
+    return std::unique_ptr<BodySource>(std::make_unique<TrackedBodySource>(std::move(depth), std::move(track)));
+  };
+  if (tracking == BodyTracking::depth) return with_depth_tracker();
+  if (tracking == BodyTracking::nite || openni_nite_available()) {
+    ENGINE_TRY(sensor, OpenNiSource::open(uri));
+    if (sensor->has_skeleton_tracker()) return std::unique_ptr<BodySource>(std::move(sensor));
+    if (tracking == BodyTracking::nite)
+      return core::fail(core::ErrorCode::unsupported, "{}: NiTE2 was asked for, but {}", sensor->describe(),
+                        openni_nite_available() ? "it could not start a user tracker on this device"
+                                                : "libNiTE2.so is not installed (the depth tracker needs no NiTE2)");
+  }
+  auto tracked = with_depth_tracker();
+  if (tracked) return tracked;
+  // automatic, and no tracker at all: the sensor still streams depth (as before the depth tracker)
+  ENGINE_TRY(sensor, OpenNiSource::open(uri, OpenNiOptions{.nite = false}));
+  core::log_warn("{}: no bodies: NiTE2 is not installed and the depth tracker is not available ({})", sensor->describe(),
+                 tracked.error().message);
+  return std::unique_ptr<BodySource>(std::move(sensor));
+}
 
 }  // namespace engine::input

@@ -12,6 +12,7 @@
 #include <sys/stat.h>
 
 #include <chrono>
+#include <cmath>
 #include <thread>
 
 using namespace engine;
@@ -154,4 +155,139 @@ TEST(OpenNi, DamagedRecordingsAreRefusedBeforeOpenNiReadsThem) {
     EXPECT_NE(r.error().message.find(c.name), std::string::npos) << r.error().message;
     EXPECT_NE(r.error().message.find(c.says), std::string::npos) << c.name << ": " << r.error().message;
   }
+}
+
+namespace {
+// A stand-in depth tracker: the head at the nearest pixel (the synthetic device's square).
+input::DepthTrackFn nearest_pixel_tracker() {
+  return [](const bodytrack::DepthFrame& f) -> core::Result<std::optional<anim::BodyFrame>> {
+    std::size_t best = f.mm.size();
+    for (std::size_t i = 0; i < f.mm.size(); ++i)
+      if (f.mm[i] && (best == f.mm.size() || f.mm[i] < f.mm[best])) best = i;
+    if (best == f.mm.size()) return std::optional<anim::BodyFrame>{};
+    anim::BodyFrame b;
+    b.positions[std::size_t(anim::BodyJoint::head)] =
+        bodytrack::depth_to_camera(f.intrinsics, float(best % std::size_t(f.width())), float(best / std::size_t(f.width())), f.mm[best]);
+    return std::optional<anim::BodyFrame>(b);
+  };
+}
+}  // namespace
+
+TEST(OpenNi, DepthFramesInMillimetresWithTheStreamsIntrinsics) {
+  auto src = input::OpenNiDepthSource::open("synth://depth");
+  ASSERT_TRUE(src) << src.error().message;
+  EXPECT_FALSE((*src)->sensor().has_skeleton_tracker());
+  std::vector<bodytrack::DepthFrame> frames;
+  const auto start = std::chrono::steady_clock::now();
+  while (frames.size() < 6 && std::chrono::steady_clock::now() < start + std::chrono::seconds(30)) {
+    const double now_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    auto r = (*src)->poll(now_s, frames);
+    ASSERT_TRUE(r) << r.error().message;
+    for (const auto& f : frames) EXPECT_LE(f.time_s, now_s + 1e-9);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_GE(frames.size(), 6u);
+  // the synthetic driver's fields of view (58.1 x 45.3 degrees) at 320x240: f = (w / 2) / tan(fov / 2)
+  const double fx = 160.0 / std::tan(1.0144686 / 2.0), fy = 120.0 / std::tan(0.7898090 / 2.0);
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const auto& f = frames[k];
+    ASSERT_EQ(f.width(), 320);
+    ASSERT_EQ(f.height(), 240);
+    EXPECT_NEAR(f.intrinsics.fx, fx, 0.01);
+    EXPECT_NEAR(f.intrinsics.fy, fy, 0.01);
+    EXPECT_TRUE(bodytrack::depth_frame_check(f, "synth"));
+    if (k > 0) {
+      EXPECT_GE(f.time_s, frames[k - 1].time_s);
+    }
+    // the driver's picture: a ramp of 2000 + 10 y mm, a 40 x 40 square at 1500 mm in rows 100..139
+    EXPECT_EQ(f.at(5, 10), 2000 + 10 * 10);
+    EXPECT_EQ(f.at(319, 230), 2000 + 10 * 230);
+    int square = 0;
+    for (int x = 0; x < 320; ++x) square += f.at(x, 120) == 1500;
+    EXPECT_EQ(square, 40) << k;
+  }
+}
+
+TEST(OpenNi, RealOniRecordingAsDepthFramesPlaysEveryFrameAtItsPace) {
+  ENGINE_REQUIRE_DATA(dir, "openni_oni");
+  std::filesystem::path oni;
+  for (auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().extension() == ".oni") oni = e.path();
+  ASSERT_FALSE(oni.empty());
+  auto src = input::OpenNiDepthSource::open(oni.string());
+  ASSERT_TRUE(src) << src.error().message;
+  std::vector<bodytrack::DepthFrame> frames;
+  // a stepped clock, 100 Hz: frames come out as the clock passes their recorded times
+  double now_s = 0.0;
+  while (!(*src)->finished() && now_s < 60.0) {
+    const std::size_t before = frames.size();
+    auto r = (*src)->poll(now_s, frames);
+    ASSERT_TRUE(r) << r.error().message;
+    for (std::size_t k = before; k < frames.size(); ++k) EXPECT_LE(frames[k].time_s, now_s);
+    now_s += 0.01;
+  }
+  ASSERT_EQ(frames.size(), 12u);  // the data README: 12 depth frames
+  EXPECT_EQ(frames[0].width(), 640);
+  EXPECT_DOUBLE_EQ(frames[0].time_s, 0.0);  // the first frame plays at the first poll
+  const double span = frames.back().time_s - frames.front().time_s;
+  EXPECT_GT(span, 0.2) << "11 intervals of a 30 Hz recording, not all at once";
+  std::size_t readings = 0;
+  for (auto v : frames[5].mm) readings += v > 0 && v < 10000;
+  EXPECT_GT(readings, frames[5].mm.size() / 4);
+}
+
+TEST(OpenNi, DepthTrackerGivesBodiesWhenNiteIsAbsent) {
+  // no NiTE2 on this process's path: automatic picks the depth tracker, nite is refused
+  ASSERT_FALSE(input::openni_nite_available());
+  int made = 0;
+  input::DepthTrackerFactory factory = [&]() -> core::Result<input::DepthTrackFn> {
+    ++made;
+    return nearest_pixel_tracker();
+  };
+  auto src = input::openni_body_source("synth://depth", input::BodyTracking::automatic, factory);
+  ASSERT_TRUE(src) << src.error().message;
+  EXPECT_EQ(made, 1);
+  auto* tracked = dynamic_cast<input::TrackedBodySource*>(src->get());
+  ASSERT_NE(tracked, nullptr) << (*src)->describe();
+  std::vector<anim::BodyFrame> bodies;
+  const auto start = std::chrono::steady_clock::now();
+  while (bodies.size() < 3 && std::chrono::steady_clock::now() < start + std::chrono::seconds(30)) {
+    ASSERT_TRUE((*src)->poll(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), bodies));
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_GE(bodies.size(), 3u);
+  EXPECT_NEAR(bodies.back()[anim::BodyJoint::head].z, 1.5f, 1e-6f);  // the square, in metres
+  ASSERT_NE(tracked->last_depth(), nullptr);
+  EXPECT_EQ(tracked->last_depth()->width(), 320);
+
+  auto nite = input::openni_body_source("synth://depth", input::BodyTracking::nite, factory);
+  ASSERT_FALSE(nite);
+  EXPECT_NE(nite.error().message.find("libNiTE2.so is not installed"), std::string::npos) << nite.error().message;
+  EXPECT_EQ(made, 1);  // the depth tracker was not made for nite
+
+  // no tracker either (e.g. its model is missing): depth only, as without the depth tracker
+  input::DepthTrackerFactory missing = []() -> core::Result<input::DepthTrackFn> {
+    return core::fail(core::ErrorCode::not_found, "body_parts.forest: not found");
+  };
+  auto depth_only = input::openni_body_source("synth://depth", input::BodyTracking::automatic, missing);
+  ASSERT_TRUE(depth_only) << depth_only.error().message;
+  EXPECT_NE(dynamic_cast<input::OpenNiSource*>(depth_only->get()), nullptr);
+  auto asked = input::openni_body_source("synth://depth", input::BodyTracking::depth, missing);
+  ASSERT_FALSE(asked);
+  EXPECT_NE(asked.error().message.find("body_parts.forest"), std::string::npos);
+}
+
+TEST(OpenNiNite, TheUserChoosesNiteOrTheDepthTracker) {
+  // with libNiTE2.so on the path: automatic keeps NiTE2, depth is honoured
+  ASSERT_TRUE(input::openni_nite_available());
+  auto factory = []() -> core::Result<input::DepthTrackFn> { return nearest_pixel_tracker(); };
+  auto nite = input::openni_body_source("synth://depth", input::BodyTracking::automatic, factory);
+  ASSERT_TRUE(nite) << nite.error().message;
+  auto* sensor = dynamic_cast<input::OpenNiSource*>(nite->get());
+  ASSERT_NE(sensor, nullptr);
+  EXPECT_TRUE(sensor->has_skeleton_tracker());
+  nite->reset();
+  auto depth = input::openni_body_source("synth://depth", input::BodyTracking::depth, factory);
+  ASSERT_TRUE(depth) << depth.error().message;
+  EXPECT_NE(dynamic_cast<input::TrackedBodySource*>(depth->get()), nullptr);
 }
