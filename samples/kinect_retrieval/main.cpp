@@ -3,12 +3,16 @@
 // clip, retargeted onto its skeleton, and blends into it at the matching phase by inertialization.
 //
 //   kinect_retrieval [--index FILE] [--stream FILE]... [--simulate CLIP] [--character FILE.glb]
+//                    [--openni [URI|FILE.oni] | --freenect [INDEX]] [--tracker nite|depth|auto] [--depth-model FILE]
 //                    [--headless --out DIR] [--width W --height H] [--validation]
 // Defaults: the embedded library (indexed on first run into the output folder), the held-out
 // performer's streams in assets/motion/streams, the default character.
 // Headless output: numbered PNG frames, an mp4 when ffmpeg is present, contact_sheet.png of each
 // query's top results, and results.json with every query and its ranking.
 // Windowed keys: space starts a capture, hold L for low time-confidence, 1-5 pick a result, Esc quits.
+// Sensors: an OpenNI2 device or .oni recording (bodies from NiTE2 when it is installed, else from
+// the engine's depth tracker; --tracker chooses), or a Kinect for Xbox 360 through libfreenect
+// (bodies from the depth tracker; under Debian's `fakenect` wrapper, a fakenect recording).
 //
 // This file is wiring: options, the world (engine::input, motion_search, engine::scene and the
 // demo's own systems in retrieval_demo.hpp), the run, the files at the end.
@@ -16,10 +20,12 @@
 #include "retrieval_demo.hpp"
 
 #include <engine/assets/input_formats.hpp>
+#include <engine/bodytrack/tracker.hpp>
 #include <engine/core/cli_checks.hpp>
 #include <engine/core/fs.hpp>
 #include <engine/core/main_guard.hpp>
 #include <engine/input/body_input.hpp>
+#include <engine/input/freenect_source.hpp>
 #include <engine/input/openni_source.hpp>
 #include <engine/scene/scene.hpp>
 #include <motion_search/module.hpp>
@@ -35,6 +41,30 @@ namespace ms = motion_search;
 
 namespace {
 
+// The depth tracker's tracking function, made only when a sensor needs it: the model file is
+// checked first so that its absence is one message naming it.
+input::DepthTrackerFactory depth_tracker_factory(const std::string& model) {
+  return [model]() -> core::Result<input::DepthTrackFn> {
+    const std::filesystem::path path = model.empty() ? bodytrack::BodyTracker::default_model_path() : std::filesystem::path(model);
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec))
+      return core::fail(core::ErrorCode::not_found,
+                        "the depth body tracker's model {} is missing (tools/bodytrack trains it; --depth-model names another)",
+                        path.string());
+    ENGINE_TRY(tracker, bodytrack::BodyTracker::load(path));
+    auto shared = std::make_shared<bodytrack::BodyTracker>(std::move(tracker));
+    return input::DepthTrackFn([shared](const bodytrack::DepthFrame& frame) { return shared->track(frame); });
+  };
+}
+
+// What a sensor's bodies come from, for the start-up line.
+std::string sensor_bodies(const input::BodySource& source) {
+  if (dynamic_cast<const input::TrackedBodySource*>(&source)) return " (bodies from the depth tracker)";
+  const auto* openni = dynamic_cast<const input::OpenNiSource*>(&source);
+  if (openni && openni->has_skeleton_tracker()) return " (bodies from NiTE2)";
+  return " (depth only: no skeleton tracker, so no captures)";
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -44,7 +74,8 @@ double median(std::vector<double> v) {
 int run(int argc, char** argv) {
   CLI::App app{"kinect_retrieval: perform a motion, retrieve the mocap clip, watch the character play it"};
   std::string index_path, character_path = (core::assets_dir() / "characters" / "humanoid.glb").string();
-  std::string out_dir = "kinect_retrieval_out", simulate, openni_uri;
+  std::string out_dir = "kinect_retrieval_out", simulate, openni_uri, tracker_name = "auto", depth_model;
+  int freenect_index = 0;
   std::vector<std::string> streams;
   bool headless = false, validation = false;
   std::uint32_t width = 1280, height = 720;
@@ -53,6 +84,16 @@ int run(int argc, char** argv) {
   app.add_option("--stream", streams, "body stream CSV to replay (repeatable)");
   app.add_option("--simulate", simulate, "a motion clip to perform through the Kinect simulator (" + assets::motion_formats_text() + ")");
   auto* openni_opt = app.add_option("--openni", openni_uri, "an OpenNI2 device URI or .oni file ('' = any device)")->expected(0, 1);
+  auto* freenect_opt = app.add_option("--freenect", freenect_index,
+                                      "a Kinect for Xbox 360 through libfreenect (device index, default 0); bodies from the depth tracker")
+                           ->expected(0, 1)
+                           ->check(core::whole_in(0, 63))
+                           ->excludes(openni_opt);
+  auto* tracker_opt = app.add_option("--tracker", tracker_name,
+                                     "a sensor's bodies: nite (NiTE2's user tracker), depth (the engine's depth tracker), "
+                                     "auto (NiTE2 when installed, else depth)")
+                          ->check(CLI::IsMember({"nite", "depth", "auto"}));
+  app.add_option("--depth-model", depth_model, "the depth tracker's body-part forest (default: assets/bodytrack/body_parts.forest)");
   app.add_option("--character", character_path, "glTF character");
   app.add_flag("--headless", headless, "render offscreen: PNG frames, mp4, contact sheet, results.json");
   app.add_option("--out", out_dir, "output folder");
@@ -64,11 +105,16 @@ int run(int argc, char** argv) {
   app.add_option("--png-every", png_every, "headless: write every Nth frame as PNG (the mp4 gets every frame)")
       ->check(core::whole_in(1, 100000000));
   CLI11_PARSE(app, argc, argv);
-  const bool use_openni = openni_opt->count() > 0;
+  const bool use_openni = openni_opt->count() > 0, use_freenect = freenect_opt->count() > 0;
   auto die = [](const std::string& msg) {
     std::fprintf(stderr, "kinect_retrieval: error: %s\n", msg.c_str());
     return 1;
   };
+  const auto tracking = input::body_tracking_parse(tracker_name).value_or(input::BodyTracking::automatic);
+  if (tracker_opt->count() > 0 && !use_openni && !use_freenect)
+    return die("--tracker chooses how a sensor's bodies are tracked: use it with --openni or --freenect");
+  if (use_freenect && tracking == input::BodyTracking::nite)
+    return die("--tracker nite: NiTE2 runs on OpenNI2 devices only; a Kinect through libfreenect uses the depth tracker");
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec || !std::filesystem::is_directory(out_dir))
@@ -96,13 +142,32 @@ int run(int argc, char** argv) {
     streams.assign(found->begin(), found->end());
   }
   std::sort(streams.begin(), streams.end());
-  auto loaded_inputs = scene::playlist_load(streams, simulate, use_openni ? &openni_uri : nullptr);
-  if (!loaded_inputs) return die(loaded_inputs.error().message);
-  input::BodyPlaylist inputs = std::move(*loaded_inputs);
-  if (use_openni) {
-    const auto* sensor = dynamic_cast<const input::OpenNiSource*>(inputs.entries.front().live.get());
-    std::printf("kinect_retrieval: sensor %s%s\n", inputs.entries.front().name.c_str(),
-                sensor && sensor->has_skeleton_tracker() ? "" : " (depth only: no skeleton tracker, so no captures)");
+  input::BodyPlaylist inputs;
+  if (use_openni || use_freenect) {
+    // a sensor alone: its bodies from NiTE2 or the depth tracker (--tracker)
+    const auto make_tracker = depth_tracker_factory(depth_model);
+    std::unique_ptr<input::BodySource> sensor;
+    if (use_freenect) {
+      auto track = make_tracker();  // before the Kinect: without the model there is nothing to run
+      if (!track) return die(track.error().message);
+      input::FreenectOptions options;
+      options.device_index = freenect_index;
+      auto kinect = input::FreenectSource::open(options);
+      if (!kinect) return die(kinect.error().message);
+      sensor = std::make_unique<input::TrackedBodySource>(std::move(*kinect), std::move(*track));
+    } else {
+      auto openni = input::openni_body_source(openni_uri, tracking, make_tracker);
+      if (!openni) return die(openni.error().message);
+      sensor = std::move(*openni);
+    }
+    std::printf("kinect_retrieval: sensor %s%s\n", sensor->describe().c_str(), sensor_bodies(*sensor).c_str());
+    anim::BodyStream none;
+    none.frames.resize(1);  // a sensor has no file: one empty frame stands for its stream
+    inputs.entries.push_back({sensor->describe(), std::move(none), std::move(sensor)});
+  } else {
+    auto loaded_inputs = scene::playlist_load(streams, simulate);
+    if (!loaded_inputs) return die(loaded_inputs.error().message);
+    inputs = std::move(*loaded_inputs);
   }
   if (inputs.entries.empty()) return die("no input streams");
   auto rig = scene::rig_load(character_path);
@@ -123,7 +188,7 @@ int run(int argc, char** argv) {
   headless = (*screen)->headless();
   kinect_retrieval::Demo demo;
   demo.index = index;
-  demo.sensor = use_openni;
+  demo.sensor = use_openni || use_freenect;
   demo.max_frames = max_frames;
   demo.performer = world.create();
   demo.character = world.create();
