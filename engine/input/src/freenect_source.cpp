@@ -461,7 +461,9 @@ core::Result<std::size_t> FreenectSource::poll(double now_s, std::vector<bodytra
     a.frame.time_s = t;
     out.push_back(std::move(a.frame));
   }
-  if (ready.empty() && lost) return core::fail(core::ErrorCode::device_error, "{}", reason);
+  // the frames from before the loss are in `out`, then the error: a reader sees both at once, and
+  // the reason is the one it reports (not a bare "disconnected" from connected())
+  if (lost) return core::fail(core::ErrorCode::device_error, "{}", reason);
   return ready.size();
 }
 

@@ -6,6 +6,8 @@
 #include <engine/input/freenect_source.hpp>
 
 #include <engine/core/fs.hpp>
+#include <engine/core/log.hpp>
+#include <engine/input/body_input.hpp>
 
 #include "test_support.hpp"
 
@@ -337,4 +339,106 @@ TEST(FakenectReplay, TrackedBodiesFollowTheMovingFigure) {
     EXPECT_NEAR(torso.x, sphere_centre(k).x, 0.03f) << k;
     EXPECT_NEAR(torso.z, kSphereZM, 0.03) << k;
   }
+}
+
+// A Kinect that goes away: the stand-in library (tests/freenect_synth) streams 1234 mm walls and
+// fails or stalls after a set number of frames.
+namespace {
+input::FreenectOptions synth_options() {
+  input::FreenectOptions options;
+  options.library = ENGINE_SYNTH_FREENECT;
+  options.max_queued = 64;
+  return options;
+}
+
+// Polls `src` until it fails (or a hang guard passes); the frames delivered before.
+std::vector<bodytrack::DepthFrame> poll_until_error(input::DepthSource& src, std::string& error) {
+  std::vector<bodytrack::DepthFrame> frames;
+  const auto start = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() < start + std::chrono::seconds(30)) {
+    auto r = src.poll(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), frames);
+    if (!r) {
+      error = r.error().message;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return frames;
+}
+}  // namespace
+
+TEST(FreenectSynth, UnpluggedMidCaptureIsReportedOnceAndTheEngineKeepsRunning) {
+  ::setenv("SYNTH_FREENECT_LOSE_AFTER", "10", 1);
+  auto src = input::FreenectSource::open(synth_options());
+  ASSERT_TRUE(src) << src.error().message;
+  EXPECT_FALSE((*src)->replay());
+  EXPECT_NE((*src)->describe().find("depth in mm"), std::string::npos) << (*src)->describe();
+  // the engine's body polling over it: lost once, with the reason, and nothing thrown or hung
+  ecs::Registry world;
+  const auto performer = world.create();
+  input::DepthTrackFn wall = [](const bodytrack::DepthFrame& f) -> core::Result<std::optional<anim::BodyFrame>> {
+    anim::BodyFrame b;
+    b.positions[std::size_t(anim::BodyJoint::torso)] = {0.0f, 0.0f, f.at(320, 240) * 0.001f};
+    return std::optional<anim::BodyFrame>(b);
+  };
+  auto* source = src->get();
+  world.emplace<input::BodyInput>(performer).source = std::make_unique<input::TrackedBodySource>(std::move(*src), wall);
+  int warnings = 0;
+  std::string said;
+  core::log_set_sink([&](core::LogLevel level, std::string_view message) {
+    if (level == core::LogLevel::warn) ++warnings, said = std::string(message);
+  });
+  std::size_t bodies = 0;
+  const auto start = std::chrono::steady_clock::now();
+  core::FrameTime t;
+  while (std::chrono::steady_clock::now() < start + std::chrono::seconds(10)) {
+    t.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    input::update_body_inputs(world, t);
+    for (const auto& b : world.get<input::BodyInput>(performer).recent) {
+      EXPECT_NEAR(b[anim::BodyJoint::torso].z, 1.234f, 1e-6f);
+      ++bodies;
+    }
+    if (world.get<input::BodyInput>(performer).lost && t.time_s > 1.0) break;  // and a while after
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  core::log_set_sink(nullptr);
+  const auto& in = world.get<input::BodyInput>(performer);
+  EXPECT_TRUE(in.lost);
+  EXPECT_NE(in.lost_reason.find("Kinect #0 lost"), std::string::npos) << in.lost_reason;
+  EXPECT_EQ(warnings, 1) << said;
+  EXPECT_EQ(bodies, 10u);  // every frame before the loss
+  EXPECT_FALSE(source->connected());
+  ::unsetenv("SYNTH_FREENECT_LOSE_AFTER");
+}
+
+TEST(FreenectSynth, StalledDeviceIsReportedLost) {
+  ::setenv("SYNTH_FREENECT_STALL_AFTER", "3", 1);
+  auto options = synth_options();
+  options.stall_timeout_s = 0.3;
+  auto src = input::FreenectSource::open(options);
+  ASSERT_TRUE(src) << src.error().message;
+  std::string error;
+  auto frames = poll_until_error(**src, error);
+  EXPECT_EQ(frames.size(), 3u);
+  EXPECT_NE(error.find("no depth frame for"), std::string::npos) << error;
+  EXPECT_FALSE((*src)->connected());
+  ASSERT_FALSE(frames.empty());
+  EXPECT_EQ(frames[0].at(0, 0), 1000);  // the frame number, in order
+  EXPECT_EQ(frames.back().at(0, 0), 1002);
+  EXPECT_EQ(frames[0].at(10, 10), 1234);
+  ::unsetenv("SYNTH_FREENECT_STALL_AFTER");
+}
+
+TEST(FreenectSynth, NoDeviceOrAnIndexPastThemIsOneClearError) {
+  ::setenv("SYNTH_FREENECT_DEVICES", "0", 1);
+  auto r = input::FreenectSource::open(synth_options());
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("no Kinect found through libfreenect"), std::string::npos) << r.error().message;
+  ::setenv("SYNTH_FREENECT_DEVICES", "1", 1);
+  auto options = synth_options();
+  options.device_index = 1;
+  r = input::FreenectSource::open(options);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("no Kinect #1 found through libfreenect: 1 device found"), std::string::npos) << r.error().message;
+  ::unsetenv("SYNTH_FREENECT_DEVICES");
 }

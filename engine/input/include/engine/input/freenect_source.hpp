@@ -75,8 +75,9 @@ class FreenectSource final : public DepthSource {
   ~FreenectSource() override;
 
   /// Frames converted by the capture thread since the last poll, time-stamped on the caller's
-  /// clock: now_s less how long ago (real time) each arrived, kept in order. After the device is
-  /// lost, the frames before the loss, then the error (every poll).
+  /// clock: now_s less how long ago (real time) each arrived, kept in order. Once the device is
+  /// lost: the frames from before the loss appended and the error returned, in the same poll
+  /// (and the error on every poll after).
   core::Result<std::size_t> poll(double now_s, std::vector<bodytrack::DepthFrame>& out) override;
   bool connected() const override;
   /// A replay whose index has ended and whose frames have all been polled.
