@@ -50,7 +50,7 @@ Nite* find_nite() {
     n.lib = dlopen("libNiTE2.so", RTLD_NOW | RTLD_LOCAL);
     if (!n.lib) {
       core::log_warn("no NiTE2 skeleton tracker: libNiTE2.so is not installed, so OpenNI2 bodies come from the engine's depth "
-                     "tracker where one is chosen (BodyTracking::depth or automatic), else depth only");
+                     "tracker where it is chosen (depth or automatic tracking), else depth only");
       return n;
     }
     auto sym = [&](const char* name) { return dlsym(n.lib, name); };
