@@ -15,7 +15,6 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstdlib>
 #include <cstring>
 #include <deque>
@@ -290,23 +289,26 @@ struct FreenectSource::Impl {
 
   static void on_depth(freenect_device* device, void* data, std::uint32_t) {
     auto* self = static_cast<Impl*>(Impl::current_lib->get_user(device));
-    if (self && data) self->take(static_cast<const std::uint16_t*>(data));
+    if (self && data) self->take(data);
   }
   // The callback has no user pointer of its own: freenect_get_user needs the library that
   // delivered it. One library serves a process (freenect_load keeps one per name, and a process
   // opens one Kinect library), so it is kept here.
   static inline const FreenectLib* current_lib = nullptr;
 
-  void take(const std::uint16_t* px) {
+  void take(const void* data) {
     Arrived a;
     a.at = Clock::now();
     a.frame.intrinsics = bodytrack::DepthIntrinsics::kinect_v1(kWidth, kHeight);
     a.frame.mm.resize(kPixels);
+    // copied before it is read: fakenect hands out its file buffer just past the PGM header, at
+    // any (often odd) address
     std::uint16_t* out = a.frame.mm.data();
+    std::memcpy(out, data, kFrameBytes);
     if (mm_mode) {
-      for (std::size_t i = 0; i < kPixels; ++i) out[i] = px[i] >= kKinectMaxMm ? 0 : px[i];  // 10000: libfreenect's "too far"
+      for (std::size_t i = 0; i < kPixels; ++i) out[i] = out[i] >= kKinectMaxMm ? 0 : out[i];  // 10000: libfreenect's "too far"
     } else {
-      for (std::size_t i = 0; i < kPixels; ++i) out[i] = raw_to_mm[px[i] & 2047u];
+      for (std::size_t i = 0; i < kPixels; ++i) out[i] = raw_to_mm[out[i] & 2047u];
     }
     std::lock_guard lock(mutex);
     queue.push_back(std::move(a));

@@ -80,7 +80,8 @@ class FreenectSource final : public DepthSource {
   /// (and the error on every poll after).
   core::Result<std::size_t> poll(double now_s, std::vector<bodytrack::DepthFrame>& out) override;
   bool connected() const override;
-  /// A replay whose index has ended and whose frames have all been polled.
+  /// A replay whose index has ended and whose frames have all been polled (fakenect 0.5.3 stops at
+  /// the end of its index; 0.6 and later replay it in a loop, so there a replay never finishes).
   bool finished() const override;
   std::string describe() const override;
 
