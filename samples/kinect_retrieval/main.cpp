@@ -20,13 +20,13 @@
 #include "retrieval_demo.hpp"
 
 #include <engine/assets/input_formats.hpp>
-#include <engine/bodytrack/tracker.hpp>
 #include <engine/core/cli_checks.hpp>
 #include <engine/core/fs.hpp>
 #include <engine/core/main_guard.hpp>
 #include <engine/input/body_input.hpp>
 #include <engine/input/freenect_source.hpp>
 #include <engine/input/openni_source.hpp>
+#include <engine/scene/inputs.hpp>
 #include <engine/scene/scene.hpp>
 #include <motion_search/module.hpp>
 
@@ -40,22 +40,6 @@ using namespace engine;
 namespace ms = motion_search;
 
 namespace {
-
-// The depth tracker's tracking function, made only when a sensor needs it: the model file is
-// checked first so that its absence is one message naming it.
-input::DepthTrackerFactory depth_tracker_factory(const std::string& model) {
-  return [model]() -> core::Result<input::DepthTrackFn> {
-    const std::filesystem::path path = model.empty() ? bodytrack::BodyTracker::default_model_path() : std::filesystem::path(model);
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec))
-      return core::fail(core::ErrorCode::not_found,
-                        "the depth body tracker's model {} is missing (tools/bodytrack trains it; --depth-model names another)",
-                        path.string());
-    ENGINE_TRY(tracker, bodytrack::BodyTracker::load(path));
-    auto shared = std::make_shared<bodytrack::BodyTracker>(std::move(tracker));
-    return input::DepthTrackFn([shared](const bodytrack::DepthFrame& frame) { return shared->track(frame); });
-  };
-}
 
 // What a sensor's bodies come from, for the start-up line.
 std::string sensor_bodies(const input::BodySource& source) {
@@ -145,7 +129,7 @@ int run(int argc, char** argv) {
   input::BodyPlaylist inputs;
   if (use_openni || use_freenect) {
     // a sensor alone: its bodies from NiTE2 or the depth tracker (--tracker)
-    const auto make_tracker = depth_tracker_factory(depth_model);
+    const auto make_tracker = scene::depth_tracker_factory(depth_model);
     std::unique_ptr<input::BodySource> sensor;
     if (use_freenect) {
       auto track = make_tracker();  // before the Kinect: without the model there is nothing to run

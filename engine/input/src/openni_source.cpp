@@ -49,8 +49,8 @@ Nite* find_nite() {
     Nite n;
     n.lib = dlopen("libNiTE2.so", RTLD_NOW | RTLD_LOCAL);
     if (!n.lib) {
-      core::log_warn("no NiTE2 skeleton tracker: libNiTE2.so is not installed, so OpenNI2 bodies come from the engine's depth "
-                     "tracker where it is chosen (depth or automatic tracking), else depth only");
+      core::log_warn("NiTE2 (libNiTE2.so) is not installed: OpenNI2 bodies come from the engine's depth tracker instead, where "
+                     "it is chosen (depth or automatic tracking)");
       return n;
     }
     auto sym = [&](const char* name) { return dlsym(n.lib, name); };
@@ -352,7 +352,7 @@ core::Result<std::unique_ptr<BodySource>> openni_body_source(const std::string& 
   if (tracked) return tracked;
   // automatic, and no tracker at all: the sensor still streams depth (as before the depth tracker)
   ENGINE_TRY(sensor, OpenNiSource::open(uri, OpenNiOptions{.nite = false}));
-  core::log_warn("{}: no bodies: NiTE2 is not installed and the depth tracker is not available ({})", sensor->describe(),
+  core::log_warn("{}: depth only, no bodies: the depth tracker is not available either ({})", sensor->describe(),
                  tracked.error().message);
   return std::unique_ptr<BodySource>(std::move(sensor));
 }

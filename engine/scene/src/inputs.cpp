@@ -2,15 +2,32 @@
 
 #include <engine/assets/body_stream_io.hpp>
 #include <engine/assets/motion_import.hpp>
-#include <engine/input/openni_source.hpp>
+#include <engine/bodytrack/tracker.hpp>
+
+#include <memory>
 
 namespace engine::scene {
+
+input::DepthTrackerFactory depth_tracker_factory(const std::string& model) {
+  return [model]() -> core::Result<input::DepthTrackFn> {
+    const std::filesystem::path path = model.empty() ? bodytrack::BodyTracker::default_model_path() : std::filesystem::path(model);
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec))
+      return core::fail(core::ErrorCode::not_found,
+                        "the depth body tracker's model {} is missing (tools/bodytrack trains it; --depth-model names another)",
+                        path.string());
+    ENGINE_TRY(tracker, bodytrack::BodyTracker::load(path));
+    // shared: the function is copied into the source that runs it
+    auto shared = std::make_shared<bodytrack::BodyTracker>(std::move(tracker));
+    return input::DepthTrackFn([shared](const bodytrack::DepthFrame& frame) { return shared->track(frame); });
+  };
+}
 
 core::Result<input::BodyPlaylist> playlist_load(const std::vector<std::string>& streams, const std::string& simulate,
                                                 const std::string* openni_uri) {
   input::BodyPlaylist list;
   if (openni_uri) {
-    ENGINE_TRY(sensor, input::OpenNiSource::open(*openni_uri));
+    ENGINE_TRY(sensor, input::openni_body_source(*openni_uri, input::BodyTracking::automatic, depth_tracker_factory()));
     anim::BodyStream none;
     none.frames.resize(1);  // a sensor has no file: one empty frame stands for its stream
     list.entries.push_back({sensor->describe(), std::move(none), std::move(sensor)});
