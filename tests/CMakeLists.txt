@@ -205,6 +205,30 @@ set_tests_properties(OpenNi.WithNiteUserTracker PROPERTIES
   ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib:${ENGINE_FAKE_NITE_DIR}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
 set_tests_properties(OpenNi.Unplugged PROPERTIES
   ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib;SYNTH_DEPTH_DISCONNECT_AFTER=10" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
+# libfreenect (engine/input/freenect_source.hpp): the disparity model and the fakenect writer; the
+# real library without a Kinect; replays under Debian's fakenect library, put first on
+# LD_LIBRARY_PATH as Debian's `fakenect` wrapper does. fakenect reads one recording per process,
+# so each replay is a ctest test (a process) of its own. Skipped when fakenect is not installed.
+add_executable(test_freenect engine/input/freenect_test.cpp)
+target_link_libraries(test_freenect PRIVATE engine::input engine_test_support GTest::gtest_main)
+engine_set_warnings(test_freenect)
+# a stand-in libfreenect that can be unplugged or stall mid-capture (loaded by path)
+add_library(SynthFreenect SHARED freenect_synth/synth_freenect.cpp)
+target_include_directories(SynthFreenect PRIVATE $<TARGET_PROPERTY:PkgConfig::FREENECT,INTERFACE_INCLUDE_DIRECTORIES>)
+engine_set_warnings(SynthFreenect)
+add_dependencies(test_freenect SynthFreenect)
+target_compile_definitions(test_freenect PRIVATE ENGINE_SYNTH_FREENECT="$<TARGET_FILE:SynthFreenect>")
+get_filename_component(_fakenect_dir "${ENGINE_FAKENECT_LIBRARY}" DIRECTORY)
+add_test(NAME Freenect.DepthModelAndWriter COMMAND test_freenect --gtest_filter=KinectDepth.*:FakenectWrite.*:FreenectLibrary.*)
+add_test(NAME Freenect.NoKinectWithTheRealLibrary COMMAND test_freenect --gtest_filter=FreenectDevice.*)
+add_test(NAME Freenect.UnpluggedOrStalledDevice COMMAND test_freenect --gtest_filter=FreenectSynth.*)
+add_test(NAME Fakenect.MissingOrDamagedRecording COMMAND test_freenect --gtest_filter=FakenectMissing.*)
+add_test(NAME Fakenect.ReplaysTheWrittenDepthInMm COMMAND test_freenect --gtest_filter=FakenectReplay.ReplaysTheWrittenDepthInMm)
+add_test(NAME Fakenect.TrackedBodiesFollowTheMovingFigure COMMAND test_freenect --gtest_filter=FakenectReplay.TrackedBodiesFollowTheMovingFigure)
+set_tests_properties(Freenect.DepthModelAndWriter Freenect.NoKinectWithTheRealLibrary Freenect.UnpluggedOrStalledDevice PROPERTIES
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
+set_tests_properties(Fakenect.MissingOrDamagedRecording Fakenect.ReplaysTheWrittenDepthInMm Fakenect.TrackedBodiesFollowTheMovingFigure
+  PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_fakenect_dir}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
 if(ENGINE_XVFB AND ENGINE_BUILD_SAMPLES)
   add_test(NAME KinectRetrieval.WindowedUnderXvfb
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh $<TARGET_FILE:kinect_retrieval> --frames 60 --validation
@@ -230,28 +254,3 @@ engine_add_test(NAME test_depth_render
 if(ENGINE_SANITIZE)
   set_property(TARGET test_depth_render APPEND PROPERTY COMPILE_DEFINITIONS ENGINE_SANITIZER_BUILD)
 endif()
-
-# libfreenect (engine/input/freenect_source.hpp): the disparity model and the fakenect writer; the
-# real library without a Kinect; replays under Debian's fakenect library, put first on
-# LD_LIBRARY_PATH as Debian's `fakenect` wrapper does. fakenect reads one recording per process,
-# so each replay is a ctest test (a process) of its own. Skipped when fakenect is not installed.
-add_executable(test_freenect engine/input/freenect_test.cpp)
-target_link_libraries(test_freenect PRIVATE engine::input engine_test_support GTest::gtest_main)
-engine_set_warnings(test_freenect)
-# a stand-in libfreenect that can be unplugged or stall mid-capture (loaded by path)
-add_library(SynthFreenect SHARED freenect_synth/synth_freenect.cpp)
-target_include_directories(SynthFreenect PRIVATE $<TARGET_PROPERTY:PkgConfig::FREENECT,INTERFACE_INCLUDE_DIRECTORIES>)
-engine_set_warnings(SynthFreenect)
-add_dependencies(test_freenect SynthFreenect)
-target_compile_definitions(test_freenect PRIVATE ENGINE_SYNTH_FREENECT="$<TARGET_FILE:SynthFreenect>")
-get_filename_component(_fakenect_dir "${ENGINE_FAKENECT_LIBRARY}" DIRECTORY)
-add_test(NAME Freenect.DepthModelAndWriter COMMAND test_freenect --gtest_filter=KinectDepth.*:FakenectWrite.*:FreenectLibrary.*)
-add_test(NAME Freenect.NoKinectWithTheRealLibrary COMMAND test_freenect --gtest_filter=FreenectDevice.*)
-add_test(NAME Freenect.UnpluggedOrStalledDevice COMMAND test_freenect --gtest_filter=FreenectSynth.*)
-add_test(NAME Fakenect.MissingOrDamagedRecording COMMAND test_freenect --gtest_filter=FakenectMissing.*)
-add_test(NAME Fakenect.ReplaysTheWrittenDepthInMm COMMAND test_freenect --gtest_filter=FakenectReplay.ReplaysTheWrittenDepthInMm)
-add_test(NAME Fakenect.TrackedBodiesFollowTheMovingFigure COMMAND test_freenect --gtest_filter=FakenectReplay.TrackedBodiesFollowTheMovingFigure)
-set_tests_properties(Freenect.DepthModelAndWriter Freenect.NoKinectWithTheRealLibrary Freenect.UnpluggedOrStalledDevice PROPERTIES
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
-set_tests_properties(Fakenect.MissingOrDamagedRecording Fakenect.ReplaysTheWrittenDepthInMm Fakenect.TrackedBodiesFollowTheMovingFigure
-  PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_fakenect_dir}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
