@@ -229,6 +229,18 @@ set_tests_properties(Freenect.DepthModelAndWriter Freenect.NoKinectWithTheRealLi
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
 set_tests_properties(Fakenect.MissingOrDamagedRecording Fakenect.ReplaysTheWrittenDepthInMm Fakenect.TrackedBodiesFollowTheMovingFigure
   PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_fakenect_dir}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
+# end to end (label gpu): depth the renderer draws of a held-out clip -> a fakenect recording ->
+# FreenectSource under fakenect -> the shipped depth tracker, checked against the clip's joints
+add_executable(test_fakenect_tracking engine/input/fakenect_tracking_test.cpp)
+target_link_libraries(test_fakenect_tracking PRIVATE engine::scene engine::input engine::bodytrack engine::assets engine_test_support
+  GTest::gtest_main)
+engine_set_warnings(test_fakenect_tracking)
+if(ENGINE_SANITIZE)
+  target_compile_definitions(test_fakenect_tracking PRIVATE ENGINE_SANITIZER_BUILD)
+endif()
+add_test(NAME Fakenect.RenderedClipThroughTheTracker COMMAND test_fakenect_tracking)
+set_tests_properties(Fakenect.RenderedClipThroughTheTracker PROPERTIES LABELS gpu
+  ENVIRONMENT "LD_LIBRARY_PATH=${_fakenect_dir}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 300)
 if(ENGINE_XVFB AND ENGINE_BUILD_SAMPLES)
   add_test(NAME KinectRetrieval.WindowedUnderXvfb
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh $<TARGET_FILE:kinect_retrieval> --frames 60 --validation
