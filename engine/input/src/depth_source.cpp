@@ -36,6 +36,23 @@ core::Result<std::size_t> TrackedBodySource::poll(double now_s, std::vector<anim
 
 std::string TrackedBodySource::describe() const { return name_ + " over " + depth_->describe(); }
 
+RecordedDepthSource::RecordedDepthSource(std::vector<bodytrack::DepthFrame> frames, std::string name, double start_s)
+    : frames_(std::move(frames)), name_(std::move(name)), start_s_(start_s) {}
+
+core::Result<std::size_t> RecordedDepthSource::poll(double now_s, std::vector<bodytrack::DepthFrame>& out) {
+  std::size_t n = 0;
+  const double t0 = frames_.empty() ? 0.0 : frames_.front().time_s;
+  while (next_ < frames_.size()) {
+    const double due = start_s_ + (frames_[next_].time_s - t0);
+    if (due > now_s) break;
+    out.push_back(frames_[next_]);
+    out.back().time_s = due;
+    ++next_;
+    ++n;
+  }
+  return n;
+}
+
 std::optional<BodyTracking> body_tracking_parse(std::string_view name) {
   if (name == "nite") return BodyTracking::nite;
   if (name == "depth") return BodyTracking::depth;

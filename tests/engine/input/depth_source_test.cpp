@@ -114,3 +114,25 @@ TEST(BodyTracking, ParsesTheCommandLineNames) {
   EXPECT_EQ(input::body_tracking_parse("auto"), input::BodyTracking::automatic);
   EXPECT_FALSE(input::body_tracking_parse("kinect"));
 }
+
+TEST(RecordedDepthSource, FramesComeDueOnTheCallersClock) {
+  std::vector<bodytrack::DepthFrame> frames(3);
+  for (int k = 0; k < 3; ++k) {
+    frames[std::size_t(k)].time_s = 10.0 + 0.5 * k;  // the recording's own clock
+    frames[std::size_t(k)].intrinsics = bodytrack::DepthIntrinsics::kinect_v1(32, 24);
+    frames[std::size_t(k)].mm.assign(32 * 24, std::uint16_t(1000 + k));
+  }
+  input::RecordedDepthSource src(frames, "rendered", 2.0);
+  std::vector<bodytrack::DepthFrame> out;
+  EXPECT_EQ(*src.poll(1.9, out), 0u);  // before its start
+  EXPECT_EQ(*src.poll(2.6, out), 2u);  // due at 2.0 and 2.5
+  EXPECT_FALSE(src.finished());
+  EXPECT_EQ(*src.poll(3.0, out), 1u);
+  EXPECT_TRUE(src.finished());
+  ASSERT_EQ(out.size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_DOUBLE_EQ(out[std::size_t(k)].time_s, 2.0 + 0.5 * k);
+    EXPECT_EQ(out[std::size_t(k)].mm[0], 1000 + k);
+  }
+  EXPECT_EQ(src.describe(), "rendered");
+}

@@ -40,6 +40,25 @@ class DepthSource {
   virtual std::string describe() const = 0;
 };
 
+/// Plays recorded depth frames (e.g. depth the renderer drew): frame k is due at
+/// start_s + (frame k time - first frame time) on the caller's clock, real time or stepped, like
+/// RecordedSource does for bodies. Not looping; finished once the last frame is delivered.
+class RecordedDepthSource final : public DepthSource {
+ public:
+  /// frames' time_s must not decrease.
+  RecordedDepthSource(std::vector<bodytrack::DepthFrame> frames, std::string name = "recorded depth", double start_s = 0.0);
+  core::Result<std::size_t> poll(double now_s, std::vector<bodytrack::DepthFrame>& out) override;
+  bool connected() const override { return true; }
+  bool finished() const override { return next_ >= frames_.size(); }
+  std::string describe() const override { return name_; }
+
+ private:
+  std::vector<bodytrack::DepthFrame> frames_;
+  std::string name_;
+  double start_s_;
+  std::size_t next_ = 0;
+};
+
 /// One depth frame in, the performer's body out (nullopt: nobody in front of the sensor), time_s
 /// from the frame. An error is a frame the tracker cannot read.
 using DepthTrackFn = std::function<core::Result<std::optional<anim::BodyFrame>>(const bodytrack::DepthFrame&)>;
