@@ -6,7 +6,7 @@ add_executable(viewer viewer/main.cpp)
 target_link_libraries(viewer PRIVATE engine::render engine::assets CLI11::CLI11)
 engine_set_warnings(viewer)
 
-add_executable(kinect_retrieval kinect_retrieval/main.cpp kinect_retrieval/retrieval_demo.cpp)
+add_executable(kinect_retrieval kinect_retrieval/main.cpp kinect_retrieval/retrieval_demo.cpp kinect_retrieval/depth_replay.cpp)
 target_link_libraries(kinect_retrieval PRIVATE motion_search::motion_search engine::scene engine::render engine::assets engine::input engine::bodytrack
   CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::IMGUI)
 engine_set_warnings(kinect_retrieval)

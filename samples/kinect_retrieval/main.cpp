@@ -3,7 +3,8 @@
 // clip, retargeted onto its skeleton, and blends into it at the matching phase by inertialization.
 //
 //   kinect_retrieval [--index FILE] [--stream FILE]... [--simulate CLIP] [--character FILE.glb]
-//                    [--openni [URI|FILE.oni] | --freenect [INDEX]] [--tracker nite|depth|auto] [--depth-model FILE]
+//                    [--openni [URI|FILE.oni] | --freenect [INDEX] | --depth-replay CLIP] [--tracker nite|depth|auto]
+//                    [--depth-model FILE]
 //                    [--headless --out DIR] [--width W --height H] [--validation]
 // Defaults: the embedded library (indexed on first run into the output folder), the held-out
 // performer's streams in assets/motion/streams, the default character.
@@ -12,14 +13,17 @@
 // Windowed keys: space starts a capture, hold L for low time-confidence, 1-5 pick a result, Esc quits.
 // Sensors: an OpenNI2 device or .oni recording (bodies from NiTE2 when it is installed, else from
 // the engine's depth tracker; --tracker chooses), or a Kinect for Xbox 360 through libfreenect
-// (bodies from the depth tracker; under Debian's `fakenect` wrapper, a fakenect recording).
+// (bodies from the depth tracker; under Debian's `fakenect` wrapper, a fakenect recording), or
+// --depth-replay: a clip drawn as a Kinect's depth and tracked (depth_replay.hpp).
 //
 // This file is wiring: options, the world (engine::input, motion_search, engine::scene and the
 // demo's own systems in retrieval_demo.hpp), the run, the files at the end.
 
+#include "depth_replay.hpp"
 #include "retrieval_demo.hpp"
 
 #include <engine/assets/input_formats.hpp>
+#include <engine/assets/labels.hpp>
 #include <engine/core/cli_checks.hpp>
 #include <engine/core/fs.hpp>
 #include <engine/core/main_guard.hpp>
@@ -58,7 +62,7 @@ double median(std::vector<double> v) {
 int run(int argc, char** argv) {
   CLI::App app{"kinect_retrieval: perform a motion, retrieve the mocap clip, watch the character play it"};
   std::string index_path, character_path = (core::assets_dir() / "characters" / "humanoid.glb").string();
-  std::string out_dir = "kinect_retrieval_out", simulate, openni_uri, tracker_name = "auto", depth_model;
+  std::string out_dir = "kinect_retrieval_out", simulate, openni_uri, tracker_name = "auto", depth_model, depth_replay;
   int freenect_index = 0;
   std::vector<std::string> streams;
   bool headless = false, validation = false;
@@ -77,6 +81,11 @@ int run(int argc, char** argv) {
                                      "a sensor's bodies: nite (NiTE2's user tracker), depth (the engine's depth tracker), "
                                      "auto (NiTE2 when installed, else depth)")
                           ->check(CLI::IsMember({"nite", "depth", "auto"}));
+  auto* replay_opt = app.add_option("--depth-replay", depth_replay,
+                                    "a clip drawn as a Kinect's depth and tracked by the depth tracker (" + assets::motion_formats_text() +
+                                        "); also written as a fakenect recording into OUT/depth_replay")
+                         ->excludes(openni_opt)
+                         ->excludes(freenect_opt);
   app.add_option("--depth-model", depth_model, "the depth tracker's body-part forest (default: assets/bodytrack/body_parts.forest)");
   app.add_option("--character", character_path, "glTF character");
   app.add_flag("--headless", headless, "render offscreen: PNG frames, mp4, contact sheet, results.json");
@@ -89,16 +98,18 @@ int run(int argc, char** argv) {
   app.add_option("--png-every", png_every, "headless: write every Nth frame as PNG (the mp4 gets every frame)")
       ->check(core::whole_in(1, 100000000));
   CLI11_PARSE(app, argc, argv);
-  const bool use_openni = openni_opt->count() > 0, use_freenect = freenect_opt->count() > 0;
+  const bool use_openni = openni_opt->count() > 0, use_freenect = freenect_opt->count() > 0, use_replay = replay_opt->count() > 0;
   auto die = [](const std::string& msg) {
     std::fprintf(stderr, "kinect_retrieval: error: %s\n", msg.c_str());
     return 1;
   };
   const auto tracking = input::body_tracking_parse(tracker_name).value_or(input::BodyTracking::automatic);
-  if (tracker_opt->count() > 0 && !use_openni && !use_freenect)
-    return die("--tracker chooses how a sensor's bodies are tracked: use it with --openni or --freenect");
-  if (use_freenect && tracking == input::BodyTracking::nite)
-    return die("--tracker nite: NiTE2 runs on OpenNI2 devices only; a Kinect through libfreenect uses the depth tracker");
+  if (tracker_opt->count() > 0 && !use_openni && !use_freenect && !use_replay)
+    return die("--tracker chooses how a sensor's bodies are tracked: use it with --openni, --freenect or --depth-replay");
+  if ((use_freenect || use_replay) && tracking == input::BodyTracking::nite)
+    return die("--tracker nite: NiTE2 runs on OpenNI2 devices only; a Kinect through libfreenect and a depth replay use the depth tracker");
+  // the renderer reads no environment: ENGINE_VK_VALIDATION=1 and ENGINE_VK_DEVICE are honoured here
+  const auto vk = render::renderer_desc_from_environment(validation);
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec || !std::filesystem::is_directory(out_dir))
@@ -127,11 +138,24 @@ int run(int argc, char** argv) {
   }
   std::sort(streams.begin(), streams.end());
   input::BodyPlaylist inputs;
-  if (use_openni || use_freenect) {
+  if (use_openni || use_freenect || use_replay) {
     // a sensor alone: its bodies from NiTE2 or the depth tracker (--tracker)
     const auto make_tracker = scene::depth_tracker_factory(depth_model);
     std::unique_ptr<input::BodySource> sensor;
-    if (use_freenect) {
+    std::string label;  // a depth replay's action, for the results' "expected"
+    if (use_replay) {
+      auto track = make_tracker();
+      if (!track) return die(track.error().message);
+      auto frames = kinect_retrieval::depth_replay_render(depth_replay, character_path, vk);
+      if (!frames) return die(frames.error().message);
+      const auto recording = std::filesystem::path(out_dir) / "depth_replay";
+      if (auto s = input::fakenect_write(recording, *frames); !s) return die(s.error().message);
+      std::printf("kinect_retrieval: %zu depth frames of %s, also a fakenect recording in %s\n", frames->size(), depth_replay.c_str(),
+                  recording.c_str());
+      for (const auto& row : assets::labels_for_file(depth_replay)) label = row.label;
+      sensor = std::make_unique<input::TrackedBodySource>(
+          std::make_unique<input::RecordedDepthSource>(std::move(*frames), "rendered depth of " + depth_replay), std::move(*track));
+    } else if (use_freenect) {
       auto track = make_tracker();  // before the Kinect: without the model there is nothing to run
       if (!track) return die(track.error().message);
       input::FreenectOptions options;
@@ -147,6 +171,7 @@ int run(int argc, char** argv) {
     std::printf("kinect_retrieval: sensor %s%s\n", sensor->describe().c_str(), sensor_bodies(*sensor).c_str());
     anim::BodyStream none;
     none.frames.resize(1);  // a sensor has no file: one empty frame stands for its stream
+    if (!label.empty()) none.set_meta("label", label);
     inputs.entries.push_back({sensor->describe(), std::move(none), std::move(sensor)});
   } else {
     auto loaded_inputs = scene::playlist_load(streams, simulate);
@@ -162,8 +187,6 @@ int run(int argc, char** argv) {
   ecs::Schedule schedule;
   if (auto s = ms::install(world, schedule, ms::ModuleConfig{index, {}}); !s) return die(s.error().message);
   if (auto s = scene::install(world, schedule); !s) return die(s.error().message);
-  // the renderer reads no environment: ENGINE_VK_VALIDATION=1 and ENGINE_VK_DEVICE are honoured here
-  const auto vk = render::renderer_desc_from_environment(validation);
   // headless, every frame goes to ffmpeg through a pipe (raw RGBA), when ffmpeg is there
   auto screen = scene::program_screen_open(
       world, {.screen = {"kinect_retrieval", width, height, headless, vk.validation, true, vk.device_name},
@@ -172,7 +195,7 @@ int run(int argc, char** argv) {
   headless = (*screen)->headless();
   kinect_retrieval::Demo demo;
   demo.index = index;
-  demo.sensor = use_openni || use_freenect;
+  demo.sensor = use_openni || use_freenect || use_replay;
   demo.max_frames = max_frames;
   demo.performer = world.create();
   demo.character = world.create();

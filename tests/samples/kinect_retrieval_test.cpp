@@ -16,6 +16,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cstdlib>
 
 using namespace engine;
@@ -101,4 +102,34 @@ TEST(KinectRetrievalDemo, HeadlessRunRetrievesAndMatchesStandaloneQueries) {
   ASSERT_TRUE(a && b);
   EXPECT_NE(*a, *b);
   EXPECT_TRUE(std::filesystem::exists(out / "contact_sheet.png"));
+}
+
+TEST(KinectRetrievalDemo, DepthReplayRetrievesTheClipsAction) {
+  // the sensor path without a sensor: a clip drawn as a Kinect's depth, tracked by the shipped
+  // depth tracker, captured and searched; the kick is retrieved, and the depth is kept as a
+  // fakenect recording of every drawn frame
+  const auto model = test::source_dir() / "assets" / "bodytrack" / "body_parts.forest";
+  if (!std::filesystem::exists(model)) GTEST_SKIP() << "no shipped tracker model at " << model;
+  auto out = test::temp_dir() / "run";
+  const auto clip = test::source_dir() / "assets" / "motion" / "clips" / "p4_kick.bvh";  // performer 4: never trains the tracker
+  std::string cmd = std::string(ENGINE_KINECT_RETRIEVAL) + " --headless --validation --width 320 --height 240 --png-every 30 --out " +
+                    out.string() + " --depth-replay " + clip.string() + " > " + (out.parent_path() / "log.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << core::read_file(out.parent_path() / "log.txt").value_or("");
+  const auto log = core::read_file(out.parent_path() / "log.txt").value_or("");
+  EXPECT_NE(log.find("bodies from the depth tracker"), std::string::npos) << log;
+  auto text = core::read_file(out / "results.json");
+  ASSERT_TRUE(text);
+  auto j = nlohmann::json::parse(*text);
+  ASSERT_GE(j["queries"].size(), 2u) << log;
+  int kicks = 0;
+  for (const auto& q : j["queries"]) {
+    EXPECT_EQ(q["expected"], "kick");  // from assets/motion/labels.csv
+    ASSERT_FALSE(q["results"].empty());
+    kicks += q["results"][0]["label"] == "kick";
+  }
+  EXPECT_GE(kicks * 3, int(j["queries"].size()) * 2) << log;
+  // the clip's 150 frames at 30 Hz, one fakenect depth file each
+  auto index = core::read_file(out / "depth_replay" / "INDEX.txt");
+  ASSERT_TRUE(index) << index.error().message;
+  EXPECT_EQ(std::count(index->begin(), index->end(), '\n'), 150);
 }

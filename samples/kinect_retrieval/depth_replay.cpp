@@ -1,0 +1,48 @@
+#include "depth_replay.hpp"
+
+#include <engine/anim/retarget.hpp>
+#include <engine/assets/motion_import.hpp>
+#include <engine/scene/depth_render.hpp>
+#include <engine/scene/rig.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace kinect_retrieval {
+
+using namespace engine;
+
+core::Result<std::vector<bodytrack::DepthFrame>> depth_replay_render(const std::filesystem::path& clip_path,
+                                                                     const std::filesystem::path& character,
+                                                                     const render::RendererDesc& desc) {
+  ENGINE_TRY(clips, assets::motion_load(clip_path));
+  ENGINE_TRY(rig, scene::rig_load(character));
+  auto renderer = scene::DepthRenderer::create(bodytrack::DepthIntrinsics::kinect_v1(640, 480), desc);
+  if (!renderer) return core::fail(renderer.error().code, "--depth-replay: {}", renderer.error().message);
+  ENGINE_TRY(model, (*renderer)->add_rig(rig));
+  ENGINE_TRY(clip, scene::rig_clip(rig, clip_path.string(), [&]() -> core::Result<anim::Clip> { return clips.front(); }));
+  if (clip->frames() == 0) return core::fail(core::ErrorCode::invalid_argument, "{}: the clip has no frames", clip_path.string());
+  // a Kinect stays where it was put: 2.4 m in front of where the performer starts, 0.9 m up,
+  // aimed at their torso (the tracker's working range and a player's usual distance)
+  scene::SensorPlacement placement;
+  const std::size_t step = std::max<std::size_t>(1, std::size_t(std::lround(clip->fps / 30.0)));
+  std::vector<bodytrack::DepthFrame> frames;
+  for (std::size_t f = 0; f < clip->frames(); f += step) {
+    scene::Drawable d;
+    d.posed = true;
+    d.pose = clip->pose(f);
+    if (f == 0) {
+      const auto body = scene::drawable_body(rig, d);
+      const glm::vec3 torso = body[std::size_t(anim::BodyJoint::torso)];
+      const float heading = anim::body_heading(body);
+      placement.eye = glm::vec3(torso.x + 2.4f * std::sin(heading), 0.9f, torso.z + 2.4f * std::cos(heading));
+      placement.target = torso;
+    }
+    ENGINE_TRY(shot, (*renderer)->render(model, rig, d, placement));
+    shot.depth.time_s = double(f) / clip->fps;
+    frames.push_back(std::move(shot.depth));
+  }
+  return frames;
+}
+
+}  // namespace kinect_retrieval
