@@ -320,12 +320,16 @@ TEST(KinectRetrieval, BadIndexFails) {
 }
 
 TEST(KinectRetrieval, SensorWithoutItsTrackerFails) {
-  // --freenect needs the depth tracker's model: its absence is one error naming the file
+  // --freenect and --depth-replay need the depth tracker's model: its absence is one error naming the file
   const auto out = (test::temp_dir() / "k").string();
   const auto missing = (test::temp_dir() / "missing.forest").string();
   expect_one_error_line(test::run_tool(ENGINE_KINECT_RETRIEVAL, {"--headless", "--freenect", "--depth-model", missing, "--out", out}),
                         "kinect_retrieval", missing);
   expect_one_error_line(test::run_tool(ENGINE_KINECT_RETRIEVAL, {"--headless", "--freenect", "0", "--tracker", "nite", "--out", out}),
                         "kinect_retrieval", "NiTE2");
+  const auto clip = (test::source_dir() / "assets/motion/clips/p4_kick.bvh").string();
+  expect_one_error_line(
+      test::run_tool(ENGINE_KINECT_RETRIEVAL, {"--headless", "--depth-replay", clip, "--depth-model", missing, "--out", out}),
+      "kinect_retrieval", missing);
 }
 #endif
