@@ -225,10 +225,13 @@ add_test(NAME Freenect.UnpluggedOrStalledDevice COMMAND test_freenect --gtest_fi
 add_test(NAME Fakenect.MissingOrDamagedRecording COMMAND test_freenect --gtest_filter=FakenectMissing.*)
 add_test(NAME Fakenect.ReplaysTheWrittenDepthInMm COMMAND test_freenect --gtest_filter=FakenectReplay.ReplaysTheWrittenDepthInMm)
 add_test(NAME Fakenect.TrackedBodiesFollowTheMovingFigure COMMAND test_freenect --gtest_filter=FakenectReplay.TrackedBodiesFollowTheMovingFigure)
+# a GTEST_SKIP (no fakenect, a Kinect attached, no tracker model) shows as skipped, not passed
+set(_gtest_skipped "\\[  SKIPPED \\]")
 set_tests_properties(Freenect.DepthModelAndWriter Freenect.NoKinectWithTheRealLibrary Freenect.UnpluggedOrStalledDevice PROPERTIES
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60 SKIP_REGULAR_EXPRESSION "${_gtest_skipped}")
 set_tests_properties(Fakenect.MissingOrDamagedRecording Fakenect.ReplaysTheWrittenDepthInMm Fakenect.TrackedBodiesFollowTheMovingFigure
-  PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_fakenect_dir}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
+  PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_fakenect_dir}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60
+             SKIP_REGULAR_EXPRESSION "${_gtest_skipped}")
 # end to end (label gpu): depth the renderer draws of a held-out clip -> a fakenect recording ->
 # FreenectSource under fakenect -> the shipped depth tracker, checked against the clip's joints
 add_executable(test_fakenect_tracking engine/input/fakenect_tracking_test.cpp)
@@ -240,7 +243,8 @@ if(ENGINE_SANITIZE)
 endif()
 add_test(NAME Fakenect.RenderedClipThroughTheTracker COMMAND test_fakenect_tracking)
 set_tests_properties(Fakenect.RenderedClipThroughTheTracker PROPERTIES LABELS gpu
-  ENVIRONMENT "LD_LIBRARY_PATH=${_fakenect_dir}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 300)
+  ENVIRONMENT "LD_LIBRARY_PATH=${_fakenect_dir}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 300
+  SKIP_REGULAR_EXPRESSION "${_gtest_skipped}")
 if(ENGINE_XVFB AND ENGINE_BUILD_SAMPLES)
   add_test(NAME KinectRetrieval.WindowedUnderXvfb
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh $<TARGET_FILE:kinect_retrieval> --frames 60 --validation
