@@ -15,5 +15,5 @@ target_link_libraries(fit_sensor_models PRIVATE engine::assets engine::anim)
 engine_set_warnings(fit_sensor_models)
 
 add_executable(bodytrack bodytrack/main.cpp)
-target_link_libraries(bodytrack PRIVATE engine::scene engine::bodytrack engine::assets motion_search::motion_search CLI11::CLI11)
+target_link_libraries(bodytrack PRIVATE engine::scene engine::bodytrack engine::input engine::assets motion_search::motion_search CLI11::CLI11)
 engine_set_warnings(bodytrack)

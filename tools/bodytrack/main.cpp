@@ -23,6 +23,7 @@
 #include <engine/bodytrack/tracker.hpp>
 #include <engine/core/fs.hpp>
 #include <engine/core/main_guard.hpp>
+#include <engine/input/openni_source.hpp>
 #include <engine/render/renderer.hpp>
 #include <engine/scene/depth_render.hpp>
 #include <engine/scene/rig.hpp>
@@ -379,7 +380,46 @@ int run(int argc, char** argv) {
   bool tracker_sensor = false;
   retrieval->add_flag("--tracker-sensor", tracker_sensor,
                       "also train the index through a sensor model of this tracker, fitted on the training performers' tracked clips");
+  auto* show = app.add_subcommand("show", "track an OpenNI2 recording (.oni) or device and write each depth frame with the skeleton over it as PNG");
+  std::string openni_uri;
+  show->add_option("--openni", openni_uri, "an .oni recording or an OpenNI2 device URI")->required();
+  show->add_option("--out", out, "folder for the PNG files")->required();
+  show->add_option("--model", model_arg, "the forest file (default: the shipped one)");
+  int max_frames = 300;
+  show->add_option("--frames", max_frames, "at most this many frames")->check(CLI::Range(1, 100000))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  if (show->parsed()) {
+    // no renderer needed: the depth comes from the sensor
+    const fs::path model = model_arg.empty() ? bodytrack::BodyTracker::default_model_path() : fs::path(model_arg);
+    auto tracker = must(bodytrack::BodyTracker::load(model));
+    auto source = must(input::OpenNiDepthSource::open(openni_uri));
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    if (ec) die(fmt::format("{}: cannot create the folder: {}", out, ec.message()));
+    std::vector<bodytrack::DepthFrame> frames;
+    int written = 0, bodies = 0;
+    // a recording plays at its own pace: step the clock until it ends (or 10 minutes pass)
+    for (double now = 0.0; written < max_frames && now < 600.0 && !source->finished(); now += 1.0 / 30.0) {
+      frames.clear();
+      auto got = source->poll(now, frames);
+      if (!got) die(got.error().to_string());
+      for (const auto& f : frames) {
+        if (written >= max_frames) break;
+        auto body = must(tracker.track(f));
+        bodies += body ? 1 : 0;
+        if (body) {
+          float mean = 0;
+          for (float c : body->confidence) mean += c / float(anim::kBodyJoints);
+          std::fprintf(stderr, "frame %d: mean joint confidence %.2f\n", written, mean);
+        }
+        auto png = scene::depth_overlay_image(f, &tracker.view(), body ? &*body : nullptr);
+        if (auto st = render::write_png(fs::path(out) / fmt::format("depth_{:04}.png", written), png); !st) die(st.error().to_string());
+        ++written;
+      }
+    }
+    std::printf("%s: %d depth frames, a body in %d of them; PNG in %s\n", source->describe().c_str(), written, bodies, out.c_str());
+    return 0;
+  }
 
   const fs::path data = core::shared_data_dir(data_arg);
   World w;

@@ -367,6 +367,13 @@ core::Result<std::optional<anim::BodyFrame>> BodyTracker::track(const DepthFrame
     b.positions[j] = p;
     b.confidence[j] = conf;
   }
+  float mean_conf = 0.0f;
+  for (float c : b.confidence) mean_conf += c / float(kParts);
+  if (mean_conf < options_.min_body_confidence) {
+    // not a person after all: no body, and the filter forgets (a person who steps in starts afresh)
+    f.primed = false;
+    return std::optional<anim::BodyFrame>{};
+  }
   for (int c = 0; c < kParts; ++c)
     if (b.confidence[std::size_t(c)] > 0.0f || !f.primed) f.x[std::size_t(c)] = b.positions[std::size_t(c)];
   f.primed = true;

@@ -4,6 +4,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -83,6 +84,65 @@ std::vector<std::vector<std::uint8_t>> rig_triangle_parts(const CharacterRig& ri
     }
   }
   return out;
+}
+
+render::RgbaImage depth_overlay_image(const bodytrack::DepthFrame& depth, const bodytrack::TrackerView* view,
+                                      const anim::BodyFrame* body) {
+  render::RgbaImage im;
+  const int w = depth.width(), h = depth.height();
+  im.width = std::uint32_t(w);
+  im.height = std::uint32_t(h);
+  im.pixels.assign(std::size_t(w) * std::size_t(h) * 4, 0);
+  // the tracker's view may be smaller (it halves 640-wide frames): read it at the same place
+  const bool parts = view && view->width > 0 && view->height > 0 && view->parts.size() == std::size_t(view->width) * std::size_t(view->height);
+  for (std::size_t i = 0; i < depth.mm.size(); ++i) {
+    std::uint8_t* px = &im.pixels[i * 4];
+    px[3] = 255;
+    const float z = depth.mm[i];
+    if (z == 0) continue;
+    const float grey = std::clamp(1.15f - z / 5000.0f, 0.15f, 1.0f) * 200.0f;
+    glm::vec3 c(grey);
+    const int part = parts ? view->parts[std::size_t(int(i) / w * view->height / h) * std::size_t(view->width) +
+                                         std::size_t(int(i) % w * view->width / w)]
+                           : -1;
+    if (part >= 0) {
+      // a fixed colour per part (golden-ratio hues), shaded by the depth
+      const float hue = std::fmod(0.618034f * float(part + 1), 1.0f) * 6.0f;
+      const float f = hue - std::floor(hue);
+      const int sector = int(hue) % 6;
+      glm::vec3 rgb = sector == 0 ? glm::vec3(1, f, 0) : sector == 1 ? glm::vec3(1 - f, 1, 0) : sector == 2 ? glm::vec3(0, 1, f)
+                    : sector == 3 ? glm::vec3(0, 1 - f, 1) : sector == 4 ? glm::vec3(f, 0, 1) : glm::vec3(1, 0, 1 - f);
+      c = rgb * (0.35f * 255.0f + 0.4f * grey);
+    }
+    px[0] = std::uint8_t(std::clamp(c.r, 0.0f, 255.0f));
+    px[1] = std::uint8_t(std::clamp(c.g, 0.0f, 255.0f));
+    px[2] = std::uint8_t(std::clamp(c.b, 0.0f, 255.0f));
+  }
+  if (!body) return im;
+  auto plot = [&](int x, int y, glm::u8vec3 c) {
+    if (x < 0 || y < 0 || x >= w || y >= h) return;
+    std::uint8_t* px = &im.pixels[(std::size_t(y) * std::size_t(w) + std::size_t(x)) * 4];
+    px[0] = c.r, px[1] = c.g, px[2] = c.b;
+  };
+  auto project = [&](glm::vec3 p) { return p.z > 0.05f ? bodytrack::camera_to_depth(depth.intrinsics, p) : glm::vec2(-1e6f); };
+  for (auto [a, b] : anim::body_bones()) {
+    const float ca = body->conf(a), cb = body->conf(b);
+    if (ca <= 0.0f || cb <= 0.0f) continue;
+    const glm::u8vec3 c = (ca >= 0.5f && cb >= 0.5f) ? glm::u8vec3(60, 255, 90) : glm::u8vec3(255, 190, 40);
+    glm::vec2 pa = project((*body)[a]), pb = project((*body)[b]);
+    const int steps = int(std::min(4096.0f, std::max(std::abs(pb.x - pa.x), std::abs(pb.y - pa.y)))) + 1;
+    for (int s = 0; s <= steps; ++s) {
+      glm::vec2 q = pa + (pb - pa) * (float(s) / float(steps));
+      plot(int(std::lround(q.x)), int(std::lround(q.y)), c);
+    }
+  }
+  for (std::size_t j = 0; j < anim::kBodyJoints; ++j) {
+    if (body->confidence[j] <= 0.0f) continue;
+    glm::vec2 q = project(body->positions[j]);
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) plot(int(std::lround(q.x)) + dx, int(std::lround(q.y)) + dy, glm::u8vec3(255, 255, 255));
+  }
+  return im;
 }
 
 core::Result<std::unique_ptr<DepthRenderer>> DepthRenderer::create(const bodytrack::DepthIntrinsics& k, const render::RendererDesc& desc) {

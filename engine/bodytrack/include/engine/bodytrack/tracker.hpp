@@ -28,6 +28,9 @@ struct TrackerOptions {
   float bandwidth_m = 0.065f;   ///< mean shift kernel width
   bool smooth = true;           ///< One Euro filter over time
   float smooth_min_cutoff_hz = 1.5f, smooth_beta = 4.0f;
+  /// A region whose joints average less confidence than this is not taken for a person (a
+  /// chair or a sofa of a person's size gets parts too, but weak and scattered ones).
+  float min_body_confidence = 0.35f;
 };
 
 /// What the tracker saw in the last frame (for a panel view): per pixel, -1 not the person, else

@@ -10,6 +10,7 @@
 // names the part. So an arm hanging beside the torso in the rest pose stays an arm.
 
 #include <engine/bodytrack/depth.hpp>
+#include <engine/bodytrack/tracker.hpp>
 #include <engine/render/renderer.hpp>
 #include <engine/scene/drawable.hpp>
 #include <engine/scene/rig.hpp>
@@ -33,6 +34,13 @@ struct DepthShot {
   std::vector<std::uint8_t> parts;                 ///< per pixel, 0..14 or 255 (not the character)
   std::array<glm::vec3, anim::kBodyJoints> joints;  ///< camera space, as the tracker reports them
 };
+
+/// A picture of what a depth tracker saw: depth in grey (near bright, no reading black), the
+/// person's pixels tinted by their most likely part (`view`, when given and of the frame's size),
+/// and the tracked skeleton over it (bones between joints with confidence above 0; green where
+/// both ends are trusted at 0.5 or more, amber below).
+render::RgbaImage depth_overlay_image(const bodytrack::DepthFrame& depth, const bodytrack::TrackerView* view,
+                                      const anim::BodyFrame* body);
 
 class DepthRenderer {
  public:
