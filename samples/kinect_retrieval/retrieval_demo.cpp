@@ -5,6 +5,8 @@
 #include <engine/core/fs.hpp>
 #include <engine/core/log.hpp>
 #include <engine/input/body_input.hpp>
+#include <engine/input/depth_source.hpp>
+#include <engine/scene/depth_render.hpp>
 #include <engine/scene/scene.hpp>
 
 #include <fmt/format.h>
@@ -130,6 +132,38 @@ void next_input(ecs::Registry& reg, const core::FrameTime& t) {
   }
 }
 
+// Bodies from the depth tracker: the last depth frame, with the tracked skeleton over it, drawn
+// into the panel as blocks of 4x4 depth pixels (no texture upload: ImGui's own rectangles).
+void draw_depth_view(const input::BodyInput& in) {
+  const auto* tracked = dynamic_cast<const input::TrackedBodySource*>(in.source.get());
+  if (!tracked || !tracked->last_depth()) return;
+  const auto& body = tracked->last_body();
+  const render::RgbaImage image = scene::depth_overlay_image(*tracked->last_depth(), nullptr, body ? &*body : nullptr);
+  const int block = std::max(1, int(image.width) / 80);
+  const float cell = 4.0f;  // 80 blocks across: 320 panel pixels
+  const int cols = int(image.width) / block, rows = int(image.height) / block;
+  ImGui::Separator();
+  ImGui::Text("depth %ux%u: %s", image.width, image.height, body ? "tracked" : "nobody in front");
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  for (int by = 0; by < rows; ++by)
+    for (int bx = 0; bx < cols; ++bx) {
+      // the brightest pixel of the block, so that one-pixel skeleton lines stay visible
+      int best = -1, best_sum = -1;
+      for (int y = by * block; y < (by + 1) * block; ++y)
+        for (int x = bx * block; x < (bx + 1) * block; ++x) {
+          const std::size_t i = (std::size_t(y) * image.width + std::size_t(x)) * 4;
+          const int sum = image.pixels[i] + image.pixels[i + 1] + image.pixels[i + 2];
+          const bool bone = image.pixels[i] != image.pixels[i + 1] || image.pixels[i + 1] != image.pixels[i + 2];
+          if (sum + (bone ? 1000 : 0) > best_sum) best_sum = sum + (bone ? 1000 : 0), best = int(i);
+        }
+      const auto* px = &image.pixels[std::size_t(best)];
+      const ImVec2 a(origin.x + float(bx) * cell, origin.y + float(by) * cell);
+      dl->AddRectFilled(a, ImVec2(a.x + cell, a.y + cell), IM_COL32(px[0], px[1], px[2], 255));
+    }
+  ImGui::Dummy(ImVec2(float(cols) * cell, float(rows) * cell));
+}
+
 void draw_panel(ecs::Registry& reg, const core::FrameTime&) {
   if (!scene::frame_renderer(reg)) return;
   auto& demo = reg.ctx().get<Demo>();
@@ -160,6 +194,7 @@ void draw_panel(ecs::Registry& reg, const core::FrameTime&) {
       if (ImGui::Selectable(row.c_str(), player && player->clip_name == ev.clip_names[k])) demo.pick = int(k);
     }
   }
+  draw_depth_view(reg.get<input::BodyInput>(demo.performer));
   if (!screen.headless()) ImGui::TextDisabled("space: capture  hold L: low confidence  1-5: pick");
   ImGui::End();
 }

@@ -140,7 +140,7 @@ Shots make_shots(scene::DepthRenderer& renderer, std::vector<Body>& bodies, cons
     auto shot = must(renderer.render(b.handle, *b.rig, d, p));
     int inside = 0;
     for (const auto& j : shot.joints) {
-      glm::vec2 px = bodytrack::camera_to_depth(k, j);
+      glm::vec2 px = bodytrack::camera_to_depth(k, bodytrack::image_from_body(j));
       inside += (j.z > 0.3f && px.x >= 0 && px.y >= 0 && px.x < float(k.width) && px.y < float(k.height)) ? 1 : 0;
     }
     if (inside < int(anim::kBodyJoints)) continue;  // the whole body in view, as a user stands for a Kinect
@@ -470,7 +470,7 @@ int run(int argc, char** argv) {
         px[2] = std::uint8_t(float(64 + (hue >> 8) % 192) * shade);
       }
       for (const auto& j : shots.joints[i]) {
-        glm::vec2 c = bodytrack::camera_to_depth(im.depth.intrinsics, j);
+        glm::vec2 c = bodytrack::camera_to_depth(im.depth.intrinsics, bodytrack::image_from_body(j));
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx) {
             int x = int(c.x) + dx, y = int(c.y) + dy;

@@ -247,7 +247,7 @@ core::Status tracker_calibrate(PartForest& forest, std::span<const PartImage> im
     PartProposals pp = part_proposals(forest, images[i].depth, o);
     for (int c = 0; c < kParts; ++c) {
       if (pp.mass[std::size_t(c)] <= 0) continue;
-      glm::vec3 truth = joints[i][std::size_t(c)], mode = pp.mode[std::size_t(c)];
+      glm::vec3 truth = image_from_body(joints[i][std::size_t(c)]), mode = pp.mode[std::size_t(c)];
       // only a mode on the joint's own limb says where the joint lies from its surface
       if (glm::length(truth - mode) > 0.25f) continue;
       offset[std::size_t(c)].push_back(truth - mode);
@@ -364,7 +364,7 @@ core::Result<std::optional<anim::BodyFrame>> BodyTracker::track(const DepthFrame
       float a = Filter::alpha(cutoff, dt);
       p = f.x[j] + a * (p - f.x[j]);
     }
-    b.positions[j] = p;
+    b.positions[j] = p;  // image space until the filter has it (below)
     b.confidence[j] = conf;
   }
   float mean_conf = 0.0f;
@@ -378,6 +378,7 @@ core::Result<std::optional<anim::BodyFrame>> BodyTracker::track(const DepthFrame
     if (b.confidence[std::size_t(c)] > 0.0f || !f.primed) f.x[std::size_t(c)] = b.positions[std::size_t(c)];
   f.primed = true;
   f.last_t = frame.time_s;
+  for (auto& p : b.positions) p = body_from_image(p);
   return std::optional<anim::BodyFrame>(b);
 }
 

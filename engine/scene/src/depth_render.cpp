@@ -124,7 +124,9 @@ render::RgbaImage depth_overlay_image(const bodytrack::DepthFrame& depth, const 
     std::uint8_t* px = &im.pixels[(std::size_t(y) * std::size_t(w) + std::size_t(x)) * 4];
     px[0] = c.r, px[1] = c.g, px[2] = c.b;
   };
-  auto project = [&](glm::vec3 p) { return p.z > 0.05f ? bodytrack::camera_to_depth(depth.intrinsics, p) : glm::vec2(-1e6f); };
+  auto project = [&](glm::vec3 p) {
+    return p.z > 0.05f ? bodytrack::camera_to_depth(depth.intrinsics, bodytrack::image_from_body(p)) : glm::vec2(-1e6f);
+  };
   for (auto [a, b] : anim::body_bones()) {
     const float ca = body->conf(a), cb = body->conf(b);
     if (ca <= 0.0f || cb <= 0.0f) continue;
@@ -189,7 +191,7 @@ core::Result<DepthShot> DepthRenderer::render(render::ModelHandle model, const C
   auto body = drawable_body(rig, drawable);
   for (std::size_t j = 0; j < anim::kBodyJoints; ++j) {
     glm::vec3 v = glm::vec3(cam.view * glm::vec4(body[j], 1.0f));
-    shot.joints[j] = glm::vec3(v.x, v.y, -v.z);  // NiTE camera space: z away from the sensor
+    shot.joints[j] = bodytrack::body_from_image(glm::vec3(v.x, v.y, -v.z));  // z away from the sensor
   }
   return shot;
 }

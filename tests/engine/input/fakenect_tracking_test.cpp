@@ -123,10 +123,10 @@ TEST(FakenectTracking, RenderedClipReplayedThroughLibfreenectAndTheTracker) {
   ASSERT_EQ(bodies.size(), frame_of.size());
   EXPECT_GE(bodies.size(), depth.size() * 9 / 10) << "the performer is found in nearly every replayed frame";
   Errors after;
-  std::size_t left_on_the_right = 0;
+  std::size_t left_at_minus_x = 0;  // the engine's body convention: a performer facing the sensor has their left at -x
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     after.add(bodies[i], truth[frame_of[i]]);
-    left_on_the_right += bodies[i][anim::BodyJoint::left_shoulder].x > bodies[i][anim::BodyJoint::right_shoulder].x ? 1 : 0;
+    left_at_minus_x += bodies[i][anim::BodyJoint::left_shoulder].x < bodies[i][anim::BodyJoint::right_shoulder].x ? 1 : 0;
   }
   std::printf("fakenect replay: %zu of %zu frames tracked, %.2f of joints within 10 cm, mean %.1f cm (before the recording: %.2f, %.1f cm)\n",
               bodies.size(), depth.size(), after.share(), after.mean_cm(), before.share(), before.mean_cm());
@@ -138,5 +138,5 @@ TEST(FakenectTracking, RenderedClipReplayedThroughLibfreenectAndTheTracker) {
   EXPECT_LT(after.mean_cm(), 12.0);
   EXPECT_LT(after.mean_cm(), before.mean_cm() + 2.0);
   EXPECT_GT(after.share(), before.share() - 0.05);
-  EXPECT_GT(double(left_on_the_right) / double(bodies.size()), 0.9);  // the subject's left on the sensor's right, as NiTE
+  EXPECT_GT(double(left_at_minus_x) / double(bodies.size()), 0.9);  // the subject's left at -x, as NiTE and the simulator
 }

@@ -52,14 +52,15 @@ TEST(DepthRender, DepthPartsAndJointsMatchTheSensorsGeometry) {
   ASSERT_TRUE(shot) << shot.error().to_string();
 
   // joints: the sensor looks down -z from (0, 1, 3), so a world point (x, y, z) is at
-  // (x, y - 1, 3 - z) in its camera space
+  // (-x, y - 1, 3 - z) in body space (x to the sensor's left, right-handed)
   auto world = scene::drawable_body(rig, d);
   for (std::size_t j = 0; j < anim::kBodyJoints; ++j) {
-    glm::vec3 expected(world[j].x, world[j].y - 1.0f, 3.0f - world[j].z);
+    glm::vec3 expected(-world[j].x, world[j].y - 1.0f, 3.0f - world[j].z);
     EXPECT_NEAR(glm::length(shot->joints[j] - expected), 0.0f, 1e-4f) << anim::body_joint_name(j);
   }
-  // the character faces +z, towards the sensor: its left is the sensor's right (+x)
-  EXPECT_GT(shot->joints[std::size_t(anim::BodyJoint::left_hand)].x, shot->joints[std::size_t(anim::BodyJoint::right_hand)].x);
+  // the character faces +z, towards the sensor: its left hand is at -x, as NiTE and the Kinect
+  // simulator put it
+  EXPECT_LT(shot->joints[std::size_t(anim::BodyJoint::left_hand)].x, shot->joints[std::size_t(anim::BodyJoint::right_hand)].x);
 
   std::size_t hits = 0;
   for (std::size_t i = 0; i < shot->depth.mm.size(); ++i) {
@@ -73,7 +74,7 @@ TEST(DepthRender, DepthPartsAndJointsMatchTheSensorsGeometry) {
   // than a body's half depth, and belongs to that joint's part or a neighbour's
   for (auto j : {anim::BodyJoint::head, anim::BodyJoint::torso, anim::BodyJoint::left_knee, anim::BodyJoint::right_knee}) {
     glm::vec3 c = shot->joints[std::size_t(j)];
-    glm::vec2 px = bodytrack::camera_to_depth(k, c);
+    glm::vec2 px = bodytrack::camera_to_depth(k, bodytrack::image_from_body(c));
     std::size_t i = std::size_t(std::lround(px.y)) * std::size_t(k.width) + std::size_t(std::lround(px.x));
     ASSERT_NE(shot->depth.mm[i], 0) << anim::body_joint_name(j);
     float z = float(shot->depth.mm[i]) * 0.001f;
@@ -129,7 +130,7 @@ TEST(BodyTracker, TracksAHeldOutPerformerAtAHeldOutSize) {
         EXPECT_GE((**body).confidence[j], 0.0f);
         EXPECT_LE((**body).confidence[j], 1.0f);
       }
-      shoulders_right += (**body)[anim::BodyJoint::left_shoulder].x > (**body)[anim::BodyJoint::right_shoulder].x ? 1 : 0;
+      shoulders_right += (**body)[anim::BodyJoint::left_shoulder].x < (**body)[anim::BodyJoint::right_shoulder].x ? 1 : 0;
       ++frames;
     }
   }
@@ -139,7 +140,7 @@ TEST(BodyTracker, TracksAHeldOutPerformerAtAHeldOutSize) {
   // measured 0.97 and 3.8 cm with the shipped model (docs/BODYTRACK.md)
   EXPECT_GT(share, 0.85);
   EXPECT_LT(mean_cm, 8.0);
-  // the subject's left is on the sensor's right, as NiTE reports it
+  // the subject's left shoulder at -x, as NiTE and the simulator report it
   EXPECT_GT(double(shoulders_right) / double(frames), 0.9);
   EXPECT_EQ((*dr)->intrinsics().height, 240);
 }

@@ -1,9 +1,13 @@
 #pragma once
 // A depth frame as every depth sensor gives it: millimetres along the optical axis per pixel (0 =
-// no reading), with the sensor's pinhole intrinsics. Camera space is NiTE's: metres, x to the
-// image's right, y up, z away from the sensor, so a performer facing the sensor has their left
-// hand at +x. The body tracker (tracker.hpp) reads these; the OpenNI2 and libfreenect sources
-// (engine/input) and the renderer's depth pass (engine/render) make them.
+// no reading), with the sensor's pinhole intrinsics. Two spaces, both metres with y up and z
+// away from the sensor:
+// - image space (depth_to_camera): x to the image's right, as the pixels lie;
+// - body space, the engine's body convention (anim::BodyFrame; NiTE's, the Kinect simulator's,
+//   the real datasets'): right-handed, so x to the image's left, and a performer facing the
+//   sensor has their left hand at -x. body_from_image turns one into the other.
+// The body tracker (tracker.hpp) reads these frames; the OpenNI2 and libfreenect sources
+// (engine/input) and the renderer's depth pass (engine/scene/depth_render.hpp) make them.
 
 #include <engine/anim/glm.hpp>
 #include <engine/core/result.hpp>
@@ -34,10 +38,13 @@ struct DepthFrame {
   std::uint16_t at(int x, int y) const { return mm[std::size_t(y) * std::size_t(intrinsics.width) + std::size_t(x)]; }
 };
 
-/// The camera-space point (metres) of pixel (u, v) at depth_mm.
+/// The image-space point (metres) of pixel (u, v) at depth_mm.
 glm::vec3 depth_to_camera(const DepthIntrinsics& k, float u, float v, float depth_mm);
-/// The pixel a camera-space point (metres, z > 0) projects to.
+/// The pixel an image-space point (metres, z > 0) projects to.
 glm::vec2 camera_to_depth(const DepthIntrinsics& k, glm::vec3 p);
+/// Image space to body space and back (the same mirror both ways).
+inline glm::vec3 body_from_image(glm::vec3 p) { return {-p.x, p.y, p.z}; }
+inline glm::vec3 image_from_body(glm::vec3 p) { return {-p.x, p.y, p.z}; }
 
 /// What a structured-light depth sensor (Kinect v1) does to a clean rendered depth image, so that
 /// a tracker trained on rendered depth meets what a sensor gives:

@@ -38,7 +38,7 @@ struct PartTree {
 
 struct PartForest {
   std::vector<PartTree> trees;
-  /// Per part, from the mode of its visible surface to the joint (camera space, metres). The z
+  /// Per part, from the mode of its visible surface to the joint (image space, metres). The z
   /// part is Shotton's push-back (the joint lies behind the surface); x and y take up where a
   /// part's region is not centred on its joint (a head's region is centred above the head joint
   /// of most rigs, a foot's ahead of the ankle).

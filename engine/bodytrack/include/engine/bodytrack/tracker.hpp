@@ -48,7 +48,7 @@ struct TrackerView {
 std::optional<DepthFrame> person_segment(const DepthFrame& frame, const TrackerOptions& options = {});
 
 /// Joint proposals of one person-only frame without smoothing or calibration applied: per part,
-/// the mean-shift mode of its pixels' points (camera space, metres, not pushed back) and its mass.
+/// the mean-shift mode of its pixels' points (image space, metres, not pushed back) and its mass.
 struct PartProposals {
   std::array<glm::vec3, kParts> mode{};
   std::array<float, kParts> mass{};
@@ -74,7 +74,7 @@ class BodyTracker {
   /// The shipped model, assets/bodytrack/body_parts.forest under core::assets_dir().
   static std::filesystem::path default_model_path();
 
-  /// One depth frame in; the nearest person's 15 joints out (camera space, metres), time_s from
+  /// One depth frame in; the nearest person's 15 joints out (body space, metres), time_s from
   /// the frame. Frames 640 pixels wide or more are first halved (every second pixel of every
   /// second row; the features are metric, so the forest reads any resolution the same way). nullopt when no person is in front of the sensor; an error for a malformed frame.
   core::Result<std::optional<anim::BodyFrame>> track(const DepthFrame& frame);

@@ -32,7 +32,7 @@ struct SensorPlacement {
 struct DepthShot {
   bodytrack::DepthFrame depth;                     ///< the character alone, 0 elsewhere
   std::vector<std::uint8_t> parts;                 ///< per pixel, 0..14 or 255 (not the character)
-  std::array<glm::vec3, anim::kBodyJoints> joints;  ///< camera space, as the tracker reports them
+  std::array<glm::vec3, anim::kBodyJoints> joints;  ///< body space (depth.hpp), as the tracker reports them
 };
 
 /// A picture of what a depth tracker saw: depth in grey (near bright, no reading black), the
