@@ -374,6 +374,8 @@ int run(int argc, char** argv) {
   shots_cmd->add_option("--data", data_arg, "the real-data folder")->capture_default_str();
   shots_cmd->add_option("--out", out, "folder for the PNG files")->required();
   shots_cmd->add_option("--count", count, "shots")->check(CLI::Range(1, 200))->capture_default_str();
+  bool held_out = false;
+  shots_cmd->add_flag("--held-out", held_out, "the held-out bodies and performers instead of the training ones");
   auto* retrieval = app.add_subcommand("retrieval", "retrieval from tracked skeletons against the true skeletons of the same windows");
   retrieval->add_option("--data", data_arg, "the real-data folder (CesiumMan)")->capture_default_str();
   retrieval->add_option("--model", model_arg, "the forest file (default: the shipped one)");
@@ -447,8 +449,8 @@ int run(int argc, char** argv) {
     return 0;
   }
   if (shots_cmd->parsed()) {
-    auto bodies = training_bodies(w, data);
-    auto clips = clip_files(data, kTrainPerformers, kTrainCmu);
+    auto bodies = held_out ? held_out_bodies(w, data) : training_bodies(w, data);
+    auto clips = held_out ? clip_files(data, kTestPerformers, kTestCmu) : clip_files(data, kTrainPerformers, kTrainCmu);
     auto shots = make_shots(*w.renderer, bodies, clips, count, seed, false);
     std::error_code ec;
     fs::create_directories(out, ec);

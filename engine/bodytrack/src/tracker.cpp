@@ -145,15 +145,17 @@ std::optional<DepthFrame> person_segment(const DepthFrame& frame, const TrackerO
   out.mm.assign(n, 0);
   const Region& body = regions[std::size_t(best)];
   for (std::uint32_t p : body.pixels) out.mm[p] = frame.mm[p];
-  // what is in front of the body within its reach (a hand or forearm that the depth jump cut off)
-  const glm::vec3 lo = body.lo - glm::vec3(0.3f, 0.3f, 0.9f), hi = body.hi + glm::vec3(0.3f, 0.3f, 0.05f);
+  // what lies within the body's reach, in front of it or up to 40 cm behind its middle (a hand
+  // held out, or legs behind a torso that leans towards the sensor, that a depth jump cut off);
+  // a wall or furniture behind a person is further than that
+  const glm::vec3 lo = body.lo - glm::vec3(0.3f, 0.3f, 0.9f), hi = body.hi + glm::vec3(0.3f, 0.3f, 0.4f);
   for (std::size_t i = 0; i < regions.size(); ++i) {
     const auto& r = regions[i];
     // regions under 30 pixels were not measured above, and are noise at this size anyway
     if (int(i) == best || r.pixels.size() < 30 || r.pixels.size() > body.pixels.size()) continue;
     glm::vec3 c = 0.5f * (r.lo + r.hi);
     if (c.x < lo.x || c.y < lo.y || c.z < lo.z || c.x > hi.x || c.y > hi.y || c.z > hi.z) continue;
-    if (r.median_z > body.median_z + 50.0f) continue;  // behind the body: the background
+    if (r.median_z > body.median_z + 400.0f) continue;  // well behind the body: the background
     for (std::uint32_t p : r.pixels) out.mm[p] = frame.mm[p];
   }
   return out;

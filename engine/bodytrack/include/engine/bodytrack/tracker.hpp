@@ -43,7 +43,8 @@ struct TrackerView {
 /// The nearest person in front of the sensor: pixels in the working range, the floor plane (found
 /// by RANSAC among the lower image's points, its normal within 35 degrees of camera up) removed,
 /// connected by depth continuity, the nearest region of a person's size (at least 0.6 m tall and
-/// 0.06 m^2), plus what lies in front of it within its reach (a hand held towards the sensor).
+/// 0.06 m^2), plus what lies within its reach, in front or up to 40 cm behind (a hand held towards
+/// the sensor, legs behind a leaning torso).
 /// A frame of the person alone (0 elsewhere), or nullopt when no region is a person's size.
 std::optional<DepthFrame> person_segment(const DepthFrame& frame, const TrackerOptions& options = {});
 
