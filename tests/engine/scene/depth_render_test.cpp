@@ -13,6 +13,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <cmath>
+#include <optional>
 
 using namespace engine;
 
@@ -85,17 +86,31 @@ TEST(DepthRender, DepthPartsAndJointsMatchTheSensorsGeometry) {
   EXPECT_EQ((*dr)->intrinsics().width, 320);
 }
 
-TEST(BodyTracker, TracksAHeldOutPerformerAtAHeldOutSize) {
-  const auto model_path = test::source_dir() / "assets/bodytrack/body_parts.forest";
-  if (!std::filesystem::exists(model_path)) GTEST_SKIP() << "no shipped tracker model at " << model_path;
-  auto tracker = bodytrack::BodyTracker::load(model_path);
-  ASSERT_TRUE(tracker) << tracker.error().to_string();
-  auto k = bodytrack::DepthIntrinsics::kinect_v1(320, 240);
-  auto dr = scene::DepthRenderer::create(k, validated());
-  ASSERT_TRUE(dr);
-  auto rig = default_rig();
-  auto model = (*dr)->add_rig(rig);
-  ASSERT_TRUE(model);
+// The shipped tracker, a depth renderer at Kinect v1's QVGA and the default character on it.
+class TrackerScene : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto model_path = test::source_dir() / "assets/bodytrack/body_parts.forest";
+    if (!std::filesystem::exists(model_path)) GTEST_SKIP() << "no shipped tracker model at " << model_path;
+    auto t = bodytrack::BodyTracker::load(model_path);
+    ASSERT_TRUE(t) << t.error().to_string();
+    tracker.emplace(std::move(*t));
+    auto r = scene::DepthRenderer::create(k, validated());
+    ASSERT_TRUE(r) << r.error().to_string();
+    dr = std::move(*r);
+    rig = default_rig();
+    auto m = dr->add_rig(rig);
+    ASSERT_TRUE(m);
+    model = *m;
+  }
+  bodytrack::DepthIntrinsics k = bodytrack::DepthIntrinsics::kinect_v1(320, 240);
+  std::optional<bodytrack::BodyTracker> tracker;
+  std::unique_ptr<scene::DepthRenderer> dr;
+  scene::CharacterRig rig;
+  render::ModelHandle model;
+};
+
+TEST_F(TrackerScene, TracksAHeldOutPerformerAtAHeldOutSize) {
   // performer 4 of the embedded library is never used in training; 0.75x is not a training size
   std::size_t frames = 0, within = 0, shoulders_right = 0;
   double err = 0;
@@ -116,7 +131,7 @@ TEST(BodyTracker, TracksAHeldOutPerformerAtAHeldOutSize) {
       // facing the sensor 2.4 m away at 0.9 m, as a Kinect stands in front of a player
       p.eye = glm::vec3(torso.x, 0.9f, torso.z + 2.4f);
       p.target = glm::vec3(torso.x, torso.y, torso.z);
-      auto shot = (*dr)->render(*model, rig, d, p);
+      auto shot = dr->render(model, rig, d, p);
       ASSERT_TRUE(shot);
       shot->depth.time_s = double(f) / (*clip)->fps;
       bodytrack::depth_sensor_artifacts(shot->depth, f);
@@ -142,20 +157,10 @@ TEST(BodyTracker, TracksAHeldOutPerformerAtAHeldOutSize) {
   EXPECT_LT(mean_cm, 8.0);
   // the subject's left shoulder at -x, as NiTE and the simulator report it
   EXPECT_GT(double(shoulders_right) / double(frames), 0.9);
-  EXPECT_EQ((*dr)->intrinsics().height, 240);
+  EXPECT_EQ(dr->intrinsics().height, 240);
 }
 
-TEST(BodyTracker, JointsTheBodyHidesGetLowerConfidence) {
-  const auto model_path = test::source_dir() / "assets/bodytrack/body_parts.forest";
-  if (!std::filesystem::exists(model_path)) GTEST_SKIP() << "no shipped tracker model at " << model_path;
-  auto tracker = bodytrack::BodyTracker::load(model_path);
-  ASSERT_TRUE(tracker);
-  auto k = bodytrack::DepthIntrinsics::kinect_v1(320, 240);
-  auto dr = scene::DepthRenderer::create(k, validated());
-  ASSERT_TRUE(dr);
-  auto rig = default_rig();
-  auto model = (*dr)->add_rig(rig);
-  ASSERT_TRUE(model);
+TEST_F(TrackerScene, JointsTheBodyHidesGetLowerConfidence) {
   auto clips = assets::motion_load(test::source_dir() / "assets/motion/clips/p4_walk.bvh");
   ASSERT_TRUE(clips);
   auto clip = scene::rig_clip(rig, "walk", [&]() -> core::Result<anim::Clip> { return clips->front(); });
@@ -173,7 +178,7 @@ TEST(BodyTracker, JointsTheBodyHidesGetLowerConfidence) {
     float h = anim::body_heading(world);
     scene::SensorPlacement p{torso + glm::vec3(2.5f * std::sin(h), 0.0f, 2.5f * std::cos(h)), torso};
     p.eye.y = 1.0f;
-    auto shot = (*dr)->render(*model, rig, d, p);
+    auto shot = dr->render(model, rig, d, p);
     ASSERT_TRUE(shot);
     for (std::size_t i = 0; i < shot->parts.size(); ++i)
       if (shot->parts[i] == std::uint8_t(anim::BodyJoint::right_hand) || shot->parts[i] == std::uint8_t(anim::BodyJoint::right_elbow))
