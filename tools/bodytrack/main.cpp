@@ -590,7 +590,18 @@ int run(int argc, char** argv) {
       median_cm = 100.0 * s.errors[s.errors.size() / 2];
     }
     std::printf("median joint error %.1f cm\n", median_cm);
-    json += fmt::format("}}, \"mean_error_cm\": {:.2f}, \"median_error_cm\": {:.2f}, \"within_10cm\": {:.3f}, \"parts_right\": {:.3f}, \"frames_per_s\": {:.1f}}}{}\n",
+    // the confusion of parts: row = the true part, column = the most likely one, shares of the row
+    json += "}, \"confusion\": [";
+    for (int a = 0; a < bodytrack::kParts; ++a) {
+      double row = 0;
+      for (double v : conf[std::size_t(a)]) row += v;
+      json += a ? ", [" : "[";
+      for (int b = 0; b < bodytrack::kParts; ++b)
+        json += fmt::format("{}{:.3f}", b ? ", " : "", row > 0 ? conf[std::size_t(a)][std::size_t(b)] / row : 0.0);
+      json += "]";
+    }
+    json += "]";
+    json += fmt::format(", \"mean_error_cm\": {:.2f}, \"median_error_cm\": {:.2f}, \"within_10cm\": {:.3f}, \"parts_right\": {:.3f}, \"frames_per_s\": {:.1f}}}{}\n",
                         all_err / bodytrack::kParts, median_cm, all_within / bodytrack::kParts, all_right / std::max(1.0, all_pixels),
                         double(s.n) / secs, si + 1 < sets.size() ? "," : "");
   }
