@@ -152,7 +152,7 @@ TEST_F(TrackerScene, TracksAHeldOutPerformerAtAHeldOutSize) {
   ASSERT_GT(frames, 30u);
   const double share = double(within) / double(frames * anim::kBodyJoints), mean_cm = 100.0 * err / double(frames * anim::kBodyJoints);
   std::printf("tracked %zu frames: %.2f of joints within 10 cm, mean error %.1f cm\n", frames, share, mean_cm);
-  // measured 0.97 and 3.8 cm with the shipped model (docs/BODYTRACK.md)
+  // measured 0.99 and 3.2 cm with the shipped model (docs/BODYTRACK.md)
   EXPECT_GT(share, 0.85);
   EXPECT_LT(mean_cm, 8.0);
   // the subject's left shoulder at -x, as NiTE and the simulator report it
