@@ -192,31 +192,36 @@ PartProposals part_proposals(const PartForest& forest, const DepthFrame& person,
     }
   PartProposals out;
   const float b2 = o.bandwidth_m * o.bandwidth_m;
-  std::vector<std::pair<glm::vec3, float>> cand;
+  // a part's candidate pixels: their point, weight (probability times area) and area
+  struct Candidate {
+    glm::vec3 p;
+    float weight, area;
+  };
+  std::vector<Candidate> cand;
   for (int c = 0; c < kParts; ++c) {
     cand.clear();
     for (const auto& q : pts)
-      if (q.prob[std::size_t(c)] > 0.14f) cand.push_back({q.p, q.prob[std::size_t(c)] * q.area});
+      if (q.prob[std::size_t(c)] > 0.14f) cand.push_back({q.p, q.prob[std::size_t(c)] * q.area, q.area});
     if (cand.empty()) continue;
     // seeds: the strongest points; each climbs to its mode; the densest mode wins
     std::vector<std::size_t> order(cand.size());
     std::iota(order.begin(), order.end(), 0);
     const std::size_t seeds = std::min<std::size_t>(5, cand.size());
     std::partial_sort(order.begin(), order.begin() + std::ptrdiff_t(seeds), order.end(),
-                      [&](std::size_t a, std::size_t b) { return cand[a].second > cand[b].second; });
+                      [&](std::size_t a, std::size_t b) { return cand[a].weight > cand[b].weight; });
     glm::vec3 best_mode(0.0f);
     float best_density = -1.0f;
     for (std::size_t s = 0; s < seeds; ++s) {
-      glm::vec3 m = cand[order[s]].first;
+      glm::vec3 m = cand[order[s]].p;
       float density = 0;
       for (int it = 0; it < 12; ++it) {
         glm::vec3 sum(0.0f);
         float wsum = 0;
-        for (const auto& [p, wt] : cand) {
-          glm::vec3 d = p - m;
+        for (const auto& q : cand) {
+          glm::vec3 d = q.p - m;
           float k = std::exp(-glm::dot(d, d) / b2);
-          sum += k * wt * p;
-          wsum += k * wt;
+          sum += k * q.weight * q.p;
+          wsum += k * q.weight;
         }
         if (wsum <= 0) break;
         glm::vec3 next = sum / wsum;
@@ -228,10 +233,8 @@ PartProposals part_proposals(const PartForest& forest, const DepthFrame& person,
       if (density > best_density) best_density = density, best_mode = m;
     }
     float mass = 0, area = 0;
-    for (const auto& [p, wt] : cand)
-      if (glm::length(p - best_mode) < 3.0f * o.bandwidth_m) mass += wt;
-    for (const auto& q : pts)
-      if (glm::length(q.p - best_mode) < 3.0f * o.bandwidth_m && q.prob[std::size_t(c)] > 0.14f) area += q.area;
+    for (const auto& q : cand)
+      if (glm::length(q.p - best_mode) < 3.0f * o.bandwidth_m) mass += q.weight, area += q.area;
     out.mode[std::size_t(c)] = best_mode;
     out.mass[std::size_t(c)] = mass;
     out.strength[std::size_t(c)] = area > 0 ? mass / area : 0.0f;
