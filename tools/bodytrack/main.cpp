@@ -37,7 +37,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <random>
 #include <string>
 #include <vector>
@@ -164,42 +163,38 @@ struct World {
   std::unique_ptr<scene::DepthRenderer> renderer;
 };
 
-Body add_body(World& w, const fs::path& file, float scale, std::vector<std::unique_ptr<scene::CharacterRig>>*) {
-  w.rigs.push_back(must(scene::rig_load(file)));
+// A character loaded once and uploaded to the depth renderer, at its own size.
+core::Result<Body> add_body(World& w, const fs::path& file) {
+  ENGINE_TRY(rig, scene::rig_load(file));
+  w.rigs.push_back(std::move(rig));
   Body b;
   b.rig = &w.rigs.back();
-  b.handle = must(w.renderer->add_rig(*b.rig));
+  ENGINE_TRY(handle, w.renderer->add_rig(*b.rig));
+  b.handle = handle;
+  b.name = file.filename().string();
+  return b;
+}
+
+// The same character at another size (one rig, one upload, one retargeted-clip cache).
+Body scaled(Body b, float scale) {
   b.scale = scale;
-  b.name = fmt::format("{} x{:.2f}", file.filename().string(), scale);
+  b.name = fmt::format("{} x{:.2f}", b.name, scale);
   return b;
 }
 
 std::vector<Body> training_bodies(World& w, const fs::path& data) {
   std::vector<Body> out;
-  const fs::path def = core::assets_dir() / "characters" / "humanoid.glb";
-  for (float s : {0.65f, 0.85f, 1.0f, 1.12f}) {
-    Body b = add_body(w, def, s, nullptr);
-    if (!out.empty()) {  // one rig, several sizes: share the first load
-      w.rigs.pop_back();
-      b.rig = out.front().rig;
-      b.handle = out.front().handle;
-    }
-    out.push_back(b);
-  }
+  const Body def = must(add_body(w, core::assets_dir() / "characters" / "humanoid.glb"));
+  for (float s : {0.65f, 0.85f, 1.0f, 1.12f}) out.push_back(scaled(def, s));
   const fs::path vrm = data / "gltf_humanoids" / "vrm_samples" / "VRMC_vrm_expressions_isBinary_Overrides";
   std::error_code ec;
   if (!data.empty() && fs::is_directory(vrm, ec))
     for (const auto& e : fs::directory_iterator(vrm))
       if (e.path().extension() == ".vrm" || e.path().extension() == ".glb") {
-        auto rig = scene::rig_load(e.path());
-        if (!rig) continue;
-        w.rigs.push_back(std::move(*rig));
-        Body b;
-        b.rig = &w.rigs.back();
-        b.handle = must(w.renderer->add_rig(*b.rig));
-        // VRM samples are about 1.4-1.6 m: keep them at their own size
-        b.name = e.path().filename().string();
-        out.push_back(b);
+        // VRM samples are about 1.4-1.6 m: kept at their own size
+        auto b = add_body(w, e.path());
+        if (!b) continue;
+        out.push_back(*b);
         break;
       }
   return out;
@@ -209,8 +204,8 @@ std::vector<Body> held_out_bodies(World& w, const fs::path& data) {
   std::vector<Body> out;
   const fs::path cesium = data / "gltf_khronos_samples" / "CesiumMan" / "glTF-Binary" / "CesiumMan.glb";
   std::error_code ec;
-  if (!data.empty() && fs::exists(cesium, ec)) out.push_back(add_body(w, cesium, 1.0f, nullptr));
-  out.push_back(add_body(w, core::assets_dir() / "characters" / "humanoid.glb", 0.75f, nullptr));
+  if (!data.empty() && fs::exists(cesium, ec)) out.push_back(scaled(must(add_body(w, cesium)), 1.0f));
+  out.push_back(scaled(must(add_body(w, core::assets_dir() / "characters" / "humanoid.glb")), 0.75f));
   return out;
 }
 
@@ -233,7 +228,7 @@ JointStats measure(bodytrack::BodyTracker& tracker, const Shots& shots, std::arr
     if (!body) die(body.error().to_string());
     ++s.n;
     if (!*body) {
-      for (int j = 0; j < bodytrack::kParts; ++j) s.err_sum[std::size_t(j)] += 1.0;  // not found: 1 m
+      for (int j = 0; j < bodytrack::kParts; ++j) s.err_sum[std::size_t(j)] += 1.0, s.errors.push_back(1.0);  // not found: 1 m
       continue;
     }
     for (int j = 0; j < bodytrack::kParts; ++j) {
@@ -370,7 +365,7 @@ int run(int argc, char** argv) {
   bodytrack::TrackerOptions to;
   eval->add_option("--pixel-step", to.pixel_step, "classify every n-th pixel")->check(CLI::Range(1, 8))->capture_default_str();
   eval->add_option("--bandwidth", to.bandwidth_m, "mean shift bandwidth (m)")->check(CLI::Range(0.01, 0.5))->capture_default_str();
-  auto* shots_cmd = app.add_subcommand("shots", "write a few training shots as PNG (depth, parts and true joints)");
+  auto* shots_cmd = app.add_subcommand("shots", "write a few training shots as PNG (depth, true parts and skeleton)");
   shots_cmd->add_option("--data", data_arg, "the real-data folder")->capture_default_str();
   shots_cmd->add_option("--out", out, "folder for the PNG files")->required();
   shots_cmd->add_option("--count", count, "shots")->check(CLI::Range(1, 200))->capture_default_str();
@@ -455,32 +450,16 @@ int run(int argc, char** argv) {
     std::error_code ec;
     fs::create_directories(out, ec);
     for (std::size_t i = 0; i < shots.images.size(); ++i) {
+      // the true parts and joints, drawn as the tracker's own view is
       const auto& im = shots.images[i];
-      render::RgbaImage png;
-      png.width = std::uint32_t(im.depth.width());
-      png.height = std::uint32_t(im.depth.height());
-      png.pixels.assign(std::size_t(png.width) * png.height * 4, 0);
-      for (std::size_t p = 0; p < im.labels.size(); ++p) {
-        std::uint8_t* px = &png.pixels[p * 4];
-        px[3] = 255;
-        if (im.labels[p] >= bodytrack::kParts) continue;
-        // a colour per part, shaded by depth
-        const std::uint32_t hue = 0x9E3779B9u * (im.labels[p] + 1u);
-        float shade = std::clamp(1.4f - float(im.depth.mm[p]) / 4000.0f, 0.3f, 1.0f);
-        px[0] = std::uint8_t(float(64 + (hue >> 24) % 192) * shade);
-        px[1] = std::uint8_t(float(64 + (hue >> 16) % 192) * shade);
-        px[2] = std::uint8_t(float(64 + (hue >> 8) % 192) * shade);
-      }
-      for (const auto& j : shots.joints[i]) {
-        glm::vec2 c = bodytrack::camera_to_depth(im.depth.intrinsics, bodytrack::image_from_body(j));
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            int x = int(c.x) + dx, y = int(c.y) + dy;
-            if (x < 0 || y < 0 || x >= int(png.width) || y >= int(png.height)) continue;
-            std::uint8_t* px = &png.pixels[(std::size_t(y) * png.width + std::size_t(x)) * 4];
-            px[0] = 255, px[1] = 255, px[2] = 255;
-          }
-      }
+      bodytrack::TrackerView truth;
+      truth.width = im.depth.width();
+      truth.height = im.depth.height();
+      for (auto label : im.labels) truth.parts.push_back(label < bodytrack::kParts ? std::int8_t(label) : std::int8_t(-1));
+      anim::BodyFrame joints;
+      joints.positions = shots.joints[i];
+      joints.confidence.fill(1.0f);
+      const auto png = scene::depth_overlay_image(im.depth, &truth, &joints);
       if (auto st = render::write_png(fs::path(out) / fmt::format("shot_{:03}.png", i), png); !st) die(st.error().to_string());
     }
     std::printf("wrote %zu shots to %s\n", shots.images.size(), out.c_str());
@@ -505,11 +484,12 @@ int run(int argc, char** argv) {
     std::string warning;
     auto settings = motion_search::shipped_index_settings(&warning);
     if (!warning.empty()) std::fprintf(stderr, "bodytrack: %s\n", warning.c_str());
+    std::vector<Body> train_body = training_bodies(w, data);
+    train_body.resize(std::min<std::size_t>(train_body.size(), 3));  // the default character at 0.65x, 0.85x, 1.0x
     if (tracker_sensor) {
       // the tracker as a sensor: its output on performers 1-3 (default character, 1.0x) against
       // the true joints, fitted like the real recordings' sensor models (anim/sensor_model.hpp)
-      std::vector<Body> fit_body = training_bodies(w, data);
-      fit_body.resize(1);
+      std::vector<Body> fit_body = {train_body.front()};
       fit_body[0].scale = 1.0f;
       std::vector<anim::BodyStream> tracked, truth;
       std::mt19937_64 rng(seed + 5);
@@ -526,8 +506,6 @@ int run(int argc, char** argv) {
       settings.sensor_copies += 1;
     }
     auto index = must(motion_search::index_build(std::move(train_sources), settings));
-    std::vector<Body> train_body = training_bodies(w, data);
-    train_body.resize(std::min<std::size_t>(train_body.size(), 3));  // the default character at 0.65x, 0.85x, 1.0x
     auto test_bodies = held_out_bodies(w, data);
     std::vector<Body> bodies = train_body;
     bodies.insert(bodies.end(), test_bodies.begin(), test_bodies.end());
