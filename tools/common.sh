@@ -22,7 +22,7 @@ ENGINE_PACKAGES=(
 engine_install_deps() {
   local missing=()
   for p in "${ENGINE_PACKAGES[@]}"; do
-    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    if [ "$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)" != "install ok installed" ]; then
       missing+=("$p")
     fi
   done

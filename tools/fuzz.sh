@@ -70,6 +70,11 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 # ---- seeds ----------------------------------------------------------------------------------------
 # Small valid files: a fuzzer mutating a real file reaches deep into a parser, and a short input
 # runs thousands of times a second. Made once per build folder (delete BUILD/fuzz/seeds to redo).
+# The first N of sorted lines. awk reads to the end, unlike `head`: with pipefail a `sort | head`
+# fails with SIGPIPE (exit 141) whenever sort still writes after head has left (a long listing).
+first_sorted() {
+  sort | awk -v n="$1" 'NR <= n'
+}
 have_data() {
   if [ -d "$DATA/$1" ]; then return 0; fi
   echo "fuzz.sh: $DATA/$1 not found: no seeds from it" >&2
@@ -95,7 +100,7 @@ make_seeds() {
   for d in cmu_bvh_mb cmu_bvh_daz cmu_bvh_asfnames cmu_bvh_more bandai_namco_motion; do
     have_data "$d" || continue
     # a few of each source (their quirks differ by source, not by file)
-    find "$DATA/$d" -name '*.bvh' | sort | head -n 4 | while read -r f; do bvh_seed "$f" "$s.tmp/bvh/${d}_$(basename "$f")"; done
+    find "$DATA/$d" -name '*.bvh' | first_sorted 4 | while read -r f; do bvh_seed "$f" "$s.tmp/bvh/${d}_$(basename "$f")"; done
   done
   ASAN_OPTIONS=detect_leaks=0 "$make_seed" gltf "$ASSETS/characters/humanoid.glb" "$s.tmp/gltf_model/humanoid.glb"
   for d in gltf_asset_generator_skins gltf_khronos_samples gltf_humanoids; do
@@ -109,11 +114,11 @@ make_seeds() {
   find "$s.tmp/gltf_model" -type f -size +128k -print -delete | sed 's/^/fuzz.sh: seed over 128 KiB left out: /' >&2
   cp "$s.tmp"/gltf_model/* "$s.tmp/gltf_anim/"
   if have_data deepmimic_motions; then
-    find "$DATA/deepmimic_motions/motions" -name '*.txt' | sort | head -n 6 | while read -r f; do
+    find "$DATA/deepmimic_motions/motions" -name '*.txt' | first_sorted 6 | while read -r f; do
       ASAN_OPTIONS=detect_leaks=0 "$make_seed" deepmimic "$f" "$s.tmp/deepmimic/$(basename "$f")"
     done
     # CHARACTER NUL MOTION: both files fuzzed
-    f="$(ls "$s.tmp"/deepmimic/*.txt | head -n 1)"
+    f="$(find "$s.tmp/deepmimic" -name '*.txt' | first_sorted 1)"
     { cat "$DATA/deepmimic_motions/characters/humanoid3d.txt"; printf '\0'; cat "$f"; } > "$s.tmp/deepmimic/character_and_motion"
   fi
   printf '{"Frames": [[0.5, 0, 1, 0, 1, 0, 0, 0%s], [0, 0, 1, 0, 1, 0, 0, 0%s]]}' \
@@ -124,17 +129,17 @@ make_seeds() {
     head -n 20 "$f" > "$s.tmp/body_stream/$(basename "$f")"
   done
   if have_data utkinect_action3d; then
-    find "$DATA/utkinect_action3d/joints" -name '*.txt' | sort | head -n 3 | while read -r f; do
+    find "$DATA/utkinect_action3d/joints" -name '*.txt' | first_sorted 3 | while read -r f; do
       head -n 12 "$f" > "$s.tmp/utkinect/$(basename "$f")"
     done
   fi
   if have_data msr_action3d; then
-    find "$DATA/msr_action3d" -name '*skeleton3D.txt' | sort | head -n 3 | while read -r f; do
+    find "$DATA/msr_action3d" -name '*skeleton3D.txt' | first_sorted 3 | while read -r f; do
       head -n 60 "$f" > "$s.tmp/msr3d/$(basename "$f")"
     done
   fi
   if have_data msrc12_kinect_gestures; then
-    find "$DATA/msrc12_kinect_gestures/data" -name '*.csv' | sort | head -n 3 | while read -r f; do
+    find "$DATA/msrc12_kinect_gestures/data" -name '*.csv' | first_sorted 3 | while read -r f; do
       head -n 6 "$f" > "$s.tmp/msrc12/$(basename "$f")"
       if [ -f "${f%.csv}.tagstream" ]; then
         { head -n 6 "$f"; printf '\0'; head -n 5 "${f%.csv}.tagstream"; } > "$s.tmp/msrc12/$(basename "${f%.csv}")_with_tags"
