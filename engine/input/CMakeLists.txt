@@ -12,3 +12,10 @@ if(NOT ENGINE_FAKENECT_LIBRARY)
 endif()
 target_compile_definitions(engine_input PRIVATE ENGINE_FREENECT_SONAME="${ENGINE_FREENECT_SONAME}"
                                                 ENGINE_FAKENECT_DIR="${_fakenect_dir}")
+# A recording is read once through OpenNI's file driver in this helper before the engine opens it
+# (oni_check.hpp): a damaged recording that crashes the driver kills the helper, not the engine.
+add_executable(engine_oni_probe oni_probe/main.cpp)
+target_link_libraries(engine_oni_probe PRIVATE PkgConfig::OPENNI2)
+target_compile_options(engine_oni_probe PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wno-unused-parameter>)
+add_dependencies(engine_input engine_oni_probe)
+target_compile_definitions(engine_input PRIVATE ENGINE_ONI_PROBE_PATH="$<TARGET_FILE:engine_oni_probe>")

@@ -130,8 +130,45 @@ Result<int> ChildProcess::finish() {
   while (r < 0 && errno == EINTR);
   pid_ = -1;
   if (r < 0) return fail(ErrorCode::io_error, "{}: cannot wait for it: {}", name_, std::strerror(errno));
-  if (WIFSIGNALED(status)) return fail(ErrorCode::io_error, "{}: killed by signal {}", name_, WTERMSIG(status));
+  return exit_code(status);
+}
+
+Result<int> ChildProcess::exit_code(int status) const {
+  if (WIFSIGNALED(status)) {
+    const char* abbrev = sigabbrev_np(WTERMSIG(status));
+    return fail(ErrorCode::io_error, "{}: killed by signal {} (SIG{})", name_, WTERMSIG(status), abbrev ? abbrev : "?");
+  }
   return WEXITSTATUS(status);
+}
+
+Result<int> ChildProcess::finish_within(double seconds) {
+  if (input_ >= 0) ::close(input_), input_ = -1;
+  if (pid_ < 0) return fail(ErrorCode::internal, "{}: already finished", name_);
+  // polled: a 5 ms nap between looks costs nothing beside what such a child does
+  struct timespec start {};
+  ::clock_gettime(CLOCK_MONOTONIC, &start);
+  while (true) {
+    int status = 0;
+    pid_t r = ::waitpid(pid_, &status, WNOHANG);
+    if (r < 0 && errno == EINTR) continue;
+    if (r < 0) {
+      pid_ = -1;
+      return fail(ErrorCode::io_error, "{}: cannot wait for it: {}", name_, std::strerror(errno));
+    }
+    if (r == pid_) {
+      pid_ = -1;
+      return exit_code(status);
+    }
+    struct timespec now {};
+    ::clock_gettime(CLOCK_MONOTONIC, &now);
+    if (double(now.tv_sec - start.tv_sec) + 1e-9 * double(now.tv_nsec - start.tv_nsec) > seconds) {
+      ::kill(pid_, SIGKILL);
+      (void)finish();
+      return fail(ErrorCode::io_error, "{}: did not finish within {:.0f} s and was stopped", name_, seconds);
+    }
+    struct timespec nap {0, 5'000'000};
+    ::nanosleep(&nap, nullptr);
+  }
 }
 
 Result<int> run_program(const std::filesystem::path& program, const std::vector<std::string>& args,

@@ -18,4 +18,12 @@ namespace engine::input {
 /// An error naming the file and the byte offset of the first record that is not well formed.
 core::Status oni_check(const std::filesystem::path& path);
 
+/// Reads the whole recording through OpenNI's file driver in a child process (the helper
+/// `engine_oni_probe`): an error when the driver crashed or hung on it, or a frame was smaller
+/// than its own size says, which is damage inside records that oni_check cannot see. OpenNI
+/// refusing the file is not an error here (the caller's own open says why). The helper is looked
+/// for at $ENGINE_ONI_PROBE, beside the running executable, then where the build put it; when it
+/// is nowhere, the recording is opened unprobed with one warning.
+core::Status oni_probe(const std::filesystem::path& path);
+
 }  // namespace engine::input

@@ -111,6 +111,7 @@ struct OpenNiSource::Impl {
   std::deque<bodytrack::DepthFrame> kept;
   float hfov = 0.0f, vfov = 0.0f;            // radians, as the stream reports them
   bool warned_format = false;
+  bool warned_size = false;
   ~Impl() {
     if (tracker) nite->shutdown_tracker(tracker);
     if (listener) {
@@ -182,8 +183,10 @@ core::Result<std::unique_ptr<OpenNiSource>> OpenNiSource::open(const std::string
   // crash its file driver, so what is not a regular file is refused first (a URI is not a path)
   if (impl->is_file || (uri.find("://") == std::string::npos && std::filesystem::exists(uri)))
     ENGINE_TRY_STATUS(core::check_regular_file(uri));
-  if (impl->is_file)
+  if (impl->is_file) {
     ENGINE_TRY_STATUS(oni_check(uri));
+    ENGINE_TRY_STATUS(oni_probe(uri));
+  }
   const char* target = uri.empty() ? openni::ANY_DEVICE : uri.c_str();
   if (impl->device.open(target) != openni::STATUS_OK) {
     auto devices = openni_devices();
@@ -243,6 +246,15 @@ core::Result<std::size_t> OpenNiSource::poll(double now_s, std::vector<anim::Bod
     I.width = f.getWidth();
     I.height = f.getHeight();
     const auto* px = static_cast<const openni::DepthPixel*>(f.getData());
+    // a frame is read only as far as it holds bytes (a damaged recording can say otherwise)
+    const long long need = (long long)f.getStrideInBytes() * (long long)I.height;
+    if (px && (f.getStrideInBytes() < I.width * int(sizeof(openni::DepthPixel)) || need > f.getDataSize())) {
+      if (!I.warned_size)
+        core::log_warn("{}: a depth frame of {}x{} holds {} bytes, not {}; such frames are skipped", I.uri, I.width, I.height,
+                       f.getDataSize(), need);
+      I.warned_size = true;
+      px = nullptr;
+    }
     if (px && I.width > 0 && I.height > 0)
       I.centre = px[(I.height / 2) * (f.getStrideInBytes() / int(sizeof(openni::DepthPixel))) + I.width / 2];
     if (I.keep_max > 0 && px && I.width > 0 && I.height > 0) keep_depth_frame(I, f, px);

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <signal.h>
+
 using namespace engine::core;
 
 TEST(Process, FindsProgramsOnPathAndNotOthers) {
@@ -59,4 +61,26 @@ TEST(Process, OneFileForOutputAndErrorsKeepsBoth) {
   const auto text = read_file(log).value_or("");
   EXPECT_NE(text.find(dir.string() + "\n"), std::string::npos) << text;
   EXPECT_NE(text.find("no-such-entry"), std::string::npos) << text;
+}
+
+TEST(Process, AChildThatHangsIsStoppedAndOneKilledBySignalIsNamed) {
+  // finish_within: a child that ends in time gives its code; one that does not is killed and
+  // reaped (no zombie left); a signal is named
+  auto quick = ChildProcess::spawn("/bin/sh", {"sh", "-c", "exit 4"}, false);
+  ASSERT_TRUE(quick);
+  auto q = quick->finish_within(60.0);
+  ASSERT_TRUE(q) << q.error().message;
+  EXPECT_EQ(*q, 4);
+  auto hang = ChildProcess::spawn("/bin/sleep", {"sleep", "600"}, false);
+  ASSERT_TRUE(hang);
+  const pid_t pid = hang->pid();
+  auto h = hang->finish_within(0.2);
+  ASSERT_FALSE(h);
+  EXPECT_NE(h.error().message.find("did not finish within"), std::string::npos) << h.error().message;
+  EXPECT_NE(::kill(pid, 0), 0);  // reaped: the pid is gone
+  auto segv = ChildProcess::spawn("/bin/sh", {"sh", "-c", "kill -SEGV $$"}, false);
+  ASSERT_TRUE(segv);
+  auto s = segv->finish_within(60.0);
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().message.find("signal 11 (SIGSEGV)"), std::string::npos) << s.error().message;
 }

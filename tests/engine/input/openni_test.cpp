@@ -13,6 +13,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <random>
 #include <thread>
 
 using namespace engine;
@@ -155,6 +157,59 @@ TEST(OpenNi, DamagedRecordingsAreRefusedBeforeOpenNiReadsThem) {
     EXPECT_NE(r.error().message.find(c.name), std::string::npos) << r.error().message;
     EXPECT_NE(r.error().message.find(c.says), std::string::npos) << c.name << ": " << r.error().message;
   }
+}
+
+TEST(OpenNi, RecordingsThatCrashTheFileDriverAreRefusedNotFatal) {
+  // Damage inside records, every size still consistent: oni_check passes these, and OpenNI's file
+  // driver then crashes on some (a read past its buffers) and decodes short frames from others.
+  // Each recording is read once in a check process first (engine_oni_probe), so this process
+  // survives all of them: a crashed check is a refusal naming the file, the rest play.
+  ENGINE_REQUIRE_DATA(dir, "openni_oni");
+  std::filesystem::path oni;
+  for (auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().extension() == ".oni") oni = e.path();
+  ASSERT_FALSE(oni.empty());
+  const auto good = *core::read_file(oni);
+  struct Record {
+    std::size_t body, end;  // the bytes after the 28-byte record header
+  };
+  std::vector<Record> records;
+  for (std::size_t at = 24; at + 28 <= good.size();) {
+    auto u32 = [&](std::size_t o) {
+      std::uint32_t v = 0;
+      std::memcpy(&v, good.data() + o, 4);
+      return std::size_t(v);
+    };
+    const std::size_t end = at + u32(at + 12) + u32(at + 16);
+    if (end > at + 28) records.push_back({at + 28, end});
+    at = end;
+  }
+  ASSERT_GT(records.size(), 20u);
+  const auto tmp = engine::test::temp_dir();
+  std::mt19937 rng(1);
+  int refused_damaged = 0, played = 0;
+  for (int k = 0; k < 40; ++k) {
+    auto bytes = good;
+    const Record r = records[rng() % records.size()];
+    for (std::uint32_t n = 1 + rng() % 4; n > 0; --n) bytes[r.body + rng() % (r.end - r.body)] = char(rng() % 256);
+    const auto path = tmp / ("damaged_" + std::to_string(k) + ".oni");
+    ASSERT_TRUE(core::write_file_atomic(path, bytes));
+    auto src = input::OpenNiSource::open(path.string());
+    if (!src) {
+      EXPECT_NE(src.error().message.find(path.filename().string()), std::string::npos) << src.error().message;
+      refused_damaged += src.error().message.find("damaged recording") != std::string::npos;
+      continue;
+    }
+    std::vector<anim::BodyFrame> out;
+    for (int poll = 0; poll < 200 && !(*src)->finished(); ++poll)
+      if (!(*src)->poll(0.0, out)) break;
+    EXPECT_LE((*src)->depth_frames(), 12u) << path;
+    ++played;
+  }
+  // with this seed: about a quarter crash the driver or decode a short frame, the rest play or
+  // are refused by OpenNI itself
+  EXPECT_GE(refused_damaged, 5);
+  EXPECT_GE(played, 10);
 }
 
 namespace {

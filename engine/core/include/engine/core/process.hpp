@@ -37,12 +37,16 @@ class ChildProcess {
   Status write(const void* data, std::size_t size);
   /// Closes the input, waits for the child; its exit code, or an error when a signal killed it.
   Result<int> finish();
+  /// As finish(), but a child still running after `seconds` is killed (SIGKILL) and reaped, and
+  /// the result is an error saying so. Waiting on a child that may hang (a driver fed bad input).
+  Result<int> finish_within(double seconds);
 
   pid_t pid() const { return pid_; }
 
  private:
   ChildProcess(pid_t pid, int input) : pid_(pid), input_(input) {}
   void finish_quietly();
+  Result<int> exit_code(int wait_status) const;
   pid_t pid_ = -1;
   int input_ = -1;
   std::string name_;

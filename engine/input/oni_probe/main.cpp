@@ -1,0 +1,77 @@
+// engine_oni_probe FILE.oni: reads every depth frame of an OpenNI recording through
+// OpenNI2's own file driver, in a process of its own, and exits 0 when all went well.
+//
+// Debian's libOniFile trusts what a recording says about its frames: a damaged one whose record
+// sizes are consistent (what oni_check can see) can still make the driver read or write past its
+// buffers. OpenNiSource::open runs this first (oni_check.hpp, oni_probe), so such a recording
+// kills this process, not the engine. Exit codes: 0 read to the end, 2 OpenNI refused the file
+// (the engine's own open then says why), 3 a frame smaller than its own size says; a signal when
+// the driver crashed.
+
+#include <OpenNI.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+namespace {
+
+int fail(const char* what, const char* file) {
+  std::fprintf(stderr, "engine_oni_probe: %s: %s: %s\n", file, what, openni::OpenNI::getExtendedError());
+  return 2;
+}
+
+}  // namespace
+
+static int run(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: engine_oni_probe FILE.oni\n");
+    return 2;
+  }
+  const char* file = argv[1];
+  if (openni::OpenNI::initialize() != openni::STATUS_OK) return fail("OpenNI2 initialisation failed", file);
+  openni::Device device;
+  if (device.open(file) != openni::STATUS_OK) return fail("cannot open", file);
+  openni::PlaybackControl* playback = device.getPlaybackControl();
+  if (!playback) return fail("not a recording", file);
+  playback->setSpeed(-1);  // manual: every frame, in order, as fast as they are asked for
+  playback->setRepeatEnabled(false);
+  // the depth stream, the one the engine reads (a colour stream costs seconds of decoding and is
+  // never opened by the engine)
+  if (!device.hasSensor(openni::SENSOR_DEPTH)) return fail("no depth stream", file);
+  openni::VideoStream stream;
+  if (stream.create(device, openni::SENSOR_DEPTH) != openni::STATUS_OK || stream.start() != openni::STATUS_OK)
+    return fail("cannot start the depth stream", file);
+  std::uint64_t checksum = 0;  // every byte of every frame is read, as a user of the frame would
+  const int frames = playback->getNumberOfFrames(stream);
+  int read = 0;
+  for (; read < frames; ++read) {
+    openni::VideoStream* wait[] = {&stream};
+    int ready = -1;
+    if (openni::OpenNI::waitForAnyStream(wait, 1, &ready, 2000) != openni::STATUS_OK) break;
+    openni::VideoFrameRef f;
+    if (stream.readFrame(&f) != openni::STATUS_OK) break;
+    const auto* bytes = static_cast<const unsigned char*>(f.getData());
+    const long long size = f.getDataSize(), need = (long long)f.getStrideInBytes() * f.getHeight();
+    if (!bytes || size < 0 || f.getWidth() < 0 || f.getHeight() < 0 || need > size) {
+      std::fprintf(stderr, "engine_oni_probe: %s: frame %d holds %lld bytes, its size says %lld\n", file, read, size, need);
+      return 3;
+    }
+    for (long long i = 0; i < size; ++i) checksum += bytes[i];
+  }
+  stream.stop();
+  stream.destroy();
+  device.close();
+  openni::OpenNI::shutdown();
+  std::printf("%s: %d of %d depth frames read, byte sum %llu\n", file, read, frames, (unsigned long long)checksum);
+  return 0;
+}
+
+// The exit status is all the engine reads: _Exit skips the exit handlers, so neither OpenNI's
+// teardown nor a sanitizer's leak report at exit can change it.
+int main(int argc, char** argv) {
+  const int code = run(argc, argv);
+  std::fflush(nullptr);
+  std::_Exit(code);
+}
