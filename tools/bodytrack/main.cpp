@@ -102,26 +102,57 @@ const anim::Clip& rig_clip_of(scene::CharacterRig& rig, const ClipFile& f) {
 struct Shots {
   std::vector<bodytrack::PartImage> images;
   std::vector<std::array<glm::vec3, bodytrack::kParts>> joints;
+  std::vector<std::size_t> body;  ///< each shot's index in the bodies given to make_shots
+  std::vector<bodytrack::DepthFrame> raw;  ///< with keep_raw: each shot's whole frame, before segmentation
 };
 
+// Per skeleton joint, the scale of one shot's body of other proportions: head 0.85-1.4x, arms
+// 0.9-1.12x and legs 0.9-1.12x (each side within 3% of the other), each scaling its mesh and
+// everything below it. The characters are few; people's proportions are many.
+std::vector<float> random_proportions(const scene::CharacterRig& rig, std::mt19937_64& rng) {
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  auto range = [&](float a, float b) { return a + (b - a) * unit(rng); };
+  std::vector<float> scale(rig.skeleton.size(), 1.0f);
+  const auto& src = rig.retargeter.target_map.sources;
+  auto set = [&](anim::BodyJoint j, float f) {
+    const int k = src[std::size_t(j)].joint;
+    if (k >= 0 && std::size_t(k) < scale.size()) scale[std::size_t(k)] = f;
+  };
+  set(anim::BodyJoint::head, range(0.85f, 1.4f));
+  const float arms = range(0.9f, 1.12f), legs = range(0.9f, 1.12f);
+  set(anim::BodyJoint::left_shoulder, arms * range(0.97f, 1.03f));
+  set(anim::BodyJoint::right_shoulder, arms * range(0.97f, 1.03f));
+  set(anim::BodyJoint::left_hip, legs * range(0.98f, 1.02f));
+  set(anim::BodyJoint::right_hip, legs * range(0.98f, 1.02f));
+  return scale;
+}
+
 // `count` shots of random bodies, clips, times and sensor placements, each seen through the
-// sensor artefacts and cut out by the tracker's own segmentation.
+// sensor artefacts and cut out by the tracker's own segmentation. Every body is drawn equally
+// often: a body is kept until one of its shots fits the image (a tall one fits less often, and
+// choosing again after each miss gave the smallest body five times the shots of the tallest).
+// `proportions`: each shot's body also gets random proportions (random_proportions).
 Shots make_shots(scene::DepthRenderer& renderer, std::vector<Body>& bodies, const std::vector<ClipFile>& clips, int count,
-                 std::uint64_t seed, bool verbose) {
+                 std::uint64_t seed, bool verbose, bool proportions = false, bool keep_raw = false) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<float> unit(0.0f, 1.0f);
   auto range = [&](float a, float b) { return a + (b - a) * unit(rng); };
   Shots out;
   int tries = 0;
   const auto& k = renderer.intrinsics();
+  std::size_t bi = std::uniform_int_distribution<std::size_t>(0, bodies.size() - 1)(rng);
+  int misses = 0;  // in a row, of body bi
   while (int(out.images.size()) < count) {
-    if (++tries > count * 4) die("too many shots fell outside the image or were not segmented");
-    Body& b = bodies[std::uniform_int_distribution<std::size_t>(0, bodies.size() - 1)(rng)];
+    if (++tries > count * 20) die("too many shots fell outside the image or were not segmented");
+    if (misses > 200) die(fmt::format("{}: 200 shots in a row fell outside the image or were not segmented", bodies[bi].name));
+    ++misses;
+    Body& b = bodies[bi];
     const ClipFile& cf = clips[std::uniform_int_distribution<std::size_t>(0, clips.size() - 1)(rng)];
     const anim::Clip& clip = rig_clip_of(*b.rig, cf);
     scene::Drawable d;
     d.posed = true;
     d.pose = anim::clip_sample(clip, range(0.0f, float(clip.duration_s())));
+    if (proportions) d.joint_scale = random_proportions(*b.rig, rng);
     // girth: 0.9-1.35x across (world x and z), so that bodies wider than the characters' are
     // seen too (an arm held out sideways grows with it: a small price for broader bodies)
     const float girth = range(0.9f, 1.35f);
@@ -146,6 +177,7 @@ Shots make_shots(scene::DepthRenderer& renderer, std::vector<Body>& bodies, cons
     bodytrack::depth_sensor_artifacts(shot.depth, rng());
     auto person = bodytrack::person_segment(shot.depth);
     if (!person) continue;
+    if (keep_raw) out.raw.push_back(shot.depth);
     bodytrack::PartImage im;
     im.depth = std::move(*person);
     im.labels.assign(im.depth.mm.size(), bodytrack::kNoPart);
@@ -153,6 +185,9 @@ Shots make_shots(scene::DepthRenderer& renderer, std::vector<Body>& bodies, cons
       if (im.depth.mm[i] != 0) im.labels[i] = shot.parts[i];
     out.images.push_back(std::move(im));
     out.joints.push_back(shot.joints);
+    out.body.push_back(bi);
+    bi = std::uniform_int_distribution<std::size_t>(0, bodies.size() - 1)(rng);
+    misses = 0;
     if (verbose && out.images.size() % 200 == 0) std::fprintf(stderr, "bodytrack: %zu of %d shots\n", out.images.size(), count);
   }
   return out;
@@ -182,21 +217,13 @@ Body scaled(Body b, float scale) {
   return b;
 }
 
-std::vector<Body> training_bodies(World& w, const fs::path& data) {
+std::vector<Body> training_bodies(World& w, const fs::path&) {
+  // the default character at four sizes; each shot gives it other proportions and girth
+  // (make_shots). Not used: the VRM samples of ../shared/data, which are test cards (a flat quad on
+  // a skeleton), and RobotExpressive, whose helmet is twice as wide as its shoulders.
   std::vector<Body> out;
   const Body def = must(add_body(w, core::assets_dir() / "characters" / "humanoid.glb"));
   for (float s : {0.65f, 0.85f, 1.0f, 1.12f}) out.push_back(scaled(def, s));
-  const fs::path vrm = data / "gltf_humanoids" / "vrm_samples" / "VRMC_vrm_expressions_isBinary_Overrides";
-  std::error_code ec;
-  if (!data.empty() && fs::is_directory(vrm, ec))
-    for (const auto& e : fs::directory_iterator(vrm))
-      if (e.path().extension() == ".vrm" || e.path().extension() == ".glb") {
-        // VRM samples are about 1.4-1.6 m: kept at their own size
-        auto b = add_body(w, e.path());
-        if (!b) continue;
-        out.push_back(*b);
-        break;
-      }
   return out;
 }
 
@@ -215,6 +242,7 @@ const std::vector<int> kTestPerformers = {4}, kTestCmu = {7, 8, 9};
 struct JointStats {
   std::array<double, bodytrack::kParts> err_sum{}, within{};
   std::vector<double> errors;  // every joint of every shot, for the median
+  std::vector<double> shot_within;  // each shot's share of joints within 10 cm
   std::size_t n = 0;
 };
 
@@ -229,14 +257,18 @@ JointStats measure(bodytrack::BodyTracker& tracker, const Shots& shots, std::arr
     ++s.n;
     if (!*body) {
       for (int j = 0; j < bodytrack::kParts; ++j) s.err_sum[std::size_t(j)] += 1.0, s.errors.push_back(1.0);  // not found: 1 m
+      s.shot_within.push_back(0.0);
       continue;
     }
+    double within = 0;
     for (int j = 0; j < bodytrack::kParts; ++j) {
       double e = glm::length((**body).positions[std::size_t(j)] - shots.joints[i][std::size_t(j)]);
       s.err_sum[std::size_t(j)] += e;
       s.within[std::size_t(j)] += e < 0.10 ? 1.0 : 0.0;
+      within += e < 0.10 ? 1.0 : 0.0;
       s.errors.push_back(e);
     }
+    s.shot_within.push_back(within / bodytrack::kParts);
     if (confusion) {
       const auto& v = tracker.view();
       for (std::size_t p = 0; p < v.parts.size(); ++p) {
@@ -371,6 +403,8 @@ int run(int argc, char** argv) {
   shots_cmd->add_option("--count", count, "shots")->check(CLI::Range(1, 200))->capture_default_str();
   bool held_out = false;
   shots_cmd->add_flag("--held-out", held_out, "the held-out bodies and performers instead of the training ones");
+  bool raw = false;
+  shots_cmd->add_flag("--raw", raw, "also each shot's whole depth frame before segmentation (raw_NNN.png)");
   auto* retrieval = app.add_subcommand("retrieval", "retrieval from tracked skeletons against the true skeletons of the same windows");
   retrieval->add_option("--data", data_arg, "the real-data folder (CesiumMan)")->capture_default_str();
   retrieval->add_option("--model", model_arg, "the forest file (default: the shipped one)");
@@ -427,7 +461,7 @@ int run(int argc, char** argv) {
     auto bodies = training_bodies(w, data);
     auto clips = clip_files(data, kTrainPerformers, kTrainCmu);
     std::fprintf(stderr, "bodytrack: %zu bodies, %zu clips; rendering %d shots\n", bodies.size(), clips.size(), images);
-    auto shots = make_shots(*w.renderer, bodies, clips, images, seed, true);
+    auto shots = make_shots(*w.renderer, bodies, clips, images, seed, true, true);
     bodytrack::ForestTrainOptions o;
     o.trees = trees;
     o.max_depth = depth;
@@ -446,7 +480,7 @@ int run(int argc, char** argv) {
   if (shots_cmd->parsed()) {
     auto bodies = held_out ? held_out_bodies(w, data) : training_bodies(w, data);
     auto clips = held_out ? clip_files(data, kTestPerformers, kTestCmu) : clip_files(data, kTrainPerformers, kTrainCmu);
-    auto shots = make_shots(*w.renderer, bodies, clips, count, seed, false);
+    auto shots = make_shots(*w.renderer, bodies, clips, count, seed, false, !held_out, raw);  // as training draws them
     std::error_code ec;
     fs::create_directories(out, ec);
     for (std::size_t i = 0; i < shots.images.size(); ++i) {
@@ -461,6 +495,10 @@ int run(int argc, char** argv) {
       joints.confidence.fill(1.0f);
       const auto png = scene::depth_overlay_image(im.depth, &truth, &joints);
       if (auto st = render::write_png(fs::path(out) / fmt::format("shot_{:03}.png", i), png); !st) die(st.error().to_string());
+      if (raw) {
+        const auto whole = scene::depth_overlay_image(shots.raw[i], nullptr, &joints);
+        if (auto st = render::write_png(fs::path(out) / fmt::format("raw_{:03}.png", i), whole); !st) die(st.error().to_string());
+      }
     }
     std::printf("wrote %zu shots to %s\n", shots.images.size(), out.c_str());
     return 0;
@@ -568,6 +606,15 @@ int run(int argc, char** argv) {
       median_cm = 100.0 * s.errors[s.errors.size() / 2];
     }
     std::printf("median joint error %.1f cm\n", median_cm);
+    // by body: which shape the forest generalises to and which it does not
+    json += "}, \"bodies\": {";
+    for (std::size_t b = 0; b < sets[si].bodies->size(); ++b) {
+      double sum = 0, n = 0;
+      for (std::size_t i = 0; i < shots.body.size(); ++i)
+        if (shots.body[i] == b) sum += s.shot_within[i], n += 1;
+      std::printf("%s: %.2f of joints within 10 cm (%.0f shots)\n", (*sets[si].bodies)[b].name.c_str(), n > 0 ? sum / n : 0.0, n);
+      json += fmt::format("{}\"{}\": {{\"shots\": {:.0f}, \"within_10cm\": {:.3f}}}", b ? ", " : "", (*sets[si].bodies)[b].name, n, n > 0 ? sum / n : 0.0);
+    }
     // the confusion of parts: row = the true part, column = the most likely one, shares of the row
     json += "}, \"confusion\": [";
     for (int a = 0; a < bodytrack::kParts; ++a) {

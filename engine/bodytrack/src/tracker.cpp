@@ -147,14 +147,18 @@ std::optional<DepthFrame> person_segment(const DepthFrame& frame, const TrackerO
   for (std::uint32_t p : body.pixels) out.mm[p] = frame.mm[p];
   // what lies within the body's reach, in front of it or up to 40 cm behind its middle (a hand
   // held out, or legs behind a torso that leans towards the sensor, that a depth jump cut off);
-  // a wall or furniture behind a person is further than that
+  // a wall or furniture behind a person is further than that. A region joins when it reaches
+  // into that box, not only when its middle lies in it: legs cut off at the hips by lost pixels
+  // have their middle half a metre below the upper body.
   const glm::vec3 lo = body.lo - glm::vec3(0.3f, 0.3f, 0.9f), hi = body.hi + glm::vec3(0.3f, 0.3f, 0.4f);
   for (std::size_t i = 0; i < regions.size(); ++i) {
     const auto& r = regions[i];
     // regions under 30 pixels were not measured above, and are noise at this size anyway
     if (int(i) == best || r.pixels.size() < 30 || r.pixels.size() > body.pixels.size()) continue;
-    glm::vec3 c = 0.5f * (r.lo + r.hi);
-    if (c.x < lo.x || c.y < lo.y || c.z < lo.z || c.x > hi.x || c.y > hi.y || c.z > hi.z) continue;
+    if (r.hi.x < lo.x || r.hi.y < lo.y || r.hi.z < lo.z || r.lo.x > hi.x || r.lo.y > hi.y || r.lo.z > hi.z) continue;
+    // and stays within a person's size with it
+    const glm::vec3 both_lo = glm::min(body.lo, r.lo), both_hi = glm::max(body.hi, r.hi);
+    if (both_hi.y - both_lo.y > 2.6f || both_hi.x - both_lo.x > 2.5f) continue;
     if (r.median_z > body.median_z + 400.0f) continue;  // well behind the body: the background
     for (std::uint32_t p : r.pixels) out.mm[p] = frame.mm[p];
   }

@@ -87,6 +87,7 @@ render::ModelPose drawable_matrices(const CharacterRig& rig, const Drawable& d) 
       nodes[j].translation = d.pose.local_positions[j] / rig.parent_scale[j];
       nodes[j].rotation = d.pose.local_rotations[j];
     }
+  for (std::size_t j = 0; j < nodes.size() && j < d.joint_scale.size(); ++j) nodes[j].scale *= d.joint_scale[j];
   if (d.transform == glm::mat4(1.0f)) return render::model_pose_matrices(rig.model, nodes);
   render::ModelPose p;
   p.node_globals = assets::model_node_globals(nodes);
@@ -103,7 +104,30 @@ void drawable_bounds(const CharacterRig& rig, const render::ModelPose& matrices,
 }
 
 std::array<glm::vec3, anim::kBodyJoints> drawable_body(const CharacterRig& rig, const Drawable& d) {
-  auto body = rig_body(rig, d.posed ? d.pose : anim::Pose::rest(rig.skeleton));
+  auto pose = d.posed ? d.pose : anim::Pose::rest(rig.skeleton);
+  std::array<glm::vec3, anim::kBodyJoints> body;
+  if (d.joint_scale.empty()) {
+    body = rig_body(rig, pose);
+  } else {
+    // a joint's scale multiplies its children's offsets and its own points (the body's offsets
+    // from their joints), and passes down: scale(j) = scale(parent) x joint_scale(j)
+    const std::size_t n = rig.skeleton.size();
+    std::vector<float> scale(n, 1.0f);
+    for (std::size_t j = 0; j < n; ++j) {
+      const int parent = rig.skeleton.parent(j);
+      const float above = parent >= 0 ? scale[std::size_t(parent)] : 1.0f;
+      scale[j] = above * (j < d.joint_scale.size() ? d.joint_scale[j] : 1.0f);
+      if (j < pose.local_positions.size()) pose.local_positions[j] *= above;
+    }
+    std::vector<glm::vec3> gp(n);
+    std::vector<glm::quat> gr(n);
+    anim::forward_kinematics(gp, gr, rig.skeleton, pose);
+    const auto& sources = rig.retargeter.target_map.sources;
+    for (std::size_t b = 0; b < anim::kBodyJoints; ++b) {
+      const auto j = std::size_t(sources[b].joint);
+      body[b] = gp[j] + gr[j] * (sources[b].local_offset * scale[j]);
+    }
+  }
   for (auto& p : body) p = glm::vec3(d.transform * glm::vec4(p, 1.0f));
   return body;
 }

@@ -171,17 +171,6 @@ float median(std::vector<float>& v) {
 
 }  // namespace
 
-bool joint_present(const BodyFrame& f, BodyJoint j) {
-  const auto& p = f[j];
-  return f.conf(j) > 0.0f && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
-}
-
-bool frame_has_body(const BodyFrame& f) {
-  int seen = 0;
-  for (std::size_t j = 0; j < kBodyJoints; ++j) seen += joint_present(f, BodyJoint(j));
-  return seen >= kBodyMinJoints;
-}
-
 std::string_view part_name(Part p) {
   constexpr std::array<std::string_view, kParts> names = {"head", "torso", "left_arm", "right_arm", "left_leg", "right_leg"};
   return names[std::size_t(p)];

@@ -196,6 +196,40 @@ TEST(PersonSegment, KeepsThePersonDropsFloorWallAndSmallThings) {
   EXPECT_FALSE(person_segment(f).has_value());
 }
 
+TEST(PersonSegment, LegsCutOffByLostPixelsStayWithTheBody) {
+  // no floor in view; an upper body (0.4 m wide, 0 to 0.8 m in camera y) 2.5 m away, legs
+  // (0.3 m wide, -0.9 to -0.05 m) 2.55 m away, and between them a band of lost pixels, so they are
+  // two regions. The legs' middle lies half a metre below the upper body, but they reach it and
+  // join. A person-sized box 1.5 m to the side does not.
+  DepthFrame f;
+  f.intrinsics = DepthIntrinsics::kinect_v1(320, 240);
+  const auto& k = f.intrinsics;
+  f.mm.assign(std::size_t(k.width) * std::size_t(k.height), 0);
+  std::vector<std::uint8_t> truth(f.mm.size(), 0);  // 1: the person, 2: the other box
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u) {
+      const glm::vec3 dir = depth_to_camera(k, float(u), float(v), 1000.0f);
+      const std::size_t i = std::size_t(v) * std::size_t(k.width) + std::size_t(u);
+      auto at = [&](float z) { return dir * z; };
+      if (glm::vec3 p = at(2.5f); std::abs(p.x) < 0.2f && p.y > 0.0f && p.y < 0.8f) f.mm[i] = 2500, truth[i] = 1;
+      else if (glm::vec3 q = at(2.55f); std::abs(q.x) < 0.15f && q.y > -0.9f && q.y < -0.05f) f.mm[i] = 2550, truth[i] = 1;
+      else if (glm::vec3 r = at(2.6f); std::abs(r.x - 1.7f) < 0.2f && r.y > -0.9f && r.y < 0.7f) f.mm[i] = 2600, truth[i] = 2;
+    }
+  auto person = person_segment(f);
+  ASSERT_TRUE(person.has_value());
+  std::size_t body = 0, kept = 0, legs = 0, legs_kept = 0, other = 0;
+  for (std::size_t i = 0; i < f.mm.size(); ++i) {
+    const bool is_leg = truth[i] == 1 && f.mm[i] == 2550;
+    body += truth[i] == 1, legs += is_leg;
+    if (person->mm[i] == 0) continue;
+    kept += truth[i] == 1, legs_kept += is_leg, other += truth[i] == 2;
+  }
+  ASSERT_GT(legs, 500u);
+  EXPECT_EQ(legs_kept, legs);
+  EXPECT_EQ(kept, body);
+  EXPECT_EQ(other, 0u);
+}
+
 TEST(DepthArtifacts, QuantisationStepGrowsWithTheSquareOfDistance) {
   // a flat wall at z: the depth values that come out are the disparity steps d = round(8 f b / z)
   // mapped back, so neighbouring levels differ by about z^2 / (8 f b)

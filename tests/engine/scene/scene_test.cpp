@@ -201,3 +201,39 @@ TEST(FollowCamera, KeepsItsTargetsCentred) {
     EXPECT_LT(std::abs(p.y / p.w), 1.0f);
   }
 }
+
+TEST(Drawable, JointScaleGrowsALimbAndItsMeshFromItsJoint) {
+  // the left upper arm scaled 1.25x: the elbow and hand move 1.25x further from the shoulder along
+  // the same directions, nothing else moves, and the node matrices the mesh is drawn with agree
+  // (their hand is where drawable_body puts it, and their upper arm is 1.25x bigger)
+  auto rig = scene::rig_load(asset("characters/humanoid.glb"));
+  ASSERT_TRUE(rig) << rig.error().message;
+  const auto& src = rig->retargeter.target_map.sources;
+  scene::Drawable d;
+  const auto before = scene::drawable_body(*rig, d);
+  const auto nodes_before = scene::drawable_matrices(*rig, d).node_globals;
+  const int arm = src[std::size_t(J::left_shoulder)].joint;
+  ASSERT_GE(arm, 0);
+  d.joint_scale.assign(rig->skeleton.size(), 1.0f);
+  d.joint_scale[std::size_t(arm)] = 1.25f;
+  const auto after = scene::drawable_body(*rig, d);
+  const auto nodes_after = scene::drawable_matrices(*rig, d).node_globals;
+  const glm::vec3 shoulder = before[std::size_t(J::left_shoulder)];
+  for (J j : {J::left_elbow, J::left_hand}) {
+    const glm::vec3 expected = shoulder + 1.25f * (before[std::size_t(j)] - shoulder);
+    EXPECT_LT(glm::length(after[std::size_t(j)] - expected), 1e-4f) << anim::body_joint_name(std::size_t(j));
+  }
+  for (J j : {J::head, J::neck, J::torso, J::right_hand, J::left_foot, J::right_foot, J::left_shoulder})
+    EXPECT_LT(glm::length(after[std::size_t(j)] - before[std::size_t(j)]), 1e-5f) << anim::body_joint_name(std::size_t(j));
+  const int hand = src[std::size_t(J::left_hand)].joint;
+  ASSERT_GE(hand, 0);
+  const glm::vec3 offset = src[std::size_t(J::left_hand)].local_offset;
+  // the hand joint's node, as the mesh is drawn (its point at the body joint's offset, scaled)
+  const glm::vec3 drawn = glm::vec3(nodes_after[std::size_t(hand)] * glm::vec4(offset / rig->parent_scale[std::size_t(hand)], 1.0f));
+  const glm::vec3 drawn_before = glm::vec3(nodes_before[std::size_t(hand)] * glm::vec4(offset / rig->parent_scale[std::size_t(hand)], 1.0f));
+  EXPECT_LT(glm::length(drawn_before - before[std::size_t(J::left_hand)]), 1e-3f);
+  EXPECT_LT(glm::length(drawn - after[std::size_t(J::left_hand)]), 1e-3f);
+  // the upper arm's own node: 1.25x the scale of before, along each axis
+  const glm::mat3 a(nodes_after[std::size_t(arm)]), b(nodes_before[std::size_t(arm)]);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(glm::length(a[c]) / glm::length(b[c]), 1.25, 1e-4);
+}

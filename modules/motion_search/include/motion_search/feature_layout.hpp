@@ -23,7 +23,9 @@
 #include <engine/core/span2d.hpp>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string>
@@ -103,11 +105,20 @@ const std::vector<FeatureDef>& feature_table(Layout layout);
 /// Per-frame feature definitions (names, joints, parts): the 25 paper features, then ours.
 const std::array<FeatureDef, kFrameFeatures>& frame_feature_table();
 
-/// A joint the sensor reported: confidence above 0 and a finite position.
-bool joint_present(const BodyFrame& f, BodyJoint j);
+/// A joint the sensor reported: confidence above 0 and a finite position. (Inline: a query tests
+/// every joint of every frame of its window.)
+inline bool joint_present(const BodyFrame& f, BodyJoint j) {
+  constexpr float big = std::numeric_limits<float>::max();
+  const glm::vec3& p = f[j];
+  return f.conf(j) > 0.0f && std::fabs(p.x) <= big && std::fabs(p.y) <= big && std::fabs(p.z) <= big;
+}
 /// A frame that holds a body: at least kBodyMinJoints joints present.
 inline constexpr int kBodyMinJoints = 3;
-bool frame_has_body(const BodyFrame& f);
+inline bool frame_has_body(const BodyFrame& f) {
+  int seen = 0;
+  for (std::size_t j = 0; j < kBodyJoints; ++j) seen += joint_present(f, BodyJoint(j));
+  return seen >= kBodyMinJoints;
+}
 
 /// How a layout makes lengths comparable across people (its row in the layout table).
 Normalise layout_normalise(Layout layout);

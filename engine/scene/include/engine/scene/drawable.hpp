@@ -6,6 +6,8 @@
 #include <engine/render/renderer.hpp>
 #include <engine/scene/rig.hpp>
 
+#include <vector>
+
 namespace engine::scene {
 
 struct Drawable {
@@ -13,6 +15,10 @@ struct Drawable {
   anim::Pose pose, prev_pose;         ///< local joint transforms on the rig's skeleton
   bool posed = false;                 ///< false: the model's own node transforms (rest)
   glm::mat4 transform{1.0f};          ///< the pose's space in the world (root motion is in the pose)
+  /// Empty, or one factor per skeleton joint: that joint's node is scaled by it, mesh and
+  /// everything below it included (a bigger head, longer arms; the depth tracker's training
+  /// bodies). drawable_body follows it.
+  std::vector<float> joint_scale;
   render::DrawOptions options;
   bool visible = true;
 };
