@@ -106,9 +106,9 @@ struct Shots {
   std::vector<bodytrack::DepthFrame> raw;  ///< with keep_raw: each shot's whole frame, before segmentation
 };
 
-// Per skeleton joint, the scale of one shot's body of other proportions: head 0.85-1.4x, arms
-// 0.9-1.12x and legs 0.9-1.12x (each side within 3% of the other), each scaling its mesh and
-// everything below it. The characters are few; people's proportions are many.
+// Per skeleton joint, the scale of one shot's body of other proportions: the upper body
+// 0.88-1.12x, head 0.85-1.4x, arms 0.9-1.12x and legs 0.9-1.12x (each side within 3% of the
+// other), each scaling its mesh and everything below it. The characters are few; people's proportions are many.
 std::vector<float> random_proportions(const scene::CharacterRig& rig, std::mt19937_64& rng) {
   std::uniform_real_distribution<float> unit(0.0f, 1.0f);
   auto range = [&](float a, float b) { return a + (b - a) * unit(rng); };
@@ -118,6 +118,9 @@ std::vector<float> random_proportions(const scene::CharacterRig& rig, std::mt199
     const int k = src[std::size_t(j)].joint;
     if (k >= 0 && std::size_t(k) < scale.size()) scale[std::size_t(k)] = f;
   };
+  // the upper body from the torso joint up (chest, arms, head) against the legs: a longer or
+  // shorter trunk; the head and arms below multiply on top of it
+  set(anim::BodyJoint::torso, range(0.88f, 1.12f));
   set(anim::BodyJoint::head, range(0.85f, 1.4f));
   const float arms = range(0.9f, 1.12f), legs = range(0.9f, 1.12f);
   set(anim::BodyJoint::left_shoulder, arms * range(0.97f, 1.03f));
@@ -397,6 +400,10 @@ int run(int argc, char** argv) {
   bodytrack::TrackerOptions to;
   eval->add_option("--pixel-step", to.pixel_step, "classify every n-th pixel")->check(CLI::Range(1, 8))->capture_default_str();
   eval->add_option("--bandwidth", to.bandwidth_m, "mean shift bandwidth (m)")->check(CLI::Range(0.01, 0.5))->capture_default_str();
+  bool validation = false;
+  eval->add_flag("--validation", validation,
+                 "measure on the validation set instead: the training performers and bodies, in shots training did not draw "
+                 "(where tracker settings are chosen; the held-out sets only report)");
   auto* shots_cmd = app.add_subcommand("shots", "write a few training shots as PNG (depth, true parts and skeleton)");
   shots_cmd->add_option("--data", data_arg, "the real-data folder")->capture_default_str();
   shots_cmd->add_option("--out", out, "folder for the PNG files")->required();
@@ -576,9 +583,13 @@ int run(int argc, char** argv) {
     std::vector<Body>* bodies;
   };
   std::vector<Set> sets = {{"held-out performers, training bodies", &train_bodies}, {"held-out performers, held-out bodies", &test_bodies}};
+  if (validation) sets = {{"validation: training performers and bodies, other shots", &train_bodies}};
+  const auto train_clips = clip_files(data, kTrainPerformers, kTrainCmu);
   std::string json = "{\n  \"model\": \"" + model.filename().string() + "\",\n  \"sets\": [\n";
   for (std::size_t si = 0; si < sets.size(); ++si) {
-    auto shots = make_shots(*w.renderer, *sets[si].bodies, test_clips, count, seed + 1000 + si, false);
+    // (validation shots: their own seed, and random proportions as in training)
+    auto shots = validation ? make_shots(*w.renderer, *sets[si].bodies, train_clips, count, seed + 5000, false, true)
+                            : make_shots(*w.renderer, *sets[si].bodies, test_clips, count, seed + 1000 + si, false);
     std::array<std::array<double, bodytrack::kParts>, bodytrack::kParts> conf{};
     double secs = 0;
     auto s = measure(tracker, shots, &conf, &secs);

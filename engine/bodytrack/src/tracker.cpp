@@ -145,21 +145,47 @@ std::optional<DepthFrame> person_segment(const DepthFrame& frame, const TrackerO
   out.mm.assign(n, 0);
   const Region& body = regions[std::size_t(best)];
   for (std::uint32_t p : body.pixels) out.mm[p] = frame.mm[p];
-  // what lies within the body's reach, in front of it or up to 40 cm behind its middle (a hand
-  // held out, or legs behind a torso that leans towards the sensor, that a depth jump cut off);
-  // a wall or furniture behind a person is further than that. A region joins when it reaches
-  // into that box, not only when its middle lies in it: legs cut off at the hips by lost pixels
-  // have their middle half a metre below the upper body.
+  // What else belongs to the person: a region
+  // - whose middle lies within the body's reach, in front of it or up to 40 cm behind its middle,
+  //   and that is no bigger than the body (a hand held out, or legs behind a torso that leans
+  //   towards the sensor, that a depth jump cut off; a wall or furniture behind a person is
+  //   further than that), or
+  // - that touches the body across a gap of lost pixels: within 3 pixels of its edge, at a depth
+  //   within 25 cm of the body's there, in 3 places or more (legs cut off at the hips by lost
+  //   pixels, whose middle lies half a metre below the upper body and which, seen from the side
+  //   in a stride, can hold more pixels than it; furniture a person stands in front of is further
+  //   behind than that);
+  // and the whole stays a person's size.
+  std::vector<int> touches(regions.size(), 0);
+  const std::int32_t body_id = std::int32_t(best);
+  constexpr int kGap = 3;
+  for (std::uint32_t p : body.pixels) {
+    const int x = int(p % std::uint32_t(w)), y = int(p / std::uint32_t(w));
+    const bool edge = x == 0 || y == 0 || x + 1 == w || y + 1 == h || region[p - 1] != body_id || region[p + 1] != body_id ||
+                      region[p - std::uint32_t(w)] != body_id || region[p + std::uint32_t(w)] != body_id;
+    if (!edge) continue;
+    const float z = frame.mm[p];
+    for (int dy = -kGap; dy <= kGap; ++dy)
+      for (int dx = -kGap; dx <= kGap; ++dx) {
+        const int qx = x + dx, qy = y + dy;
+        if (qx < 0 || qy < 0 || qx >= w || qy >= h) continue;
+        const std::size_t q = std::size_t(qy) * std::size_t(w) + std::size_t(qx);
+        const std::int32_t id = region[q];
+        if (id < 0 || id == body_id || std::abs(float(frame.mm[q]) - z) > 250.0f) continue;
+        ++touches[std::size_t(id)];
+      }
+  }
   const glm::vec3 lo = body.lo - glm::vec3(0.3f, 0.3f, 0.9f), hi = body.hi + glm::vec3(0.3f, 0.3f, 0.4f);
   for (std::size_t i = 0; i < regions.size(); ++i) {
     const auto& r = regions[i];
     // regions under 30 pixels were not measured above, and are noise at this size anyway
-    if (int(i) == best || r.pixels.size() < 30 || r.pixels.size() > body.pixels.size()) continue;
-    if (r.hi.x < lo.x || r.hi.y < lo.y || r.hi.z < lo.z || r.lo.x > hi.x || r.lo.y > hi.y || r.lo.z > hi.z) continue;
-    // and stays within a person's size with it
+    if (int(i) == best || r.pixels.size() < 30) continue;
+    const glm::vec3 c = 0.5f * (r.lo + r.hi);
+    const bool within_reach = c.x >= lo.x && c.y >= lo.y && c.z >= lo.z && c.x <= hi.x && c.y <= hi.y && c.z <= hi.z &&
+                              r.pixels.size() <= body.pixels.size() && r.median_z <= body.median_z + 400.0f;
+    if (!within_reach && touches[i] < 3) continue;
     const glm::vec3 both_lo = glm::min(body.lo, r.lo), both_hi = glm::max(body.hi, r.hi);
-    if (both_hi.y - both_lo.y > 2.6f || both_hi.x - both_lo.x > 2.5f) continue;
-    if (r.median_z > body.median_z + 400.0f) continue;  // well behind the body: the background
+    if (both_hi.y - both_lo.y > 2.6f || both_hi.x - both_lo.x > 2.5f || body.area + r.area > 1.2f) continue;
     for (std::uint32_t p : r.pixels) out.mm[p] = frame.mm[p];
   }
   return out;

@@ -198,9 +198,11 @@ TEST(PersonSegment, KeepsThePersonDropsFloorWallAndSmallThings) {
 
 TEST(PersonSegment, LegsCutOffByLostPixelsStayWithTheBody) {
   // no floor in view; an upper body (0.4 m wide, 0 to 0.8 m in camera y) 2.5 m away, legs
-  // (0.3 m wide, -0.9 to -0.05 m) 2.55 m away, and between them a band of lost pixels, so they are
-  // two regions. The legs' middle lies half a metre below the upper body, but they reach it and
-  // join. A person-sized box 1.5 m to the side does not.
+  // (0.46 m wide, -0.9 to -0.02 m: more pixels than the upper body, as legs seen from the side in a
+  // stride can be) 2.55 m away, and between them a band of lost pixels (2 cm, 2 pixels), so they
+  // are two regions.
+  // The legs' middle lies half a metre below the upper body, but they reach it and join. A
+  // person-sized box 1.5 m to the side does not.
   DepthFrame f;
   f.intrinsics = DepthIntrinsics::kinect_v1(320, 240);
   const auto& k = f.intrinsics;
@@ -212,7 +214,7 @@ TEST(PersonSegment, LegsCutOffByLostPixelsStayWithTheBody) {
       const std::size_t i = std::size_t(v) * std::size_t(k.width) + std::size_t(u);
       auto at = [&](float z) { return dir * z; };
       if (glm::vec3 p = at(2.5f); std::abs(p.x) < 0.2f && p.y > 0.0f && p.y < 0.8f) f.mm[i] = 2500, truth[i] = 1;
-      else if (glm::vec3 q = at(2.55f); std::abs(q.x) < 0.15f && q.y > -0.9f && q.y < -0.05f) f.mm[i] = 2550, truth[i] = 1;
+      else if (glm::vec3 q = at(2.55f); std::abs(q.x) < 0.23f && q.y > -0.9f && q.y < -0.02f) f.mm[i] = 2550, truth[i] = 1;
       else if (glm::vec3 r = at(2.6f); std::abs(r.x - 1.7f) < 0.2f && r.y > -0.9f && r.y < 0.7f) f.mm[i] = 2600, truth[i] = 2;
     }
   auto person = person_segment(f);

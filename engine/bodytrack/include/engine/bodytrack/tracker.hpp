@@ -43,8 +43,9 @@ struct TrackerView {
 /// The nearest person in front of the sensor: pixels in the working range, the floor plane (found
 /// by RANSAC among the lower image's points, its normal within 35 degrees of camera up) removed,
 /// connected by depth continuity, the nearest region of a person's size (at least 0.6 m tall and
-/// 0.06 m^2), plus what lies within its reach, in front or up to 40 cm behind (a hand held towards
-/// the sensor, legs behind a leaning torso).
+/// 0.06 m^2), plus every region that reaches within 30 cm of it, in front or up to 40 cm behind (a
+/// hand held towards the sensor, legs behind a leaning torso or cut off by lost pixels), as long
+/// as the whole stays a person's size.
 /// A frame of the person alone (0 elsewhere), or nullopt when no region is a person's size.
 std::optional<DepthFrame> person_segment(const DepthFrame& frame, const TrackerOptions& options = {});
 
