@@ -37,6 +37,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -98,6 +99,12 @@ const anim::Clip& rig_clip_of(scene::CharacterRig& rig, const ClipFile& f) {
   if (!clip) die(clip.error().to_string());
   return **clip;
 }
+
+// The One Euro filter's settings, where a command sets them.
+struct TrackerSmoothing {
+  std::optional<double> min_cutoff_hz, beta;
+  bool off = false;
+};
 
 struct Shots {
   std::vector<bodytrack::PartImage> images;
@@ -292,9 +299,10 @@ struct RetrievalCounts {
   double joint_error_sum = 0, joints_within = 0, joints = 0;  // tracked against true, every joint of every tracked frame
 };
 
-// A clip performed by `b` in front of a sensor 3 m from where the performer starts (facing it
-// within 25 degrees), drawn as depth at the clip's rate and tracked: the tracked frames (only
-// those with a body) and the true ones (every frame, exact and fully trusted), camera space.
+// A clip performed by `b` in front of a sensor 3 m from the performer (facing it within 25
+// degrees at the start; the sensor follows the performer across the floor), drawn as depth at
+// the clip's rate and tracked: the tracked frames (only those with a body) and the true ones
+// (every frame, exact and fully trusted), camera space.
 struct TrackedClip {
   anim::BodyStream tracked, truth;
   double error_sum = 0, within = 0, joints = 0;
@@ -318,7 +326,14 @@ TrackedClip track_clip(scene::DepthRenderer& renderer, Body& b, const anim::Clip
   for (std::size_t f = 0; f < clip.frames(); ++f) {
     scene::Drawable d = d0;
     d.pose = clip.pose(f);
-    auto shot = must(renderer.render(b.handle, *b.rig, d, p));
+    // the sensor keeps its place relative to the performer across the floor, as if the clip were
+    // performed on the spot (as every Kinect user does: a run would leave the view in a second)
+    const glm::vec3 torso_now = scene::drawable_body(*b.rig, d)[std::size_t(anim::BodyJoint::torso)];
+    const glm::vec3 travel(torso_now.x - torso.x, 0.0f, torso_now.z - torso.z);
+    scene::SensorPlacement pf = p;
+    pf.eye += travel;
+    pf.target += travel;
+    auto shot = must(renderer.render(b.handle, *b.rig, d, pf));
     const double t = double(f) / clip.fps;
     shot.depth.time_s = t;
     anim::BodyFrame g;
@@ -418,6 +433,14 @@ int run(int argc, char** argv) {
   bool tracker_sensor = false;
   retrieval->add_flag("--tracker-sensor", tracker_sensor,
                       "also train the index through a sensor model of this tracker, fitted on the training performers' tracked clips");
+  bool retrieval_validation = false;
+  retrieval->add_flag("--validation", retrieval_validation,
+                      "the validation protocol instead: an index of performers 1 and 2, queried with performer 3 (where tracker "
+                      "settings are chosen; performer 4 only reports)");
+  TrackerSmoothing smoothing;
+  retrieval->add_option("--min-cutoff", smoothing.min_cutoff_hz, "One Euro filter: cutoff at rest (Hz)")->check(CLI::Range(0.05, 30.0));
+  retrieval->add_option("--beta", smoothing.beta, "One Euro filter: cutoff rise per m/s")->check(CLI::Range(0.0, 100.0));
+  retrieval->add_flag("--no-smoothing", smoothing.off, "no temporal filter");
   auto* show = app.add_subcommand("show", "track an OpenNI2 recording (.oni) or device and write each depth frame with the skeleton over it as PNG");
   std::string openni_uri;
   show->add_option("--openni", openni_uri, "an .oni recording or an OpenNI2 device URI")->required();
@@ -512,20 +535,26 @@ int run(int argc, char** argv) {
   }
   if (retrieval->parsed()) {
     const fs::path model = model_arg.empty() ? bodytrack::BodyTracker::default_model_path() : fs::path(model_arg);
-    auto tracker = must(bodytrack::BodyTracker::load(model));
+    bodytrack::TrackerOptions rto;
+    if (smoothing.min_cutoff_hz) rto.smooth_min_cutoff_hz = float(*smoothing.min_cutoff_hz);
+    if (smoothing.beta) rto.smooth_beta = float(*smoothing.beta);
+    rto.smooth = !smoothing.off;
+    auto tracker = must(bodytrack::BodyTracker::load(model, rto));
     auto sources = must(motion_search::load_clip_sources({core::assets_dir() / "motion" / "clips"}, {core::assets_dir() / "motion" / "labels.csv"}));
     std::vector<motion_search::ClipSource> train_sources;
     std::vector<ClipFile> query_clips;
     std::vector<std::string> query_labels;
+    const std::string query_subject = retrieval_validation ? "3" : "4";
     for (auto& src : sources) {
-      if (src.subject == "4") {
+      if (retrieval_validation && src.subject == "4") continue;  // never seen in validation
+      if (src.subject == query_subject) {
         query_clips.push_back({src.path, "lib/" + fs::path(src.path).filename().string()});
         query_labels.push_back(src.label);
       } else {
         train_sources.push_back(std::move(src));
       }
     }
-    if (query_clips.empty() || train_sources.empty()) die("the embedded library has no performer 4 or no others");
+    if (query_clips.empty() || train_sources.empty()) die(fmt::format("the embedded library has no performer {} or no others", query_subject));
     std::string warning;
     auto settings = motion_search::shipped_index_settings(&warning);
     if (!warning.empty()) std::fprintf(stderr, "bodytrack: %s\n", warning.c_str());
@@ -551,9 +580,11 @@ int run(int argc, char** argv) {
       settings.sensor_copies += 1;
     }
     auto index = must(motion_search::index_build(std::move(train_sources), settings));
-    auto test_bodies = held_out_bodies(w, data);
     std::vector<Body> bodies = train_body;
-    bodies.insert(bodies.end(), test_bodies.begin(), test_bodies.end());
+    if (!retrieval_validation) {  // the held-out bodies only report
+      auto test_bodies = held_out_bodies(w, data);
+      bodies.insert(bodies.end(), test_bodies.begin(), test_bodies.end());
+    }
     std::vector<RetrievalCounts> counts;
     retrieval_eval(*w.renderer, bodies, seed + 77, tracker, index, query_clips, query_labels, counts);
     std::printf("| body | windows | true skeleton top-1 | top-3 | tracked from depth top-1 | top-3 | tracked windows with no body | joints within 10 cm | mean joint error cm |\n|---|---|---|---|---|---|---|---|---|\n");
