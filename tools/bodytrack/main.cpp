@@ -427,6 +427,9 @@ int run(int argc, char** argv) {
   shots_cmd->add_flag("--held-out", held_out, "the held-out bodies and performers instead of the training ones");
   bool raw = false;
   shots_cmd->add_flag("--raw", raw, "also each shot's whole depth frame before segmentation (raw_NNN.png)");
+  bool track_shots = false;
+  shots_cmd->add_flag("--track", track_shots, "also what the tracker makes of each shot: its parts and joints (tracked_NNN.png)");
+  shots_cmd->add_option("--model", model_arg, "the forest file for --track (default: the shipped one)");
   auto* retrieval = app.add_subcommand("retrieval", "retrieval from tracked skeletons against the true skeletons of the same windows");
   retrieval->add_option("--data", data_arg, "the real-data folder (CesiumMan)")->capture_default_str();
   retrieval->add_option("--model", model_arg, "the forest file (default: the shipped one)");
@@ -513,6 +516,12 @@ int run(int argc, char** argv) {
     auto shots = make_shots(*w.renderer, bodies, clips, count, seed, false, !held_out, raw);  // as training draws them
     std::error_code ec;
     fs::create_directories(out, ec);
+    std::optional<bodytrack::BodyTracker> tracker;
+    if (track_shots) {
+      bodytrack::TrackerOptions sto;
+      sto.smooth = false;  // independent shots
+      tracker = must(bodytrack::BodyTracker::load(model_arg.empty() ? bodytrack::BodyTracker::default_model_path() : fs::path(model_arg), sto));
+    }
     for (std::size_t i = 0; i < shots.images.size(); ++i) {
       // the true parts and joints, drawn as the tracker's own view is
       const auto& im = shots.images[i];
@@ -528,6 +537,12 @@ int run(int argc, char** argv) {
       if (raw) {
         const auto whole = scene::depth_overlay_image(shots.raw[i], nullptr, &joints);
         if (auto st = render::write_png(fs::path(out) / fmt::format("raw_{:03}.png", i), whole); !st) die(st.error().to_string());
+      }
+      if (tracker) {
+        tracker->reset();
+        auto body = must(tracker->track(im.depth));
+        const auto seen = scene::depth_overlay_image(im.depth, &tracker->view(), body ? &*body : nullptr);
+        if (auto st = render::write_png(fs::path(out) / fmt::format("tracked_{:03}.png", i), seen); !st) die(st.error().to_string());
       }
     }
     std::printf("wrote %zu shots to %s\n", shots.images.size(), out.c_str());
