@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <bit>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace motion_search {
@@ -534,9 +536,12 @@ void window_features(std::span<float> out_values, std::span<float> out_conf, con
       for (std::size_t k = 0; k < per_frame; ++k) {
         sc_all[k] += c_row[k];
         const float v = v_row[k];
-        const bool finite = std::fabs(v) <= std::numeric_limits<float>::max();
-        const float wk = finite ? wi : 0.0f;
-        const float wv = finite ? wi * v : 0.0f;
+        // finite by its exponent bits, and the weights kept or zeroed by a bit mask: integer
+        // operations only, where a float compare or select is control flow under
+        // -ftrapping-math and the loop did not vectorise (the same bits either way)
+        const std::uint32_t keep = (std::bit_cast<std::uint32_t>(v) & 0x7f800000u) != 0x7f800000u ? ~0u : 0u;
+        const float wk = std::bit_cast<float>(std::bit_cast<std::uint32_t>(wi) & keep);
+        const float wv = std::bit_cast<float>(std::bit_cast<std::uint32_t>(wi * v) & keep);
         sw_all[k] += wk;
         swv_all[k] += wv;
         sw_half[k] += wk;
