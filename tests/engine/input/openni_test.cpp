@@ -20,6 +20,14 @@
 using namespace engine;
 
 namespace {
+// The bytes of the real recording in `dir` (the first .oni there), empty when there is none.
+std::string recording_bytes(const std::filesystem::path& dir) {
+  for (auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().extension() == ".oni")
+      if (auto bytes = core::read_file(e.path())) return *bytes;
+  return {};
+}
+
 // Polls until `frames` depth frames arrived. The deadline is only a guard against a hang: a loaded
 // machine may deliver the device's 30 frames a second late, and the test must still pass there.
 void pump_until(input::OpenNiSource& s, std::size_t frames) {
@@ -125,11 +133,8 @@ TEST(OpenNi, DamagedRecordingsAreRefusedBeforeOpenNiReadsThem) {
   // OpenNI's file driver trusts every size in a recording: cut or damaged copies of a real one
   // crashed it. Each is refused with the byte offset of the first bad record instead.
   ENGINE_REQUIRE_DATA(dir, "openni_oni");
-  std::filesystem::path oni;
-  for (auto& e : std::filesystem::directory_iterator(dir))
-    if (e.path().extension() == ".oni") oni = e.path();
-  ASSERT_FALSE(oni.empty());
-  const auto good = *core::read_file(oni);
+  const auto good = recording_bytes(dir);
+  ASSERT_FALSE(good.empty()) << "no readable .oni in " << dir;
   const auto tmp = engine::test::temp_dir();
   struct Damage {
     const char* name;
@@ -165,11 +170,8 @@ TEST(OpenNi, RecordingsThatCrashTheFileDriverAreRefusedNotFatal) {
   // Each recording is read once in a check process first (engine_oni_probe), so this process
   // survives all of them: a crashed check is a refusal naming the file, the rest play.
   ENGINE_REQUIRE_DATA(dir, "openni_oni");
-  std::filesystem::path oni;
-  for (auto& e : std::filesystem::directory_iterator(dir))
-    if (e.path().extension() == ".oni") oni = e.path();
-  ASSERT_FALSE(oni.empty());
-  const auto good = *core::read_file(oni);
+  const auto good = recording_bytes(dir);
+  ASSERT_FALSE(good.empty()) << "no readable .oni in " << dir;
   struct Record {
     std::size_t body, end;  // the bytes after the 28-byte record header
   };
