@@ -25,8 +25,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="${ENGINE_FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
 DATA="${ENGINE_DATA_DIR:-$ROOT/../shared/data}"
 ASSETS="$ROOT/assets"
-# .oni recordings have no target: no code of ours reads their bytes (docs/RELIABILITY.md)
-ALL_TARGETS=(bvh gltf_model gltf_anim deepmimic body_stream utkinect msr3d msrc12 labels body_map index sensor_model)
+ALL_TARGETS=(bvh gltf_model gltf_anim deepmimic body_stream utkinect msr3d msrc12 labels body_map index sensor_model oni)
 
 runs=2000
 long=0
@@ -157,6 +156,12 @@ make_seeds() {
   printf ' # over the automatic mapping\nhead = Neck 0 0.2 0\r\ntorso = Spine\n' > "$s.tmp/body_map/partial.map"
   # the shipped sensor models (fitted from the real recordings)
   for f in "$ASSETS"/sensors/*.sensor; do [ -f "$f" ] && cp "$f" "$s.tmp/sensor_model/"; done
+  # OpenNI recordings: the header and the first whole records within 64 KiB
+  if have_data openni_oni; then
+    find "$DATA/openni_oni" -name '*.oni' | first_sorted 2 | while read -r f; do
+      ASAN_OPTIONS=detect_leaks=0 "$make_seed" oni "$f" "$s.tmp/oni/$(basename "$f")" || echo "fuzz.sh: no seed from $f" >&2
+    done
+  fi
   rm -rf "$s"
   mv "$s.tmp" "$s"
 }
@@ -171,6 +176,7 @@ for t in "${ALL_TARGETS[@]}"; do [ -d "$FUZZ/seeds/$t" ] || have_seeds=0; done
 max_len() {
   case "$1" in
     gltf_model|gltf_anim|index) echo 131072 ;;
+    oni) echo 65536 ;;
     bvh|deepmimic) echo 8192 ;;
     *) echo 4096 ;;
   esac

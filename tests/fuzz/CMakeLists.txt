@@ -25,6 +25,7 @@ engine_add_fuzzer(labels DEPS engine::assets)
 engine_add_fuzzer(body_map DEPS engine::assets engine::anim)
 engine_add_fuzzer(index DEPS motion_search::motion_search)
 engine_add_fuzzer(sensor_model DEPS engine::anim)
+engine_add_fuzzer(oni DEPS engine::input)
 
 # Small valid seeds from real files (tools/fuzz.sh): a motion index, GLBs, short DeepMimic motions.
 add_executable(fuzz_make_seed make_seed.cpp)

@@ -12,7 +12,9 @@
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <string>
 
 using namespace engine;
@@ -77,15 +79,42 @@ int deepmimic_seed(const std::string& in, const std::string& out) {
 
 }  // namespace
 
+namespace {
+int fail(const std::string& message) { return std::fprintf(stderr, "fuzz_make_seed: %s\n", message.c_str()), 1; }
+
+// An OpenNI recording cut after its last whole record within 64 KiB: the header and the first
+// records (the nodes, their properties, the first frames), a chain oni_check accepts.
+int oni_seed(const char* in, const char* out) {
+  auto bytes = engine::core::read_file(in);
+  if (!bytes) return fail(bytes.error().to_string());
+  const std::string& b = *bytes;
+  auto u32 = [&](std::size_t at) {
+    std::uint32_t v = 0;
+    std::memcpy(&v, b.data() + at, 4);
+    return std::size_t(v);
+  };
+  std::size_t end = 24;
+  while (end + 28 <= b.size() && b.compare(end, 4, std::string("NIR\0", 4)) == 0) {
+    const std::size_t next = end + u32(end + 12) + u32(end + 16);
+    if (next > b.size() || next > 65536) break;
+    end = next;
+  }
+  if (end == 24) return fail(std::string(in) + ": no whole record within 64 KiB");
+  if (auto st = engine::core::write_file_atomic(out, b.substr(0, end)); !st) return fail(st.error().to_string());
+  return 0;
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   if (argc != 4) {
-    std::fprintf(stderr, "usage: fuzz_make_seed index|gltf|deepmimic IN OUT\n");
+    std::fprintf(stderr, "usage: fuzz_make_seed index|gltf|deepmimic|oni IN OUT\n");
     return 2;
   }
   const std::string kind = argv[1];
   if (kind == "index") return index_seed(argv[3]);
   if (kind == "gltf") return gltf_seed(argv[2], argv[3]);
   if (kind == "deepmimic") return deepmimic_seed(argv[2], argv[3]);
+  if (kind == "oni") return oni_seed(argv[2], argv[3]);
   std::fprintf(stderr, "fuzz_make_seed: unknown kind '%s'\n", kind.c_str());
   return 2;
 }

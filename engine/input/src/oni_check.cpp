@@ -1,4 +1,4 @@
-#include "oni_check.hpp"
+#include <engine/input/oni_check.hpp>
 
 #include <engine/core/log.hpp>
 #include <engine/core/process.hpp>

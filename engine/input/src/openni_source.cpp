@@ -7,7 +7,7 @@
 #include <OpenNI.h>
 
 #include "nite_abi.hpp"
-#include "oni_check.hpp"
+#include <engine/input/oni_check.hpp>
 
 #include <dlfcn.h>
 
