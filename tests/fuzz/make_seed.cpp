@@ -77,9 +77,6 @@ int deepmimic_seed(const std::string& in, const std::string& out) {
   return 0;
 }
 
-}  // namespace
-
-namespace {
 int fail(const std::string& message) { return std::fprintf(stderr, "fuzz_make_seed: %s\n", message.c_str()), 1; }
 
 // An OpenNI recording cut after its last whole record within 64 KiB: the header and the first

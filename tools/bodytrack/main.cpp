@@ -227,7 +227,7 @@ Body scaled(Body b, float scale) {
   return b;
 }
 
-std::vector<Body> training_bodies(World& w, const fs::path&) {
+std::vector<Body> training_bodies(World& w) {
   // the default character at four sizes; each shot gives it other proportions and girth
   // (make_shots). Not used: the VRM samples of ../shared/data, which are test cards (a flat quad on
   // a skeleton), and RobotExpressive, whose helmet is twice as wide as its shoulders.
@@ -491,7 +491,7 @@ int run(int argc, char** argv) {
 
   if (train->parsed()) {
     if (data.empty()) std::fprintf(stderr, "bodytrack: no real-data folder: training on the embedded library only\n");
-    auto bodies = training_bodies(w, data);
+    auto bodies = training_bodies(w);
     auto clips = clip_files(data, kTrainPerformers, kTrainCmu);
     std::fprintf(stderr, "bodytrack: %zu bodies, %zu clips; rendering %d shots\n", bodies.size(), clips.size(), images);
     auto shots = make_shots(*w.renderer, bodies, clips, images, seed, true, true);
@@ -511,7 +511,7 @@ int run(int argc, char** argv) {
     return 0;
   }
   if (shots_cmd->parsed()) {
-    auto bodies = held_out ? held_out_bodies(w, data) : training_bodies(w, data);
+    auto bodies = held_out ? held_out_bodies(w, data) : training_bodies(w);
     auto clips = held_out ? clip_files(data, kTestPerformers, kTestCmu) : clip_files(data, kTrainPerformers, kTrainCmu);
     auto shots = make_shots(*w.renderer, bodies, clips, count, seed, false, !held_out, raw);  // as training draws them
     std::error_code ec;
@@ -573,7 +573,7 @@ int run(int argc, char** argv) {
     std::string warning;
     auto settings = motion_search::shipped_index_settings(&warning);
     if (!warning.empty()) std::fprintf(stderr, "bodytrack: %s\n", warning.c_str());
-    std::vector<Body> train_body = training_bodies(w, data);
+    std::vector<Body> train_body = training_bodies(w);
     train_body.resize(std::min<std::size_t>(train_body.size(), 3));  // the default character at 0.65x, 0.85x, 1.0x
     if (tracker_sensor) {
       // the tracker as a sensor: its output on performers 1-3 (default character, 1.0x) against
@@ -621,21 +621,28 @@ int run(int argc, char** argv) {
   const fs::path model = model_arg.empty() ? bodytrack::BodyTracker::default_model_path() : fs::path(model_arg);
   to.smooth = false;  // independent shots
   auto tracker = must(bodytrack::BodyTracker::load(model, to));
-  auto train_bodies = training_bodies(w, data);
-  auto test_bodies = held_out_bodies(w, data);
-  auto test_clips = clip_files(data, kTestPerformers, kTestCmu);
+  auto train_bodies = training_bodies(w);
+  std::vector<Body> test_bodies;
   struct Set {
     std::string name;
     std::vector<Body>* bodies;
+    std::vector<ClipFile> clips;
+    std::uint64_t seed;
+    bool proportions;  ///< random proportions, as training draws them
   };
-  std::vector<Set> sets = {{"held-out performers, training bodies", &train_bodies}, {"held-out performers, held-out bodies", &test_bodies}};
-  if (validation) sets = {{"validation: training performers and bodies, other shots", &train_bodies}};
-  const auto train_clips = clip_files(data, kTrainPerformers, kTrainCmu);
+  std::vector<Set> sets;
+  if (validation) {
+    sets.push_back({"validation: training performers and bodies, other shots", &train_bodies, clip_files(data, kTrainPerformers, kTrainCmu),
+                    seed + 5000, true});
+  } else {
+    test_bodies = held_out_bodies(w, data);
+    const auto test_clips = clip_files(data, kTestPerformers, kTestCmu);
+    sets.push_back({"held-out performers, training bodies", &train_bodies, test_clips, seed + 1000, false});
+    sets.push_back({"held-out performers, held-out bodies", &test_bodies, test_clips, seed + 1001, false});
+  }
   std::string json = "{\n  \"model\": \"" + model.filename().string() + "\",\n  \"sets\": [\n";
   for (std::size_t si = 0; si < sets.size(); ++si) {
-    // (validation shots: their own seed, and random proportions as in training)
-    auto shots = validation ? make_shots(*w.renderer, *sets[si].bodies, train_clips, count, seed + 5000, false, true)
-                            : make_shots(*w.renderer, *sets[si].bodies, test_clips, count, seed + 1000 + si, false);
+    auto shots = make_shots(*w.renderer, *sets[si].bodies, sets[si].clips, count, sets[si].seed, false, sets[si].proportions);
     std::array<std::array<double, bodytrack::kParts>, bodytrack::kParts> conf{};
     double secs = 0;
     auto s = measure(tracker, shots, &conf, &secs);

@@ -122,11 +122,9 @@ std::array<glm::vec3, anim::kBodyJoints> drawable_body(const CharacterRig& rig, 
     std::vector<glm::vec3> gp(n);
     std::vector<glm::quat> gr(n);
     anim::forward_kinematics(gp, gr, rig.skeleton, pose);
-    const auto& sources = rig.retargeter.target_map.sources;
-    for (std::size_t b = 0; b < anim::kBodyJoints; ++b) {
-      const auto j = std::size_t(sources[b].joint);
-      body[b] = gp[j] + gr[j] * (sources[b].local_offset * scale[j]);
-    }
+    anim::BodyMapping scaled_map = rig.retargeter.target_map;
+    for (auto& src : scaled_map.sources) src.local_offset *= scale[std::size_t(src.joint)];
+    body = anim::body_positions(scaled_map, gp, gr);
   }
   for (auto& p : body) p = glm::vec3(d.transform * glm::vec4(p, 1.0f));
   return body;

@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <bit>
-#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
