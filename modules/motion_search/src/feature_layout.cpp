@@ -163,13 +163,6 @@ std::vector<FeatureDef> build_table(Layout layout) {
   return t;
 }
 
-float median(std::vector<float>& v) {
-  if (v.empty()) return kNan;
-  auto mid = v.begin() + long(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
 }  // namespace
 
 std::string_view part_name(Part p) {
@@ -240,10 +233,34 @@ Presence presence(const BodyFrame& f) {
 }
 constexpr Presence bit(J j) { return Presence(Presence(1) << std::size_t(j)); }
 
+// The segments whose lengths the body-size estimate measures, each in one walk over the frames.
+enum Seg : std::uint8_t {
+  upper_arm_l, upper_arm_r, forearm_l, forearm_r, thigh_l, thigh_r, shank_l, shank_r, neck_torso, neck_head, kSegs
+};
+constexpr std::array<std::array<J, 2>, kSegs> kSegJoints = {{{J::left_shoulder, J::left_elbow},
+                                                            {J::right_shoulder, J::right_elbow},
+                                                            {J::left_elbow, J::left_hand},
+                                                            {J::right_elbow, J::right_hand},
+                                                            {J::left_hip, J::left_knee},
+                                                            {J::right_hip, J::right_knee},
+                                                            {J::left_knee, J::left_foot},
+                                                            {J::right_knee, J::right_foot},
+                                                            {J::neck, J::torso},
+                                                            {J::neck, J::head}}};
+
 // Per-thread buffers of the body-size estimate, reused between calls (a warm query allocates none).
+// For each segment, three lists of its lengths over the frames where both joints are present: every
+// one (`all`, the height chain's), those over 0.1 mm (`any`), and of those the tracked (`good`).
 struct ScaleScratch {
   std::vector<Presence> mask;
+  std::vector<float> lengths;  ///< (3 * kSegs + 1) lists of frames.size(): all, any, good per segment, then the trunk
   std::vector<float> good, any;
+  std::size_t stride = 0;
+  std::array<std::uint32_t, kSegs> n_all{}, n_any{}, n_good{};
+  std::uint32_t n_trunk = 0;
+  std::array<float, kSegs> all_median{};       ///< median of `all`, where chain_height took it
+  std::array<bool, kSegs> has_all_median{};
+  float* list(std::size_t k) { return lengths.data() + k * stride; }
 };
 ScaleScratch& scale_scratch() {
   thread_local ScaleScratch s;
@@ -254,7 +271,51 @@ void fill_presence(std::span<const BodyFrame> frames, std::vector<Presence>& mas
   for (std::size_t i = 0; i < frames.size(); ++i) mask[i] = presence(frames[i]);
 }
 
-// Median length of a - b over frames where both are present, preferring tracked frames.
+// The k-th smallest (k = size / 2) of a list, reordering it; NaN for none.
+float median(float* v, std::size_t n) {
+  if (n == 0) return kNan;
+  std::nth_element(v, v + n / 2, v + n);
+  return v[n / 2];
+}
+
+// One walk over the frames: every segment's three length lists and the trunk's (torso to the hip
+// centre, for the height chain).
+void measure_segments(std::span<const BodyFrame> frames, std::span<const Presence> mask, ScaleScratch& sc) {
+  const std::size_t n = frames.size();
+  sc.stride = n;
+  sc.lengths.resize((3 * kSegs + 1) * n);
+  sc.n_all.fill(0), sc.n_any.fill(0), sc.n_good.fill(0);
+  sc.n_trunk = 0;
+  sc.has_all_median.fill(false);
+  const Presence trunk_joints = Presence(bit(J::torso) | bit(J::left_hip) | bit(J::right_hip));
+  float* trunk = sc.list(3 * kSegs);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& f = frames[i];
+    for (std::size_t s = 0; s < kSegs; ++s) {
+      const J a = kSegJoints[s][0], b = kSegJoints[s][1];
+      const Presence both = Presence(bit(a) | bit(b));
+      if ((mask[i] & both) != both) continue;
+      const float len = glm::length(f[a] - f[b]);
+      sc.list(3 * s)[sc.n_all[s]++] = len;
+      if (!(len > 1e-4f)) continue;
+      sc.list(3 * s + 1)[sc.n_any[s]++] = len;
+      if (f.conf(a) >= kTracked && f.conf(b) >= kTracked) sc.list(3 * s + 2)[sc.n_good[s]++] = len;
+    }
+    if ((mask[i] & trunk_joints) == trunk_joints) trunk[sc.n_trunk++] = glm::length(f[J::torso] - 0.5f * (f[J::left_hip] + f[J::right_hip]));
+  }
+}
+
+// A segment's median length over frames where both joints are present, preferring tracked frames
+// (a few tracked frames are worth more than many inferred ones). Reorders its lists.
+double segment_median(ScaleScratch& sc, Seg s) {
+  const std::size_t ng = sc.n_good[s], na = sc.n_any[s];
+  // every present frame tracked and over 0.1 mm: the three lists hold the same lengths
+  if (ng == sc.n_all[s] && sc.has_all_median[s]) return ng > 0 ? sc.all_median[s] : kNan;
+  if (ng >= 3 || (ng > 0 && ng * 4 >= na)) return median(sc.list(3 * s + 2), ng);
+  return median(sc.list(3 * s + 1), na);
+}
+
+// The same for a pair of joints outside the table, with its own walk (rarely needed).
 double segment_length(std::span<const BodyFrame> frames, std::span<const Presence> mask, J a, J b) {
   auto& sc = scale_scratch();
   auto& good = sc.good;
@@ -270,9 +331,8 @@ double segment_length(std::span<const BodyFrame> frames, std::span<const Presenc
     any.push_back(len);
     if (f.conf(a) >= kTracked && f.conf(b) >= kTracked) good.push_back(len);
   }
-  // a few tracked frames are worth more than many inferred ones
-  if (good.size() >= 3 || (good.size() > 0 && good.size() * 4 >= any.size())) return median(good);
-  return any.empty() ? kNan : median(any);
+  if (good.size() >= 3 || (good.size() > 0 && good.size() * 4 >= any.size())) return median(good.data(), good.size());
+  return median(any.data(), any.size());
 }
 
 double first_finite(std::initializer_list<double> v) {
@@ -281,44 +341,34 @@ double first_finite(std::initializer_list<double> v) {
   return kNan;
 }
 
-// The paper's height chain: head-neck + neck-torso + torso-hip centre + mean leg; NaN when a piece is never seen.
-double chain_height(std::span<const BodyFrame> frames, std::span<const Presence> mask) {
-  auto& lengths = scale_scratch().good;
-  auto bone = [&](J a, J b) {
-    lengths.clear();
-    const Presence both = Presence(bit(a) | bit(b));
-    for (std::size_t i = 0; i < frames.size(); ++i)
-      if ((mask[i] & both) == both) lengths.push_back(glm::length(frames[i][a] - frames[i][b]));
-    return median(lengths);
+// The paper's height chain: head-neck + neck-torso + torso-hip centre + mean leg; NaN when a piece
+// is never seen. Each bone is the median over every frame where both joints are present. Call
+// before segment_median (which reorders the lists; a median does not depend on the order).
+double chain_height(ScaleScratch& sc) {
+  auto bone = [&](Seg s) {
+    sc.has_all_median[s] = true;
+    return sc.all_median[s] = median(sc.list(3 * s), sc.n_all[s]);
   };
-  lengths.clear();
-  const Presence trunk_joints = Presence(bit(J::torso) | bit(J::left_hip) | bit(J::right_hip));
-  for (std::size_t i = 0; i < frames.size(); ++i)
-    if ((mask[i] & trunk_joints) == trunk_joints) {
-      const auto& f = frames[i];
-      lengths.push_back(glm::length(f[J::torso] - 0.5f * (f[J::left_hip] + f[J::right_hip])));
-    }
-  const float t = median(lengths);
-  float head = bone(J::head, J::neck), neck = bone(J::neck, J::torso);
-  float leg_l = bone(J::left_hip, J::left_knee) + bone(J::left_knee, J::left_foot);
-  float leg_r = bone(J::right_hip, J::right_knee) + bone(J::right_knee, J::right_foot);
+  const float t = median(sc.list(3 * kSegs), sc.n_trunk);
+  float head = bone(neck_head), neck = bone(neck_torso);
+  float leg_l = bone(thigh_l) + bone(shank_l);
+  float leg_r = bone(thigh_r) + bone(shank_r);
   float leg = std::isfinite(leg_l) && std::isfinite(leg_r) ? 0.5f * (leg_l + leg_r) : std::isfinite(leg_l) ? leg_l : leg_r;
   double h = double(head) + double(neck) + double(t) + double(leg);
   return std::isfinite(h) && h > 0.1 ? h : kNan;
 }
 
-engine::core::Result<BodyScale> body_scale_from(std::span<const BodyFrame> frames, std::span<const Presence> mask) {
+engine::core::Result<BodyScale> body_scale_from(std::span<const BodyFrame> frames, std::span<const Presence> mask,
+                                                double h) {
+  auto& sc = scale_scratch();
   BodyScale s;
   for (Presence m : mask) s.frames_used += std::popcount(m) >= kBodyMinJoints;
-  const std::array<J, 2> sh = {J::left_shoulder, J::right_shoulder}, el = {J::left_elbow, J::right_elbow},
-                         ha = {J::left_hand, J::right_hand}, hi = {J::left_hip, J::right_hip},
-                         kn = {J::left_knee, J::right_knee}, fo = {J::left_foot, J::right_foot};
   std::array<double, 2> fore{}, shank{};
   for (int k = 0; k < 2; ++k) {
-    s.upper_arm[k] = segment_length(frames, mask, sh[k], el[k]);
-    fore[k] = segment_length(frames, mask, el[k], ha[k]);
-    s.thigh[k] = segment_length(frames, mask, hi[k], kn[k]);
-    shank[k] = segment_length(frames, mask, kn[k], fo[k]);
+    s.upper_arm[k] = segment_median(sc, Seg(upper_arm_l + k));
+    fore[k] = segment_median(sc, Seg(forearm_l + k));
+    s.thigh[k] = segment_median(sc, Seg(thigh_l + k));
+    shank[k] = segment_median(sc, Seg(shank_l + k));
   }
   for (int k = 0; k < 2; ++k) {  // one side seen: the other is the same length
     s.upper_arm[k] = first_finite({s.upper_arm[k], s.upper_arm[1 - k]});
@@ -326,11 +376,11 @@ engine::core::Result<BodyScale> body_scale_from(std::span<const BodyFrame> frame
     s.thigh[k] = first_finite({s.thigh[k], s.thigh[1 - k]});
     shank[k] = first_finite({shank[k], shank[1 - k]});
   }
-  double trunk = first_finite({segment_length(frames, mask, J::neck, J::torso) * 2.0,
-                               segment_length(frames, mask, J::left_shoulder, J::left_hip),
-                               segment_length(frames, mask, J::right_shoulder, J::right_hip)});
-  s.head = segment_length(frames, mask, J::neck, J::head);
-  double h = chain_height(frames, mask);
+  // the trunk from the neck, else from either side (walked only when the neck is never seen)
+  double trunk = first_finite({segment_median(sc, neck_torso) * 2.0});
+  if (!std::isfinite(trunk)) trunk = first_finite({segment_length(frames, mask, J::left_shoulder, J::left_hip)});
+  if (!std::isfinite(trunk)) trunk = first_finite({segment_length(frames, mask, J::right_shoulder, J::right_hip)});
+  s.head = segment_median(sc, neck_head);
   for (int k = 0; k < 2; ++k) {
     s.arm[k] = s.upper_arm[k] + fore[k];
     s.leg[k] = s.thigh[k] + shank[k];
@@ -356,9 +406,11 @@ engine::core::Result<BodyScale> body_scale_from(std::span<const BodyFrame> frame
 }  // namespace
 
 engine::core::Result<BodyScale> body_scale_estimate(std::span<const BodyFrame> frames) {
-  auto& mask = scale_scratch().mask;
-  fill_presence(frames, mask);
-  return body_scale_from(frames, mask);
+  auto& sc = scale_scratch();
+  fill_presence(frames, sc.mask);
+  measure_segments(frames, sc.mask, sc);
+  const double h = chain_height(sc);
+  return body_scale_from(frames, sc.mask, h);
 }
 
 BodyScale body_scale_mirror(const BodyScale& s) {
@@ -368,35 +420,45 @@ BodyScale body_scale_mirror(const BodyScale& s) {
 }
 
 engine::core::Result<double> stream_body_height(std::span<const BodyFrame> frames) {
-  auto& mask = scale_scratch().mask;
-  fill_presence(frames, mask);
-  double h = chain_height(frames, mask);
+  auto& sc = scale_scratch();
+  fill_presence(frames, sc.mask);
+  measure_segments(frames, sc.mask, sc);
+  const double h = chain_height(sc);
   if (std::isfinite(h)) return h;
-  auto scale = body_scale_from(frames, mask);
+  auto scale = body_scale_from(frames, sc.mask, h);
   if (!scale) return engine::core::unexpected(scale.error());
   return scale->height;
 }
 
 namespace {
-// Each per-frame feature's table entry as plain values, for the per-frame loop.
-struct FrameSpec {
+// The per-frame table's rows grouped by what they measure, for the per-frame loop: joints a and b
+// and the row's first feature (an offset's x; y and z follow it).
+struct RowSpec {
   J a, b;
-  M measure;
-  int axis;
-  L length;
+  std::uint8_t k;
 };
-std::array<FrameSpec, kFrameFeatures> build_specs() {
-  std::array<FrameSpec, kFrameFeatures> p{};
+struct RowSpecs {
+  std::vector<RowSpec> offsets, distances, tilts;
+};
+RowSpecs build_row_specs() {
+  RowSpecs r;
   const auto& t = frame_feature_table();
   for (std::size_t k = 0; k < kFrameFeatures; ++k) {
     ENGINE_ASSERT(t[k].joints.size() == 2, "each per-frame feature depends on two joints");
-    p[k] = {t[k].joints[0], t[k].joints[1], t[k].measure, t[k].axis, t[k].length};
+    const RowSpec spec{t[k].joints[0], t[k].joints[1], std::uint8_t(k)};
+    switch (t[k].measure) {
+      case M::offset:
+        if (t[k].axis == 0) r.offsets.push_back(spec);
+        break;
+      case M::distance: r.distances.push_back(spec); break;
+      case M::tilt: r.tilts.push_back(spec); break;
+    }
   }
-  return p;
+  return r;
 }
-const std::array<FrameSpec, kFrameFeatures>& frame_specs() {
-  static const auto p = build_specs();
-  return p;
+const RowSpecs& row_specs() {
+  static const RowSpecs r = build_row_specs();
+  return r;
 }
 }  // namespace
 
@@ -414,19 +476,20 @@ FrameFeatures frame_features(std::span<const BodyFrame> frames, const BodyScale&
 
 void frame_features_into(FrameFeatures& ff, std::span<const BodyFrame> frames, const BodyScale& scale, Normalise normalise) {
   const std::size_t n = frames.size();
-  ff.values.resize(n, kFrameFeatures, kNan);
+  ff.values.resize(n, kFrameFeatures, kNan);  // (every feature of every frame is written below)
   ff.confidence.resize(n, kFrameFeatures, 0.0f);
   ff.joint_conf.resize(n, kBodyJoints, 0.0f);
   ff.effectors.resize(n, kEffectors.size(), glm::vec3(kNan));
   ff.times.resize(n);
   ff.weights.resize(n);
   ff.normalise = normalise;
-  const auto& specs = frame_specs();
+  const auto& rows = row_specs();
+  const auto& table = frame_feature_table();
   // the length each per-frame feature is divided by, and each effector's
   std::array<float, kFrameFeatures> inv_len{};
   std::array<float, kEffectorRows.size()> inv_eff{};
   const bool limbs = normalise == Normalise::limbs;
-  for (std::size_t k = 0; k < kFrameFeatures; ++k) inv_len[k] = inv_length(limbs ? specs[k].length : L::height, scale);
+  for (std::size_t k = 0; k < kFrameFeatures; ++k) inv_len[k] = inv_length(limbs ? table[k].length : L::height, scale);
   for (std::size_t e = 0; e < kEffectorRows.size(); ++e) inv_eff[e] = inv_length(limbs ? kEffectorRows[e].length : L::height, scale);
   const std::size_t stride = ff.values.cols();
   glm::vec3 right(1, 0, 0);
@@ -446,26 +509,41 @@ void frame_features_into(FrameFeatures& ff, std::span<const BodyFrame> frames, c
     if (glm::length(r) > 1e-4f) right = glm::normalize(r);
     const glm::vec3 fwd = glm::cross(glm::vec3(0, 1, 0), right);
     auto body = [&](glm::vec3 v) { return glm::vec3(glm::dot(v, right), v.y, glm::dot(v, fwd)); };
-    auto tilt = [](glm::vec3 v) {
-      float len = glm::length(v);
-      return len > 1e-6f ? std::acos(std::clamp(v.y / len, -1.0f, 1.0f)) : kNan;
-    };
     float* values = ff.values.data() + i * stride;
     float* conf = ff.confidence.data() + i * stride;
-    glm::vec3 offset(0.0f);  // an offset's body-frame vector, computed at its x and kept for y and z
-    for (std::size_t k = 0; k < kFrameFeatures; ++k) {
-      const FrameSpec& sp = specs[k];
-      if (!has(sp.a) || !has(sp.b)) continue;  // NaN, confidence 0
-      // the confidence is the minimum of the joints' (and of 1)
-      conf[k] = std::min(std::min(1.0f, f.conf(sp.a)), f.conf(sp.b));
-      switch (sp.measure) {
-        case M::offset:
-          if (sp.axis == 0) offset = body(f[sp.a] - f[sp.b]);
-          values[k] = offset[sp.axis] * inv_len[k];
-          break;
-        case M::distance: values[k] = glm::length(f[sp.a] - f[sp.b]) * inv_len[k]; break;
-        case M::tilt: values[k] = tilt(f[sp.b] - f[sp.a]); break;
+    // Each feature is computed whether or not its joints are there, then kept or replaced by
+    // NaN at confidence 0 (a missing joint's position is whatever the source left there, maybe
+    // not finite: only the kept values are read). No branch on presence, so the loops pipeline.
+    // The confidence is the minimum of the joints' (and of 1).
+    auto both = [&](const RowSpec& sp) {
+      const Presence m = Presence(bit(sp.a) | bit(sp.b));
+      return (here & m) == m;
+    };
+    auto joint_conf = [&](const RowSpec& sp) { return std::min(std::min(1.0f, f.conf(sp.a)), f.conf(sp.b)); };
+    for (const RowSpec& sp : rows.offsets) {
+      const bool ok = both(sp);
+      const glm::vec3 v = body(f[sp.a] - f[sp.b]);
+      const float c = ok ? joint_conf(sp) : 0.0f;
+      for (int axis = 0; axis < 3; ++axis) {
+        values[sp.k + axis] = ok ? v[axis] * inv_len[sp.k + axis] : kNan;
+        conf[sp.k + axis] = c;
       }
+    }
+    for (const RowSpec& sp : rows.distances) {
+      const bool ok = both(sp);
+      const float d = glm::length(f[sp.a] - f[sp.b]) * inv_len[sp.k];
+      values[sp.k] = ok ? d : kNan;
+      conf[sp.k] = ok ? joint_conf(sp) : 0.0f;
+    }
+    for (const RowSpec& sp : rows.tilts) {
+      // the angle of b - a from +y
+      const bool ok = both(sp);
+      const glm::vec3 v = f[sp.b] - f[sp.a];
+      const float len = glm::length(v);
+      const bool long_enough = len > 1e-6f;
+      const float t = tilt_acos(std::clamp(v.y / (long_enough ? len : 1.0f), -1.0f, 1.0f));
+      values[sp.k] = ok && long_enough ? t : kNan;
+      conf[sp.k] = ok ? joint_conf(sp) : 0.0f;
     }
     if (has(J::torso))
       for (std::size_t e = 0; e < kEffectors.size(); ++e)
@@ -519,15 +597,13 @@ void window_features(std::span<float> out_values, std::span<float> out_conf, con
   const std::size_t stride = ff.values.cols();
   const float* values = ff.values.data() + first * stride;
   const float* confidence = ff.confidence.data() + first * stride;
-  // One walk along the frames (rows) for every feature's sums; each sum still adds its frames in
-  // time order, so the results are those of one feature at a time.
-  // Missing values add exactly 0 (a sum of non-negative weights never is -0), so the loops have
-  // no branch and vectorise.
-  alignas(16) std::array<double, kFrameFeatures> sw{}, swv{}, sw1{}, swv1{}, sw2{}, swv2{}, sc{};
-  auto sums = [&](std::size_t lo, std::size_t hi, double* __restrict sw_half, double* __restrict swv_half) {
-    double* __restrict sw_all = sw.data();
-    double* __restrict swv_all = swv.data();
-    double* __restrict sc_all = sc.data();
+  // One walk along the frames (rows) for every feature's sums, in float (a window holds tens of
+  // frames: float's 24 bits keep a mean to about 1e-6 of its size) and per half window (the
+  // whole window's sums are the halves' sums). Missing values add exactly 0 (a sum of
+  // non-negative weights never is -0), so the loops have no branch and vectorise.
+  alignas(16) std::array<float, kFrameFeatures> sw1{}, swv1{}, sw2{}, swv2{}, sc{};
+  auto sums = [&](std::size_t lo, std::size_t hi, float* __restrict sw_half, float* __restrict swv_half) {
+    float* __restrict sc_all = sc.data();
     for (std::size_t i = lo; i < hi; ++i) {
       const float* __restrict v_row = values + i * stride;
       const float* __restrict c_row = confidence + i * stride;
@@ -537,19 +613,17 @@ void window_features(std::span<float> out_values, std::span<float> out_conf, con
         const float v = v_row[k];
         // finite by its exponent bits, and the weights kept or zeroed by a bit mask: integer
         // operations only, where a float compare or select is control flow under
-        // -ftrapping-math and the loop did not vectorise (the same bits either way)
+        // -ftrapping-math and the loop does not vectorise
         const std::uint32_t keep = (std::bit_cast<std::uint32_t>(v) & 0x7f800000u) != 0x7f800000u ? ~0u : 0u;
-        const float wk = std::bit_cast<float>(std::bit_cast<std::uint32_t>(wi) & keep);
-        const float wv = std::bit_cast<float>(std::bit_cast<std::uint32_t>(wi * v) & keep);
-        sw_all[k] += wk;
-        swv_all[k] += wv;
-        sw_half[k] += wk;
-        swv_half[k] += wv;
+        sw_half[k] += std::bit_cast<float>(std::bit_cast<std::uint32_t>(wi) & keep);
+        swv_half[k] += std::bit_cast<float>(std::bit_cast<std::uint32_t>(wi * v) & keep);
       }
     }
   };
   sums(0, half, sw1.data(), swv1.data());
   sums(half, count, sw2.data(), swv2.data());
+  std::array<double, kFrameFeatures> sw{}, swv{};
+  for (std::size_t k = 0; k < per_frame; ++k) sw[k] = double(sw1[k]) + double(sw2[k]), swv[k] = double(swv1[k]) + double(swv2[k]);
   struct Stats {
     double mean = 0, stddev = 0, trend = 0, conf = 0;
     bool valid = false;
@@ -584,61 +658,70 @@ void window_features(std::span<float> out_values, std::span<float> out_conf, con
       s.mean = swv[k] / sw[k];
       s.valid = true;
     }
-    s.trend = (sw1[k] > 0 && sw2[k] > 0) ? swv2[k] / sw2[k] - swv1[k] / sw1[k] : 0.0;
+    s.trend = (sw1[k] > 0 && sw2[k] > 0) ? double(swv2[k]) / double(sw2[k]) - double(swv1[k]) / double(sw1[k]) : 0.0;
   }
   const bool spread = options.layout != Layout::paper;  // the paper layout has no stddev features
   if (spread) {
-    std::array<double, kFrameFeatures> mean{}, var{};
-    for (std::size_t k = 0; k < per_frame; ++k) mean[k] = stats[k].mean;
+    alignas(16) std::array<float, kFrameFeatures> mean{}, var{};
+    for (std::size_t k = 0; k < per_frame; ++k) mean[k] = float(stats[k].mean);
     for (std::size_t i = 0; i < count; ++i) {
-      const float* v_row = values + i * stride;
+      const float* __restrict v_row = values + i * stride;
+      float* __restrict var_all = var.data();
       const float wi = w[i];
       for (std::size_t k = 0; k < per_frame; ++k) {
+        // a missing value adds +0 (a bit mask, no branch, as the sums above)
         const float v = v_row[k];
-        const bool finite = std::fabs(v) <= std::numeric_limits<float>::max();
-        const double d = finite ? double(v) - mean[k] : 0.0;
-        var[k] += finite ? wi * d * d : 0.0;
+        const std::uint32_t keep = (std::bit_cast<std::uint32_t>(v) & 0x7f800000u) != 0x7f800000u ? ~0u : 0u;
+        const float d = v - mean[k];
+        var_all[k] += std::bit_cast<float>(std::bit_cast<std::uint32_t>(wi * d * d) & keep);
       }
     }
-    for (std::size_t k = 0; k < per_frame; ++k) stats[k].stddev = sw[k] > 0 ? std::sqrt(var[k] / sw[k]) : 0.0;
+    for (std::size_t k = 0; k < per_frame; ++k) stats[k].stddev = sw[k] > 0 ? std::sqrt(double(var[k]) / sw[k]) : 0.0;
   }
   // Speeds: per effector, the median of three consecutive positions (jitter-robust; the stream's
   // first and last frames as they are), then the mean speed and its x/y/z parts, in lengths/s.
+  // All effectors of a frame side by side (a frame's row of ff.effectors), one walk over the frames.
+  constexpr std::size_t E = kEffectors.size();
   struct Speed {
-    std::array<double, 4> dist{};  ///< [0] the speed, [1..3] its x/y/z parts
-    double time = 0, conf = 0;
+    std::array<float, 4> dist{};  ///< [0] the speed, [1..3] its x/y/z parts
+    float time = 0, conf = 0;
   };
-  std::array<Speed, kEffectors.size()> speeds{};
+  std::array<Speed, E> speeds{};
   if (spread) {
     auto& filt = scratch.filtered;
-    filt.resize(count);
+    filt.resize(count * E);
     const std::size_t n = ff.times.size();
-    for (std::size_t e = 0; e < kEffectors.size(); ++e) {
-      for (std::size_t i = first; i < first + count; ++i) {
-        glm::vec3 a = ff.effectors(i, e);
-        if (i == 0 || i + 1 >= n) {
-          filt[i - first] = a;
-          continue;
-        }
-        glm::vec3 p = ff.effectors(i - 1, e), q = ff.effectors(i + 1, e), out;
-        for (int c = 0; c < 3; ++c) out[c] = std::max(std::min(p[c], q[c]), std::min(std::max(p[c], q[c]), a[c]));
-        filt[i - first] = out;
+    for (std::size_t i = first; i < first + count; ++i) {
+      const glm::vec3* a = &ff.effectors(i, 0);
+      glm::vec3* out = filt.data() + (i - first) * E;
+      if (i == 0 || i + 1 >= n) {
+        std::copy(a, a + E, out);
+        continue;
       }
-      Speed& sp = speeds[e];
-      for (std::size_t i = 0; i + 1 < count; ++i) {
-        const glm::vec3 a = filt[i], b = filt[i + 1];
-        double dt = ff.times[first + i + 1] - ff.times[first + i];
-        float wi = w[i];
-        if (!std::isfinite(a.x) || !std::isfinite(b.x) || dt <= 0) continue;
-        sp.dist[0] += wi * glm::length(b - a);
-        for (int axis = 0; axis < 3; ++axis) sp.dist[std::size_t(axis) + 1] += wi * std::abs(b[axis] - a[axis]);
+      const glm::vec3* p = &ff.effectors(i - 1, 0);
+      const glm::vec3* q = &ff.effectors(i + 1, 0);
+      for (std::size_t e = 0; e < E; ++e)
+        for (int c = 0; c < 3; ++c) out[e][c] = std::max(std::min(p[e][c], q[e][c]), std::min(std::max(p[e][c], q[e][c]), a[e][c]));
+    }
+    for (std::size_t i = 0; i + 1 < count; ++i) {
+      const float dt = float(ff.times[first + i + 1] - ff.times[first + i]);
+      if (!(dt > 0)) continue;
+      const float wi = w[i];
+      const glm::vec3* a = filt.data() + i * E;
+      const glm::vec3* b = a + E;
+      for (std::size_t e = 0; e < E; ++e) {
+        if (!std::isfinite(a[e].x) || !std::isfinite(b[e].x)) continue;
+        const glm::vec3 d = b[e] - a[e];
+        Speed& sp = speeds[e];
+        sp.dist[0] += wi * glm::length(d);
+        for (int axis = 0; axis < 3; ++axis) sp.dist[std::size_t(axis) + 1] += wi * std::abs(d[axis]);
         sp.time += wi * dt;
       }
-      const std::size_t joint = std::size_t(kEffectors[e]);
-      double c = 0;
-      for (std::size_t i = first; i < first + count; ++i)
-        c += std::min(ff.joint_conf(i, joint), ff.joint_conf(i, std::size_t(J::torso)));
-      sp.conf = c;
+    }
+    for (std::size_t i = first; i < first + count; ++i) {
+      const float* jc = ff.joint_conf.data() + i * kBodyJoints;
+      const float torso = jc[std::size_t(J::torso)];
+      for (std::size_t e = 0; e < E; ++e) speeds[e].conf += std::min(jc[std::size_t(kEffectors[e])], torso);
     }
   }
   for (std::size_t f = 0; f < table.size(); ++f) {
@@ -646,9 +729,9 @@ void window_features(std::span<float> out_values, std::span<float> out_conf, con
     if (d.kind == FeatureKind::speed) {
       std::size_t e = std::size_t(std::find(kEffectors.begin(), kEffectors.end(), J(d.speed_joint)) - kEffectors.begin());
       const Speed& sp = speeds[e];
-      const double dist = sp.dist[std::size_t(d.speed_axis + 1)];
-      out_values[f] = sp.time > 0 ? float(dist / sp.time) : 0.0f;
-      out_conf[f] = sp.time > 0 ? float(sp.conf / double(count)) : 0.0f;
+      const float dist = sp.dist[std::size_t(d.speed_axis + 1)];
+      out_values[f] = sp.time > 0 ? dist / sp.time : 0.0f;
+      out_conf[f] = sp.time > 0 ? sp.conf / float(count) : 0.0f;
       continue;
     }
     const Stats& s = stats[std::size_t(d.frame_feature)];

@@ -243,11 +243,21 @@ void descend(std::span<double> scores, std::vector<SampleVote>* votes, const For
     const ForestNode& n = f.nodes[node_index];
     if (n.feature < 0) {
       if (n.count == 0 || weight * trust <= 0) return;
-      double share = weight * trust / double(n.count);
-      for (std::uint32_t k = 0; k < n.count; ++k) {
-        std::uint32_t s = f.leaf_samples[n.first + k];
-        scores[f.sample_class[s]] += share;
-        if (votes) votes->push_back({s, float(share)});
+      const double share = weight * trust / double(n.count);
+      // a leaf's samples mostly share one class: add each run of them in a register and store
+      // once (the same additions in the same order as one store per sample, without waiting on
+      // the store before each add)
+      const std::uint32_t* ids = f.leaf_samples.data() + n.first;
+      if (votes) votes->reserve(votes->size() + n.count);
+      for (std::uint32_t k = 0; k < n.count;) {
+        const std::uint32_t cls = f.sample_class[ids[k]];
+        double acc = scores[cls];
+        do {
+          acc += share;
+          if (votes) votes->push_back({ids[k], float(share)});
+          ++k;
+        } while (k < n.count && f.sample_class[ids[k]] == cls);
+        scores[cls] = acc;
       }
       return;
     }

@@ -472,6 +472,30 @@ TEST(FeaturesSpeed, BodyScaleMatchesReference) {
   }
 }
 
+// The tilt features' polynomial acos against libm's double acos at every 2^-16 step of [-1, 1]
+// and at the float neighbours of -1, 0 and 1 (where acos is steepest or the sign flips).
+TEST(FeaturesSpeed, TiltAcosAgreesWithLibm) {
+  double worst = 0;
+  auto check = [&](float x) {
+    const double err = std::abs(double(tilt_acos(x)) - std::acos(double(x)));
+    worst = std::max(worst, err);
+    ASSERT_LE(err, 1e-6) << "x = " << x;
+  };
+  for (int i = -65536; i <= 65536; ++i) check(float(i) / 65536.0f);
+  for (float edge : {-1.0f, 0.0f, 1.0f}) {
+    float lo = edge, hi = edge;
+    for (int k = 0; k < 64; ++k) {
+      lo = std::nextafter(lo, -2.0f), hi = std::nextafter(hi, 2.0f);
+      if (lo >= -1.0f) check(lo);
+      if (hi <= 1.0f) check(hi);
+    }
+  }
+  EXPECT_EQ(tilt_acos(1.0f), 0.0f);
+  EXPECT_NEAR(tilt_acos(-1.0f), 3.14159265358979, 1e-6);
+  EXPECT_NEAR(tilt_acos(0.0f), 1.5707963267949, 1e-7);
+  std::printf("largest error %.2e rad\n", worst);
+}
+
 TEST(FeaturesSpeed, FrameFeaturesMatchReference) {
   std::size_t checked = 0;
   for (const auto& s : streams()) {

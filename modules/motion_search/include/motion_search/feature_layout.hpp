@@ -120,6 +120,24 @@ inline bool frame_has_body(const BodyFrame& f) {
   return seen >= kBodyMinJoints;
 }
 
+/// acos on [-1, 1] as the tilt features compute it: Abramowitz & Stegun 4.4.46,
+/// acos(x) = sqrt(1 - x) * p(x) for 0 <= x <= 1 with a degree-7 polynomial p (error under 2e-8 rad
+/// before float rounding), acos(-x) = pi - acos(x). Inline and branch-free: libm's acosf was a
+/// third of the per-frame features' time.
+inline float tilt_acos(float x) {
+  const float a = std::fabs(x);
+  float p = -0.0012624911f;
+  p = p * a + 0.0066700901f;
+  p = p * a - 0.0170881256f;
+  p = p * a + 0.0308918810f;
+  p = p * a - 0.0501743046f;
+  p = p * a + 0.0889789874f;
+  p = p * a - 0.2145988016f;
+  p = p * a + 1.5707963050f;
+  const float r = std::sqrt(1.0f - a) * p;
+  return x < 0.0f ? 3.14159265358979f - r : r;
+}
+
 /// How a layout makes lengths comparable across people (its row in the layout table).
 Normalise layout_normalise(Layout layout);
 
