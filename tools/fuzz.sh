@@ -56,6 +56,7 @@ if [ "$long" -eq 1 ]; then
   LOGS="$FUZZ/logs-long"  # a short run meanwhile does not overwrite them
   # a long run uses its own copy of the binaries, so a rebuild meanwhile does not touch it
   rm -rf "$FUZZ/bin-long"
+  mkdir -p "$FUZZ"  # (a fresh build folder has no fuzz/ yet)
   cp -r "$BIN" "$FUZZ/bin-long"
   BIN="$FUZZ/bin-long"
 fi

@@ -27,6 +27,7 @@
 #include <engine/render/renderer.hpp>
 #include <engine/scene/depth_render.hpp>
 #include <engine/scene/rig.hpp>
+#include <motion_search/module.hpp>
 #include <motion_search/motion_index.hpp>
 
 #include <CLI/CLI.hpp>
@@ -357,11 +358,15 @@ TrackedClip track_clip(scene::DepthRenderer& renderer, Body& b, const anim::Clip
 
 void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, std::uint64_t seed, bodytrack::BodyTracker& tracker,
                     const motion_search::MotionIndex& index, const std::vector<ClipFile>& clips, const std::vector<std::string>& labels,
-                    std::vector<RetrievalCounts>& out) {
+                    bool performer_scale, std::vector<RetrievalCounts>& out) {
   std::mt19937_64 rng(seed);
   out.assign(bodies.size(), {});
   for (std::size_t bi = 0; bi < bodies.size(); ++bi) {
     Body& b = bodies[bi];
+    // one performer per body, performing every clip in turn: the engine module's running size
+    // estimate over every frame seen of them so far (truth and tracked each their own)
+    motion_search::PerformerScale seen_truth, seen_tracked;
+    seen_truth.reset(1), seen_tracked.reset(1);
     for (std::size_t ci = 0; ci < clips.size(); ++ci) {
       const anim::Clip& clip = rig_clip_of(*b.rig, clips[ci]);
       TrackedClip tc = track_clip(renderer, b, clip, rng, tracker);
@@ -369,10 +374,15 @@ void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, s
       out[bi].joints_within += tc.within;
       out[bi].joints += tc.joints;
       const double T = index.settings.window_s, dur = clip.duration_s();
+      std::size_t fed_truth = 0, fed_tracked = 0;
       for (double t0 = 0.0; t0 == 0.0 || t0 + T <= dur + 1e-6; t0 += 1.0) {
-        motion_search::QueryOptions qo;
-        qo.top = 3;
-        auto grade = [&](const std::vector<anim::BodyFrame>& frames, int& top1, int& top3) {
+        auto grade = [&](const std::vector<anim::BodyFrame>& frames, motion_search::PerformerScale& seen, std::size_t& fed, int& top1, int& top3) {
+          motion_search::QueryOptions qo;
+          qo.top = 3;
+          if (performer_scale) {
+            while (fed < frames.size() && frames[fed].time_s < t0 + T) seen.add(frames[fed++]);
+            qo.body_scale = seen.current();
+          }
           auto r = motion_search::index_query(index, frames, t0, qo);
           if (!r) return false;
           for (std::size_t k = 0; k < r->ranking.size() && k < 3; ++k)
@@ -385,8 +395,8 @@ void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, s
         };
         auto& c = out[bi];
         c.windows += 1;
-        grade(tc.truth.frames, c.truth_top1, c.truth_top3);
-        if (!grade(tc.tracked.frames, c.tracked_top1, c.tracked_top3)) c.tracked_failed += 1;
+        grade(tc.truth.frames, seen_truth, fed_truth, c.truth_top1, c.truth_top3);
+        if (!grade(tc.tracked.frames, seen_tracked, fed_tracked, c.tracked_top1, c.tracked_top3)) c.tracked_failed += 1;
       }
     }
   }
@@ -415,6 +425,8 @@ int run(int argc, char** argv) {
   bodytrack::TrackerOptions to;
   eval->add_option("--pixel-step", to.pixel_step, "classify every n-th pixel")->check(CLI::Range(1, 8))->capture_default_str();
   eval->add_option("--bandwidth", to.bandwidth_m, "mean shift bandwidth (m)")->check(CLI::Range(0.01, 0.5))->capture_default_str();
+  bool no_kinematic = false;
+  eval->add_flag("--no-kinematic", no_kinematic, "each part's densest mode on its own, not the likeliest skeleton over all parts' modes");
   bool validation = false;
   eval->add_flag("--validation", validation,
                  "measure on the validation set instead: the training performers and bodies, in shots training did not draw "
@@ -438,12 +450,17 @@ int run(int argc, char** argv) {
                       "also train the index through a sensor model of this tracker, fitted on the training performers' tracked clips");
   bool retrieval_validation = false;
   retrieval->add_flag("--validation", retrieval_validation,
-                      "the validation protocol instead: an index of performers 1 and 2, queried with performer 3 (where tracker "
-                      "settings are chosen; performer 4 only reports)");
+                      "the validation protocol instead: each of performers 1-3 queried against an index of the other two, "
+                      "training bodies only (where settings are chosen; performer 4 only reports)");
   TrackerSmoothing smoothing;
   retrieval->add_option("--min-cutoff", smoothing.min_cutoff_hz, "One Euro filter: cutoff at rest (Hz)")->check(CLI::Range(0.05, 30.0));
   retrieval->add_option("--beta", smoothing.beta, "One Euro filter: cutoff rise per m/s")->check(CLI::Range(0.0, 100.0));
   retrieval->add_flag("--no-smoothing", smoothing.off, "no temporal filter");
+  retrieval->add_flag("--no-kinematic", no_kinematic, "each part's densest mode on its own, not the likeliest skeleton over all parts' modes");
+  bool window_scale = false;
+  retrieval->add_flag("--window-scale", window_scale,
+                      "measure the body in each query window (as `mosearch query` does) instead of over every frame seen of the "
+                      "performer so far (as the engine module does)");
   auto* show = app.add_subcommand("show", "track an OpenNI2 recording (.oni) or device and write each depth frame with the skeleton over it as PNG");
   std::string openni_uri;
   show->add_option("--openni", openni_uri, "an .oni recording or an OpenNI2 device URI")->required();
@@ -549,59 +566,76 @@ int run(int argc, char** argv) {
     return 0;
   }
   if (retrieval->parsed()) {
+    const bool performer_scale = !window_scale;
     const fs::path model = model_arg.empty() ? bodytrack::BodyTracker::default_model_path() : fs::path(model_arg);
     bodytrack::TrackerOptions rto;
     if (smoothing.min_cutoff_hz) rto.smooth_min_cutoff_hz = float(*smoothing.min_cutoff_hz);
     if (smoothing.beta) rto.smooth_beta = float(*smoothing.beta);
     rto.smooth = !smoothing.off;
+    rto.kinematic = !no_kinematic;
     auto tracker = must(bodytrack::BodyTracker::load(model, rto));
-    auto sources = must(motion_search::load_clip_sources({core::assets_dir() / "motion" / "clips"}, {core::assets_dir() / "motion" / "labels.csv"}));
-    std::vector<motion_search::ClipSource> train_sources;
-    std::vector<ClipFile> query_clips;
-    std::vector<std::string> query_labels;
-    const std::string query_subject = retrieval_validation ? "3" : "4";
-    for (auto& src : sources) {
-      if (retrieval_validation && src.subject == "4") continue;  // never seen in validation
-      if (src.subject == query_subject) {
-        query_clips.push_back({src.path, "lib/" + fs::path(src.path).filename().string()});
-        query_labels.push_back(src.label);
-      } else {
-        train_sources.push_back(std::move(src));
-      }
-    }
-    if (query_clips.empty() || train_sources.empty()) die(fmt::format("the embedded library has no performer {} or no others", query_subject));
+    const auto sources = must(motion_search::load_clip_sources({core::assets_dir() / "motion" / "clips"}, {core::assets_dir() / "motion" / "labels.csv"}));
     std::string warning;
-    auto settings = motion_search::shipped_index_settings(&warning);
+    const auto shipped = motion_search::shipped_index_settings(&warning);
     if (!warning.empty()) std::fprintf(stderr, "bodytrack: %s\n", warning.c_str());
     std::vector<Body> train_body = training_bodies(w);
     train_body.resize(std::min<std::size_t>(train_body.size(), 3));  // the default character at 0.65x, 0.85x, 1.0x
-    if (tracker_sensor) {
-      // the tracker as a sensor: its output on performers 1-3 (default character, 1.0x) against
-      // the true joints, fitted like the real recordings' sensor models (anim/sensor_model.hpp)
-      std::vector<Body> fit_body = {train_body.front()};
-      fit_body[0].scale = 1.0f;
-      std::vector<anim::BodyStream> tracked, truth;
-      std::mt19937_64 rng(seed + 5);
-      for (const auto& src : train_sources) {
-        ClipFile cf{src.path, "lib/" + fs::path(src.path).filename().string()};
-        TrackedClip tc = track_clip(*w.renderer, fit_body[0], rig_clip_of(*fit_body[0].rig, cf), rng, tracker);
-        tracked.push_back(std::move(tc.tracked));
-        truth.push_back(std::move(tc.truth));
-      }
-      auto model_fit = must(anim::sensor_model_fit(tracked, truth));
-      model_fit.name = "bodytrack";
-      std::fprintf(stderr, "bodytrack: %s\n", anim::sensor_model_to_text(model_fit).c_str());
-      settings.sensor_models.push_back(model_fit);
-      settings.sensor_copies += 1;
-    }
-    auto index = must(motion_search::index_build(std::move(train_sources), settings));
     std::vector<Body> bodies = train_body;
     if (!retrieval_validation) {  // the held-out bodies only report
       auto test_bodies = held_out_bodies(w, data);
       bodies.insert(bodies.end(), test_bodies.begin(), test_bodies.end());
     }
-    std::vector<RetrievalCounts> counts;
-    retrieval_eval(*w.renderer, bodies, seed + 77, tracker, index, query_clips, query_labels, counts);
+    // test: performer 4 queried against an index of performers 1-3; validation: each of
+    // performers 1-3 in turn queried against an index of the other two (performer 4 never seen)
+    const std::vector<std::string> folds = retrieval_validation ? std::vector<std::string>{"1", "2", "3"} : std::vector<std::string>{"4"};
+    std::vector<RetrievalCounts> counts(bodies.size());
+    for (std::size_t fold = 0; fold < folds.size(); ++fold) {
+      const std::string& query_subject = folds[fold];
+      std::vector<motion_search::ClipSource> train_sources;
+      std::vector<ClipFile> query_clips;
+      std::vector<std::string> query_labels;
+      for (const auto& src : sources) {
+        if (retrieval_validation && src.subject == "4") continue;  // never seen in validation
+        if (src.subject == query_subject) {
+          query_clips.push_back({src.path, "lib/" + fs::path(src.path).filename().string()});
+          query_labels.push_back(src.label);
+        } else {
+          train_sources.push_back(src);
+        }
+      }
+      if (query_clips.empty() || train_sources.empty()) die(fmt::format("the embedded library has no performer {} or no others", query_subject));
+      auto settings = shipped;
+      if (tracker_sensor) {
+        // the tracker as a sensor: its output on the indexed performers (default character,
+        // 1.0x) against the true joints, fitted like the real recordings' sensor models
+        // (anim/sensor_model.hpp)
+        Body fit_body = train_body.front();
+        fit_body.scale = 1.0f;
+        std::vector<anim::BodyStream> tracked, truth;
+        std::mt19937_64 rng(seed + 5);
+        for (const auto& src : train_sources) {
+          ClipFile cf{src.path, "lib/" + fs::path(src.path).filename().string()};
+          TrackedClip tc = track_clip(*w.renderer, fit_body, rig_clip_of(*fit_body.rig, cf), rng, tracker);
+          tracked.push_back(std::move(tc.tracked));
+          truth.push_back(std::move(tc.truth));
+        }
+        auto model_fit = must(anim::sensor_model_fit(tracked, truth));
+        model_fit.name = "bodytrack";
+        std::fprintf(stderr, "bodytrack: %s\n", anim::sensor_model_to_text(model_fit).c_str());
+        settings.sensor_models.push_back(model_fit);
+        settings.sensor_copies += 1;
+      }
+      auto index = must(motion_search::index_build(std::move(train_sources), settings));
+      std::vector<RetrievalCounts> fold_counts;
+      retrieval_eval(*w.renderer, bodies, seed + 77 + fold, tracker, index, query_clips, query_labels, performer_scale, fold_counts);
+      for (std::size_t i = 0; i < bodies.size(); ++i) {
+        auto& c = counts[i];
+        const auto& f = fold_counts[i];
+        c.windows += f.windows, c.truth_top1 += f.truth_top1, c.truth_top3 += f.truth_top3;
+        c.tracked_top1 += f.tracked_top1, c.tracked_top3 += f.tracked_top3, c.tracked_failed += f.tracked_failed;
+        c.joint_error_sum += f.joint_error_sum, c.joints_within += f.joints_within, c.joints += f.joints;
+      }
+    }
     std::printf("| body | windows | true skeleton top-1 | top-3 | tracked from depth top-1 | top-3 | tracked windows with no body | joints within 10 cm | mean joint error cm |\n|---|---|---|---|---|---|---|---|---|\n");
     RetrievalCounts all;
     for (std::size_t i = 0; i < bodies.size(); ++i) {
@@ -620,6 +654,7 @@ int run(int argc, char** argv) {
   // eval
   const fs::path model = model_arg.empty() ? bodytrack::BodyTracker::default_model_path() : fs::path(model_arg);
   to.smooth = false;  // independent shots
+  to.kinematic = !no_kinematic;
   auto tracker = must(bodytrack::BodyTracker::load(model, to));
   auto train_bodies = training_bodies(w);
   std::vector<Body> test_bodies;

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <random>
 
@@ -72,7 +73,7 @@ struct Region {
 
 }  // namespace
 
-std::optional<DepthFrame> person_segment(const DepthFrame& frame, const TrackerOptions& o) {
+std::optional<DepthFrame> person_segment(const DepthFrame& frame, const TrackerOptions& o, const glm::vec3* last_seen) {
   const int w = frame.width(), h = frame.height();
   const std::size_t n = frame.mm.size();
   const float zmin = o.min_depth_m * 1000.0f, zmax = o.max_depth_m * 1000.0f;
@@ -132,63 +133,175 @@ std::optional<DepthFrame> person_segment(const DepthFrame& frame, const TrackerO
     std::nth_element(zs.begin(), zs.begin() + std::ptrdiff_t(zs.size() / 2), zs.end());
     r.median_z = zs[zs.size() / 2];
   }
+  // The person grown from region `best`: what else belongs to it (below), or nullopt when even
+  // with that it is not a person's size.
+  auto grow = [&](int best, auto person_sized_whole) -> std::optional<DepthFrame> {
+    DepthFrame out;
+    out.time_s = frame.time_s;
+    out.intrinsics = frame.intrinsics;
+    out.mm.assign(n, 0);
+    const Region& body = regions[std::size_t(best)];
+    glm::vec3 whole_lo = body.lo, whole_hi = body.hi;  // the person's extent, joined regions included
+    float whole_area = body.area;
+    for (std::uint32_t p : body.pixels) out.mm[p] = frame.mm[p];
+    // What else belongs to the person: a region
+    // - whose middle lies within the body's reach, in front of it or up to 40 cm behind its middle,
+    //   and that is no bigger than the body (a hand held out, or legs behind a torso that leans
+    //   towards the sensor, that a depth jump cut off; a wall or furniture behind a person is
+    //   further than that), or
+    // - that touches the body across a gap of lost pixels: within 3 pixels of its edge, at a depth
+    //   within 25 cm of the body's there, in 3 places or more (legs cut off at the hips by lost
+    //   pixels, whose middle lies half a metre below the upper body and which, seen from the side
+    //   in a stride, can hold more pixels than it; furniture a person stands in front of is further
+    //   behind than that);
+    // and the whole stays a person's size.
+    std::vector<int> touches(regions.size(), 0);
+    const std::int32_t body_id = std::int32_t(best);
+    constexpr int kGap = 3;
+    for (std::uint32_t p : body.pixels) {
+      const int x = int(p % std::uint32_t(w)), y = int(p / std::uint32_t(w));
+      const bool edge = x == 0 || y == 0 || x + 1 == w || y + 1 == h || region[p - 1] != body_id || region[p + 1] != body_id ||
+                        region[p - std::uint32_t(w)] != body_id || region[p + std::uint32_t(w)] != body_id;
+      if (!edge) continue;
+      const float z = frame.mm[p];
+      for (int dy = -kGap; dy <= kGap; ++dy)
+        for (int dx = -kGap; dx <= kGap; ++dx) {
+          const int qx = x + dx, qy = y + dy;
+          if (qx < 0 || qy < 0 || qx >= w || qy >= h) continue;
+          const std::size_t q = std::size_t(qy) * std::size_t(w) + std::size_t(qx);
+          const std::int32_t id = region[q];
+          if (id < 0 || id == body_id || std::abs(float(frame.mm[q]) - z) > 250.0f) continue;
+          ++touches[std::size_t(id)];
+        }
+    }
+    const glm::vec3 lo = body.lo - glm::vec3(0.3f, 0.3f, 0.9f), hi = body.hi + glm::vec3(0.3f, 0.3f, 0.4f);
+    for (std::size_t i = 0; i < regions.size(); ++i) {
+      const auto& r = regions[i];
+      // regions under 30 pixels were not measured above, and are noise at this size anyway
+      if (int(i) == best || r.pixels.size() < 30) continue;
+      const glm::vec3 c = 0.5f * (r.lo + r.hi);
+      const bool within_reach = c.x >= lo.x && c.y >= lo.y && c.z >= lo.z && c.x <= hi.x && c.y <= hi.y && c.z <= hi.z &&
+                                r.pixels.size() <= body.pixels.size() && r.median_z <= body.median_z + 400.0f;
+      if (!within_reach && touches[i] < 3) continue;
+      const glm::vec3 both_lo = glm::min(body.lo, r.lo), both_hi = glm::max(body.hi, r.hi);
+      if (both_hi.y - both_lo.y > 2.6f || both_hi.x - both_lo.x > 2.5f || body.area + r.area > 1.2f) continue;
+      for (std::uint32_t p : r.pixels) out.mm[p] = frame.mm[p];
+      whole_lo = glm::min(whole_lo, r.lo), whole_hi = glm::max(whole_hi, r.hi), whole_area += r.area;
+    }
+    if (!person_sized_whole(whole_lo, whole_hi, whole_area)) return std::nullopt;
+    return out;
+  };
   int best = -1;
   for (std::size_t i = 0; i < regions.size(); ++i) {
     const auto& r = regions[i];
-    if (r.pixels.size() < 30 || r.area < 0.06f || r.hi.y - r.lo.y < 0.6f || r.hi.y - r.lo.y > 2.6f || r.hi.x - r.lo.x > 2.5f) continue;
+    if (r.pixels.size() < 30 || r.hi.y - r.lo.y > 2.6f || r.hi.x - r.lo.x > 2.5f) continue;
+    const bool person_sized = r.area >= 0.06f && r.hi.y - r.lo.y >= 0.6f;
+    // a person already followed keeps being one when they crouch (a crouching child is under
+    // 0.6 m): a region down to 0.35 m tall and 0.03 m^2 around where the last frame had them
+    const bool followed = last_seen && r.area >= 0.03f && r.hi.y - r.lo.y >= 0.35f &&
+                          glm::all(glm::greaterThanEqual(*last_seen, r.lo - glm::vec3(0.3f))) &&
+                          glm::all(glm::lessThanEqual(*last_seen, r.hi + glm::vec3(0.3f)));
+    if (!person_sized && !followed) continue;
     if (best < 0 || r.median_z < regions[std::size_t(best)].median_z) best = int(i);
   }
-  if (best < 0) return std::nullopt;
-  DepthFrame out;
-  out.time_s = frame.time_s;
-  out.intrinsics = frame.intrinsics;
-  out.mm.assign(n, 0);
-  const Region& body = regions[std::size_t(best)];
-  for (std::uint32_t p : body.pixels) out.mm[p] = frame.mm[p];
-  // What else belongs to the person: a region
-  // - whose middle lies within the body's reach, in front of it or up to 40 cm behind its middle,
-  //   and that is no bigger than the body (a hand held out, or legs behind a torso that leans
-  //   towards the sensor, that a depth jump cut off; a wall or furniture behind a person is
-  //   further than that), or
-  // - that touches the body across a gap of lost pixels: within 3 pixels of its edge, at a depth
-  //   within 25 cm of the body's there, in 3 places or more (legs cut off at the hips by lost
-  //   pixels, whose middle lies half a metre below the upper body and which, seen from the side
-  //   in a stride, can hold more pixels than it; furniture a person stands in front of is further
-  //   behind than that);
-  // and the whole stays a person's size.
-  std::vector<int> touches(regions.size(), 0);
-  const std::int32_t body_id = std::int32_t(best);
-  constexpr int kGap = 3;
-  for (std::uint32_t p : body.pixels) {
-    const int x = int(p % std::uint32_t(w)), y = int(p / std::uint32_t(w));
-    const bool edge = x == 0 || y == 0 || x + 1 == w || y + 1 == h || region[p - 1] != body_id || region[p + 1] != body_id ||
-                      region[p - std::uint32_t(w)] != body_id || region[p + std::uint32_t(w)] != body_id;
-    if (!edge) continue;
-    const float z = frame.mm[p];
-    for (int dy = -kGap; dy <= kGap; ++dy)
-      for (int dx = -kGap; dx <= kGap; ++dx) {
-        const int qx = x + dx, qy = y + dy;
-        if (qx < 0 || qy < 0 || qx >= w || qy >= h) continue;
-        const std::size_t q = std::size_t(qy) * std::size_t(w) + std::size_t(qx);
-        const std::int32_t id = region[q];
-        if (id < 0 || id == body_id || std::abs(float(frame.mm[q]) - z) > 250.0f) continue;
-        ++touches[std::size_t(id)];
-      }
-  }
-  const glm::vec3 lo = body.lo - glm::vec3(0.3f, 0.3f, 0.9f), hi = body.hi + glm::vec3(0.3f, 0.3f, 0.4f);
+  const auto any_size = [](glm::vec3, glm::vec3, float) { return true; };
+  if (best >= 0) return grow(best, any_size);
+  // No region alone is a person's size: a depth jump (at the waist, say) can cut a small person
+  // in two, each under 0.6 m. The nearest region of 0.35 m and 0.03 m^2 or more whose whole,
+  // with what joins it, is a person's size.
+  std::vector<int> seeds;
   for (std::size_t i = 0; i < regions.size(); ++i) {
     const auto& r = regions[i];
-    // regions under 30 pixels were not measured above, and are noise at this size anyway
-    if (int(i) == best || r.pixels.size() < 30) continue;
-    const glm::vec3 c = 0.5f * (r.lo + r.hi);
-    const bool within_reach = c.x >= lo.x && c.y >= lo.y && c.z >= lo.z && c.x <= hi.x && c.y <= hi.y && c.z <= hi.z &&
-                              r.pixels.size() <= body.pixels.size() && r.median_z <= body.median_z + 400.0f;
-    if (!within_reach && touches[i] < 3) continue;
-    const glm::vec3 both_lo = glm::min(body.lo, r.lo), both_hi = glm::max(body.hi, r.hi);
-    if (both_hi.y - both_lo.y > 2.6f || both_hi.x - both_lo.x > 2.5f || body.area + r.area > 1.2f) continue;
-    for (std::uint32_t p : r.pixels) out.mm[p] = frame.mm[p];
+    if (r.pixels.size() >= 30 && r.area >= 0.03f && r.hi.y - r.lo.y >= 0.35f && r.hi.y - r.lo.y <= 2.6f && r.hi.x - r.lo.x <= 2.5f)
+      seeds.push_back(int(i));
   }
-  return out;
+  std::sort(seeds.begin(), seeds.end(), [&](int x, int y) { return regions[std::size_t(x)].median_z < regions[std::size_t(y)].median_z; });
+  const auto person_sized = [](glm::vec3 lo, glm::vec3 hi, float area) { return area >= 0.06f && hi.y - lo.y >= 0.6f; };
+  for (int seed : seeds)
+    if (auto out = grow(seed, person_sized)) return out;
+  return std::nullopt;
+}
+
+namespace {
+
+using Mode = PartMode;
+constexpr std::size_t kSeeds = 6;
+
+// The skeleton as a tree from the torso: each part's parent and the length of the bone to it, in
+// lengths of the torso-neck bone (medians over the embedded library's performers, engine body
+// convention: head 0.95, shoulder 0.87, upper arm 1.57, forearm 1.45, torso to hip 1.98, thigh
+// 1.96, shank 1.71; people differ from these by a quarter either way).
+using J = anim::BodyJoint;
+struct Bone {
+  J child, parent;
+  float ratio;
+};
+constexpr std::array<Bone, 14> kBones = {{{J::neck, J::torso, 1.0f},
+                                          {J::head, J::neck, 0.95f},
+                                          {J::left_shoulder, J::neck, 0.87f},
+                                          {J::right_shoulder, J::neck, 0.87f},
+                                          {J::left_elbow, J::left_shoulder, 1.57f},
+                                          {J::right_elbow, J::right_shoulder, 1.57f},
+                                          {J::left_hand, J::left_elbow, 1.45f},
+                                          {J::right_hand, J::right_elbow, 1.45f},
+                                          {J::left_hip, J::torso, 1.98f},
+                                          {J::right_hip, J::torso, 1.98f},
+                                          {J::left_knee, J::left_hip, 1.96f},
+                                          {J::right_knee, J::right_hip, 1.96f},
+                                          {J::left_foot, J::left_knee, 1.71f},
+                                          {J::right_foot, J::right_knee, 1.71f}}};
+
+}  // namespace
+
+std::array<int, kParts> choose_part_modes(const std::array<std::vector<PartMode>, kParts>& modes,
+                                          const std::array<glm::vec3, kParts>& offset) {
+  std::array<int, kParts> chosen{};
+  auto at = [&](J j, std::size_t k) { return modes[std::size_t(j)][k].p + offset[std::size_t(j)]; };
+  if (modes[std::size_t(J::torso)].empty() || modes[std::size_t(J::neck)].empty()) return chosen;
+  const float unit = glm::length(at(J::torso, 0) - at(J::neck, 0));
+  if (!(unit > 0.08f && unit < 0.6f)) return chosen;
+  // cost[j][k]: the best cost of the subtree under part j with j at its mode k; children are
+  // visited before parents by walking the bones backwards (each bone's parent comes earlier)
+  std::array<std::vector<float>, kParts> cost;
+  std::array<std::vector<std::vector<int>>, kParts> pick;  // pick[parent][k][b]: child mode for bone b
+  for (std::size_t j = 0; j < kParts; ++j) {
+    const auto& m = modes[j];
+    cost[j].resize(m.size());
+    for (std::size_t k = 0; k < m.size(); ++k) cost[j][k] = -std::log(std::max(m[k].density / m[0].density, 1e-6f));
+    pick[j].assign(m.size(), std::vector<int>(kBones.size(), 0));
+  }
+  for (std::size_t b = kBones.size(); b-- > 0;) {
+    const auto [child, parent, ratio] = kBones[b];
+    const auto& mc = modes[std::size_t(child)];
+    const auto& mp = modes[std::size_t(parent)];
+    if (mc.empty() || mp.empty()) continue;
+    const float expected = ratio * unit;
+    for (std::size_t kp = 0; kp < mp.size(); ++kp) {
+      float best = std::numeric_limits<float>::infinity();
+      int best_k = 0;
+      for (std::size_t kc = 0; kc < mc.size(); ++kc) {
+        const float e = (glm::length(at(child, kc) - at(parent, kp)) - expected) / (0.35f * expected);
+        const float over = std::max(0.0f, std::abs(e) - 1.0f);
+        const float total = cost[std::size_t(child)][kc] + std::log1p(over * over);
+        if (total < best) best = total, best_k = int(kc);
+      }
+      cost[std::size_t(parent)][kp] += best;
+      pick[std::size_t(parent)][kp][b] = best_k;
+    }
+  }
+  // the torso's best mode, then down the tree
+  const auto& ct = cost[std::size_t(J::torso)];
+  chosen[std::size_t(J::torso)] = int(std::min_element(ct.begin(), ct.end()) - ct.begin());
+  for (std::size_t b = 0; b < kBones.size(); ++b) {
+    const auto [child, parent, ratio] = kBones[b];
+    const auto& cc = cost[std::size_t(child)];
+    if (cc.empty()) continue;
+    if (modes[std::size_t(parent)].empty())  // no parent to agree with: the best of its own subtree
+      chosen[std::size_t(child)] = int(std::min_element(cc.begin(), cc.end()) - cc.begin());
+    else
+      chosen[std::size_t(child)] = pick[std::size_t(parent)][std::size_t(chosen[std::size_t(parent)])][b];
+  }
+  return chosen;
 }
 
 PartProposals part_proposals(const PartForest& forest, const DepthFrame& person, const TrackerOptions& o, TrackerView* view) {
@@ -228,21 +341,27 @@ PartProposals part_proposals(const PartForest& forest, const DepthFrame& person,
     float weight, area;
   };
   std::vector<Candidate> cand;
+  std::array<std::vector<Mode>, kParts> modes;
+  std::array<std::vector<Candidate>, kParts> part_cand;
   for (int c = 0; c < kParts; ++c) {
     cand.clear();
     for (const auto& q : pts)
       if (q.prob[std::size_t(c)] > 0.14f) cand.push_back({q.p, q.prob[std::size_t(c)] * q.area, q.area});
     if (cand.empty()) continue;
-    // seeds: the strongest points; each climbs to its mode; the densest mode wins
+    // seeds: the strongest points, each at least two bandwidths from the seeds before it (so the
+    // seeds cover every blob of the part, not only its strongest), each climbing to its mode
     std::vector<std::size_t> order(cand.size());
     std::iota(order.begin(), order.end(), 0);
-    const std::size_t seeds = std::min<std::size_t>(5, cand.size());
-    std::partial_sort(order.begin(), order.begin() + std::ptrdiff_t(seeds), order.end(),
-                      [&](std::size_t a, std::size_t b) { return cand[a].weight > cand[b].weight; });
-    glm::vec3 best_mode(0.0f);
-    float best_density = -1.0f;
-    for (std::size_t s = 0; s < seeds; ++s) {
-      glm::vec3 m = cand[order[s]].p;
+    std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return cand[x].weight > cand[y].weight; });
+    std::vector<glm::vec3> seeds;
+    for (std::size_t k = 0; k < order.size() && seeds.size() < kSeeds; ++k) {
+      const glm::vec3 q = cand[order[k]].p;
+      bool far = true;
+      for (const auto& sd : seeds) far = far && glm::length(q - sd) > 2.0f * o.bandwidth_m;
+      if (far) seeds.push_back(q);
+    }
+    auto& found = modes[std::size_t(c)];
+    for (glm::vec3 m : seeds) {
       float density = 0;
       for (int it = 0; it < 12; ++it) {
         glm::vec3 sum(0.0f);
@@ -260,10 +379,27 @@ PartProposals part_proposals(const PartForest& forest, const DepthFrame& person,
         m = next;
         if (done) break;
       }
-      if (density > best_density) best_density = density, best_mode = m;
+      if (density <= 0) continue;
+      // seeds that climbed to the same mode are one mode
+      bool merged = false;
+      for (auto& f : found)
+        if (glm::length(f.p - m) < o.bandwidth_m) {
+          if (density > f.density) f = {m, density};
+          merged = true;
+          break;
+        }
+      if (!merged) found.push_back({m, density});
     }
+    std::sort(found.begin(), found.end(), [](const Mode& x, const Mode& y) { return x.density > y.density; });
+    part_cand[std::size_t(c)] = cand;
+  }
+  const std::array<int, kParts> chosen = o.kinematic ? choose_part_modes(modes, forest.joint_offset_m) : std::array<int, kParts>{};
+  for (int c = 0; c < kParts; ++c) {
+    const auto& found = modes[std::size_t(c)];
+    if (found.empty()) continue;
+    const glm::vec3 best_mode = found[std::size_t(chosen[std::size_t(c)])].p;
     float mass = 0, area = 0;
-    for (const auto& q : cand)
+    for (const auto& q : part_cand[std::size_t(c)])
       if (glm::length(q.p - best_mode) < 3.0f * o.bandwidth_m) mass += q.weight, area += q.area;
     out.mode[std::size_t(c)] = best_mode;
     out.mass[std::size_t(c)] = mass;
@@ -358,7 +494,11 @@ core::Result<std::optional<anim::BodyFrame>> BodyTracker::track(const DepthFrame
   ENGINE_TRY_STATUS(depth_frame_check(input, "depth frame"));
   const DepthFrame halved = input.width() >= 640 ? halve(input) : DepthFrame{};
   const DepthFrame& frame = input.width() >= 640 ? halved : input;
-  auto person = person_segment(frame, options_);
+  Filter& f = *filter_;
+  if (f.primed && frame.time_s - f.last_t > 0.5) f.primed = false;  // a gap: start again
+  // where the person was last seen (image space, as the segmentation measures regions)
+  const glm::vec3* last_seen = f.primed ? &f.x[std::size_t(anim::BodyJoint::torso)] : nullptr;
+  auto person = person_segment(frame, options_, last_seen);
   if (!person) {
     view_.width = frame.width();
     view_.height = frame.height();
@@ -368,9 +508,7 @@ core::Result<std::optional<anim::BodyFrame>> BodyTracker::track(const DepthFrame
   PartProposals pp = part_proposals(forest_, *person, options_, &view_);
   anim::BodyFrame b;
   b.time_s = frame.time_s;
-  Filter& f = *filter_;
   const float dt = f.primed ? float(std::clamp(frame.time_s - f.last_t, 1e-3, 0.5)) : 1.0f / 30.0f;
-  if (f.primed && frame.time_s - f.last_t > 0.5) f.primed = false;  // a gap: start again
   for (int c = 0; c < kParts; ++c) {
     const std::size_t j = std::size_t(c);
     float full = forest_.full_mass[j];

@@ -232,6 +232,65 @@ TEST(PersonSegment, LegsCutOffByLostPixelsStayWithTheBody) {
   EXPECT_EQ(other, 0u);
 }
 
+// A frame of boxes facing the sensor (no floor in view): each box its depth, x centre, half
+// width and y range in camera metres; 1-based box index per pixel in `truth`.
+struct Box {
+  float z, x, half_w, y0, y1;
+};
+DepthFrame boxes_frame(const std::vector<Box>& boxes, std::vector<std::uint8_t>& truth) {
+  DepthFrame f;
+  f.intrinsics = DepthIntrinsics::kinect_v1(320, 240);
+  const auto& k = f.intrinsics;
+  f.mm.assign(std::size_t(k.width) * std::size_t(k.height), 0);
+  truth.assign(f.mm.size(), 0);
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u) {
+      const glm::vec3 dir = depth_to_camera(k, float(u), float(v), 1000.0f);
+      const std::size_t i = std::size_t(v) * std::size_t(k.width) + std::size_t(u);
+      for (std::size_t b = 0; b < boxes.size(); ++b) {
+        const glm::vec3 p = dir * boxes[b].z;
+        if (std::abs(p.x - boxes[b].x) < boxes[b].half_w && p.y > boxes[b].y0 && p.y < boxes[b].y1 &&
+            (f.mm[i] == 0 || boxes[b].z * 1000.0f < float(f.mm[i]))) {
+          f.mm[i] = std::uint16_t(boxes[b].z * 1000.0f);
+          truth[i] = std::uint8_t(b + 1);
+        }
+      }
+    }
+  return f;
+}
+
+TEST(PersonSegment, ASmallPersonCutInTwoByADepthJumpIsOnePerson) {
+  // a child 1.1 m tall, 2.8 m away: the upper body (0.55 m) 12 cm in front of the legs (0.55 m),
+  // a depth jump that parts them, so neither half alone is 0.6 m tall
+  std::vector<std::uint8_t> truth;
+  DepthFrame f = boxes_frame({{2.80f, 0.0f, 0.17f, 0.0f, 0.55f}, {2.92f, 0.0f, 0.15f, -0.55f, 0.0f}}, truth);
+  auto person = person_segment(f);
+  ASSERT_TRUE(person.has_value());
+  std::size_t body = 0, kept = 0;
+  for (std::size_t i = 0; i < f.mm.size(); ++i) body += truth[i] != 0, kept += truth[i] != 0 && person->mm[i] != 0;
+  ASSERT_GT(body, 1000u);
+  EXPECT_EQ(kept, body);
+  // one half alone is not a person, nor is a 0.4 m box
+  EXPECT_FALSE(person_segment(boxes_frame({{2.80f, 0.0f, 0.17f, 0.0f, 0.55f}}, truth)).has_value());
+  EXPECT_FALSE(person_segment(boxes_frame({{2.0f, 0.5f, 0.2f, -0.5f, -0.1f}}, truth)).has_value());
+}
+
+TEST(PersonSegment, ACrouchingPersonIsKeptWhereTheLastFrameHadThem) {
+  // crouched: 0.45 m tall and 0.4 m wide, 2.5 m away, one region
+  std::vector<std::uint8_t> truth;
+  const DepthFrame f = boxes_frame({{2.5f, 0.0f, 0.2f, -0.9f, -0.45f}}, truth);
+  EXPECT_FALSE(person_segment(f).has_value());  // nobody was followed: not a person's size
+  const glm::vec3 torso_before(0.0f, -0.3f, 2.55f);  // the last frame's torso, still standing
+  auto person = person_segment(f, {}, &torso_before);
+  ASSERT_TRUE(person.has_value());
+  std::size_t body = 0, kept = 0;
+  for (std::size_t i = 0; i < f.mm.size(); ++i) body += truth[i] != 0, kept += truth[i] != 0 && person->mm[i] != 0;
+  EXPECT_EQ(kept, body);
+  // the same region 1.5 m to the side of where the person was is not them
+  const glm::vec3 elsewhere(1.5f, -0.3f, 2.55f);
+  EXPECT_FALSE(person_segment(f, {}, &elsewhere).has_value());
+}
+
 TEST(DepthArtifacts, QuantisationStepGrowsWithTheSquareOfDistance) {
   // a flat wall at z: the depth values that come out are the disparity steps d = round(8 f b / z)
   // mapped back, so neighbouring levels differ by about z^2 / (8 f b)
@@ -255,4 +314,85 @@ TEST(DepthArtifacts, QuantisationStepGrowsWithTheSquareOfDistance) {
     double step = double(v[v.size() / 2 + 1] - v[v.size() / 2]);
     EXPECT_NEAR(step, expected_step_mm, expected_step_mm * 0.15 + 1.0) << "z = " << z;
   }
+}
+
+// A person standing 3 m from the sensor, arms hanging (metres; only distances between modes
+// count), one mode per part at its joint, with the bone lengths of a 1.7 m adult (torso-neck
+// 0.25 m).
+std::array<std::vector<PartMode>, kParts> standing_modes() {
+  using J = anim::BodyJoint;
+  std::array<glm::vec3, kParts> at{};
+  at[std::size_t(J::torso)] = {0.0f, 0.0f, 3.0f};
+  at[std::size_t(J::neck)] = {0.0f, 0.25f, 3.0f};
+  at[std::size_t(J::head)] = {0.0f, 0.49f, 3.0f};
+  at[std::size_t(J::left_shoulder)] = {-0.21f, 0.25f, 3.0f};
+  at[std::size_t(J::right_shoulder)] = {0.21f, 0.25f, 3.0f};
+  at[std::size_t(J::left_elbow)] = {-0.25f, -0.14f, 3.0f};   // arms hanging
+  at[std::size_t(J::right_elbow)] = {0.25f, -0.14f, 3.0f};
+  at[std::size_t(J::left_hand)] = {-0.27f, -0.50f, 3.0f};
+  at[std::size_t(J::right_hand)] = {0.27f, -0.50f, 3.0f};
+  at[std::size_t(J::left_hip)] = {-0.1f, -0.48f, 3.0f};
+  at[std::size_t(J::right_hip)] = {0.1f, -0.48f, 3.0f};
+  at[std::size_t(J::left_knee)] = {-0.11f, -0.97f, 3.0f};
+  at[std::size_t(J::right_knee)] = {0.11f, -0.97f, 3.0f};
+  at[std::size_t(J::left_foot)] = {-0.12f, -1.40f, 3.0f};
+  at[std::size_t(J::right_foot)] = {0.12f, -1.40f, 3.0f};
+  std::array<std::vector<PartMode>, kParts> modes;
+  for (std::size_t j = 0; j < kParts; ++j) modes[j] = {{at[j], 1.0f}};
+  return modes;
+}
+
+TEST(SkeletonModes, AHandModeOnTheOtherArmLosesToAWeakerOneOnItsOwnForearm) {
+  using J = anim::BodyJoint;
+  const std::array<glm::vec3, kParts> no_offset{};
+  auto modes = standing_modes();
+  // one mode per part: the only choice
+  for (int k : choose_part_modes(modes, no_offset)) EXPECT_EQ(k, 0);
+  // the left hand's densest mode lies on the right hand (left and right mixed up), a weaker one
+  // (half its density) at the end of the left forearm
+  auto& lh = modes[std::size_t(J::left_hand)];
+  const glm::vec3 own = lh[0].p;
+  lh = {{modes[std::size_t(J::right_hand)][0].p, 2.0f}, {own, 1.0f}};
+  auto chosen = choose_part_modes(modes, no_offset);
+  EXPECT_EQ(chosen[std::size_t(J::left_hand)], 1);
+  EXPECT_EQ(chosen[std::size_t(J::right_hand)], 0);
+  // a forearm 1.75x too long costs less than a mode a quarter as dense: the densest is kept
+  lh[0].density = 4.0f;
+  EXPECT_EQ(choose_part_modes(modes, no_offset)[std::size_t(J::left_hand)], 0);
+  lh[0].density = 2.0f;
+  // a kick: the right leg raised towards the sensor, and the left knee's densest mode on the
+  // raised right knee; the left foot, still on the floor, is too far from it for a shank
+  modes[std::size_t(J::right_knee)][0].p = {0.11f, -0.60f, 2.55f};
+  modes[std::size_t(J::right_foot)][0].p = {0.12f, -0.95f, 2.30f};
+  auto& lk = modes[std::size_t(J::left_knee)];
+  const glm::vec3 knee = lk[0].p;
+  lk = {{modes[std::size_t(J::right_knee)][0].p, 2.0f}, {knee, 1.0f}};
+  chosen = choose_part_modes(modes, no_offset);
+  EXPECT_EQ(chosen[std::size_t(J::left_knee)], 1);
+  EXPECT_EQ(chosen[std::size_t(J::right_knee)], 0);
+  // (standing with the legs together, both knees are a thigh from either hip and a shank above
+  // either foot: lengths cannot tell them apart there, and the densest mode is kept)
+  auto still = standing_modes();
+  auto& sk = still[std::size_t(J::left_knee)];
+  sk = {{still[std::size_t(J::right_knee)][0].p, 2.0f}, {sk[0].p, 1.0f}};
+  EXPECT_EQ(choose_part_modes(still, no_offset)[std::size_t(J::left_knee)], 0);
+  // a second mode only slightly off its joint (3 cm) does not beat a far denser one on it
+  auto& head = modes[std::size_t(J::head)];
+  head = {{head[0].p, 1.0f}, {head[0].p + glm::vec3(0.0f, 0.03f, 0.0f), 0.2f}};
+  chosen = choose_part_modes(modes, no_offset);
+  EXPECT_EQ(chosen[std::size_t(J::head)], 0);
+}
+
+TEST(SkeletonModes, WithoutATorsoOrNeckEveryPartKeepsItsDensestMode) {
+  using J = anim::BodyJoint;
+  auto modes = standing_modes();
+  auto& lh = modes[std::size_t(J::left_hand)];
+  lh = {{modes[std::size_t(J::right_hand)][0].p, 3.0f}, {lh[0].p, 1.0f}};
+  modes[std::size_t(J::neck)].clear();
+  for (int k : choose_part_modes(modes, {})) EXPECT_EQ(k, 0);
+  // a torso-neck distance no person has (2 m): no scale to judge bones by
+  modes = standing_modes();
+  modes[std::size_t(J::left_hand)] = {{modes[std::size_t(J::right_hand)][0].p, 3.0f}, {modes[std::size_t(J::left_hand)][0].p, 1.0f}};
+  modes[std::size_t(J::neck)][0].p.y = 2.0f;
+  for (int k : choose_part_modes(modes, {})) EXPECT_EQ(k, 0);
 }

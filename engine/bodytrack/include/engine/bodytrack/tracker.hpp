@@ -31,6 +31,9 @@ struct TrackerOptions {
   /// A region whose joints average less confidence than this is not taken for a person (a
   /// chair or a sofa of a person's size gets parts too, but weak and scattered ones).
   float min_body_confidence = 0.35f;
+  /// Each part's mode chosen with the others: the likeliest skeleton over every part's modes
+  /// (bone lengths against body proportions), not each part's densest on its own.
+  bool kinematic = true;
 };
 
 /// What the tracker saw in the last frame (for a panel view): per pixel, -1 not the person, else
@@ -47,7 +50,10 @@ struct TrackerView {
 /// hand held towards the sensor, legs behind a leaning torso or cut off by lost pixels), as long
 /// as the whole stays a person's size.
 /// A frame of the person alone (0 elsewhere), or nullopt when no region is a person's size.
-std::optional<DepthFrame> person_segment(const DepthFrame& frame, const TrackerOptions& options = {});
+/// `last_seen` (image space, metres), where the tracker had the person in the previous frame:
+/// a region around it counts as the person down to 0.35 m tall and 0.03 m^2 (a crouching child).
+std::optional<DepthFrame> person_segment(const DepthFrame& frame, const TrackerOptions& options = {},
+                                         const glm::vec3* last_seen = nullptr);
 
 /// Joint proposals of one person-only frame without smoothing or calibration applied: per part,
 /// the mean-shift mode of its pixels' points (image space, metres, not pushed back) and its mass.
@@ -60,6 +66,24 @@ struct PartProposals {
 };
 PartProposals part_proposals(const PartForest& forest, const DepthFrame& person, const TrackerOptions& options,
                              TrackerView* view = nullptr);
+
+/// One mean-shift mode of a part: where it is (image space, metres) and its density (the
+/// kernel-weighted part probability there).
+struct PartMode {
+  glm::vec3 p;
+  float density;
+};
+/// Which mode of each part (each part's modes densest first) makes the likeliest skeleton: a mode
+/// costs -log of its density against its part's densest, and a bone (joint = mode + offset)
+/// nothing within 35% of its expected length and log(1 + e^2) beyond, e in units of 35% past
+/// that, so a hand mode on the other arm (the forest mixes left and right) loses to a weaker one
+/// at the end of its own forearm, and bodies of other proportions are not pulled. Expected lengths
+/// are body proportions in units of the torso-neck distance of the densest modes. Exact over the
+/// skeleton tree (rooted at the torso) by dynamic programming; a part with no mode is skipped and
+/// its children choose freely. Without both a torso and a neck mode, or with a torso-neck distance
+/// outside 8-60 cm, every part keeps its densest mode (index 0).
+std::array<int, kParts> choose_part_modes(const std::array<std::vector<PartMode>, kParts>& modes,
+                                          const std::array<glm::vec3, kParts>& offset);
 
 /// Fits the forest's joint_offset_m (per axis, the median from the surface mode to the true
 /// joint, over modes within 25 cm of it) and full_mass (the median mass of modes within 12 cm)
