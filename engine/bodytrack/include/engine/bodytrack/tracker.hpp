@@ -48,7 +48,9 @@ struct TrackerView {
 /// connected by depth continuity, the nearest region of a person's size (at least 0.6 m tall and
 /// 0.06 m^2), plus every region that reaches within 30 cm of it, in front or up to 40 cm behind (a
 /// hand held towards the sensor, legs behind a leaning torso or cut off by lost pixels), as long
-/// as the whole stays a person's size.
+/// as the whole stays a person's size. When no region alone is a person's size, the nearest region
+/// of 0.35 m and 0.03 m^2 or more whose whole, with what joins it, is (a child cut in two by a
+/// depth jump at the waist).
 /// A frame of the person alone (0 elsewhere), or nullopt when no region is a person's size.
 /// `last_seen` (image space, metres), where the tracker had the person in the previous frame:
 /// a region around it counts as the person down to 0.35 m tall and 0.03 m^2 (a crouching child).
