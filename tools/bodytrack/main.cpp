@@ -457,6 +457,9 @@ int run(int argc, char** argv) {
   retrieval->add_option("--beta", smoothing.beta, "One Euro filter: cutoff rise per m/s")->check(CLI::Range(0.0, 100.0));
   retrieval->add_flag("--no-smoothing", smoothing.off, "no temporal filter");
   retrieval->add_flag("--no-kinematic", no_kinematic, "each part's densest mode on its own, not the likeliest skeleton over all parts' modes");
+  bool absolute_confidence = false;
+  retrieval->add_flag("--absolute-confidence", absolute_confidence,
+                      "part confidence against the training bodies' typical part mass, whatever the body's size");
   bool window_scale = false;
   retrieval->add_flag("--window-scale", window_scale,
                       "measure the body in each query window (as `mosearch query` does) instead of over every frame seen of the "
@@ -573,6 +576,7 @@ int run(int argc, char** argv) {
     if (smoothing.beta) rto.smooth_beta = float(*smoothing.beta);
     rto.smooth = !smoothing.off;
     rto.kinematic = !no_kinematic;
+    rto.size_relative_confidence = !absolute_confidence;
     auto tracker = must(bodytrack::BodyTracker::load(model, rto));
     const auto sources = must(motion_search::load_clip_sources({core::assets_dir() / "motion" / "clips"}, {core::assets_dir() / "motion" / "labels.csv"}));
     std::string warning;

@@ -509,11 +509,21 @@ core::Result<std::optional<anim::BodyFrame>> BodyTracker::track(const DepthFrame
   anim::BodyFrame b;
   b.time_s = frame.time_s;
   const float dt = f.primed ? float(std::clamp(frame.time_s - f.last_t, 1e-3, 0.5)) : 1.0f / 30.0f;
+  // A part's mass is probability times area in m^2, so a child's parts have less of it than the
+  // training bodies' typical: the typical masses are scaled by how much mass this body has in all
+  // (down to 0.3 of the typical, a body about half the typical height; never up), so that a
+  // child's well-seen hand is as trusted as an adult's.
+  float size = 1.0f;
+  if (options_.size_relative_confidence) {
+    float seen = 0, typical = 0;
+    for (std::size_t j = 0; j < kParts; ++j) seen += pp.mass[j], typical += forest_.full_mass[j];
+    size = typical > 0 ? std::clamp(seen / typical, 0.3f, 1.0f) : 1.0f;
+  }
   for (int c = 0; c < kParts; ++c) {
     const std::size_t j = std::size_t(c);
-    float full = forest_.full_mass[j];
-    // a part seen with at least half the mass of a typical well-found one is fully trusted (as
-    // NiTE reports a tracked joint at 1); less than that, in proportion
+    float full = forest_.full_mass[j] * size;
+    // a part seen with at least half the mass of a typical well-found one (for a body this size)
+    // is fully trusted (as NiTE reports a tracked joint at 1); less than that, in proportion
     float conf = pp.mass[j] <= 0 ? 0.0f : full > 0 ? std::clamp(2.0f * pp.mass[j] / full, 0.0f, 1.0f) : 0.5f;
     conf *= std::clamp(pp.strength[j] / 0.5f, 0.0f, 1.0f);
     glm::vec3 p = pp.mode[j] + forest_.joint_offset_m[j];

@@ -195,3 +195,47 @@ TEST_F(TrackerScene, JointsTheBodyHidesGetLowerConfidence) {
   std::printf("seen arm's confidence %.2f, hidden arm's %.2f\n", near_conf / (2 * frames), far_conf / (2 * frames));
   EXPECT_LT(far_conf, 0.5 * near_conf);
 }
+
+TEST_F(TrackerScene, AChildsWellSeenJointsAreTrustedAsAnAdultsAre) {
+  // the same crouch, facing the sensor 2.5 m away, by the default character at 0.6x (a child of
+  // about 1 m, smaller than any training body) and at 1.0x: a part's mass is its area in m^2, so
+  // against the training bodies' typical mass alone the crouching child's joints count for less
+  // (measured: adult 0.79, child 0.85, child against the typical size alone 0.81)
+  auto clips = assets::motion_load(test::source_dir() / "assets/motion/clips/p4_crouch.bvh");
+  ASSERT_TRUE(clips);
+  auto clip = scene::rig_clip(rig, "crouch", [&]() -> core::Result<anim::Clip> { return clips->front(); });
+  ASSERT_TRUE(clip);
+  auto mean_confidence = [&](float scale, bool relative) {
+    bodytrack::TrackerOptions o;
+    o.size_relative_confidence = relative;
+    auto t = bodytrack::BodyTracker::load(test::source_dir() / "assets/bodytrack/body_parts.forest", o);
+    EXPECT_TRUE(t);
+    double sum = 0;
+    int n = 0;
+    for (std::size_t f = 0; f < (*clip)->frames(); f += 4) {
+      scene::Drawable d;
+      d.posed = true;
+      d.pose = (*clip)->pose(f);
+      d.transform = glm::scale(glm::mat4(1.0f), glm::vec3(scale));
+      auto world = scene::drawable_body(rig, d);
+      glm::vec3 torso = world[std::size_t(anim::BodyJoint::torso)];
+      float h = anim::body_heading(world);
+      scene::SensorPlacement p{torso + glm::vec3(2.5f * std::sin(h), 0.0f, 2.5f * std::cos(h)), torso};
+      p.eye.y = 0.8f;
+      auto shot = dr->render(model, rig, d, p);
+      EXPECT_TRUE(shot);
+      shot->depth.time_s = double(f) / (*clip)->fps;
+      auto body = t->track(shot->depth);
+      if (!body || !body->has_value()) continue;
+      for (float c : (**body).confidence) sum += c;
+      n += int(anim::kBodyJoints);
+    }
+    EXPECT_GT(n, 10 * int(anim::kBodyJoints)) << "scale " << scale;
+    return n > 0 ? sum / n : 0.0;
+  };
+  const double adult = mean_confidence(1.0f, true), child = mean_confidence(0.6f, true),
+               child_absolute = mean_confidence(0.6f, false);
+  std::printf("mean joint confidence: adult %.2f, child %.2f (against the typical size alone %.2f)\n", adult, child, child_absolute);
+  EXPECT_GT(child, 0.9 * adult);
+  EXPECT_LT(child_absolute, child);
+}

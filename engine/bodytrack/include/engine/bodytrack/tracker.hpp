@@ -34,6 +34,10 @@ struct TrackerOptions {
   /// Each part's mode chosen with the others: the likeliest skeleton over every part's modes
   /// (bone lengths against body proportions), not each part's densest on its own.
   bool kinematic = true;
+  /// A part's confidence against the typical mass of a well-found part scaled to this body's
+  /// size (its total part mass against the typical total, 0.3 to 1), not the training bodies'
+  /// typical size: a child's parts hold less area in m^2.
+  bool size_relative_confidence = true;
 };
 
 /// What the tracker saw in the last frame (for a panel view): per pixel, -1 not the person, else
