@@ -152,7 +152,7 @@ TEST_F(TrackerScene, TracksAHeldOutPerformerAtAHeldOutSize) {
   ASSERT_GT(frames, 30u);
   const double share = double(within) / double(frames * anim::kBodyJoints), mean_cm = 100.0 * err / double(frames * anim::kBodyJoints);
   std::printf("tracked %zu frames: %.2f of joints within 10 cm, mean error %.1f cm\n", frames, share, mean_cm);
-  // measured 0.99 and 3.2 cm with the shipped model (docs/BODYTRACK.md)
+  // measured 0.98 and 3.6 cm with the shipped model (docs/BODYTRACK.md)
   EXPECT_GT(share, 0.85);
   EXPECT_LT(mean_cm, 8.0);
   // the subject's left shoulder at -x, as NiTE and the simulator report it
@@ -200,7 +200,7 @@ TEST_F(TrackerScene, AChildsWellSeenJointsAreTrustedAsAnAdultsAre) {
   // the same crouch, facing the sensor 2.5 m away, by the default character at 0.6x (a child of
   // about 1 m, smaller than any training body) and at 1.0x: a part's mass is its area in m^2, so
   // against the training bodies' typical mass alone the crouching child's joints count for less
-  // (measured: adult 0.79, child 0.85, child against the typical size alone 0.81)
+  // (measured: adult 0.78, child 0.84, child against the typical size alone 0.80)
   auto clips = assets::motion_load(test::source_dir() / "assets/motion/clips/p4_crouch.bvh");
   ASSERT_TRUE(clips);
   auto clip = scene::rig_clip(rig, "crouch", [&]() -> core::Result<anim::Clip> { return clips->front(); });
