@@ -103,6 +103,22 @@ class TrackerScene : public ::testing::Test {
     ASSERT_TRUE(m);
     model = *m;
   }
+  // Frame f of a clip by the default character at `scale`, drawn facing the sensor 2.5 m away
+  // with the sensor at height eye_y.
+  core::Result<scene::DepthShot> facing_shot(const anim::Clip& clip, std::size_t f, float scale, float eye_y) {
+    scene::Drawable d;
+    d.posed = true;
+    d.pose = clip.pose(f);
+    d.transform = glm::scale(glm::mat4(1.0f), glm::vec3(scale));
+    auto world = scene::drawable_body(rig, d);
+    glm::vec3 torso = world[std::size_t(anim::BodyJoint::torso)];
+    float h = anim::body_heading(world);
+    scene::SensorPlacement p{torso + glm::vec3(2.5f * std::sin(h), 0.0f, 2.5f * std::cos(h)), torso};
+    p.eye.y = eye_y;
+    auto shot = dr->render(model, rig, d, p);
+    if (shot) shot->depth.time_s = double(f) / clip.fps;
+    return shot;
+  }
   bodytrack::DepthIntrinsics k = bodytrack::DepthIntrinsics::kinect_v1(320, 240);
   std::optional<bodytrack::BodyTracker> tracker;
   std::unique_ptr<scene::DepthRenderer> dr;
@@ -170,20 +186,11 @@ TEST_F(TrackerScene, JointsTheBodyHidesGetLowerConfidence) {
   double near_conf = 0, far_conf = 0;
   int frames = 0;
   for (std::size_t f = 0; f < (*clip)->frames(); f += 3) {
-    scene::Drawable d;
-    d.posed = true;
-    d.pose = (*clip)->pose(f);
-    auto world = scene::drawable_body(rig, d);
-    glm::vec3 torso = world[std::size_t(anim::BodyJoint::torso)];
-    float h = anim::body_heading(world);
-    scene::SensorPlacement p{torso + glm::vec3(2.5f * std::sin(h), 0.0f, 2.5f * std::cos(h)), torso};
-    p.eye.y = 1.0f;
-    auto shot = dr->render(model, rig, d, p);
+    auto shot = facing_shot(**clip, f, 1.0f, 1.0f);
     ASSERT_TRUE(shot);
     for (std::size_t i = 0; i < shot->parts.size(); ++i)
       if (shot->parts[i] == std::uint8_t(anim::BodyJoint::right_hand) || shot->parts[i] == std::uint8_t(anim::BodyJoint::right_elbow))
         shot->depth.mm[i] = 0;
-    shot->depth.time_s = double(f) / (*clip)->fps;
     auto body = tracker->track(shot->depth);
     ASSERT_TRUE(body && body->has_value());
     using J = anim::BodyJoint;
@@ -213,18 +220,9 @@ TEST_F(TrackerScene, AChildsWellSeenJointsAreTrustedAsAnAdultsAre) {
     double sum = 0;
     int n = 0;
     for (std::size_t f = 0; f < (*clip)->frames(); f += 4) {
-      scene::Drawable d;
-      d.posed = true;
-      d.pose = (*clip)->pose(f);
-      d.transform = glm::scale(glm::mat4(1.0f), glm::vec3(scale));
-      auto world = scene::drawable_body(rig, d);
-      glm::vec3 torso = world[std::size_t(anim::BodyJoint::torso)];
-      float h = anim::body_heading(world);
-      scene::SensorPlacement p{torso + glm::vec3(2.5f * std::sin(h), 0.0f, 2.5f * std::cos(h)), torso};
-      p.eye.y = 0.8f;
-      auto shot = dr->render(model, rig, d, p);
+      auto shot = facing_shot(**clip, f, scale, 0.8f);
       EXPECT_TRUE(shot);
-      shot->depth.time_s = double(f) / (*clip)->fps;
+      if (!shot) continue;
       auto body = t->track(shot->depth);
       if (!body || !body->has_value()) continue;
       for (float c : (**body).confidence) sum += c;
