@@ -298,6 +298,12 @@ JointStats measure(bodytrack::BodyTracker& tracker, const Shots& shots, std::arr
 struct RetrievalCounts {
   int windows = 0, truth_top1 = 0, truth_top3 = 0, tracked_top1 = 0, tracked_top3 = 0, tracked_failed = 0;
   double joint_error_sum = 0, joints_within = 0, joints = 0;  // tracked against true, every joint of every tracked frame
+  RetrievalCounts& operator+=(const RetrievalCounts& o) {
+    windows += o.windows, truth_top1 += o.truth_top1, truth_top3 += o.truth_top3;
+    tracked_top1 += o.tracked_top1, tracked_top3 += o.tracked_top3, tracked_failed += o.tracked_failed;
+    joint_error_sum += o.joint_error_sum, joints_within += o.joints_within, joints += o.joints;
+    return *this;
+  }
 };
 
 // A clip performed by `b` in front of a sensor 3 m from the performer (facing it within 25
@@ -426,7 +432,8 @@ int run(int argc, char** argv) {
   eval->add_option("--pixel-step", to.pixel_step, "classify every n-th pixel")->check(CLI::Range(1, 8))->capture_default_str();
   eval->add_option("--bandwidth", to.bandwidth_m, "mean shift bandwidth (m)")->check(CLI::Range(0.01, 0.5))->capture_default_str();
   bool no_kinematic = false;
-  eval->add_flag("--no-kinematic", no_kinematic, "each part's densest mode on its own, not the likeliest skeleton over all parts' modes");
+  const char* const no_kinematic_help = "each part's densest mode on its own, not the likeliest skeleton over all parts' modes";
+  eval->add_flag("--no-kinematic", no_kinematic, no_kinematic_help);
   bool validation = false;
   eval->add_flag("--validation", validation,
                  "measure on the validation set instead: the training performers and bodies, in shots training did not draw "
@@ -456,7 +463,7 @@ int run(int argc, char** argv) {
   retrieval->add_option("--min-cutoff", smoothing.min_cutoff_hz, "One Euro filter: cutoff at rest (Hz)")->check(CLI::Range(0.05, 30.0));
   retrieval->add_option("--beta", smoothing.beta, "One Euro filter: cutoff rise per m/s")->check(CLI::Range(0.0, 100.0));
   retrieval->add_flag("--no-smoothing", smoothing.off, "no temporal filter");
-  retrieval->add_flag("--no-kinematic", no_kinematic, "each part's densest mode on its own, not the likeliest skeleton over all parts' modes");
+  retrieval->add_flag("--no-kinematic", no_kinematic, no_kinematic_help);
   bool absolute_confidence = false;
   retrieval->add_flag("--absolute-confidence", absolute_confidence,
                       "part confidence against the training bodies' typical part mass, whatever the body's size");
@@ -632,13 +639,7 @@ int run(int argc, char** argv) {
       auto index = must(motion_search::index_build(std::move(train_sources), settings));
       std::vector<RetrievalCounts> fold_counts;
       retrieval_eval(*w.renderer, bodies, seed + 77 + fold, tracker, index, query_clips, query_labels, performer_scale, fold_counts);
-      for (std::size_t i = 0; i < bodies.size(); ++i) {
-        auto& c = counts[i];
-        const auto& f = fold_counts[i];
-        c.windows += f.windows, c.truth_top1 += f.truth_top1, c.truth_top3 += f.truth_top3;
-        c.tracked_top1 += f.tracked_top1, c.tracked_top3 += f.tracked_top3, c.tracked_failed += f.tracked_failed;
-        c.joint_error_sum += f.joint_error_sum, c.joints_within += f.joints_within, c.joints += f.joints;
-      }
+      for (std::size_t i = 0; i < bodies.size(); ++i) counts[i] += fold_counts[i];
     }
     std::printf("| body | windows | true skeleton top-1 | top-3 | tracked from depth top-1 | top-3 | tracked windows with no body | joints within 10 cm | mean joint error cm |\n|---|---|---|---|---|---|---|---|---|\n");
     RetrievalCounts all;
@@ -647,8 +648,7 @@ int run(int argc, char** argv) {
       std::printf("| %s | %d | %.3f | %.3f | %.3f | %.3f | %d | %.2f | %.1f |\n", bodies[i].name.c_str(), c.windows, double(c.truth_top1) / c.windows,
                   double(c.truth_top3) / c.windows, double(c.tracked_top1) / c.windows, double(c.tracked_top3) / c.windows, c.tracked_failed,
                   c.joints_within / std::max(1.0, c.joints), 100.0 * c.joint_error_sum / std::max(1.0, c.joints));
-      all.windows += c.windows, all.truth_top1 += c.truth_top1, all.truth_top3 += c.truth_top3;
-      all.tracked_top1 += c.tracked_top1, all.tracked_top3 += c.tracked_top3, all.tracked_failed += c.tracked_failed;
+      all += c;
     }
     std::printf("| all | %d | %.3f | %.3f | %.3f | %.3f | %d |\n", all.windows, double(all.truth_top1) / all.windows,
                 double(all.truth_top3) / all.windows, double(all.tracked_top1) / all.windows, double(all.tracked_top3) / all.windows,

@@ -133,9 +133,13 @@ std::optional<DepthFrame> person_segment(const DepthFrame& frame, const TrackerO
     std::nth_element(zs.begin(), zs.begin() + std::ptrdiff_t(zs.size() / 2), zs.end());
     r.median_z = zs[zs.size() / 2];
   }
-  // The person grown from region `best`: what else belongs to it (below), or nullopt when even
-  // with that it is not a person's size.
-  auto grow = [&](int best, auto person_sized_whole) -> std::optional<DepthFrame> {
+  // A person's size (at least 0.6 m tall and 0.06 m^2), and the least a part of one can be (a
+  // crouching child, or half of one cut by a depth jump: 0.35 m and 0.03 m^2).
+  const auto person_sized = [](glm::vec3 lo, glm::vec3 hi, float area) { return area >= 0.06f && hi.y - lo.y >= 0.6f; };
+  const auto part_sized = [](const Region& r) { return r.area >= 0.03f && r.hi.y - r.lo.y >= 0.35f; };
+  // The person grown from region `best`: what else belongs to it (below); nullopt when
+  // `whole_person_sized` asks that the whole be a person's size and it is not.
+  auto grow = [&](int best, bool whole_person_sized) -> std::optional<DepthFrame> {
     DepthFrame out;
     out.time_s = frame.time_s;
     out.intrinsics = frame.intrinsics;
@@ -188,37 +192,32 @@ std::optional<DepthFrame> person_segment(const DepthFrame& frame, const TrackerO
       for (std::uint32_t p : r.pixels) out.mm[p] = frame.mm[p];
       whole_lo = glm::min(whole_lo, r.lo), whole_hi = glm::max(whole_hi, r.hi), whole_area += r.area;
     }
-    if (!person_sized_whole(whole_lo, whole_hi, whole_area)) return std::nullopt;
+    if (whole_person_sized && !person_sized(whole_lo, whole_hi, whole_area)) return std::nullopt;
     return out;
   };
   int best = -1;
   for (std::size_t i = 0; i < regions.size(); ++i) {
     const auto& r = regions[i];
     if (r.pixels.size() < 30 || r.hi.y - r.lo.y > 2.6f || r.hi.x - r.lo.x > 2.5f) continue;
-    const bool person_sized = r.area >= 0.06f && r.hi.y - r.lo.y >= 0.6f;
     // a person already followed keeps being one when they crouch (a crouching child is under
-    // 0.6 m): a region down to 0.35 m tall and 0.03 m^2 around where the last frame had them
-    const bool followed = last_seen && r.area >= 0.03f && r.hi.y - r.lo.y >= 0.35f &&
-                          glm::all(glm::greaterThanEqual(*last_seen, r.lo - glm::vec3(0.3f))) &&
+    // 0.6 m): a region of a part's size around where the last frame had them
+    const bool followed = last_seen && part_sized(r) && glm::all(glm::greaterThanEqual(*last_seen, r.lo - glm::vec3(0.3f))) &&
                           glm::all(glm::lessThanEqual(*last_seen, r.hi + glm::vec3(0.3f)));
-    if (!person_sized && !followed) continue;
+    if (!person_sized(r.lo, r.hi, r.area) && !followed) continue;
     if (best < 0 || r.median_z < regions[std::size_t(best)].median_z) best = int(i);
   }
-  const auto any_size = [](glm::vec3, glm::vec3, float) { return true; };
-  if (best >= 0) return grow(best, any_size);
+  if (best >= 0) return grow(best, false);
   // No region alone is a person's size: a depth jump (at the waist, say) can cut a small person
-  // in two, each under 0.6 m. The nearest region of 0.35 m and 0.03 m^2 or more whose whole,
-  // with what joins it, is a person's size.
+  // in two, each under 0.6 m. The nearest region of a part's size whose whole, with what joins
+  // it, is a person's size.
   std::vector<int> seeds;
   for (std::size_t i = 0; i < regions.size(); ++i) {
     const auto& r = regions[i];
-    if (r.pixels.size() >= 30 && r.area >= 0.03f && r.hi.y - r.lo.y >= 0.35f && r.hi.y - r.lo.y <= 2.6f && r.hi.x - r.lo.x <= 2.5f)
-      seeds.push_back(int(i));
+    if (r.pixels.size() >= 30 && part_sized(r) && r.hi.y - r.lo.y <= 2.6f && r.hi.x - r.lo.x <= 2.5f) seeds.push_back(int(i));
   }
   std::sort(seeds.begin(), seeds.end(), [&](int x, int y) { return regions[std::size_t(x)].median_z < regions[std::size_t(y)].median_z; });
-  const auto person_sized = [](glm::vec3 lo, glm::vec3 hi, float area) { return area >= 0.06f && hi.y - lo.y >= 0.6f; };
   for (int seed : seeds)
-    if (auto out = grow(seed, person_sized)) return out;
+    if (auto out = grow(seed, true)) return out;
   return std::nullopt;
 }
 
@@ -263,12 +262,11 @@ std::array<int, kParts> choose_part_modes(const std::array<std::vector<PartMode>
   // cost[j][k]: the best cost of the subtree under part j with j at its mode k; children are
   // visited before parents by walking the bones backwards (each bone's parent comes earlier)
   std::array<std::vector<float>, kParts> cost;
-  std::array<std::vector<std::vector<int>>, kParts> pick;  // pick[parent][k][b]: child mode for bone b
+  std::array<std::vector<int>, kBones.size()> pick;  // pick[b][k]: bone b's child mode with its parent at mode k
   for (std::size_t j = 0; j < kParts; ++j) {
     const auto& m = modes[j];
     cost[j].resize(m.size());
     for (std::size_t k = 0; k < m.size(); ++k) cost[j][k] = -std::log(std::max(m[k].density / m[0].density, 1e-6f));
-    pick[j].assign(m.size(), std::vector<int>(kBones.size(), 0));
   }
   for (std::size_t b = kBones.size(); b-- > 0;) {
     const auto [child, parent, ratio] = kBones[b];
@@ -276,6 +274,7 @@ std::array<int, kParts> choose_part_modes(const std::array<std::vector<PartMode>
     const auto& mp = modes[std::size_t(parent)];
     if (mc.empty() || mp.empty()) continue;
     const float expected = ratio * unit;
+    pick[b].assign(mp.size(), 0);
     for (std::size_t kp = 0; kp < mp.size(); ++kp) {
       float best = std::numeric_limits<float>::infinity();
       int best_k = 0;
@@ -286,7 +285,7 @@ std::array<int, kParts> choose_part_modes(const std::array<std::vector<PartMode>
         if (total < best) best = total, best_k = int(kc);
       }
       cost[std::size_t(parent)][kp] += best;
-      pick[std::size_t(parent)][kp][b] = best_k;
+      pick[b][kp] = best_k;
     }
   }
   // the torso's best mode, then down the tree
@@ -299,7 +298,7 @@ std::array<int, kParts> choose_part_modes(const std::array<std::vector<PartMode>
     if (modes[std::size_t(parent)].empty())  // no parent to agree with: the best of its own subtree
       chosen[std::size_t(child)] = int(std::min_element(cc.begin(), cc.end()) - cc.begin());
     else
-      chosen[std::size_t(child)] = pick[std::size_t(parent)][std::size_t(chosen[std::size_t(parent)])][b];
+      chosen[std::size_t(child)] = pick[b][std::size_t(chosen[std::size_t(parent)])];
   }
   return chosen;
 }
@@ -340,11 +339,10 @@ PartProposals part_proposals(const PartForest& forest, const DepthFrame& person,
     glm::vec3 p;
     float weight, area;
   };
-  std::vector<Candidate> cand;
   std::array<std::vector<Mode>, kParts> modes;
   std::array<std::vector<Candidate>, kParts> part_cand;
   for (int c = 0; c < kParts; ++c) {
-    cand.clear();
+    auto& cand = part_cand[std::size_t(c)];
     for (const auto& q : pts)
       if (q.prob[std::size_t(c)] > 0.14f) cand.push_back({q.p, q.prob[std::size_t(c)] * q.area, q.area});
     if (cand.empty()) continue;
@@ -391,7 +389,6 @@ PartProposals part_proposals(const PartForest& forest, const DepthFrame& person,
       if (!merged) found.push_back({m, density});
     }
     std::sort(found.begin(), found.end(), [](const Mode& x, const Mode& y) { return x.density > y.density; });
-    part_cand[std::size_t(c)] = cand;
   }
   const std::array<int, kParts> chosen = o.kinematic ? choose_part_modes(modes, forest.joint_offset_m) : std::array<int, kParts>{};
   for (int c = 0; c < kParts; ++c) {

@@ -305,13 +305,17 @@ void measure_segments(std::span<const BodyFrame> frames, std::span<const Presenc
   }
 }
 
-// A segment's median length over frames where both joints are present, preferring tracked frames
-// (a few tracked frames are worth more than many inferred ones). Reorders its lists.
+// Whether a length's median is taken over its tracked frames alone (ng of them) rather than over
+// every frame it is seen in (na): a few tracked frames are worth more than many inferred ones.
+bool prefer_tracked(std::size_t ng, std::size_t na) { return ng >= 3 || (ng > 0 && ng * 4 >= na); }
+
+// A segment's median length over frames where both joints are present, preferring tracked frames.
+// Reorders its lists.
 double segment_median(ScaleScratch& sc, Seg s) {
   const std::size_t ng = sc.n_good[s], na = sc.n_any[s];
   // every present frame tracked and over 0.1 mm: the three lists hold the same lengths
   if (ng == sc.n_all[s] && sc.has_all_median[s]) return ng > 0 ? sc.all_median[s] : kNan;
-  if (ng >= 3 || (ng > 0 && ng * 4 >= na)) return median(sc.list(3 * s + 2), ng);
+  if (prefer_tracked(ng, na)) return median(sc.list(3 * s + 2), ng);
   return median(sc.list(3 * s + 1), na);
 }
 
@@ -331,7 +335,7 @@ double segment_length(std::span<const BodyFrame> frames, std::span<const Presenc
     any.push_back(len);
     if (f.conf(a) >= kTracked && f.conf(b) >= kTracked) good.push_back(len);
   }
-  if (good.size() >= 3 || (good.size() > 0 && good.size() * 4 >= any.size())) return median(good.data(), good.size());
+  if (prefer_tracked(good.size(), any.size())) return median(good.data(), good.size());
   return median(any.data(), any.size());
 }
 
