@@ -112,6 +112,7 @@ struct Shots {
   std::vector<std::array<glm::vec3, bodytrack::kParts>> joints;
   std::vector<std::size_t> body;  ///< each shot's index in the bodies given to make_shots
   std::vector<bodytrack::DepthFrame> raw;  ///< with keep_raw: each shot's whole frame, before segmentation
+  int unsegmented = 0;  ///< with whole_frames: shots in which person_segment finds nobody (kept, and tracked)
 };
 
 // Per skeleton joint, the scale of one shot's body of other proportions: the upper body
@@ -143,8 +144,12 @@ std::vector<float> random_proportions(const scene::CharacterRig& rig, std::mt199
 // often: a body is kept until one of its shots fits the image (a tall one fits less often, and
 // choosing again after each miss gave the smallest body five times the shots of the tallest).
 // `proportions`: each shot's body also gets random proportions (random_proportions).
+// `whole_frames` (evaluation): each image is the whole frame the sensor sees, floor and room
+// included, for the tracker to segment itself as it does a sensor's; a shot in which the
+// segmentation finds nobody is kept (the tracker then loses that body, and the eval counts it),
+// not drawn again as training does.
 Shots make_shots(scene::DepthRenderer& renderer, std::vector<Body>& bodies, const std::vector<ClipFile>& clips, int count,
-                 std::uint64_t seed, bool verbose, bool proportions = false, bool keep_raw = false) {
+                 std::uint64_t seed, bool verbose, bool proportions = false, bool keep_raw = false, bool whole_frames = false) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<float> unit(0.0f, 1.0f);
   auto range = [&](float a, float b) { return a + (b - a) * unit(rng); };
@@ -187,10 +192,11 @@ Shots make_shots(scene::DepthRenderer& renderer, std::vector<Body>& bodies, cons
     if (inside < int(anim::kBodyJoints)) continue;  // the whole body in view, as a user stands for a Kinect
     bodytrack::depth_sensor_artifacts(shot.depth, rng());
     auto person = bodytrack::person_segment(shot.depth);
-    if (!person) continue;
+    if (!person && !whole_frames) continue;
+    out.unsegmented += person ? 0 : 1;
     if (keep_raw) out.raw.push_back(shot.depth);
     bodytrack::PartImage im;
-    im.depth = std::move(*person);
+    im.depth = whole_frames ? std::move(shot.depth) : std::move(*person);
     im.labels.assign(im.depth.mm.size(), bodytrack::kNoPart);
     for (std::size_t i = 0; i < im.labels.size(); ++i)
       if (im.depth.mm[i] != 0) im.labels[i] = shot.parts[i];
@@ -252,6 +258,12 @@ const std::vector<int> kTestPerformers = {4}, kTestCmu = {7, 8, 9};
 
 struct JointStats {
   std::array<double, bodytrack::kParts> err_sum{}, within{};
+  std::array<double, bodytrack::kParts> swapped{};  ///< not within 10 cm, but within 10 cm of the other side's joint
+  std::size_t lost = 0;  ///< shots in which the tracker found no body
+  // how far the confidences can be believed: joints of found bodies by confidence [0, 0.25),
+  // [0.25, 0.5), [0.5, 0.75), [0.75, 1]: how many, how many within 10 cm
+  static constexpr std::size_t kConfBins = 4;
+  std::array<double, kConfBins> conf_joints{}, conf_within{};
   std::vector<double> errors;  // every joint of every shot, for the median
   std::vector<double> shot_within;  // each shot's share of joints within 10 cm
   std::size_t n = 0;
@@ -267,6 +279,7 @@ JointStats measure(bodytrack::BodyTracker& tracker, const Shots& shots, std::arr
     if (!body) die(body.error().to_string());
     ++s.n;
     if (!*body) {
+      ++s.lost;
       for (int j = 0; j < bodytrack::kParts; ++j) s.err_sum[std::size_t(j)] += 1.0, s.errors.push_back(1.0);  // not found: 1 m
       s.shot_within.push_back(0.0);
       continue;
@@ -277,6 +290,11 @@ JointStats measure(bodytrack::BodyTracker& tracker, const Shots& shots, std::arr
       s.err_sum[std::size_t(j)] += e;
       s.within[std::size_t(j)] += e < 0.10 ? 1.0 : 0.0;
       within += e < 0.10 ? 1.0 : 0.0;
+      const std::size_t bin = std::min(JointStats::kConfBins - 1, std::size_t((**body).confidence[std::size_t(j)] * float(JointStats::kConfBins)));
+      s.conf_joints[bin] += 1.0;
+      s.conf_within[bin] += e < 0.10 ? 1.0 : 0.0;
+      const auto m = std::size_t(anim::body_joint_mirror(anim::BodyJoint(j)));
+      if (e >= 0.10 && m != std::size_t(j) && glm::length((**body).positions[std::size_t(j)] - shots.joints[i][m]) < 0.10) s.swapped[std::size_t(j)] += 1.0;
       s.errors.push_back(e);
     }
     s.shot_within.push_back(within / bodytrack::kParts);
@@ -681,14 +699,17 @@ int run(int argc, char** argv) {
   }
   std::string json = "{\n  \"model\": \"" + model.filename().string() + "\",\n  \"sets\": [\n";
   for (std::size_t si = 0; si < sets.size(); ++si) {
-    auto shots = make_shots(*w.renderer, *sets[si].bodies, sets[si].clips, count, sets[si].seed, false, sets[si].proportions);
+    // whole frames: the tracker segments each one itself, as it does a sensor's, and a body it
+    // does not find counts (every joint 1 m off)
+    auto shots = make_shots(*w.renderer, *sets[si].bodies, sets[si].clips, count, sets[si].seed, false, sets[si].proportions, false, true);
     std::array<std::array<double, bodytrack::kParts>, bodytrack::kParts> conf{};
     double secs = 0;
     auto s = measure(tracker, shots, &conf, &secs);
     std::printf("\n%s (%zu shots; %.1f frames/s tracking, one core)\n", sets[si].name.c_str(), s.n, double(s.n) / secs);
-    std::printf("| joint | mean error cm | within 10 cm | pixels labelled right |\n|---|---|---|---|\n");
-    double all_err = 0, all_within = 0, all_right = 0, all_pixels = 0;
-    json += fmt::format("    {{\"name\": \"{}\", \"shots\": {}, \"joints\": {{", sets[si].name, s.n);
+    std::printf("bodies not found: %zu of %zu shots (%d in which the person segmentation alone finds nobody)\n", s.lost, s.n, shots.unsegmented);
+    std::printf("| joint | mean error cm | within 10 cm | on the other side | pixels labelled right |\n|---|---|---|---|---|\n");
+    double all_err = 0, all_within = 0, all_swapped = 0, all_right = 0, all_pixels = 0;
+    json += fmt::format("    {{\"name\": \"{}\", \"shots\": {}, \"bodies_not_found\": {}, \"joints\": {{", sets[si].name, s.n, s.lost);
     for (int j = 0; j < bodytrack::kParts; ++j) {
       double row = 0;
       for (double v : conf[std::size_t(j)]) row += v;
@@ -696,21 +717,34 @@ int run(int argc, char** argv) {
       all_right += conf[std::size_t(j)][std::size_t(j)];
       all_pixels += row;
       double err = 100.0 * s.err_sum[std::size_t(j)] / double(s.n), within = s.within[std::size_t(j)] / double(s.n);
+      double swapped = s.swapped[std::size_t(j)] / double(s.n);
       all_err += err;
       all_within += within;
-      std::printf("| %s | %.1f | %.2f | %.2f |\n", std::string(anim::body_joint_name(std::size_t(j))).c_str(), err, within, right);
-      json += fmt::format("{}\"{}\": {{\"error_cm\": {:.2f}, \"within_10cm\": {:.3f}, \"parts_right\": {:.3f}}}", j ? ", " : "",
-                          anim::body_joint_name(std::size_t(j)), err, within, right);
+      all_swapped += swapped;
+      std::printf("| %s | %.1f | %.2f | %.2f | %.2f |\n", std::string(anim::body_joint_name(std::size_t(j))).c_str(), err, within, swapped, right);
+      json += fmt::format("{}\"{}\": {{\"error_cm\": {:.2f}, \"within_10cm\": {:.3f}, \"other_side\": {:.3f}, \"parts_right\": {:.3f}}}",
+                          j ? ", " : "", anim::body_joint_name(std::size_t(j)), err, within, swapped, right);
     }
-    std::printf("| all | %.1f | %.2f | %.2f |\n", all_err / bodytrack::kParts, all_within / bodytrack::kParts, all_right / std::max(1.0, all_pixels));
+    std::printf("| all | %.1f | %.2f | %.2f | %.2f |\n", all_err / bodytrack::kParts, all_within / bodytrack::kParts, all_swapped / bodytrack::kParts,
+                all_right / std::max(1.0, all_pixels));
     double median_cm = 0;
     if (!s.errors.empty()) {
       std::nth_element(s.errors.begin(), s.errors.begin() + std::ptrdiff_t(s.errors.size() / 2), s.errors.end());
       median_cm = 100.0 * s.errors[s.errors.size() / 2];
     }
     std::printf("median joint error %.1f cm\n", median_cm);
+    std::printf("| joint confidence | joints | within 10 cm |\n|---|---|---|\n");
+    json += "}, \"by_confidence\": [";
+    for (std::size_t b = 0; b < JointStats::kConfBins; ++b) {
+      const double lo = double(b) / JointStats::kConfBins, hi = double(b + 1) / JointStats::kConfBins;
+      const double share = s.conf_joints[b] > 0 ? s.conf_within[b] / s.conf_joints[b] : 0.0;
+      std::printf("| %.2f-%.2f | %.0f | %.2f |\n", lo, hi, s.conf_joints[b], share);
+      json += fmt::format("{}{{\"from\": {:.2f}, \"to\": {:.2f}, \"joints\": {:.0f}, \"within_10cm\": {:.3f}}}", b ? ", " : "", lo, hi,
+                          s.conf_joints[b], share);
+    }
+    json += "]";
     // by body: which shape the forest generalises to and which it does not
-    json += "}, \"bodies\": {";
+    json += ", \"bodies\": {";
     for (std::size_t b = 0; b < sets[si].bodies->size(); ++b) {
       double sum = 0, n = 0;
       for (std::size_t i = 0; i < shots.body.size(); ++i)
