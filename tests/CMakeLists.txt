@@ -193,7 +193,7 @@ set_tests_properties(Mosearch.ExportGlbAndBvh PROPERTIES PASS_REGULAR_EXPRESSION
 
 # OpenNI2: the real library with the synthetic driver, from a private folder (no /usr changes)
 add_executable(test_openni engine/input/openni_test.cpp)
-target_link_libraries(test_openni PRIVATE engine::input engine_test_support GTest::gtest_main)
+target_link_libraries(test_openni PRIVATE engine::input engine::bodytrack engine_test_support GTest::gtest_main)
 engine_set_warnings(test_openni)
 add_dependencies(test_openni SynthDepth FakeNiTE2)
 add_test(NAME OpenNi.SyntheticDeviceAndRecording COMMAND test_openni --gtest_filter=OpenNi.*)

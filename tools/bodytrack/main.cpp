@@ -485,7 +485,7 @@ int run(int argc, char** argv) {
   bool absolute_confidence = false;
   retrieval->add_flag("--absolute-confidence", absolute_confidence,
                       "part confidence against the training bodies' typical part mass, whatever the body's size");
-  bool window_scale = false;
+  bool window_scale = false, no_detect = false;
   retrieval->add_flag("--window-scale", window_scale,
                       "measure the body in each query window (as `mosearch query` does) instead of over every frame seen of the "
                       "performer so far (as the engine module does)");
@@ -494,13 +494,19 @@ int run(int argc, char** argv) {
   show->add_option("--openni", openni_uri, "an .oni recording or an OpenNI2 device URI")->required();
   show->add_option("--out", out, "folder for the PNG files")->required();
   show->add_option("--model", model_arg, "the forest file (default: the shipped one)");
+  const char* no_detect_help =
+      "judge every frame alone: no user detection (by default a region is a person only once it moves, as the engine's sensor sources track)";
+  show->add_flag("--no-detect", no_detect, no_detect_help);
+  retrieval->add_flag("--no-detect", no_detect, no_detect_help);
   int max_frames = 300;
   show->add_option("--frames", max_frames, "at most this many frames")->check(CLI::Range(1, 100000))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (show->parsed()) {
     // no renderer needed: the depth comes from the sensor
     const fs::path model = model_arg.empty() ? bodytrack::BodyTracker::default_model_path() : fs::path(model_arg);
-    auto tracker = must(bodytrack::BodyTracker::load(model));
+    bodytrack::TrackerOptions so;
+    so.detect_by_motion = !no_detect;  // as the engine's sensor sources track
+    auto tracker = must(bodytrack::BodyTracker::load(model, so));
     auto source = must(input::OpenNiDepthSource::open(openni_uri));
     std::error_code ec;
     fs::create_directories(out, ec);
@@ -602,6 +608,7 @@ int run(int argc, char** argv) {
     rto.smooth = !smoothing.off;
     rto.kinematic = !no_kinematic;
     rto.size_relative_confidence = !absolute_confidence;
+    rto.detect_by_motion = !no_detect;  // a clip is a stream of frames, as a sensor's
     auto tracker = must(bodytrack::BodyTracker::load(model, rto));
     const auto sources = must(motion_search::load_clip_sources({core::assets_dir() / "motion" / "clips"}, {core::assets_dir() / "motion" / "labels.csv"}));
     std::string warning;

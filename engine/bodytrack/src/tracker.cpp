@@ -6,6 +6,7 @@
 #include <engine/core/fs.hpp>
 
 #include <algorithm>
+#include <deque>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -443,10 +444,23 @@ core::Status tracker_calibrate(PartForest& forest, std::span<const PartImage> im
 
 // One Euro filter (Casiez et al. 2012) per joint coordinate: the cutoff rises with speed, so a
 // kick is followed with little lag and a still pose is smoothed hard.
+namespace {
+struct PastDepth {
+  double t;
+  std::vector<std::uint16_t> mm;
+};
+}  // namespace
+
+// It also holds what the user detection (TrackerOptions::detect_by_motion) keeps between frames.
 struct BodyTracker::Filter {
   bool primed = false;
   double last_t = 0;
   std::array<glm::vec3, kParts> x{}, dx{};
+  // user detection: the last frames' depth (oldest first), and until when a detected person is
+  // still followed without moving
+  std::deque<PastDepth> past;
+  double detected_until = -1.0;
+  bool detected = false;
 
   static float alpha(float cutoff, float dt) {
     float tau = 1.0f / (2.0f * 3.14159265f * cutoff);
@@ -485,6 +499,52 @@ DepthFrame halve(const DepthFrame& f) {
   return h;
 }
 
+// User detection: a person found and followed stays one while seen, and this long after the
+// last frame with a body (standing still, or lost for a moment).
+constexpr double kFollowStill_s = 2.0;
+
+// Whether a region has moved as a person does, against the frame nearest 0.3 s before (at least
+// 0.1 s before): at least kMovedShare of its pixels (and 20) lie where that frame saw nothing as
+// near. A pixel has moved there when, in that frame, every pixel within one of it was further by
+// more than 6 cm plus 2% of the depth (the wall behind a hand that has moved there) or not seen,
+// and either one of them was seen or nothing was seen within two pixels (empty space; a sensor's
+// holes are small, the space a limb moves into is not). A still object's silhouette flickers by
+// a pixel and its holes come and go, neither of which counts (the real recording of a still room
+// in ../shared/data: 0.1-0.5% of its largest region); a person waving moves several percent, a
+// child's thin arm included, and one stepping in all of theirs.
+constexpr float kMovedShare = 0.015f;
+bool has_moved(const DepthFrame& region, const std::deque<PastDepth>& past, double now) {
+  const PastDepth* ref = nullptr;
+  for (const auto& p : past)
+    if (now - p.t >= 0.1 && (!ref || std::abs(now - p.t - 0.3) < std::abs(now - ref->t - 0.3))) ref = &p;
+  if (!ref) return false;
+  const int w = region.width(), h = region.height();
+  auto before = [&](int x, int y) -> std::uint16_t {
+    return x < 0 || y < 0 || x >= w || y >= h ? 0 : ref->mm[std::size_t(y) * std::size_t(w) + std::size_t(x)];
+  };
+  std::size_t seen = 0, moved = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const std::uint16_t z = region.mm[std::size_t(y) * std::size_t(w) + std::size_t(x)];
+      if (z == 0) continue;
+      ++seen;
+      const float near = float(z) + 60.0f + 0.02f * float(z);
+      bool away = true, seen_within_one = false;
+      for (int dy = -1; dy <= 1 && away; ++dy)
+        for (int dx = -1; dx <= 1 && away; ++dx) {
+          const std::uint16_t z0 = before(x + dx, y + dy);
+          away = z0 == 0 || float(z0) > near;
+          seen_within_one = seen_within_one || z0 != 0;
+        }
+      if (!away) continue;
+      bool seen_within_two = seen_within_one;
+      for (int dy = -2; dy <= 2 && !seen_within_two; ++dy)
+        for (int dx = -2; dx <= 2 && !seen_within_two; ++dx) seen_within_two = before(x + dx, y + dy) != 0;
+      moved += seen_within_one || !seen_within_two ? 1 : 0;
+    }
+  return moved >= 20 && float(moved) >= kMovedShare * float(seen);
+}
+
 }  // namespace
 
 core::Result<std::optional<anim::BodyFrame>> BodyTracker::track(const DepthFrame& input) {
@@ -496,6 +556,18 @@ core::Result<std::optional<anim::BodyFrame>> BodyTracker::track(const DepthFrame
   // where the person was last seen (image space, as the segmentation measures regions)
   const glm::vec3* last_seen = f.primed ? &f.x[std::size_t(anim::BodyJoint::torso)] : nullptr;
   auto person = person_segment(frame, options_, last_seen);
+  if (options_.detect_by_motion) {
+    // the frames to compare with: those of this stream before this one (a clock that goes back is
+    // another stream or a restart), at most 0.3 s old
+    auto& past = f.past;
+    if (!past.empty() && (past.back().t >= frame.time_s || past.back().mm.size() != frame.mm.size())) past.clear();
+    while (!past.empty() && frame.time_s - past.front().t > 0.5) past.pop_front();
+    if (f.detected && frame.time_s > f.detected_until) f.detected = false;
+    if (person && !f.detected) f.detected = has_moved(*person, past, frame.time_s);
+    past.push_back({frame.time_s, frame.mm});
+    if (past.size() > 20) past.pop_front();
+    if (!f.detected) person.reset();  // nobody has moved yet: a still object of a person's size
+  }
   if (!person) {
     view_.width = frame.width();
     view_.height = frame.height();
@@ -558,6 +630,7 @@ core::Result<std::optional<anim::BodyFrame>> BodyTracker::track(const DepthFrame
     if (b.confidence[std::size_t(c)] > 0.0f || !f.primed) f.x[std::size_t(c)] = b.positions[std::size_t(c)];
   f.primed = true;
   f.last_t = frame.time_s;
+  f.detected_until = frame.time_s + kFollowStill_s;
   for (auto& p : b.positions) p = body_from_image(p);
   return std::optional<anim::BodyFrame>(b);
 }

@@ -16,7 +16,10 @@ input::DepthTrackerFactory depth_tracker_factory(const std::string& model) {
       return core::fail(core::ErrorCode::not_found,
                         "the depth body tracker's model {} is missing (tools/bodytrack trains it; --depth-model names another)",
                         path.string());
-    ENGINE_TRY(tracker, bodytrack::BodyTracker::load(path));
+    // a sensor's stream: a person is taken for one once they move (a chair is not)
+    bodytrack::TrackerOptions options;
+    options.detect_by_motion = true;
+    ENGINE_TRY(tracker, bodytrack::BodyTracker::load(path, options));
     // shared: the function is copied into the source that runs it
     auto shared = std::make_shared<bodytrack::BodyTracker>(std::move(tracker));
     return input::DepthTrackFn([shared](const bodytrack::DepthFrame& frame) { return shared->track(frame); });

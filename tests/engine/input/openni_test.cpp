@@ -3,6 +3,8 @@
 
 #include <engine/input/openni_source.hpp>
 
+#include <engine/bodytrack/tracker.hpp>
+
 #include <engine/core/fs.hpp>
 
 #include "test_support.hpp"
@@ -291,6 +293,37 @@ TEST(OpenNi, RealOniRecordingAsDepthFramesPlaysEveryFrameAtItsPace) {
   std::size_t readings = 0;
   for (auto v : frames[5].mm) readings += v > 0 && v < 10000;
   EXPECT_GT(readings, frames[5].mm.size() / 4);
+}
+
+TEST(OpenNi, TheRealRecordingsStillRoomHasNobodyInItForTheUserDetection) {
+  // The real recording is 12 frames of a room with nobody in it. Its furniture makes a region of
+  // a person's size, which the tracker judging each frame alone can take for a weak body; with
+  // user detection (as the engine's sensor sources track), nothing in it moves, so no body.
+  ENGINE_REQUIRE_DATA(dir, "openni_oni");
+  const auto model = test::source_dir() / "assets/bodytrack/body_parts.forest";
+  if (!std::filesystem::exists(model)) GTEST_SKIP() << "no shipped tracker model at " << model;
+  std::filesystem::path oni;
+  for (auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().extension() == ".oni") oni = e.path();
+  ASSERT_FALSE(oni.empty());
+  auto src = input::OpenNiDepthSource::open(oni.string());
+  ASSERT_TRUE(src) << src.error().message;
+  bodytrack::TrackerOptions o;
+  o.detect_by_motion = true;
+  auto tracker = bodytrack::BodyTracker::load(model, o);
+  ASSERT_TRUE(tracker) << tracker.error().to_string();
+  std::vector<bodytrack::DepthFrame> frames;
+  for (double now_s = 0.0; !(*src)->finished() && now_s < 60.0; now_s += 0.01) ASSERT_TRUE((*src)->poll(now_s, frames));
+  ASSERT_EQ(frames.size(), 12u);
+  int person_sized = 0, bodies = 0;
+  for (const auto& f : frames) {
+    auto body = tracker->track(f);
+    ASSERT_TRUE(body) << body.error().to_string();
+    bodies += body->has_value() ? 1 : 0;
+    person_sized += bodytrack::person_segment(f).has_value() ? 1 : 0;  // metric: any resolution
+  }
+  EXPECT_GT(person_sized, 6) << "the room's furniture no longer makes a person-sized region: this test checks nothing";
+  EXPECT_EQ(bodies, 0);
 }
 
 TEST(OpenNi, DepthTrackerGivesBodiesWhenNiteIsAbsent) {

@@ -237,3 +237,57 @@ TEST_F(TrackerScene, AChildsWellSeenJointsAreTrustedAsAnAdultsAre) {
   EXPECT_GT(child, 0.9 * adult);
   EXPECT_LT(child_absolute, child);
 }
+
+TEST_F(TrackerScene, AStillPersonSizedShapeIsNotTakenForAPersonUntilItMoves) {
+  // A person standing perfectly still in the first pose of a wave for 1 s (only the sensor's
+  // noise changes between frames), then waving, then still again in the last pose for 1 s; an
+  // adult and a child of about 1.1 m (whose arm is a few pixels wide). With user detection (as the
+  // engine's sensor sources track), nobody is found while the shape stands still, the waving
+  // person is found and then followed through the still second after; without it, every frame
+  // has a body (so the still shape is a person-sized, trackable one).
+  auto clips = assets::motion_load(test::source_dir() / "assets/motion/clips/p4_wave.bvh");
+  ASSERT_TRUE(clips);
+  auto clip = scene::rig_clip(rig, "wave", [&]() -> core::Result<anim::Clip> { return clips->front(); });
+  ASSERT_TRUE(clip);
+  const std::size_t n = (*clip)->frames();
+  ASSERT_GT(n, 60u);
+  const double fps = (*clip)->fps;
+  const auto model_path = test::source_dir() / "assets/bodytrack/body_parts.forest";
+  for (float scale : {1.0f, 0.6f}) {
+    SCOPED_TRACE("scale " + std::to_string(scale));
+    bodytrack::TrackerOptions o;
+    o.detect_by_motion = true;
+    auto detecting = bodytrack::BodyTracker::load(model_path, o);
+    ASSERT_TRUE(detecting);
+    auto every_frame = bodytrack::BodyTracker::load(model_path);
+    ASSERT_TRUE(every_frame);
+    const std::size_t still = std::size_t(fps);  // 1 s
+    int found_still_before = 0, found_alone_before = 0, found_moving = 0, moving = 0, found_still_after = 0, still_frames = 0;
+    for (std::size_t i = 0; i < still + n + still; i += 2) {
+      const std::size_t f = i < still ? 0 : i < still + n ? i - still : n - 1;
+      auto shot = facing_shot(**clip, f, scale, 0.9f);
+      ASSERT_TRUE(shot);
+      shot->depth.time_s = double(i) / fps;
+      bodytrack::depth_sensor_artifacts(shot->depth, 1000 + i);
+      auto a = detecting->track(shot->depth);
+      auto b = every_frame->track(shot->depth);
+      ASSERT_TRUE(a && b);
+      if (i < still) {
+        found_still_before += a->has_value() ? 1 : 0;
+        found_alone_before += b->has_value() ? 1 : 0;
+        ++still_frames;
+      } else if (i < still + n) {
+        found_moving += a->has_value() ? 1 : 0;
+        ++moving;
+      } else {
+        found_still_after += a->has_value() ? 1 : 0;
+      }
+    }
+    std::printf("scale %.1f: bodies still before %d of %d (without detection %d), waving %d of %d, still after %d of %d\n", scale,
+                found_still_before, still_frames, found_alone_before, found_moving, moving, found_still_after, still_frames);
+    EXPECT_EQ(found_still_before, 0);
+    EXPECT_EQ(found_alone_before, still_frames);
+    EXPECT_GT(found_moving, moving * 8 / 10);
+    EXPECT_EQ(found_still_after, still_frames);
+  }
+}
