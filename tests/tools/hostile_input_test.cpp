@@ -148,6 +148,41 @@ TEST(HostileOutputs, AnOutputThatIsAnInputIsRefusedAndTheInputSurvives) {
   EXPECT_TRUE(std::filesystem::is_symlink(dir / "link.bvh"));
 }
 
+TEST(HostileOptions, BodytrackRefusesBadNumbersAndPathsBeforeAnyWork) {
+  // every check comes before the renderer starts or a shot is drawn (a training run takes
+  // minutes): these exit at once, with no GPU
+  const auto dir = test::temp_dir();
+  const auto forest = (dir / "model.forest").string();
+  const auto never = (dir / "never.forest").string();
+  check_bad_options({
+      {ENGINE_BODYTRACK, {"eval"}, "--bandwidth", {"0", "-1"}},
+      {ENGINE_BODYTRACK, {"retrieval"}, "--min-cutoff", {"0", "-1"}},
+      {ENGINE_BODYTRACK, {"retrieval"}, "--beta", {"-1"}},
+      {ENGINE_BODYTRACK, {"train", "--out", never}, "--seed", {"-1", "99999999999999999999"}},
+      {ENGINE_BODYTRACK, {"train", "--out", never}, "--images", {"0", "-1"}},
+  });
+  ASSERT_TRUE(core::write_file_atomic(forest, std::string("not a forest")));
+  const std::string starts = "bodytrack: error: ";
+  auto refused = [&](const std::vector<std::string>& args, const std::string& needle) {
+    std::string what;
+    for (const auto& a : args) what += a + " ";
+    expect_refused(test::run_tool(ENGINE_BODYTRACK, args), needle, what, 1, starts);
+  };
+  refused({"train", "--out", dir.string()}, "--out: " + dir.string() + " is a folder");
+  refused({"train", "--out", (dir / "no" / "x.forest").string()}, "no such folder");
+  refused({"train", "--out", forest, "--trees-from", forest}, "same file as the input");
+  refused({"train", "--out", never, "--trees-from", (dir / "missing.forest").string()}, "missing.forest");
+  refused({"eval", "--model", forest, "--json", forest}, "same file as the input");
+  refused({"eval", "--json", dir.string()}, "is a folder");
+  refused({"eval", "--data", forest}, "--data: " + forest + " is not a folder");
+  refused({"eval", "--model", ""}, "--model: an empty value");
+  refused({"shots", "--out", ""}, "--out: an empty value");
+  refused({"shots", "--out", forest}, "exists and is not a folder");
+  refused({"shots", "--out", (dir / "s").string(), "--model", forest}, "--model: only used with --track");
+  EXPECT_EQ(*core::read_file(forest), "not a forest");
+  EXPECT_FALSE(std::filesystem::exists(never));
+}
+
 TEST(HostileInputs, FoldersFifosAndDevicesAreRefusedNotHungOn) {
   const auto dir = test::temp_dir();
   std::filesystem::create_directory(dir / "folder.bvh");

@@ -21,6 +21,7 @@
 #include <engine/assets/labels.hpp>
 #include <engine/assets/motion_import.hpp>
 #include <engine/bodytrack/tracker.hpp>
+#include <engine/core/cli_checks.hpp>
 #include <engine/core/fs.hpp>
 #include <engine/core/main_guard.hpp>
 #include <engine/input/openni_source.hpp>
@@ -38,6 +39,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <optional>
 #include <random>
 #include <string>
@@ -438,7 +440,7 @@ int run(int argc, char** argv) {
   train->add_option("--images", images, "training images")->check(CLI::Range(50, 20000))->capture_default_str();
   train->add_option("--trees", trees, "trees")->check(CLI::Range(1, 16))->capture_default_str();
   train->add_option("--depth", depth, "maximum tree depth")->check(CLI::Range(4, 26))->capture_default_str();
-  train->add_option("--seed", seed, "seed of every random draw")->capture_default_str();
+  train->add_option("--seed", seed, "seed of every random draw")->check(core::whole_in(0, std::numeric_limits<std::int64_t>::max()))->capture_default_str();
   std::string trees_from;
   train->add_option("--trees-from", trees_from, "keep this forest file's trees and only recalibrate them on the shots");
   auto* eval = app.add_subcommand("eval", "measure the tracker on held-out performers and a held-out body");
@@ -448,7 +450,7 @@ int run(int argc, char** argv) {
   eval->add_option("--json", json_out, "also write the figures as JSON");
   bodytrack::TrackerOptions to;
   eval->add_option("--pixel-step", to.pixel_step, "classify every n-th pixel")->check(CLI::Range(1, 8))->capture_default_str();
-  eval->add_option("--bandwidth", to.bandwidth_m, "mean shift bandwidth (m)")->check(CLI::Range(0.01, 0.5))->capture_default_str();
+  eval->add_option("--bandwidth", to.bandwidth_m, "mean shift bandwidth (m)")->check(core::finite_in(0.01, 0.5))->capture_default_str();
   bool no_kinematic = false;
   const char* const no_kinematic_help = "each part's densest mode on its own, not the likeliest skeleton over all parts' modes";
   eval->add_flag("--no-kinematic", no_kinematic, no_kinematic_help);
@@ -459,7 +461,7 @@ int run(int argc, char** argv) {
   auto* shots_cmd = app.add_subcommand("shots", "write a few training shots as PNG (depth, true parts and skeleton)");
   shots_cmd->add_option("--data", data_arg, "the real-data folder")->capture_default_str();
   shots_cmd->add_option("--out", out, "folder for the PNG files")->required();
-  shots_cmd->add_option("--count", count, "shots")->check(CLI::Range(1, 200))->capture_default_str();
+  shots_cmd->add_option("--count", count, "shots")->check(CLI::Range(1, 1000))->capture_default_str();
   bool held_out = false;
   shots_cmd->add_flag("--held-out", held_out, "the held-out bodies and performers instead of the training ones");
   bool raw = false;
@@ -478,8 +480,8 @@ int run(int argc, char** argv) {
                       "the validation protocol instead: each of performers 1-3 queried against an index of the other two, "
                       "training bodies only (where settings are chosen; performer 4 only reports)");
   TrackerSmoothing smoothing;
-  retrieval->add_option("--min-cutoff", smoothing.min_cutoff_hz, "One Euro filter: cutoff at rest (Hz)")->check(CLI::Range(0.05, 30.0));
-  retrieval->add_option("--beta", smoothing.beta, "One Euro filter: cutoff rise per m/s")->check(CLI::Range(0.0, 100.0));
+  retrieval->add_option("--min-cutoff", smoothing.min_cutoff_hz, "One Euro filter: cutoff at rest (Hz)")->check(core::finite_in(0.05, 30.0));
+  retrieval->add_option("--beta", smoothing.beta, "One Euro filter: cutoff rise per m/s")->check(core::finite_in(0.0, 100.0));
   retrieval->add_flag("--no-smoothing", smoothing.off, "no temporal filter");
   retrieval->add_flag("--no-kinematic", no_kinematic, no_kinematic_help);
   bool absolute_confidence = false;
@@ -501,6 +503,31 @@ int run(int argc, char** argv) {
   int max_frames = 300;
   show->add_option("--frames", max_frames, "at most this many frames")->check(CLI::Range(1, 100000))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  // Paths are checked before any work (a training run takes minutes): none given empty, a --data
+  // given is a folder, an output is not a folder, its folder exists, and it is not an input.
+  for (const auto* cmd : app.get_subcommands())
+    for (const auto* opt : cmd->get_options())
+      if (opt->count() > 0 && opt->get_type_size() == 1 && opt->results().size() == 1 && opt->results()[0].empty() &&
+          opt->get_name() != "--help")
+        die(fmt::format("{}: an empty value", opt->get_name()));
+  for (auto* cmd : {train, eval, shots_cmd, retrieval})
+    if (cmd->parsed() && cmd->count("--data") > 0 && !fs::is_directory(data_arg))
+      die(fmt::format("--data: {} is not a folder", data_arg));
+  const auto check_output = [](const std::string& path, const char* option, const std::vector<fs::path>& inputs) {
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) die(fmt::format("{}: {} is a folder", option, path));
+    const fs::path parent = fs::path(path).parent_path();
+    if (!parent.empty() && !fs::is_directory(parent, ec)) die(fmt::format("{}: {}: no such folder", option, parent.string()));
+    if (auto st = core::refuse_output_over_input(path, inputs, option); !st) die(st.error().to_string());
+  };
+  const auto check_folder = [](const std::string& path, const char* option) {
+    std::error_code ec;
+    if (fs::exists(path, ec) && !fs::is_directory(path, ec)) die(fmt::format("{}: {} exists and is not a folder", option, path));
+  };
+  if (train->parsed()) check_output(out, "--out", {fs::path(trees_from)});
+  if (eval->parsed() && !json_out.empty()) check_output(json_out, "--json", {fs::path(model_arg), bodytrack::BodyTracker::default_model_path()});
+  if (shots_cmd->parsed() || show->parsed()) check_folder(out, "--out");
+  if (shots_cmd->parsed() && !model_arg.empty() && !track_shots) die("--model: only used with --track");
   if (show->parsed()) {
     // no renderer needed: the depth comes from the sensor
     const fs::path model = model_arg.empty() ? bodytrack::BodyTracker::default_model_path() : fs::path(model_arg);
@@ -528,7 +555,9 @@ int run(int argc, char** argv) {
           std::fprintf(stderr, "frame %d: mean joint confidence %.2f\n", written, mean);
         }
         auto png = scene::depth_overlay_image(f, &tracker.view(), body ? &*body : nullptr);
-        if (auto st = render::write_png(fs::path(out) / fmt::format("depth_{:04}.png", written), png); !st) die(st.error().to_string());
+        const fs::path file = fs::path(out) / fmt::format("depth_{:04}.png", written);
+        if (auto st = core::refuse_output_over_input(file, std::vector<fs::path>{fs::path(openni_uri)}, "--out"); !st) die(st.error().to_string());
+        if (auto st = render::write_png(file, png); !st) die(st.error().to_string());
         ++written;
       }
     }
@@ -541,6 +570,8 @@ int run(int argc, char** argv) {
   w.renderer = must(scene::DepthRenderer::create(bodytrack::DepthIntrinsics::kinect_v1(320, 240), render::renderer_desc_from_environment()));
 
   if (train->parsed()) {
+    std::optional<bodytrack::PartForest> kept;  // read before the minutes of rendering
+    if (!trees_from.empty()) kept = must(bodytrack::forest_load(trees_from));
     if (data.empty()) std::fprintf(stderr, "bodytrack: no real-data folder: training on the embedded library only\n");
     auto bodies = training_bodies(w);
     auto clips = clip_files(data, kTrainPerformers, kTrainCmu);
@@ -551,7 +582,7 @@ int run(int argc, char** argv) {
     o.max_depth = depth;
     o.seed = seed;
     if (trees_from.empty()) std::fprintf(stderr, "bodytrack: training %d trees on %zu images\n", trees, shots.images.size());
-    auto forest = trees_from.empty() ? must(bodytrack::forest_train(shots.images, o)) : must(bodytrack::forest_load(trees_from));
+    auto forest = kept ? std::move(*kept) : must(bodytrack::forest_train(shots.images, o));
     if (auto st = bodytrack::tracker_calibrate(forest, shots.images, shots.joints); !st) die(st.error().to_string());
     forest.provenance = fmt::format("bodytrack train --images {} --trees {} --depth {} --seed {}; {} bodies, {} clips{}", images, trees,
                                     depth, seed, bodies.size(), clips.size(), data.empty() ? " (embedded library only)" : "");

@@ -112,6 +112,7 @@ struct OpenNiSource::Impl {
   float hfov = 0.0f, vfov = 0.0f;            // radians, as the stream reports them
   bool warned_format = false;
   bool warned_size = false;
+  int empty_waits = 0;  // a recording's waits in a row that brought no frame
   ~Impl() {
     if (tracker) nite->shutdown_tracker(tracker);
     if (listener) {
@@ -227,19 +228,29 @@ core::Result<std::size_t> OpenNiSource::poll(double now_s, std::vector<anim::Bod
   // driver for the next frame: asking again while a frame is on its way makes the driver deliver
   // two in a row and OpenNI2 keep only the second (a lost frame on a loaded machine), so a
   // recording waits for each frame it asked for, up to kRecordingWaitMs (reached only at its end).
-  constexpr int kRecordingWaitMs = 200;
+  constexpr int kRecordingWaitMs = 200, kRecordingStallWaits = 25;  // 5 s with no frame: far beyond a loaded machine's stall
   for (int k = 0; k < 8; ++k) {
     if (I.keep_max > 0 && I.is_file && I.kept.size() >= I.keep_max) break;  // read no further ahead than kept
     openni::VideoStream* streams[] = {&I.depth};
     int ready = -1;
     if (openni::OpenNI::waitForAnyStream(streams, 1, &ready, I.is_file ? kRecordingWaitMs : 0) != openni::STATUS_OK) {
-      if (I.is_file && I.frames > 0) {
-        // a recording with nothing left
+      if (I.is_file) {
+        // a recording with nothing left; or one whose driver stopped delivering before the count
+        // its header gives (a damaged record in the middle: every later wait times out), which
+        // ends after kRecordingStallWaits waits in a row with no frame, once, with a warning
         auto* pc = I.device.getPlaybackControl();
-        if (pc && int(I.frames) >= pc->getNumberOfFrames(I.depth)) I.ended = true;
+        const int count = pc ? pc->getNumberOfFrames(I.depth) : 0;
+        if (I.frames > 0 && int(I.frames) >= count) {
+          I.ended = true;
+        } else if (++I.empty_waits >= kRecordingStallWaits) {
+          I.ended = true;
+          core::log_warn("{}: the recording stops after {} of its {} depth frames: the rest cannot be read (a damaged record?)", I.uri,
+                         I.frames, count);
+        }
       }
       break;
     }
+    I.empty_waits = 0;
     openni::VideoFrameRef f;
     if (I.depth.readFrame(&f) != openni::STATUS_OK) break;
     ++I.frames;

@@ -216,6 +216,37 @@ TEST(OpenNi, RecordingsThatCrashTheFileDriverAreRefusedNotFatal) {
   EXPECT_GE(played, 10);
 }
 
+TEST(OpenNi, ARecordingWhoseDriverStopsDeliveringFramesEndsInsteadOfWaitingForever) {
+  // The record type of the first frame record (type 10, "new data") set to 0xffff: every size
+  // is consistent and the check process reads the frames before it, so the recording opens; the
+  // file driver then delivers nothing after it while the header still counts 12 frames. Every
+  // later wait would time out for ever (the audit's hang of `bodytrack show`); the source ends
+  // after a few seconds with no frame instead.
+  ENGINE_REQUIRE_DATA(dir, "openni_oni");
+  auto bytes = recording_bytes(dir);
+  ASSERT_FALSE(bytes.empty()) << "no readable .oni in " << dir;
+  auto u32 = [&](std::size_t o) {
+    std::uint32_t v = 0;
+    std::memcpy(&v, bytes.data() + o, 4);
+    return v;
+  };
+  std::size_t first_frame = 0;
+  for (std::size_t at = 24; at + 28 <= bytes.size() && !first_frame; at += std::size_t(u32(at + 12)) + u32(at + 16))
+    if (u32(at + 4) == 10) first_frame = at;
+  ASSERT_NE(first_frame, 0u);
+  const std::uint32_t bad = 0xffff;
+  std::memcpy(bytes.data() + first_frame + 4, &bad, 4);
+  const auto path = engine::test::temp_dir() / "stops.oni";
+  ASSERT_TRUE(core::write_file_atomic(path, bytes));
+  auto src = input::OpenNiSource::open(path.string());
+  ASSERT_TRUE(src) << src.error().message;
+  std::vector<anim::BodyFrame> out;
+  int polls = 0;
+  for (; polls < 1000 && !(*src)->finished(); ++polls) ASSERT_TRUE((*src)->poll(0.0, out));
+  EXPECT_TRUE((*src)->finished()) << "still waiting after " << polls << " polls";
+  EXPECT_LT((*src)->depth_frames(), 12u);
+}
+
 namespace {
 // A stand-in depth tracker: the head at the nearest pixel (the synthetic device's square).
 input::DepthTrackFn nearest_pixel_tracker() {
