@@ -104,8 +104,9 @@ engine_add_test(NAME test_tools_hostile
   SOURCES tools/hostile_input_test.cpp
   DEPS engine::assets nlohmann_json::nlohmann_json CLI11::CLI11
   TIMEOUT 300)
-target_compile_definitions(test_tools_hostile PRIVATE ENGINE_MOSEARCH="$<TARGET_FILE:mosearch>" ENGINE_BODYTRACK="$<TARGET_FILE:bodytrack>")
-add_dependencies(test_tools_hostile mosearch bodytrack)
+target_compile_definitions(test_tools_hostile PRIVATE ENGINE_MOSEARCH="$<TARGET_FILE:mosearch>" ENGINE_BODYTRACK="$<TARGET_FILE:bodytrack>"
+  ENGINE_MAKE_CHARACTER="$<TARGET_FILE:make_character>" ENGINE_FIT_SENSOR_MODELS="$<TARGET_FILE:fit_sensor_models>")
+add_dependencies(test_tools_hostile mosearch bodytrack make_character fit_sensor_models)
 if(ENGINE_BUILD_SAMPLES)
   target_compile_definitions(test_tools_hostile PRIVATE ENGINE_VIEWER="$<TARGET_FILE:viewer>"
     ENGINE_KINECT_RETRIEVAL="$<TARGET_FILE:kinect_retrieval>" ENGINE_ENGINE_TOUR="$<TARGET_FILE:engine_tour>"

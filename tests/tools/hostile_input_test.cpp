@@ -183,6 +183,58 @@ TEST(HostileOptions, BodytrackRefusesBadNumbersAndPathsBeforeAnyWork) {
   EXPECT_FALSE(std::filesystem::exists(never));
 }
 
+TEST(HostileInputs, MakeCharacterRefusesSkeletonsWithNoMeshToBuild) {
+  // the audit's cases (2026-12-18): a skeleton whose bones all have length 0 gave a glTF with
+  // empty accessors (which glTF forbids), and one with offsets of 1e20 a mesh of NaN, both exit 0
+  const auto dir = test::temp_dir();
+  auto bvh = [&](const std::string& name, const std::string& offset) {
+    const auto path = dir / name;
+    EXPECT_TRUE(core::write_file_atomic(path, "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n"
+                                              " JOINT Spine\n {\n  OFFSET " + offset + "\n  CHANNELS 3 Zrotation Yrotation Xrotation\n"
+                                              "  End Site\n  {\n   OFFSET " + offset + "\n  }\n }\n}\nMOTION\nFrames: 1\nFrame Time: 0.033333\n"
+                                              "0 0 0 0 0 0\n"));
+    return path.string();
+  };
+  const auto out = (dir / "out.glb").string();
+  expect_refused(test::run_tool(ENGINE_MAKE_CHARACTER, {bvh("flat.bvh", "0 0 0"), out}), "no bone of any length", "zero offsets", 1,
+                 "make_character: error: ");
+  expect_refused(test::run_tool(ENGINE_MAKE_CHARACTER, {bvh("far.bvh", "0 1e20 0"), out}), "offsets out of any body's range",
+                 "offsets of 1e20", 1, "make_character: error: ");
+  EXPECT_FALSE(std::filesystem::exists(out));
+  // a sane one is made, and --help is not an error
+  auto ok = test::run_tool(ENGINE_MAKE_CHARACTER, {bvh("fine.bvh", "0 40 0"), out});
+  EXPECT_EQ(ok.rc, 0) << ok.err;
+  EXPECT_TRUE(std::filesystem::exists(out));
+  auto help = test::run_tool(ENGINE_MAKE_CHARACTER, {"--help"});
+  EXPECT_EQ(help.rc, 0) << help.err;
+  EXPECT_NE(help.out.find("usage: make_character"), std::string::npos) << help.out;
+}
+
+TEST(HostileInputs, FitSensorModelsRefusesRecordingsItCannotReadInsteadOfLeavingThemOut) {
+  // the audit's cases (2026-12-18): a recording replaced by a folder, a FIFO or a link to
+  // /dev/zero was left out of the fit with no word, and --data naming a file said "no such folder"
+  const auto dir = test::temp_dir();
+  const auto data = dir / "data";
+  std::filesystem::create_directories(data / "cmu_bvh_mb");
+  std::filesystem::copy_file(a_clip(), data / "cmu_bvh_mb" / "01_01.bvh");
+  const auto joints = data / "utkinect_action3d" / "joints";
+  std::filesystem::create_directories(joints);
+  const auto out = (dir / "out").string();
+  auto refused = [&](const std::string& needle, const std::string& what, const std::vector<std::string>& args) {
+    expect_refused(test::run_tool(ENGINE_FIT_SENSOR_MODELS, args), needle, what, 1, "fit_sensor_models: error: ");
+  };
+  std::filesystem::create_directory(joints / "joints_s01_e01.txt");
+  refused("joints_s01_e01.txt: not a regular file", "a folder named like a recording", {"--data", data.string(), "--out", out});
+  std::filesystem::remove(joints / "joints_s01_e01.txt");
+  ASSERT_EQ(::mkfifo((joints / "joints_s01_e02.txt").c_str(), 0600), 0);
+  refused("joints_s01_e02.txt: not a regular file", "a FIFO", {"--data", data.string(), "--out", out});
+  std::filesystem::remove(joints / "joints_s01_e02.txt");
+  std::filesystem::create_symlink("/dev/zero", joints / "joints_s01_e03.txt");
+  refused("joints_s01_e03.txt: not a regular file", "a link to /dev/zero", {"--data", data.string(), "--out", out});
+  refused(a_clip() + ": not a folder", "--data naming a file", {"--data", a_clip(), "--out", out});
+  EXPECT_FALSE(std::filesystem::exists(std::filesystem::path(out) / "utkinect.sensor"));
+}
+
 TEST(HostileInputs, FoldersFifosAndDevicesAreRefusedNotHungOn) {
   const auto dir = test::temp_dir();
   std::filesystem::create_directory(dir / "folder.bvh");

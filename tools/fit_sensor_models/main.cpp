@@ -29,6 +29,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+using engine::anim::BodyFrame;
 using engine::anim::BodyStream;
 using engine::core::Result;
 
@@ -40,9 +41,13 @@ using engine::core::Result;
 std::vector<fs::path> files_with_ext(const fs::path& dir, const std::string& ext) {
   std::vector<fs::path> out;
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) die(fmt::format("{}: no such folder", dir.string()));
-  for (auto& e : fs::directory_iterator(dir))
-    if (e.is_regular_file() && e.path().extension() == ext) out.push_back(e.path());
+  if (!fs::is_directory(dir, ec)) die(fmt::format("{}: {}", dir.string(), fs::exists(dir, ec) ? "not a folder" : "no such folder"));
+  for (auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() != ext) continue;
+    // a recording that cannot be read is an error, not a stream left out of the fit unnoticed
+    if (!e.is_regular_file(ec)) die(fmt::format("{}: not a regular file", e.path().string()));
+    out.push_back(e.path());
+  }
   std::sort(out.begin(), out.end());
   if (out.empty()) die(fmt::format("{}: no {} files", dir.string(), ext));
   return out;
@@ -98,6 +103,17 @@ std::vector<BodyStream> load_all(const std::vector<fs::path>& files, Load load) 
   for (const auto& f : files) {
     auto s = load(f);
     if (!s) die(s.error().to_string());
+    // a recording without one joint position in it (every value NaN: MSRC-12's P1_1_12A_p19 is
+    // empty from start to end) is the sensor losing the body for all of it: fitted as such, and said
+    const bool any = std::any_of(s->frames.begin(), s->frames.end(), [](const BodyFrame& b) {
+      for (std::size_t j = 0; j < engine::anim::kBodyJoints; ++j)
+        if (b.confidence[j] > 0.0f && std::isfinite(b.positions[j].x) && std::isfinite(b.positions[j].y) && std::isfinite(b.positions[j].z))
+          return true;
+      return false;
+    });
+    if (!any)
+      std::fprintf(stderr, "fit_sensor_models: note: %s: no joint tracked in any of its %zu frames (fitted as a whole-body loss)\n",
+                   f.string().c_str(), s->frames.size());
     out.push_back(std::move(*s));
   }
   return out;
@@ -128,7 +144,7 @@ int run(int argc, char** argv) {
   if (data.empty()) die("--data DIR is required (the real-data folder, e.g. ../shared/data)");
   if (out.empty()) die("--out DIR is required (e.g. assets/sensors)");
   std::error_code ec;
-  if (!fs::is_directory(data, ec)) die(fmt::format("{}: no such folder", data.string()));
+  if (!fs::is_directory(data, ec)) die(fmt::format("{}: {}", data.string(), fs::exists(data, ec) ? "not a folder" : "no such folder"));
   fs::create_directories(out, ec);
   if (ec) die(fmt::format("{}: cannot create: {}", out.string(), ec.message()));
 

@@ -15,6 +15,7 @@
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -112,6 +113,11 @@ int add_accessor(tinygltf::Model& g, const std::vector<T>& data, int component, 
 }
 
 int run(int argc, char** argv) {
+  if (argc == 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+    std::printf("usage: make_character MOTION.bvh OUT.glb\n"
+                "writes a skinned character built around the first frame's skeleton of MOTION.bvh\n");
+    return 0;
+  }
   if (argc != 3) {
     std::fprintf(stderr, "usage: make_character MOTION.bvh OUT.glb\n");
     return 2;
@@ -152,6 +158,23 @@ int run(int argc, char** argv) {
       tube(mesh, rest[j], tip, er, er * (jn == "Head" ? 0.8f : 0.7f), int(j), -1, 0.0f);
     }
   }
+  // a skeleton with no bone of any length gives no mesh (glTF has no empty accessors), and one
+  // whose offsets overflow float gives no usable one
+  if (mesh.pos.empty() || mesh.idx.empty()) {
+    std::fprintf(stderr, "make_character: error: %s: no bone of any length to build a mesh around (%zu joints)\n", argv[1], n);
+    return 1;
+  }
+  for (std::size_t j = 0; j < n; ++j)
+    if (!std::isfinite(rest[j].x) || !std::isfinite(rest[j].y) || !std::isfinite(rest[j].z) || glm::length(rest[j]) > 1e4f) {
+      std::fprintf(stderr, "make_character: error: %s: joint '%s' lies %s from the root: offsets out of any body's range\n", argv[1],
+                   s.name(j).c_str(), std::isfinite(glm::length(rest[j])) ? "over 10 km" : "at no finite distance");
+      return 1;
+    }
+  for (const auto& p : mesh.pos)
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+      std::fprintf(stderr, "make_character: error: %s: the mesh has a vertex at no finite position\n", argv[1]);
+      return 1;
+    }
   tinygltf::Model g;
   g.asset.version = "2.0";
   g.asset.generator = "mosearch make_character";

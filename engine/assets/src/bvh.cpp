@@ -92,6 +92,8 @@ class Parser {
         Token c = scan_.next();
         auto ch = parse_channel(c.text);
         if (!ch) return error(c.line, "unknown channel '{}' in joint '{}'", excerpt(c.text), excerpt(joint.name));
+        if (std::find(joint.channels.begin(), joint.channels.end(), *ch) != joint.channels.end())
+          return error(c.line, "channel '{}' appears twice in joint '{}'", excerpt(c.text), excerpt(joint.name));
         joint.channels.push_back(*ch);
       }
     }
@@ -163,12 +165,14 @@ class Parser {
     t = scan_.next();
     if (t.text != "Frames:") return error(t.line, "expected 'Frames:', found '{}'", excerpt(t.text));
     Token fn = scan_.next();
+    if (fn.line != t.line) return error(t.line, "'Frames:' without a frame count on its line");
     auto frames = parse_number<long>(fn.text);
     if (!frames || *frames < 0) return error(fn.line, "Frames must be a non-negative integer, found '{}'", excerpt(fn.text));
     Token a = scan_.next(), b = scan_.next();
     if (a.text != "Frame" || b.text != "Time:")
       return error(a.line, "expected 'Frame Time:', found '{} {}'", excerpt(a.text), excerpt(b.text));
     Token ft = scan_.next();
+    if (ft.line != b.line) return error(b.line, "'Frame Time:' without a value on its line");
     auto frame_time = parse_number<double>(ft.text);
     if (!frame_time || *frame_time <= 0.0)
       return error(ft.line, "Frame Time must be a positive number, found '{}'", excerpt(ft.text));

@@ -43,7 +43,8 @@ core::Result<std::vector<float>> line_numbers(std::string_view line, const std::
         out.push_back(kNan);
         continue;
       }
-      return core::fail(core::ErrorCode::parse_error, "{}:{}: '{}' is not a number", file, line_no, excerpt(t.text));
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: '{}' is not a number{}", file, line_no, excerpt(t.text),
+                        detail::parse_number<double>(t.text) ? " a float can hold" : "");
     }
     out.push_back(*v);
   }

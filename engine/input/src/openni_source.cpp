@@ -8,6 +8,7 @@
 
 #include "nite_abi.hpp"
 #include <engine/input/oni_check.hpp>
+#include <engine/core/text.hpp>
 
 #include <dlfcn.h>
 
@@ -93,6 +94,21 @@ class Listener : public openni::OpenNI::DeviceConnectedListener, public openni::
   std::string uri_;
 };
 
+}  // namespace
+
+namespace {
+// OpenNI's reason for the last failure on one short line (its file driver's spans lines, with
+// tabs), or a word that there is none.
+std::string openni_reason() {
+  std::string why;
+  for (const char* c = openni::OpenNI::getExtendedError(); c && *c; ++c) {
+    const bool space = *c == '\n' || *c == '\r' || *c == '\t' || *c == ' ';
+    if (!space) why += *c;
+    else if (!why.empty() && why.back() != ' ') why += ' ';
+  }
+  while (!why.empty() && why.back() == ' ') why.pop_back();
+  return why.empty() ? std::string("OpenNI2 gives no reason") : core::excerpt(why, 300);
+}
 }  // namespace
 
 struct OpenNiSource::Impl {
@@ -190,17 +206,20 @@ core::Result<std::unique_ptr<OpenNiSource>> OpenNiSource::open(const std::string
   }
   const char* target = uri.empty() ? openni::ANY_DEVICE : uri.c_str();
   if (impl->device.open(target) != openni::STATUS_OK) {
+    const std::string why = openni_reason();
+    if (impl->is_file)
+      return core::fail(core::ErrorCode::device_error, "{}: OpenNI2's file driver cannot open the recording: {}", uri, why);
     auto devices = openni_devices();
     std::string seen = devices && !devices->empty() ? "" : "none";
     if (devices)
       for (const auto& d : *devices) seen += (seen.empty() ? "" : ", ") + d.uri;
     return core::fail(core::ErrorCode::device_error, "cannot open OpenNI2 device '{}': {} (devices: {})", uri.empty() ? "any" : uri,
-                      openni::OpenNI::getExtendedError(), seen);
+                      why, seen);
   }
   impl->uri = impl->device.getDeviceInfo().getUri();
   impl->name = impl->device.getDeviceInfo().getName();
   if (impl->depth.create(impl->device, openni::SENSOR_DEPTH) != openni::STATUS_OK || impl->depth.start() != openni::STATUS_OK)
-    return core::fail(core::ErrorCode::device_error, "{}: no depth stream: {}", impl->uri, openni::OpenNI::getExtendedError());
+    return core::fail(core::ErrorCode::device_error, "{}: no depth stream: {}", impl->uri, openni_reason());
   if (impl->is_file && impl->device.getPlaybackControl()) {
     impl->device.getPlaybackControl()->setSpeed(-1);  // manual: every frame, in order (TOOLCHAIN.md 6)
     impl->device.getPlaybackControl()->setRepeatEnabled(false);

@@ -83,6 +83,19 @@ TEST(Bvh, MalformedFilesGiveFileAndLine) {
     EXPECT_NE(r.error().message.find(c.expect), std::string::npos) << r.error().message;
     EXPECT_NE(r.error().message.find("small.bvh"), std::string::npos) << r.error().message;
   }
+  // the audit's cases (2026-12-18): a channel given twice, and a count or time missing from its
+  // line (the error named the next line and its first word)
+  const std::vector<Case> more = {
+      {replace(s, "CHANNELS 3 Xrotation Yrotation Zrotation", "CHANNELS 3 Zrotation Zrotation Zrotation"),
+       "small.bvh:9: channel 'Zrotation' appears twice in joint 'Arm'"},
+      {replace(s, "Frames:\t2", "Frames:"), "small.bvh:17: 'Frames:' without a frame count on its line"},
+      {replace(s, "Frame Time: .5", "Frame Time:"), "small.bvh:18: 'Frame Time:' without a value on its line"},
+  };
+  for (const auto& c : more) {
+    auto r = assets::bvh_parse(c.text, "small.bvh");
+    ASSERT_FALSE(r) << "accepted: " << c.expect;
+    EXPECT_NE(r.error().message.find(c.expect), std::string::npos) << "expected: " << c.expect << "\n got: " << r.error().message;
+  }
   auto wrong_line = assets::bvh_parse(replace(s, "10 90 0 0 90 0 0 0 90", "10 90 0 0 90 0 0 0"), "small.bvh");
   EXPECT_NE(wrong_line.error().message.find("small.bvh:20:"), std::string::npos) << wrong_line.error().message;
 }
