@@ -63,9 +63,27 @@ bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, in
   return true;
 }
 
-// stb's own limit is 2^24 pixels a side, so a few header bytes could ask for petabytes.
+// stb's own limit is 2^24 pixels a side, so a few header bytes could ask for petabytes. And
+// tinygltf hands an image's bufferView to the decoder as &buffer.data[byteOffset] with
+// byteLength bytes, never checking them against the buffer's size (a GLB whose buffer says fewer
+// bytes than its views reach made stb read past the buffer: found by the gltf_model fuzzer), so
+// the view is checked here against the model being read (`user`), whose buffers and bufferViews
+// are read before its images.
 bool load_image_checked(tinygltf::Image* image, const int index, std::string* err, std::string* warn, int req_width,
                         int req_height, const unsigned char* bytes, int size, void* user) {
+  const auto* model = static_cast<const tinygltf::Model*>(user);
+  if (model && image && image->bufferView >= 0) {
+    const auto view = std::size_t(image->bufferView);
+    const tinygltf::BufferView* bv = view < model->bufferViews.size() ? &model->bufferViews[view] : nullptr;
+    const tinygltf::Buffer* buffer =
+        bv && bv->buffer >= 0 && std::size_t(bv->buffer) < model->buffers.size() ? &model->buffers[std::size_t(bv->buffer)] : nullptr;
+    if (!buffer || bv->byteOffset > buffer->data.size() || bv->byteLength > buffer->data.size() - bv->byteOffset) {
+      if (err)
+        *err += "images[" + std::to_string(index) + "]: bufferViews[" + std::to_string(view) + "] runs past the end of its buffer (" +
+                (buffer ? std::to_string(buffer->data.size()) + " bytes" : std::string("no such buffer")) + ")\n";
+      return false;
+    }
+  }
   int w = 0, h = 0, comp = 0;
   if (stbi_info_from_memory(bytes, size, &w, &h, &comp) &&
       std::uint64_t(w) * std::uint64_t(h) > std::uint64_t(kMaxTexturePixels)) {
@@ -110,9 +128,9 @@ core::Result<tinygltf::Model> gltf_read_bytes(std::string_view bytes, const std:
   }
   tinygltf::TinyGLTF loader;
   loader.SetFsCallbacks({&file_exists, &expand_file_path, &read_whole_file, &write_whole_file, &access});
-  if (options.decode_images) loader.SetImageLoader(&load_image_checked, nullptr);
-  else loader.SetImageLoader(&skip_image, nullptr);
   tinygltf::Model model;
+  if (options.decode_images) loader.SetImageLoader(&load_image_checked, &model);
+  else loader.SetImageLoader(&skip_image, nullptr);
   std::string err, warn;
   const std::string dir = access.base_dir.string();
   const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());

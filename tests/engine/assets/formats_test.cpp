@@ -460,6 +460,30 @@ TEST(GltfFuzz, TextureLargerThanTheLimitIsNotDecoded) {
                                             "big_texture.gltf", {}));
 }
 
+TEST(GltfFuzz, AnImagesBufferViewPastItsBufferIsRefusedBeforeDecoding) {
+  // found by the gltf_model fuzzer's long run (2026-12-18): tinygltf hands an image's bufferView
+  // to the decoder as &buffer.data[byteOffset] with byteLength bytes and never checks them against
+  // the buffer, so a buffer that says fewer bytes than its views reach made stb read past it (a
+  // heap overflow under ASan). The view must lie inside the buffer.
+  const std::string png = "\x89PNG\r\n\x1a\n";
+  // the image's own buffer of 8 bytes and a view reaching past it, after the triangle's
+  const std::string views = R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36}])";
+  for (const char* view : {R"({"buffer":1,"byteOffset":0,"byteLength":4096})", R"({"buffer":1,"byteOffset":4000,"byteLength":8})"}) {
+    std::string t = gltf_triangle(kVec3);
+    const auto at = t.find("}]," + views);
+    ASSERT_NE(at, std::string::npos);
+    t.replace(at, 3 + views.size(),
+              R"(},{"byteLength":8,"uri":"data:application/octet-stream;base64,)" + base64(png.data(), png.size()) +
+                  R"("}],"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},)" + view + "]");
+    t.insert(t.size() - 1, R"(,"images":[{"bufferView":1,"mimeType":"image/png"}],"textures":[{"source":0}])");
+    auto r = assets::gltf_parse_model(t, "short_buffer.gltf", {});
+    ASSERT_FALSE(r) << view;
+    expect_clear_error(r.error(), "short_buffer.gltf");
+    EXPECT_NE(r.error().message.find("images[0]: bufferViews[1] runs past the end of its buffer (8 bytes)"), std::string::npos)
+        << r.error().message;
+  }
+}
+
 TEST(GltfFuzz, RepeatedChannelsOnOneTargetKeepTheLast) {
   // 2,000 channels on one node's translation made frames x channels samples; the last one is the
   // one that counted, and now the only one sampled. Buffer: key time 1, (1, 2, 3), key time 1, (4, 5, 6).
