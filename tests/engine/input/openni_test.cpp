@@ -22,12 +22,20 @@
 using namespace engine;
 
 namespace {
-// The bytes of the real recording in `dir` (the first .oni there), empty when there is none.
-std::string recording_bytes(const std::filesystem::path& dir) {
+// The real recording in `dir` (the last .oni there), empty when there is none.
+std::filesystem::path recording_path(const std::filesystem::path& dir) {
+  std::filesystem::path oni;
   for (auto& e : std::filesystem::directory_iterator(dir))
-    if (e.path().extension() == ".oni")
-      if (auto bytes = core::read_file(e.path())) return *bytes;
-  return {};
+    if (e.path().extension() == ".oni") oni = e.path();
+  return oni;
+}
+
+// The bytes of the real recording in `dir`, empty when there is none.
+std::string recording_bytes(const std::filesystem::path& dir) {
+  const auto oni = recording_path(dir);
+  if (oni.empty()) return {};
+  auto bytes = core::read_file(oni);
+  return bytes ? *bytes : std::string();
 }
 
 // Polls until `frames` depth frames arrived. The deadline is only a guard against a hang: a loaded
@@ -82,9 +90,7 @@ TEST(OpenNi, MissingRecordingOrDeviceIsAClearError) {
 
 TEST(OpenNi, RealOniRecordingPlaysEveryDepthFrame) {
   ENGINE_REQUIRE_DATA(dir, "openni_oni");
-  std::filesystem::path oni;
-  for (auto& e : std::filesystem::directory_iterator(dir))
-    if (e.path().extension() == ".oni") oni = e.path();
+  const auto oni = recording_path(dir);
   ASSERT_FALSE(oni.empty());
   auto src = input::OpenNiSource::open(oni.string());
   ASSERT_TRUE(src) << src.error().message;
@@ -300,9 +306,7 @@ TEST(OpenNi, DepthFramesInMillimetresWithTheStreamsIntrinsics) {
 
 TEST(OpenNi, RealOniRecordingAsDepthFramesPlaysEveryFrameAtItsPace) {
   ENGINE_REQUIRE_DATA(dir, "openni_oni");
-  std::filesystem::path oni;
-  for (auto& e : std::filesystem::directory_iterator(dir))
-    if (e.path().extension() == ".oni") oni = e.path();
+  const auto oni = recording_path(dir);
   ASSERT_FALSE(oni.empty());
   auto src = input::OpenNiDepthSource::open(oni.string());
   ASSERT_TRUE(src) << src.error().message;
@@ -333,9 +337,7 @@ TEST(OpenNi, TheRealRecordingsStillRoomHasNobodyInItForTheUserDetection) {
   ENGINE_REQUIRE_DATA(dir, "openni_oni");
   const auto model = test::source_dir() / "assets/bodytrack/body_parts.forest";
   if (!std::filesystem::exists(model)) GTEST_SKIP() << "no shipped tracker model at " << model;
-  std::filesystem::path oni;
-  for (auto& e : std::filesystem::directory_iterator(dir))
-    if (e.path().extension() == ".oni") oni = e.path();
+  const auto oni = recording_path(dir);
   ASSERT_FALSE(oni.empty());
   auto src = input::OpenNiDepthSource::open(oni.string());
   ASSERT_TRUE(src) << src.error().message;
