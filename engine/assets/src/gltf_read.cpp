@@ -91,7 +91,8 @@ bool load_image_checked(tinygltf::Image* image, const int index, std::string* er
                      " pixels (more than " + std::to_string(kMaxTexturePixels) + ")\n";
     return false;
   }
-  return tinygltf::LoadImageData(image, index, err, warn, req_width, req_height, bytes, size, user);
+  // (tinygltf reads its own user data as LoadImageDataOption: none, its defaults)
+  return tinygltf::LoadImageData(image, index, err, warn, req_width, req_height, bytes, size, nullptr);
 }
 
 // The JSON part: the whole text, or a GLB's first chunk when it is the JSON chunk.
