@@ -5,8 +5,9 @@
 // sizes are consistent (what oni_check can see) can still make the driver read or write past its
 // buffers. OpenNiSource::open runs this first (oni_check.hpp, oni_probe), so such a recording
 // kills this process, not the engine. Exit codes: 0 read to the end, 2 OpenNI refused the file
-// (the engine's own open then says why), 3 a frame smaller than its own size says; a signal when
-// the driver crashed.
+// (the engine's own open then says why), 3 a frame smaller than its own size says (or of no
+// pixels), 4 not one of the depth frames the recording counts could be read; a signal when the
+// driver crashed.
 
 #include <OpenNI.h>
 
@@ -54,7 +55,7 @@ static int run(int argc, char** argv) {
     if (stream.readFrame(&f) != openni::STATUS_OK) break;
     const auto* bytes = static_cast<const unsigned char*>(f.getData());
     const long long size = f.getDataSize(), need = (long long)f.getStrideInBytes() * f.getHeight();
-    if (!bytes || size < 0 || f.getWidth() < 0 || f.getHeight() < 0 || need > size) {
+    if (!bytes || size < 0 || f.getWidth() <= 0 || f.getHeight() <= 0 || need > size) {
       std::fprintf(stderr, "engine_oni_probe: %s: frame %d holds %lld bytes, its size says %lld\n", file, read, size, need);
       return 3;
     }
@@ -65,7 +66,9 @@ static int run(int argc, char** argv) {
   device.close();
   openni::OpenNI::shutdown();
   std::printf("%s: %d of %d depth frames read, byte sum %llu\n", file, read, frames, (unsigned long long)checksum);
-  return 0;
+  // none of the frames it counts can be read: the driver is stuck on the recording (it can then
+  // hold a lock the engine's own reads wait on for ever)
+  return frames > 0 && read == 0 ? 4 : 0;
 }
 
 // The exit status is all the engine reads: _Exit skips the exit handlers, so neither OpenNI's

@@ -99,7 +99,11 @@ core::Status oni_probe(const std::filesystem::path& path) {
     return core::fail(core::ErrorCode::parse_error, "{}: damaged recording: OpenNI's file driver failed reading it in a check process ({})",
                       path.string(), code.error().message);
   if (*code == 3)
-    return core::fail(core::ErrorCode::parse_error, "{}: damaged recording: a frame holds fewer bytes than its size says", path.string());
+    return core::fail(core::ErrorCode::parse_error, "{}: damaged recording: a frame holds fewer bytes than its size says, or no pixels",
+                      path.string());
+  if (*code == 4)
+    return core::fail(core::ErrorCode::parse_error, "{}: damaged recording: OpenNI's file driver reads none of its depth frames",
+                      path.string());
   // 0: read to the end; 2: OpenNI refused the file, which the caller's own open reports with
   // OpenNI's reason; anything else is a crash the helper's runtime caught (a sanitizer's exit 1)
   if (*code != 0 && *code != 2)

@@ -13,6 +13,7 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <cctype>
 #include <atomic>
 #include <cmath>
 #include <mutex>
@@ -195,7 +196,14 @@ bool openni_nite_available() { return find_nite() != nullptr; }
 core::Result<std::unique_ptr<OpenNiSource>> OpenNiSource::open(const std::string& uri, const OpenNiOptions& options) {
   ENGINE_TRY_STATUS(ensure_openni());
   auto impl = std::make_unique<Impl>();
-  impl->is_file = uri.size() > 4 && uri.compare(uri.size() - 4, 4, ".oni") == 0;
+  // a recording: a URI ending in .oni (any case), or any path that names something on disk
+  // (OpenNI's file driver opens a file whatever its name, so a damaged one named .rec or .ONI
+  // must get the same checks)
+  auto lower = uri;
+  for (auto& c : lower) c = char(std::tolower(static_cast<unsigned char>(c)));
+  std::error_code exists_ec;
+  impl->is_file = (lower.size() > 4 && lower.compare(lower.size() - 4, 4, ".oni") == 0) ||
+                  (uri.find("://") == std::string::npos && !uri.empty() && std::filesystem::exists(uri, exists_ec));
   // OpenNI opens a recording itself: a folder, a FIFO or a device named like one would hang or
   // crash its file driver, so what is not a regular file is refused first (a URI is not a path)
   if (impl->is_file || (uri.find("://") == std::string::npos && std::filesystem::exists(uri)))

@@ -253,6 +253,40 @@ TEST(OpenNi, ARecordingWhoseDriverStopsDeliveringFramesEndsInsteadOfWaitingForev
   EXPECT_LT((*src)->depth_frames(), 12u);
 }
 
+TEST(OpenNi, ARecordingNoFrameOfWhichCanBeReadIsRefusedWhateverItsName) {
+  // The second audit's cases (2026-12-18): the depth node's frame records with their fields
+  // zeroed, so the file driver reads none of the 12 frames it counts (the source played 24 empty
+  // frames and exited 0; with the RequiredDataSize property overwritten the same way the driver
+  // held a lock the engine's reads then waited on for ever); and a damaged recording named .rec
+  // or .ONI skipped every check because only ".oni" names were taken for recordings.
+  ENGINE_REQUIRE_DATA(dir, "openni_oni");
+  const auto good = recording_bytes(dir);
+  ASSERT_FALSE(good.empty()) << "no readable .oni in " << dir;
+  auto u32 = [&](std::size_t o) {
+    std::uint32_t v = 0;
+    std::memcpy(&v, good.data() + o, 4);
+    return std::size_t(v);
+  };
+  auto zeroed = good;
+  int depth_frames = 0;
+  for (std::size_t at = 24; at + 28 <= good.size(); at += u32(at + 12) + u32(at + 16))
+    if (u32(at + 4) == 10 && u32(at + 8) == 2) {  // new data, the depth node
+      std::fill(zeroed.begin() + long(at + 20), zeroed.begin() + long(at + u32(at + 12)), '\0');
+      ++depth_frames;
+    }
+  ASSERT_EQ(depth_frames, 12);
+  const auto tmp = engine::test::temp_dir();
+  for (const char* name : {"nothing_readable.oni", "nothing_readable.ONI", "nothing_readable.rec"}) {
+    const auto path = tmp / name;
+    ASSERT_TRUE(core::write_file_atomic(path, zeroed));
+    auto src = input::OpenNiSource::open(path.string());
+    ASSERT_FALSE(src) << name << " opened";
+    EXPECT_NE(src.error().message.find(path.string() + ": damaged recording: OpenNI's file driver reads none of its depth frames"),
+              std::string::npos)
+        << src.error().message;
+  }
+}
+
 namespace {
 // A stand-in depth tracker: the head at the nearest pixel (the synthetic device's square).
 input::DepthTrackFn nearest_pixel_tracker() {
