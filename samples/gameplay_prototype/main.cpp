@@ -57,6 +57,15 @@ int run(int argc, char** argv) {
   auto die = [](const std::string& msg) { return std::fprintf(stderr, "gameplay_prototype: error: %s\n", msg.c_str()), 1; };
   std::error_code ec;
   if (!std::filesystem::create_directories(out_dir, ec) && !std::filesystem::is_directory(out_dir, ec)) return die("--out " + out_dir + ": cannot make the folder");
+  {
+    // nothing written into --out may replace an input kept there
+    std::vector<std::filesystem::path> inputs{index_path, live_path, clip_path, simulate};
+    if (openni->count()) inputs.emplace_back(openni_uri);
+    for (const auto& s : streams) inputs.emplace_back(s);
+    std::vector<std::string_view> written{"frame_*.png", "*.mp4", "trace.json"};
+    if (index_path.empty()) written.push_back("embedded.idx");
+    if (auto st = core::refuse_inputs_among_outputs(out_dir, inputs, written); !st) return die(st.error().message);
+  }
   if (!simulate.empty() && app.count("--stream") == 0) streams.clear();
   auto inputs = scene::playlist_load(streams, simulate, openni->count() ? &openni_uri : nullptr);
   if (!inputs) return die(inputs.error().message);

@@ -25,6 +25,7 @@
 #include <engine/assets/input_formats.hpp>
 #include <engine/assets/labels.hpp>
 #include <engine/core/cli_checks.hpp>
+#include <engine/bodytrack/forest.hpp>
 #include <engine/core/fs.hpp>
 #include <engine/core/main_guard.hpp>
 #include <engine/input/body_input.hpp>
@@ -106,6 +107,12 @@ int run(int argc, char** argv) {
   const auto tracking = input::body_tracking_parse(tracker_name).value_or(input::BodyTracking::automatic);
   if (tracker_opt->count() > 0 && !use_openni && !use_freenect && !use_replay)
     return die("--tracker chooses how a sensor's bodies are tracked: use it with --openni, --freenect or --depth-replay");
+  if (!depth_model.empty() && !use_openni && !use_freenect && !use_replay)
+    return die("--depth-model is the depth tracker's model for a sensor's bodies: use it with --openni, --freenect or --depth-replay");
+  if (!depth_model.empty()) {
+    // a model the user names must be one: read it now (not a warning and a run without bodies)
+    if (auto forest = bodytrack::forest_load(depth_model); !forest) return die("--depth-model: " + forest.error().message);
+  }
   if ((use_freenect || use_replay) && tracking == input::BodyTracking::nite)
     return die("--tracker nite: NiTE2 runs on OpenNI2 devices only; a Kinect through libfreenect and a depth replay use the depth tracker");
   // the renderer reads no environment: ENGINE_VK_VALIDATION=1 and ENGINE_VK_DEVICE are honoured here
@@ -114,6 +121,17 @@ int run(int argc, char** argv) {
   std::filesystem::create_directories(out_dir, ec);
   if (ec || !std::filesystem::is_directory(out_dir))
     return die(fmt::format("--out {}: cannot make the folder: {}", out_dir, ec ? ec.message() : "a file has that name"));
+
+  // nothing this run writes into --out may replace one of its inputs (a recording named
+  // results.json, say, in that folder)
+  {
+    std::vector<std::filesystem::path> inputs{index_path, character_path, simulate, depth_model, depth_replay};
+    if (use_openni) inputs.emplace_back(openni_uri);
+    for (const auto& s : streams) inputs.emplace_back(s);
+    std::vector<std::string_view> written{"frame_*.png", "*.mp4", "results.json", "contact_sheet.png", "depth_replay/*"};
+    if (index_path.empty()) written.push_back("embedded.idx");
+    if (auto st = core::refuse_inputs_among_outputs(out_dir, inputs, written); !st) return die(st.error().message);
+  }
 
   // the index (the embedded library, indexed into the output folder on first use)
   core::Result<ms::MotionIndex> loaded_index = core::fail(core::ErrorCode::not_found, "no index");

@@ -6,6 +6,7 @@
 #include <engine/assets/body_stream_io.hpp>
 #include <engine/assets/gltf_model.hpp>
 #include <engine/core/cli_checks.hpp>
+#include <engine/core/fs.hpp>
 #include <engine/core/log.hpp>
 #include <engine/core/main_guard.hpp>
 #include <engine/core/time.hpp>
@@ -43,6 +44,15 @@ int run(int argc, char** argv) {
   std::string stream_file;
   app.add_option("--stream", stream_file, "body stream CSV to draw as a skeleton beside the character");
   CLI11_PARSE(app, argc, argv);
+  {
+    // the frames and the video written into --out may not replace an input kept there
+    const std::vector<std::filesystem::path> inputs{file, stream_file};
+    const std::vector<std::string_view> written{"frame_*.png", "viewer.mp4"};
+    if (auto st = core::refuse_inputs_among_outputs(out_dir, inputs, written); !st) {
+      std::fprintf(stderr, "viewer: error: %s\n", st.error().message.c_str());
+      return 1;
+    }
+  }
 
   auto model = assets::gltf_load_model(file);
   if (!model) {

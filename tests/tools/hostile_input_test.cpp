@@ -235,6 +235,38 @@ TEST(HostileInputs, FitSensorModelsRefusesRecordingsItCannotReadInsteadOfLeaving
   EXPECT_FALSE(std::filesystem::exists(std::filesystem::path(out) / "utkinect.sensor"));
 }
 
+#ifdef ENGINE_VIEWER
+TEST(HostileOutputs, AnInputKeptInTheOutputFolderUnderANameTheRunWritesIsRefused) {
+  // the second audit's cases (2026-12-18): a recording or stream named results.json, a
+  // character named viewer.mp4 or frame_0003.png in the --out folder was replaced by the run's
+  // own output, exit 0. Checked before any frame is drawn, so no GPU is needed here.
+  const auto dir = test::temp_dir();
+  const auto results = dir / "results.json", video = dir / "viewer.mp4", frame = dir / "frame_0003.png";
+  std::filesystem::copy_file(a_stream(), results);
+  std::filesystem::copy_file(character(), video);
+  std::filesystem::copy_file(character(), frame);
+  expect_refused(test::run_tool(ENGINE_KINECT_RETRIEVAL, {"--headless", "--frames", "3", "--out", dir.string(), "--stream", results.string()}),
+                 "holds the input " + results.string() + " under a name this run writes there (results.json)", "a stream named results.json",
+                 1, "kinect_retrieval: error: ");
+  expect_refused(test::run_tool(ENGINE_VIEWER, {video.string(), "--headless", "--frames", "3", "--out", dir.string()}),
+                 "under a name this run writes there (viewer.mp4)", "a character named viewer.mp4", 1, "viewer: error: ");
+  expect_refused(test::run_tool(ENGINE_VIEWER, {frame.string(), "--headless", "--frames", "3", "--out", dir.string()}),
+                 "under a name this run writes there (frame_*.png)", "a character named like a frame", 1, "viewer: error: ");
+  // a depth model named but not one is an error, not a warning and a run without bodies
+  const auto garbage = dir / "garbage.forest";
+  ASSERT_TRUE(core::write_file_atomic(garbage, std::string("not a forest")));
+  const auto out2 = (dir / "out2").string();
+  expect_refused(test::run_tool(ENGINE_KINECT_RETRIEVAL, {"--headless", "--frames", "3", "--out", out2, "--depth-replay", a_clip(),
+                                                          "--depth-model", garbage.string()}),
+                 "--depth-model: " + garbage.string() + ": not a body-part forest file", "a garbage depth model", 1, "kinect_retrieval: error: ");
+  expect_refused(test::run_tool(ENGINE_KINECT_RETRIEVAL, {"--headless", "--frames", "3", "--out", out2, "--depth-model", garbage.string()}),
+                 "use it with --openni, --freenect or --depth-replay", "a depth model without a sensor", 1, "kinect_retrieval: error: ");
+  EXPECT_EQ(*core::read_file(results), *core::read_file(a_stream()));
+  EXPECT_EQ(*core::read_file(video), *core::read_file(character()));
+  EXPECT_EQ(*core::read_file(frame), *core::read_file(character()));
+}
+#endif
+
 TEST(HostileInputs, FoldersFifosAndDevicesAreRefusedNotHungOn) {
   const auto dir = test::temp_dir();
   std::filesystem::create_directory(dir / "folder.bvh");

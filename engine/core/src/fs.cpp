@@ -1,5 +1,7 @@
 #include <engine/core/fs.hpp>
 
+#include <fnmatch.h>
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -171,6 +173,25 @@ Status refuse_output_over_input(const std::filesystem::path& out, std::span<cons
     if (same_file(out, in))
       return fail(ErrorCode::invalid_argument, "{} {} is the same file as the input {}: refusing to overwrite an input", option,
                   out.string(), in.string());
+  return {};
+}
+
+Status refuse_inputs_among_outputs(const std::filesystem::path& out_dir, std::span<const std::filesystem::path> inputs,
+                                   std::span<const std::string_view> written, std::string_view option) {
+  std::error_code ec;
+  const auto out = std::filesystem::weakly_canonical(out_dir, ec);
+  if (ec) return {};
+  for (const auto& in : inputs) {
+    if (in.empty() || !std::filesystem::exists(in, ec)) continue;
+    const auto path = std::filesystem::weakly_canonical(in, ec);
+    if (ec) continue;
+    const auto rel = path.lexically_relative(out);
+    if (rel.empty() || *rel.begin() == "..") continue;
+    for (std::string_view pattern : written)
+      if (::fnmatch(std::string(pattern).c_str(), rel.c_str(), 0) == 0)
+        return fail(ErrorCode::invalid_argument, "{} {} holds the input {} under a name this run writes there ({}): refusing to overwrite an input",
+                    option, out_dir.string(), in.string(), pattern);
+  }
   return {};
 }
 

@@ -145,6 +145,9 @@ core::Result<std::size_t> fakenect_check(const std::filesystem::path& folder) {
                       core::name_sanitize(folder.string()));
   ENGINE_TRY(index, core::read_file(index_path, std::uint64_t(64) << 20));
   std::size_t depth = 0, line_no = 0, at = 0;
+  constexpr double kMaxFrameGap_s = 10.0;
+  double last_s = 0.0;
+  bool have_last = false;
   while (at < index.size()) {
     const std::size_t end = std::min(index.find('\n', at), index.size());
     const std::string line = index.substr(at, end - at);
@@ -157,6 +160,15 @@ core::Result<std::size_t> fakenect_check(const std::filesystem::path& folder) {
     if (std::sscanf(line.c_str(), "%c-%lf-%u", &type, &time_s, &stamp) != 3 || (type != 'd' && type != 'r' && type != 'a'))
       return core::fail(core::ErrorCode::parse_error, "{}:{}: '{}' is not a fakenect frame name (d|r|a-TIME-STAMP.ext)",
                         index_path.string(), line_no, core::excerpt(line));
+    // fakenect sleeps from frame to frame as long as their times say: a time that is not finite or
+    // a gap of hours would keep its replay thread asleep (and the engine's exit waiting on it)
+    if (!std::isfinite(time_s) || time_s < 0.0 || time_s > 1e7)
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: frame time '{}' is not a time in seconds", index_path.string(), line_no,
+                        core::excerpt(line));
+    if (have_last && (time_s < last_s || time_s - last_s > kMaxFrameGap_s))
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: frame time {} s comes {} s after the one before (0 to {} s: fakenect sleeps that long)",
+                        index_path.string(), line_no, time_s, time_s - last_s, kMaxFrameGap_s);
+    last_s = time_s, have_last = true;
     const auto file = folder / line;
     if (auto s = core::check_regular_file(file, std::uint64_t(16) << 20); !s)
       return core::fail(core::ErrorCode::not_found, "{}:{}: {}", index_path.string(), line_no, s.error().message);

@@ -241,6 +241,15 @@ TEST(FakenectMissing, DamagedRecordingIsRefusedBeforeFakenectReadsIt) {
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("INDEX.txt:3"), std::string::npos) << r.error().message;
 
+  // fakenect sleeps as long as the times say: a time of inf or a gap of a day kept its replay
+  // thread asleep, and the engine's exit waited on it (the second audit, 2026-12-18)
+  for (const char* bad : {"d-inf-7.pgm", "d-nan-7.pgm", "d-86400.000000-7.pgm", "d-1e9-7.pgm"}) {
+    ASSERT_TRUE(core::write_file_atomic(dir / "INDEX.txt", index + bad + "\n"));
+    r = input::FreenectSource::open();
+    ASSERT_FALSE(r) << bad;
+    EXPECT_NE(r.error().message.find("INDEX.txt:3: frame time"), std::string::npos) << r.error().message;
+  }
+
   ASSERT_TRUE(core::write_file_atomic(dir / "INDEX.txt", index));
   ASSERT_TRUE(core::write_file_atomic(dir / first, "P5 640 480 65535\nshort"));
   r = input::FreenectSource::open();

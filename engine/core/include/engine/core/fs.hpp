@@ -55,6 +55,14 @@ bool same_file(const std::filesystem::path& a, const std::filesystem::path& b);
 Status refuse_output_over_input(const std::filesystem::path& out, std::span<const std::filesystem::path> inputs,
                                 std::string_view option = "output");
 
+/// An error when one of `inputs` lies in the output folder `out_dir` (or below it) under a name
+/// the run writes there: `written` holds those names relative to `out_dir`, as fnmatch(3)
+/// patterns (`frame_*.png`, `depth_replay/*`). A tool that writes frames, videos and results
+/// into a folder checks this first, so that a recording named results.json in that folder is
+/// not replaced by the results. Inputs that do not exist are skipped.
+Status refuse_inputs_among_outputs(const std::filesystem::path& out_dir, std::span<const std::filesystem::path> inputs,
+                                   std::span<const std::string_view> written, std::string_view option = "--out");
+
 /// The real-data folder: $ENGINE_DATA_DIR when set (empty if it does not exist), else `fallback`
 /// (../shared/data relative to the working directory by default). Empty when none exists.
 std::filesystem::path shared_data_dir(const std::filesystem::path& fallback = "../shared/data");
