@@ -527,6 +527,12 @@ int run(int argc, char** argv) {
   if (train->parsed()) check_output(out, "--out", {fs::path(trees_from)});
   if (eval->parsed() && !json_out.empty()) check_output(json_out, "--json", {fs::path(model_arg), bodytrack::BodyTracker::default_model_path()});
   if (shots_cmd->parsed() || show->parsed()) check_folder(out, "--out");
+  if (show->parsed()) {
+    // the frames written into --out may not replace the recording kept there
+    const std::vector<fs::path> inputs{fs::path(openni_uri)};
+    const std::vector<std::string_view> written{"depth_*.png"};
+    if (auto st = core::refuse_inputs_among_outputs(out, inputs, written); !st) die(st.error().to_string());
+  }
   if (shots_cmd->parsed() && !model_arg.empty() && !track_shots) die("--model: only used with --track");
   if (show->parsed()) {
     // no renderer needed: the depth comes from the sensor
@@ -555,9 +561,7 @@ int run(int argc, char** argv) {
           std::fprintf(stderr, "frame %d: mean joint confidence %.2f\n", written, mean);
         }
         auto png = scene::depth_overlay_image(f, &tracker.view(), body ? &*body : nullptr);
-        const fs::path file = fs::path(out) / fmt::format("depth_{:04}.png", written);
-        if (auto st = core::refuse_output_over_input(file, std::vector<fs::path>{fs::path(openni_uri)}, "--out"); !st) die(st.error().to_string());
-        if (auto st = render::write_png(file, png); !st) die(st.error().to_string());
+        if (auto st = render::write_png(fs::path(out) / fmt::format("depth_{:04}.png", written), png); !st) die(st.error().to_string());
         ++written;
       }
     }

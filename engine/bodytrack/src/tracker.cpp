@@ -442,16 +442,17 @@ core::Status tracker_calibrate(PartForest& forest, std::span<const PartImage> im
   return {};
 }
 
-// One Euro filter (Casiez et al. 2012) per joint coordinate: the cutoff rises with speed, so a
-// kick is followed with little lag and a still pose is smoothed hard.
 namespace {
+// A frame's depth as the user detection keeps it (BodyTracker::Filter::past).
 struct PastDepth {
   double t;
   std::vector<std::uint16_t> mm;
 };
 }  // namespace
 
-// It also holds what the user detection (TrackerOptions::detect_by_motion) keeps between frames.
+// One Euro filter (Casiez et al. 2012) per joint coordinate: the cutoff rises with speed, so a
+// kick is followed with little lag and a still pose is smoothed hard. It also holds what the user
+// detection (TrackerOptions::detect_by_motion) keeps between frames.
 struct BodyTracker::Filter {
   bool primed = false;
   double last_t = 0;
@@ -558,7 +559,7 @@ core::Result<std::optional<anim::BodyFrame>> BodyTracker::track(const DepthFrame
   auto person = person_segment(frame, options_, last_seen);
   if (options_.detect_by_motion) {
     // the frames to compare with: those of this stream before this one (a clock that goes back is
-    // another stream or a restart), at most 0.3 s old
+    // another stream or a restart), at most 0.5 s old (has_moved takes the one nearest 0.3 s)
     auto& past = f.past;
     if (!past.empty() && (past.back().t >= frame.time_s || past.back().mm.size() != frame.mm.size())) past.clear();
     while (!past.empty() && frame.time_s - past.front().t > 0.5) past.pop_front();

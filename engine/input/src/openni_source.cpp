@@ -95,9 +95,6 @@ class Listener : public openni::OpenNI::DeviceConnectedListener, public openni::
   std::string uri_;
 };
 
-}  // namespace
-
-namespace {
 // OpenNI's reason for the last failure on one short line (its file driver's spans lines, with
 // tabs), or a word that there is none.
 std::string openni_reason() {
@@ -206,9 +203,8 @@ core::Result<std::unique_ptr<OpenNiSource>> OpenNiSource::open(const std::string
                   (uri.find("://") == std::string::npos && !uri.empty() && std::filesystem::exists(uri, exists_ec));
   // OpenNI opens a recording itself: a folder, a FIFO or a device named like one would hang or
   // crash its file driver, so what is not a regular file is refused first (a URI is not a path)
-  if (impl->is_file || (uri.find("://") == std::string::npos && std::filesystem::exists(uri)))
-    ENGINE_TRY_STATUS(core::check_regular_file(uri));
   if (impl->is_file) {
+    ENGINE_TRY_STATUS(core::check_regular_file(uri));
     ENGINE_TRY_STATUS(oni_check(uri));
     ENGINE_TRY_STATUS(oni_probe(uri));
   }

@@ -38,10 +38,10 @@ struct TrackerOptions {
   /// size (its total part mass against the typical total, 0.3 to 1), not the training bodies'
   /// typical size: a child's parts hold less area in m^2.
   bool size_relative_confidence = true;
-  /// User detection, as NiTE's: a region is taken for a person only once part of it moves (3% of
-  /// its pixels, 20 or more, seen more than 6 cm plus 2% of their depth from where they were about
-  /// 0.15 s before), and from then on followed while seen and up to 2 s after (a person standing
-  /// still). A still object of a person's size, a chair or a coat stand, is never taken for one.
+  /// User detection, as NiTE's: a region is taken for a person only once part of it moves (1.5%
+  /// of its pixels, 20 or more, where the frame about 0.3 s before saw nothing as near within a
+  /// pixel: tracker.cpp, has_moved), and from then on followed while seen and up to 2 s after a
+  /// frame without a body (a person standing still). A still object of a person's size, a chair or a coat stand, is never taken for one.
   /// For streams of frames (sensors, recordings: scene::depth_tracker_factory turns it on); off,
   /// every frame is judged alone (training and test shots, which have no frames before them).
   bool detect_by_motion = false;
