@@ -20,6 +20,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <random>
@@ -166,16 +167,31 @@ struct Action {
   std::function<void(Angles&, float q, float e)> fn;
 };
 
+// How one take of the everyday library varies an action: v[i] in [-1, 1], drawn per take.
+struct Variant {
+  float v[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  float lerp(int i, float lo, float hi) const { return lo + (hi - lo) * 0.5f * (v[i] + 1.0f); }
+};
+struct EverydayAction {
+  const char* label;  // the class, as the mocap libraries name it
+  const char* name;   // the take's name
+  float cycle_s;
+  bool travels;
+  std::function<void(Angles&, float q, float e, const Variant&)> fn;
+};
+
+// Legs (and the opposite arm's swing) of a walking or running cycle at phase q.
+void leg_cycle(Angles& a, float q, float hip_amp, float knee_amp, float knee_base) {
+  for (int s = 0; s < 2; ++s) {
+    float w = 2 * kPi * (q + 0.5f * float(s));
+    a.hip_flex[s] = hip_amp * std::sin(w);
+    a.knee[s] = knee_base + knee_amp * std::pow(pos(std::cos(w - 0.3f)), 1.5f);
+    a.ankle[s] = 8.0f * std::sin(w - 0.8f);
+    a.arm_flex[1 - s] = 0.8f * hip_amp * std::sin(w);
+  }
+}
+
 std::vector<Action> actions() {
-  auto leg_cycle = [](Angles& a, float q, float hip_amp, float knee_amp, float knee_base) {
-    for (int s = 0; s < 2; ++s) {
-      float w = 2 * kPi * (q + 0.5f * float(s));
-      a.hip_flex[s] = hip_amp * std::sin(w);
-      a.knee[s] = knee_base + knee_amp * std::pow(pos(std::cos(w - 0.3f)), 1.5f);
-      a.ankle[s] = 8.0f * std::sin(w - 0.8f);
-      a.arm_flex[1 - s] = 0.8f * hip_amp * std::sin(w);
-    }
-  };
   return {
       {"walk", 1.1f, 5.0f, [=](Angles& a, float q, float e) {
          leg_cycle(a, q, 24 * e, 38 * e, 6);
@@ -280,23 +296,226 @@ std::vector<Action> actions() {
   };
 }
 
+// The everyday library: actions as people do them in front of a sensor, from a standing rest with
+// the arms down, on the spot (there is no room to travel), one repetition at a time, each take
+// varied (Variant) in amplitude, height, arm carriage and tempo. `active` in each action is the
+// share of its cycle spent moving; the rest of the cycle is the rest pose.
+float active_phase(float q, float active) { return std::min(q / active, 1.0f); }
+
+std::vector<EverydayAction> everyday_actions() {
+  return {
+      {"walk", "walk_in_place", 1.1f, false, [](Angles& a, float q, float e, const Variant& v) {
+         leg_cycle(a, q, v.lerp(0, 18, 34) * e, v.lerp(1, 30, 70) * e, 5);
+         const float swing = v.lerp(2, 0.3f, 1.1f);
+         a.arm_flex[0] *= swing, a.arm_flex[1] *= swing;
+         a.elbow[0] += v.lerp(3, 0, 25), a.elbow[1] += v.lerp(3, 0, 25);
+       }},
+      {"run", "jog_in_place", 0.7f, false, [](Angles& a, float q, float e, const Variant& v) {
+         leg_cycle(a, q, v.lerp(0, 25, 45) * e, v.lerp(1, 55, 100) * e, 15);
+         a.spine_flex += v.lerp(2, 0, 10);
+         a.elbow[0] = a.elbow[1] = v.lerp(3, 65, 100);
+         a.arm_flex[0] *= 1.3f, a.arm_flex[1] *= 1.3f;
+         a.lift = v.lerp(4, 0.02f, 0.07f) * e * pos(std::sin(4 * kPi * q - 0.5f));
+       }},
+      {"kick", "kick", 1.9f, false, [](Angles& a, float q, float e, const Variant& v) {
+         const float qa = active_phase(q, v.lerp(3, 0.5f, 0.8f));
+         float chamber = smoothstep(0.1f, 0.35f, qa) * (1 - smoothstep(0.55f, 0.85f, qa));
+         float snap = smoothstep(0.3f, 0.42f, qa) * (1 - smoothstep(0.45f, 0.6f, qa));
+         a.hip_flex[1] = v.lerp(0, 45, 95) * chamber * e;
+         a.knee[1] = v.lerp(1, 30, 100) * chamber * (1 - snap) + 5;
+         a.ankle[1] = -20 * snap;
+         a.knee[0] = 8 + 10 * chamber;
+         a.hip_flex[0] = -5 * chamber;
+         a.spine_flex += -v.lerp(6, 0, 15) * chamber;
+         for (int s = 0; s < 2; ++s) {
+           a.arm_flex[s] = v.lerp(2, 0, 35), a.elbow[s] = v.lerp(2, 10, 90);
+           a.arm_abd[s] = v.lerp(4, 8, 20) + v.lerp(5, 0, 20) * chamber;
+         }
+       }},
+      {"punch", "punch", 1.2f, false, [](Angles& a, float q, float e, const Variant& v) {
+         const bool alternate = v.v[3] > 0.3f;
+         const int arm = alternate && q >= 0.5f ? 0 : 1;
+         const float qq = alternate ? std::fmod(q * 2, 1.0f) : q;
+         const float qa = active_phase(qq, v.lerp(4, 0.5f, 0.85f));
+         const float ext = smoothstep(0.0f, 0.3f, qa) * (1 - smoothstep(0.45f, 0.9f, qa));
+         const float guard = v.lerp(2, 0, 1);
+         for (int s = 0; s < 2; ++s) {
+           a.arm_flex[s] = 10 + 35 * guard, a.elbow[s] = 15 + 110 * guard, a.arm_abd[s] = 8 + 7 * guard;
+           a.knee[s] = 5 + 13 * guard, a.hip_flex[s] = 4 + 8 * guard;
+         }
+         const float flex0 = a.arm_flex[arm], elbow0 = a.elbow[arm];
+         a.arm_flex[arm] = flex0 + (v.lerp(0, 75, 95) - flex0) * ext * e;
+         a.elbow[arm] = elbow0 + (v.lerp(5, 5, 20) - elbow0) * ext;
+         a.arm_abd[arm] = 8 - 3 * ext;
+         a.spine_twist += (arm == 0 ? -1.0f : 1.0f) * v.lerp(1, 10, 45) * ext * e;
+       }},
+      {"throw", "throw_overhand", 2.2f, false, [](Angles& a, float q, float e, const Variant& v) {
+         const float qa = active_phase(q, v.lerp(3, 0.6f, 0.9f));
+         float wind = smoothstep(0.05f, 0.4f, qa) * (1 - smoothstep(0.45f, 0.58f, qa));
+         float release = smoothstep(0.45f, 0.58f, qa) * (1 - smoothstep(0.7f, 1.0f, qa));
+         const float w = v.lerp(0, 0.6f, 1.2f), r = v.lerp(1, 0.7f, 1.1f), step = v.lerp(2, 0, 1);
+         a.arm_abd[1] = 10 + (70 * wind + 20 * release) * w;
+         a.arm_flex[1] = -40 * wind * w + 110 * release * r * e;
+         a.elbow[1] = 15 + 95 * wind - 10 * release;
+         a.arm_flex[0] = 50 * wind * w - 10 * release;
+         a.spine_twist += (30 * wind * w - 25 * release) * e;
+         a.spine_flex += -8 * wind + v.lerp(4, 10, 30) * release;
+         a.hip_flex[0] = 25 * release * step, a.knee[0] = 20 * release * step + 5;
+         a.hip_flex[1] = -15 * release * step, a.knee[1] = 8;
+       }},
+      {"wave", "wave", 0.6f, false, [](Angles& a, float q, float e, const Variant& v) {
+         const float osc = std::sin(2 * kPi * q);
+         a.arm_abd[1] = v.lerp(0, 110, 165) + v.lerp(4, 0, 15) * osc * e;
+         a.arm_flex[1] = v.lerp(1, 0, 40);
+         a.elbow[1] = v.lerp(2, 30, 70) + v.lerp(3, 12, 35) * e * osc;
+         a.spine_side += -v.lerp(5, 0, 5) * osc;
+         a.neck_flex += -5;
+       }},
+      {"raise_arms", "raise_arms", 2.6f, false, [](Angles& a, float q, float e, const Variant& v) {
+         const float qa = active_phase(q, v.lerp(3, 0.6f, 0.9f));
+         const float up = smoothstep(0.0f, 0.3f, qa) * (1 - smoothstep(0.65f, 1.0f, qa));
+         const float target = v.lerp(1, 150, 175) * std::min(e, 1.0f);
+         const float side = v.lerp(0, 0, 1);  // 0: up in front, 1: up at the sides
+         for (int s = 0; s < 2; ++s) {
+           a.arm_abd[s] = 5 + (target - 5) * side * up;
+           a.arm_flex[s] = target * (1 - side) * up;
+           a.elbow[s] = v.lerp(2, 5, 25);
+         }
+         a.neck_flex += -5 * up;
+       }},
+      {"pick_up", "pick_up", 3.0f, false, [](Angles& a, float q, float e, const Variant& v) {
+         const float qa = active_phase(q, v.lerp(3, 0.7f, 0.95f));
+         const float d = smoothstep(0.05f, 0.4f, qa) * (1 - smoothstep(0.6f, 0.95f, qa));
+         const float squat = v.lerp(0, 0, 1);
+         a.spine_flex += (80 - 40 * squat) * d * std::min(e, 1.1f);
+         for (int s = 0; s < 2; ++s) {
+           a.hip_flex[s] = (25 + 65 * squat) * d;
+           a.knee[s] = (10 + 105 * squat) * d;
+           a.ankle[s] = -25 * squat * d;
+         }
+         a.arm_flex[1] = v.lerp(1, 10, 40) * d, a.elbow[1] = 10;
+         a.arm_flex[0] = v.lerp(2, 0, 40) * d;
+         a.neck_flex += 10 * d;
+       }},
+      {"bow", "bow", 2.9f, false, [](Angles& a, float q, float e, const Variant& v) {
+         const float qa = active_phase(q, v.lerp(2, 0.7f, 0.95f));
+         float d = smoothstep(0.05f, 0.4f, qa) * (1 - smoothstep(0.6f, 0.95f, qa));
+         a.spine_flex += v.lerp(0, 25, 70) * d * e;
+         a.neck_flex += 15 * d;
+         for (int s = 0; s < 2; ++s) a.hip_flex[s] = v.lerp(1, 5, 25) * d, a.arm_flex[s] = 10 * d, a.arm_abd[s] = 4;
+       }},
+      {"crouch", "duck", 2.4f, false, [](Angles& a, float q, float e, const Variant& v) {
+         const float qa = active_phase(q, v.lerp(2, 0.6f, 0.9f));
+         const float d = smoothstep(0.0f, 0.35f, qa) * (1 - smoothstep(0.6f, 1.0f, qa));
+         const float depth = v.lerp(0, 0.5f, 1.1f) * e;
+         for (int s = 0; s < 2; ++s) {
+           a.hip_flex[s] = 95 * d * depth;
+           a.knee[s] = 120 * d * depth;
+           a.ankle[s] = -30 * d * depth;
+           a.arm_flex[s] = v.lerp(1, 20, 110) * d;
+           a.elbow[s] = 20 + v.lerp(3, 10, 90) * d;
+         }
+         a.spine_flex += 30 * d;
+       }},
+      {"jump", "jump_in_place", 1.8f, false, [](Angles& a, float q, float e, const Variant& v) {
+         const float qa = active_phase(q, v.lerp(2, 0.6f, 0.9f));
+         float crouch = smoothstep(0.0f, 0.3f, qa) * (1 - smoothstep(0.3f, 0.42f, qa)) +
+                        0.7f * smoothstep(0.72f, 0.8f, qa) * (1 - smoothstep(0.8f, 1.0f, qa));
+         float flight = qa > 0.42f && qa < 0.74f ? std::sin(kPi * (qa - 0.42f) / 0.32f) : 0.0f;
+         const float depth = v.lerp(0, 0.5f, 1.0f);
+         for (int s = 0; s < 2; ++s) {
+           a.hip_flex[s] = 70 * crouch * depth * e + 10 * flight;
+           a.knee[s] = 110 * crouch * depth * e + 15 * flight;
+           a.ankle[s] = -25 * crouch + 20 * flight;
+           a.arm_flex[s] = -40 * crouch + v.lerp(1, 30, 150) * flight * e;
+           a.elbow[s] = 20;
+         }
+         a.spine_flex += 35 * crouch * depth;
+         a.lift = v.lerp(3, 0.1f, 0.35f) * e * flight;
+       }},
+      {"jumping_jacks", "jumping_jacks", 1.0f, false, [](Angles& a, float q, float e, const Variant& v) {
+         float open = 0.5f - 0.5f * std::cos(2 * kPi * q);
+         for (int s = 0; s < 2; ++s) {
+           a.arm_abd[s] = 10 + v.lerp(0, 110, 165) * open * e;
+           a.elbow[s] = 15 + 10 * open;
+           a.hip_abd[s] = 3 + v.lerp(1, 8, 16) * open * e;
+           a.knee[s] = 10 + 12 * (1 - std::abs(std::sin(2 * kPi * q)));
+         }
+         a.lift = v.lerp(2, 0.02f, 0.08f) * e * std::abs(std::sin(2 * kPi * q));
+       }},
+  };
+}
+
+// One everyday performer, drawn from `rng`: children (1.05-1.40 m, shorter legs for their height)
+// about one time in four, else adults of 1.50-1.98 m.
+Performer everyday_performer(int id, std::mt19937& rng) {
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  auto in = [&](float lo, float hi) { return lo + (hi - lo) * u(rng); };
+  Performer p{};
+  p.id = id;
+  const bool child = u(rng) < 0.25f;
+  p.height = child ? in(1.05f, 1.40f) : in(1.50f, 1.98f);
+  p.leg_ratio = child ? in(0.45f, 0.49f) : in(0.49f, 0.55f);
+  p.arm_ratio = in(0.42f, 0.46f);
+  p.shoulder = child ? in(0.10f, 0.115f) : in(0.10f, 0.125f);
+  p.tempo = in(0.8f, 1.25f);
+  p.energy = in(0.75f, 1.15f);
+  p.lean = in(0.0f, 8.0f);
+  p.arm_carry = in(5.0f, 25.0f);
+  p.seed = unsigned(rng());
+  return p;
+}
+
+// What perform_take needs of an action.
+struct Take {
+  std::string clip_name;
+  float duration_s;
+  float cycle_s;
+  bool travels;
+  float stride;  // metres per cycle when travelling
+  bool mirror;   // performed with the other side (a left-handed performer)
+  std::function<void(Angles&, float q, float e)> fn;
+};
+
+// Left and right swapped: the mirror image of a pose about the body's sagittal plane.
+void mirror_angles(Angles& a) {
+  std::swap(a.arm_flex[0], a.arm_flex[1]), std::swap(a.arm_abd[0], a.arm_abd[1]), std::swap(a.elbow[0], a.elbow[1]);
+  std::swap(a.hip_flex[0], a.hip_flex[1]), std::swap(a.hip_abd[0], a.hip_abd[1]), std::swap(a.knee[0], a.knee[1]);
+  std::swap(a.ankle[0], a.ankle[1]);
+  a.spine_twist = -a.spine_twist, a.spine_side = -a.spine_side, a.yaw = -a.yaw;
+}
+
+Clip perform_take(const Performer& p, const Take& take, std::mt19937& rng, double fps);
+
 Clip perform(const Performer& p, const Action& act, double fps) {
   std::mt19937 rng(p.seed * 131u + unsigned(std::hash<std::string>{}(act.name) & 0xffff));
+  Take take;
+  take.clip_name = fmt::format("p{}_{}", p.id, act.name);
+  take.duration_s = act.duration_s * (1.0f + 0.1f * (float(p.id % 3) - 1.0f));
+  take.cycle_s = act.cycle_s;
+  take.travels = std::string(act.name) == "walk" || std::string(act.name) == "run";
+  take.stride = p.height * p.leg_ratio * (std::string(act.name) == "run" ? 2.4f : 1.45f);
+  take.mirror = false;
+  take.fn = act.fn;
+  return perform_take(p, take, rng, fps);
+}
+
+Clip perform_take(const Performer& p, const Take& take, std::mt19937& rng, double fps) {
   Clip clip;
-  clip.name = fmt::format("p{}_{}", p.id, act.name);
+  clip.name = take.clip_name;
   clip.skeleton = make_skeleton(p);
   clip.fps = fps;
-  const float dur = act.duration_s * (1.0f + 0.1f * (float(p.id % 3) - 1.0f));
+  const float dur = take.duration_s;
   const auto frames = std::size_t(dur * float(fps)) + 1;
   clip.resize(frames);
   std::vector<Smooth> style;
   for (int i = 0; i < 24; ++i) style.emplace_back(rng);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  const float base_rate = p.tempo / act.cycle_s;
+  const float base_rate = p.tempo / take.cycle_s;
   const float start_phase = 0.15f * (u(rng) + 1.0f);
   float phase = start_phase, forward = 0.0f;
-  const float stride = p.height * p.leg_ratio * (std::string(act.name) == "run" ? 2.4f : 1.45f);
-  const bool travels = std::string(act.name) == "walk" || std::string(act.name) == "run";
+  const float stride = take.stride;
+  const bool travels = take.travels;
   int cycle = -1;
   float cycle_energy = p.energy;
   for (std::size_t f = 0; f < frames; ++f) {
@@ -310,7 +529,7 @@ Clip perform(const Performer& p, const Action& act, double fps) {
     a.spine_flex = p.lean + 2.0f * style[0](t);
     a.elbow[0] = a.elbow[1] = p.arm_carry;
     float q = phase - std::floor(phase);
-    act.fn(a, q, cycle_energy);
+    take.fn(a, q, cycle_energy);
     // personal style: small smooth deviations on every angle
     a.spine_flex += 2.5f * style[1](t);
     a.spine_twist += 3.0f * style[2](t);
@@ -325,6 +544,7 @@ Clip perform(const Performer& p, const Action& act, double fps) {
       a.hip_abd[s] += 1.5f * style[size_t(15 + s)](t);
     }
     a.yaw = 8.0f * style[17](t);
+    if (take.mirror) mirror_angles(a);
     if (travels) a.forward = forward;
     clip.set_pose(f, to_pose(clip.skeleton, a));
     // feet on the floor: lift the root so the lowest foot point is at `lift`
@@ -340,9 +560,69 @@ Clip perform(const Performer& p, const Action& act, double fps) {
   return clip;
 }
 
+// `performers` everyday performers, each doing every everyday action once: OUT_DIR/eN_name.bvh
+// and OUT_DIR/labels.csv. The same count gives the same files (fixed seeds).
+int write_everyday(int performers, const std::filesystem::path& out) {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) {
+    std::fprintf(stderr, "make_motion_library: error: cannot create %s: %s\n", out.c_str(), ec.message().c_str());
+    return 1;
+  }
+  std::string labels = "file,subject,class,description\n";
+  std::mt19937 people(20261221u);
+  int written = 0;
+  for (int i = 0; i < performers; ++i) {
+    const Performer p = everyday_performer(101 + i, people);
+    std::mt19937 rng(p.seed);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    const bool left_handed = u(rng) < -0.5f;
+    for (const auto& act : everyday_actions()) {
+      Variant v;
+      for (float& x : v.v) x = u(rng);
+      Take take;
+      take.clip_name = fmt::format("e{}_{}", p.id, act.name);
+      take.duration_s = 5.0f + 0.8f * u(rng);
+      take.cycle_s = act.cycle_s * (1.0f + 0.15f * u(rng));
+      take.travels = act.travels;
+      take.stride = 0;
+      take.mirror = left_handed;
+      take.fn = [&act, v](Angles& a, float q, float e) { act.fn(a, q, e, v); };
+      std::mt19937 take_rng{unsigned(rng())};
+      Clip clip = perform_take(p, take, take_rng, 30.0);
+      const auto rel = clip.name + ".bvh";
+      if (auto s = engine::assets::bvh_save(out / rel, clip, 100.0); !s) {
+        std::fprintf(stderr, "make_motion_library: error: %s\n", s.error().message.c_str());
+        return 1;
+      }
+      labels += fmt::format("{},{},{},everyday performer {} ({:.2f} m{}) {}\n", rel, p.id, act.label, p.id, p.height,
+                            left_handed ? " left-handed" : "", act.name);
+      ++written;
+    }
+  }
+  if (auto s = engine::core::write_file_atomic(out / "labels.csv", labels); !s) {
+    std::fprintf(stderr, "make_motion_library: error: cannot write %s: %s\n", (out / "labels.csv").c_str(),
+                 s.error().message.c_str());
+    return 1;
+  }
+  std::printf("wrote %d everyday clips of %d performers under %s\n", written, performers, out.c_str());
+  return 0;
+}
+
 int run(int argc, char** argv) {
+  if (argc == 4 && std::string(argv[1]) == "--everyday") {
+    char* end = nullptr;
+    const long n = std::strtol(argv[2], &end, 10);
+    if (end == argv[2] || *end != '\0' || n < 1 || n > 1000) {
+      std::fprintf(stderr, "make_motion_library: error: --everyday: performer count must be 1 to 1000, got '%.40s'\n", argv[2]);
+      return 2;
+    }
+    return write_everyday(int(n), argv[3]);
+  }
   if (argc != 2) {
-    std::fprintf(stderr, "usage: make_motion_library OUT_DIR   (e.g. assets/motion)\n");
+    std::fprintf(stderr,
+                 "usage: make_motion_library OUT_DIR                    (the embedded library, e.g. assets/motion)\n"
+                 "       make_motion_library --everyday COUNT OUT_DIR   (COUNT everyday performers, generated by the build)\n");
     return 2;
   }
   std::filesystem::path out = argv[1];
