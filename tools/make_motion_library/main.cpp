@@ -116,7 +116,9 @@ struct Smooth {
 struct Angles {
   float spine_flex = 0, spine_twist = 0, spine_side = 0, neck_flex = 0;
   float arm_flex[2] = {0, 0}, arm_abd[2] = {5, 5}, elbow[2] = {10, 10};  // [0] left, [1] right
+  float arm_twist[2] = {0, 0};  // rotation of the upper arm about its own bone (turns the elbow's plane)
   float hip_flex[2] = {0, 0}, hip_abd[2] = {0, 0}, knee[2] = {0, 0}, ankle[2] = {0, 0};
+  float pelvis_tilt = 0;  // forward tilt of the pelvis over the thighs (a stoop bends at the hips too)
   float yaw = 0;        // root heading
   float forward = 0;    // root travel along the heading, metres
   float lift = 0;       // height above the floor contact (flight), metres
@@ -136,6 +138,7 @@ Pose to_pose(const engine::anim::Skeleton& s, const Angles& a) {
   auto ax = [](float deg, glm::vec3 axis) { return glm::angleAxis(rad(deg), axis); };
   const glm::vec3 X(1, 0, 0), Y(0, 1, 0), Z(0, 0, 1);
   r[hips] = ax(a.yaw, Y);
+  if (a.pelvis_tilt != 0) r[hips] = r[hips] * ax(a.pelvis_tilt, X);
   r[spine] = ax(0.5f * a.spine_flex, X) * ax(0.5f * a.spine_twist, Y) * ax(0.5f * a.spine_side, Z);
   r[spine1] = ax(0.5f * a.spine_flex, X) * ax(0.5f * a.spine_twist, Y) * ax(0.5f * a.spine_side, Z);
   r[neck] = ax(a.neck_flex, X);
@@ -143,9 +146,10 @@ Pose to_pose(const engine::anim::Skeleton& s, const Angles& a) {
     float sx = side == 0 ? 1.0f : -1.0f;
     J arm = side == 0 ? larm : rarm, fore = side == 0 ? lfore : rfore;
     r[arm] = rotation_between(glm::vec3(sx, 0, 0), arm_dir(a.arm_flex[side], a.arm_abd[side], sx));
+    if (a.arm_twist[side] != 0) r[arm] = r[arm] * ax(a.arm_twist[side], X);  // a twist about X mirrors to itself
     r[fore] = ax(-sx * a.elbow[side], Y);
     J up = side == 0 ? lup : rup, leg = side == 0 ? lleg : rleg, foot = side == 0 ? lfoot : rfoot;
-    r[up] = ax(-a.hip_flex[side], X) * ax(sx * a.hip_abd[side], Z);
+    r[up] = ax(-(a.hip_flex[side] + a.pelvis_tilt), X) * ax(sx * a.hip_abd[side], Z);  // thighs stay where hip_flex puts them
     r[leg] = ax(a.knee[side], X);
     r[foot] = ax(-a.ankle[side], X);
   }
@@ -344,7 +348,7 @@ std::vector<EverydayAction> everyday_actions() {
            a.knee[s] = 5 + 13 * guard, a.hip_flex[s] = 4 + 8 * guard;
          }
          const float flex0 = a.arm_flex[arm], elbow0 = a.elbow[arm];
-         a.arm_flex[arm] = flex0 + (v.lerp(0, 75, 95) - flex0) * ext * e;
+         a.arm_flex[arm] = flex0 + (v.lerp(0, 75, 95) - flex0) * ext;  // a punch always ends extended
          a.elbow[arm] = elbow0 + (v.lerp(5, 5, 20) - elbow0) * ext;
          a.arm_abd[arm] = 8 - 3 * ext;
          a.spine_twist += (arm == 0 ? -1.0f : 1.0f) * v.lerp(1, 10, 45) * ext * e;
@@ -354,9 +358,10 @@ std::vector<EverydayAction> everyday_actions() {
          float wind = smoothstep(0.05f, 0.4f, qa) * (1 - smoothstep(0.45f, 0.58f, qa));
          float release = smoothstep(0.45f, 0.58f, qa) * (1 - smoothstep(0.7f, 1.0f, qa));
          const float w = v.lerp(0, 0.6f, 1.2f), r = v.lerp(1, 0.7f, 1.1f), step = v.lerp(2, 0, 1);
-         a.arm_abd[1] = 10 + (70 * wind + 20 * release) * w;
-         a.arm_flex[1] = -40 * wind * w + 110 * release * r * e;
-         a.elbow[1] = 15 + 95 * wind - 10 * release;
+         a.arm_abd[1] = 10 + 85 * wind + 40 * release * w;
+         a.arm_flex[1] = -25 * wind * w + 100 * release * r * e;
+         a.elbow[1] = 15 + 95 * wind;
+         a.arm_twist[1] = -90 * wind;  // the forearm turns up: the hand behind the head
          a.arm_flex[0] = 50 * wind * w - 10 * release;
          a.spine_twist += (30 * wind * w - 25 * release) * e;
          a.spine_flex += -8 * wind + v.lerp(4, 10, 30) * release;
@@ -375,10 +380,10 @@ std::vector<EverydayAction> everyday_actions() {
          const float qa = active_phase(q, v.lerp(3, 0.6f, 0.9f));
          const float up = smoothstep(0.0f, 0.3f, qa) * (1 - smoothstep(0.65f, 1.0f, qa));
          const float target = v.lerp(1, 150, 175) * std::min(e, 1.0f);
-         const float side = v.lerp(0, 0, 1);  // 0: up in front, 1: up at the sides
+         const bool sideways = v.v[0] > 0;  // up at the sides, else up in front
          for (int s = 0; s < 2; ++s) {
-           a.arm_abd[s] = 5 + (target - 5) * side * up;
-           a.arm_flex[s] = target * (1 - side) * up;
+           a.arm_abd[s] = sideways ? 5 + (target - 5) * up : 5 + v.lerp(4, 0, 15) * up;
+           a.arm_flex[s] = sideways ? v.lerp(4, 0, 20) * up : target * up;
            a.elbow[s] = v.lerp(2, 5, 25);
          }
          a.neck_flex += -5 * up;
@@ -387,27 +392,32 @@ std::vector<EverydayAction> everyday_actions() {
          const float qa = active_phase(q, v.lerp(3, 0.7f, 0.95f));
          const float d = smoothstep(0.05f, 0.4f, qa) * (1 - smoothstep(0.6f, 0.95f, qa));
          const float squat = v.lerp(0, 0, 1);
-         a.spine_flex += (80 - 40 * squat) * d * std::min(e, 1.1f);
+         const float stoop = (95 - 35 * squat) * d * std::min(e, 1.1f);  // trunk over thighs, half at the hips
+         a.pelvis_tilt = 0.5f * stoop;
+         a.spine_flex += 0.5f * stoop;
          for (int s = 0; s < 2; ++s) {
            a.hip_flex[s] = (25 + 65 * squat) * d;
            a.knee[s] = (10 + 105 * squat) * d;
            a.ankle[s] = -25 * squat * d;
          }
-         a.arm_flex[1] = v.lerp(1, 10, 40) * d, a.elbow[1] = 10;
-         a.arm_flex[0] = v.lerp(2, 0, 40) * d;
+         // a hanging arm turns backwards with the trunk: flexing it by the stoop points it down again
+         a.arm_flex[1] = stoop + v.lerp(1, 0, 25) * d, a.elbow[1] = 10;
+         a.arm_flex[0] = v.lerp(2, 0.3f, 1.0f) * stoop;
          a.neck_flex += 10 * d;
        }},
       {"bow", "bow", 2.9f, false, [](Angles& a, float q, float e, const Variant& v) {
          const float qa = active_phase(q, v.lerp(2, 0.7f, 0.95f));
          float d = smoothstep(0.05f, 0.4f, qa) * (1 - smoothstep(0.6f, 0.95f, qa));
-         a.spine_flex += v.lerp(0, 25, 70) * d * e;
+         const float depth = v.lerp(0, 35, 75) * d * e;
+         a.pelvis_tilt = v.lerp(3, 0.2f, 0.6f) * depth;
+         a.spine_flex += depth - a.pelvis_tilt;
          a.neck_flex += 15 * d;
          for (int s = 0; s < 2; ++s) a.hip_flex[s] = v.lerp(1, 5, 25) * d, a.arm_flex[s] = 10 * d, a.arm_abd[s] = 4;
        }},
       {"crouch", "duck", 2.4f, false, [](Angles& a, float q, float e, const Variant& v) {
          const float qa = active_phase(q, v.lerp(2, 0.6f, 0.9f));
          const float d = smoothstep(0.0f, 0.35f, qa) * (1 - smoothstep(0.6f, 1.0f, qa));
-         const float depth = v.lerp(0, 0.5f, 1.1f) * e;
+         const float depth = v.lerp(0, 0.6f, 1.1f) * e;
          for (int s = 0; s < 2; ++s) {
            a.hip_flex[s] = 95 * d * depth;
            a.knee[s] = 120 * d * depth;
@@ -480,6 +490,7 @@ struct Take {
 // Left and right swapped: the mirror image of a pose about the body's sagittal plane.
 void mirror_angles(Angles& a) {
   std::swap(a.arm_flex[0], a.arm_flex[1]), std::swap(a.arm_abd[0], a.arm_abd[1]), std::swap(a.elbow[0], a.elbow[1]);
+  std::swap(a.arm_twist[0], a.arm_twist[1]);
   std::swap(a.hip_flex[0], a.hip_flex[1]), std::swap(a.hip_abd[0], a.hip_abd[1]), std::swap(a.knee[0], a.knee[1]);
   std::swap(a.ankle[0], a.ankle[1]);
   a.spine_twist = -a.spine_twist, a.spine_side = -a.spine_side, a.yaw = -a.yaw;
