@@ -315,24 +315,27 @@ std::vector<EverydayAction> everyday_actions() {
          a.elbow[0] += v.lerp(3, 0, 25), a.elbow[1] += v.lerp(3, 0, 25);
        }},
       {"run", "jog_in_place", 0.7f, false, [](Angles& a, float q, float e, const Variant& v) {
-         leg_cycle(a, q, v.lerp(0, 25, 45) * e, v.lerp(1, 55, 100) * e, 15);
+         const float vigour = v.lerp(5, 0.3f, 1.0f);  // from a gentle jog, the feet barely leaving the floor
+         leg_cycle(a, q, v.lerp(0, 25, 45) * e * vigour, v.lerp(1, 55, 100) * e * vigour, 15 * vigour);
          a.spine_flex += v.lerp(2, 0, 10);
          a.elbow[0] = a.elbow[1] = v.lerp(3, 65, 100);
-         a.arm_flex[0] *= 1.3f, a.arm_flex[1] *= 1.3f;
-         a.lift = v.lerp(4, 0.02f, 0.07f) * e * pos(std::sin(4 * kPi * q - 0.5f));
+         a.arm_flex[0] *= 1.3f / vigour, a.arm_flex[1] *= 1.3f / vigour;  // the arms swing whatever the legs do
+         a.lift = v.lerp(4, 0.02f, 0.07f) * e * vigour * pos(std::sin(4 * kPi * q - 0.5f));
        }},
       {"kick", "kick", 1.9f, false, [](Angles& a, float q, float e, const Variant& v) {
          const float qa = active_phase(q, v.lerp(3, 0.5f, 0.8f));
          float chamber = smoothstep(0.1f, 0.35f, qa) * (1 - smoothstep(0.55f, 0.85f, qa));
          float snap = smoothstep(0.3f, 0.42f, qa) * (1 - smoothstep(0.45f, 0.6f, qa));
-         a.hip_flex[1] = v.lerp(0, 45, 95) * chamber * e;
+         const bool side_kick = v.v[7] > 0.3f;  // about one kick in three goes out to the side
+         a.hip_flex[1] = (side_kick ? 15.0f : v.lerp(0, 45, 95)) * chamber * e;
+         if (side_kick) a.hip_abd[1] = v.lerp(0, 35, 65) * chamber * e;
          a.knee[1] = v.lerp(1, 30, 100) * chamber * (1 - snap) + 5;
          a.ankle[1] = -20 * snap;
          a.knee[0] = 8 + 10 * chamber;
          a.hip_flex[0] = -5 * chamber;
          a.spine_flex += -v.lerp(6, 0, 15) * chamber;
          for (int s = 0; s < 2; ++s) {
-           a.arm_flex[s] = v.lerp(2, 0, 35), a.elbow[s] = v.lerp(2, 10, 90);
+           a.arm_flex[s] = v.lerp(2, 0, 20), a.elbow[s] = v.lerp(2, 10, 40);  // arms down, as people kick
            a.arm_abd[s] = v.lerp(4, 8, 20) + v.lerp(5, 0, 20) * chamber;
          }
        }},
@@ -342,15 +345,18 @@ std::vector<EverydayAction> everyday_actions() {
          const float qq = alternate ? std::fmod(q * 2, 1.0f) : q;
          const float qa = active_phase(qq, v.lerp(4, 0.5f, 0.85f));
          const float ext = smoothstep(0.0f, 0.3f, qa) * (1 - smoothstep(0.45f, 0.9f, qa));
-         const float guard = v.lerp(2, 0, 1);
+         // most people punch from the arms down, a few from a guard; the other arm stays lower
+         const float guard = std::pow(v.lerp(2, 0, 1), 2.0f);
          for (int s = 0; s < 2; ++s) {
-           a.arm_flex[s] = 10 + 35 * guard, a.elbow[s] = 15 + 110 * guard, a.arm_abd[s] = 8 + 7 * guard;
+           const float g = alternate || s == arm ? guard : 0.3f * guard;
+           a.arm_flex[s] = 10 + 35 * g, a.elbow[s] = 15 + 110 * g, a.arm_abd[s] = 8 + 7 * g;
            a.knee[s] = 5 + 13 * guard, a.hip_flex[s] = 4 + 8 * guard;
          }
-         const float flex0 = a.arm_flex[arm], elbow0 = a.elbow[arm];
-         a.arm_flex[arm] = flex0 + (v.lerp(0, 75, 95) - flex0) * ext;  // a punch always ends extended
+         const bool side_punch = v.v[6] > 0.3f;  // a punch out to the side (side-boxing)
+         const float flex0 = a.arm_flex[arm], elbow0 = a.elbow[arm], abd0 = a.arm_abd[arm];
+         a.arm_flex[arm] = flex0 + ((side_punch ? v.lerp(0, 5, 25) : v.lerp(0, 80, 110)) - flex0) * ext;  // always ends extended
          a.elbow[arm] = elbow0 + (v.lerp(5, 5, 20) - elbow0) * ext;
-         a.arm_abd[arm] = 8 - 3 * ext;
+         a.arm_abd[arm] = abd0 + ((side_punch ? v.lerp(7, 80, 95) : 5.0f) - abd0) * ext;
          a.spine_twist += (arm == 0 ? -1.0f : 1.0f) * v.lerp(1, 10, 45) * ext * e;
        }},
       {"throw", "throw_overhand", 2.2f, false, [](Angles& a, float q, float e, const Variant& v) {
@@ -370,10 +376,20 @@ std::vector<EverydayAction> everyday_actions() {
        }},
       {"wave", "wave", 0.6f, false, [](Angles& a, float q, float e, const Variant& v) {
          const float osc = std::sin(2 * kPi * q);
-         a.arm_abd[1] = v.lerp(0, 110, 165) + v.lerp(4, 0, 15) * osc * e;
-         a.arm_flex[1] = v.lerp(1, 0, 40);
-         a.elbow[1] = v.lerp(2, 30, 70) + v.lerp(3, 12, 35) * e * osc;
-         a.spine_side += -v.lerp(5, 0, 5) * osc;
+         if (v.v[6] > 0.33f) {  // a horizontal wave: the arm in front at shoulder height, swung side to side
+           a.arm_flex[1] = v.lerp(1, 60, 90);
+           a.arm_abd[1] = 15 + v.lerp(4, 15, 35) * osc * e;
+           a.elbow[1] = v.lerp(2, 15, 45) + 10 * osc;
+         } else {  // a high wave, with one hand or (about one wave in three) both
+           const bool both = v.v[6] < -0.33f;
+           for (int s = both ? 0 : 1; s < 2; ++s) {
+             const float o = s == 1 ? osc : -osc;  // two hands wave in mirror image
+             a.arm_abd[s] = v.lerp(0, 110, 165) + v.lerp(4, 0, 15) * o * e;
+             a.arm_flex[s] = v.lerp(1, 0, 40);
+             a.elbow[s] = v.lerp(2, 30, 70) + v.lerp(3, 12, 35) * e * o;
+           }
+           if (!both) a.spine_side += -v.lerp(5, 0, 5) * osc;
+         }
          a.neck_flex += -5;
        }},
       {"raise_arms", "raise_arms", 2.6f, false, [](Angles& a, float q, float e, const Variant& v) {
@@ -397,6 +413,7 @@ std::vector<EverydayAction> everyday_actions() {
          a.spine_flex += 0.5f * stoop;
          for (int s = 0; s < 2; ++s) {
            a.hip_flex[s] = (25 + 65 * squat) * d;
+           a.hip_abd[s] = v.lerp(4, 5, 20) * squat * d;  // the knees part in a squat
            a.knee[s] = (10 + 105 * squat) * d;
            a.ankle[s] = -25 * squat * d;
          }
@@ -416,13 +433,14 @@ std::vector<EverydayAction> everyday_actions() {
        }},
       {"crouch", "duck", 2.4f, false, [](Angles& a, float q, float e, const Variant& v) {
          const float qa = active_phase(q, v.lerp(2, 0.6f, 0.9f));
-         const float d = smoothstep(0.0f, 0.35f, qa) * (1 - smoothstep(0.6f, 1.0f, qa));
+         const float d = smoothstep(0.0f, 0.3f, qa) * (1 - smoothstep(0.75f, 1.0f, qa));  // down, held, up
          const float depth = v.lerp(0, 0.6f, 1.1f) * e;
          for (int s = 0; s < 2; ++s) {
            a.hip_flex[s] = 95 * d * depth;
+           a.hip_abd[s] = v.lerp(4, 8, 25) * d;  // the knees part in a squat
            a.knee[s] = 120 * d * depth;
            a.ankle[s] = -30 * d * depth;
-           a.arm_flex[s] = v.lerp(1, 20, 110) * d;
+           a.arm_flex[s] = v.lerp(1, -20, 60) * d;
            a.elbow[s] = 20 + v.lerp(3, 10, 90) * d;
          }
          a.spine_flex += 30 * d;
@@ -621,19 +639,25 @@ int write_everyday(int performers, const std::filesystem::path& out) {
 }
 
 int run(int argc, char** argv) {
+  const char* usage =
+      "usage: make_motion_library OUT_DIR                    (the embedded library, e.g. assets/motion)\n"
+      "       make_motion_library --everyday COUNT OUT_DIR   (COUNT everyday performers, 1 to 200; the build writes 16)\n";
+  if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
+    std::printf("%s", usage);
+    return 0;
+  }
   if (argc == 4 && std::string(argv[1]) == "--everyday") {
     char* end = nullptr;
     const long n = std::strtol(argv[2], &end, 10);
-    if (end == argv[2] || *end != '\0' || n < 1 || n > 1000) {
-      std::fprintf(stderr, "make_motion_library: error: --everyday: performer count must be 1 to 1000, got '%.40s'\n", argv[2]);
+    if (end == argv[2] || *end != '\0' || n < 1 || n > 200) {
+      std::fprintf(stderr, "make_motion_library: error: --everyday: performer count must be 1 to 200, got '%.40s'\n", argv[2]);
       return 2;
     }
     return write_everyday(int(n), argv[3]);
   }
-  if (argc != 2) {
-    std::fprintf(stderr,
-                 "usage: make_motion_library OUT_DIR                    (the embedded library, e.g. assets/motion)\n"
-                 "       make_motion_library --everyday COUNT OUT_DIR   (COUNT everyday performers, generated by the build)\n");
+  // an option where the folder belongs (`--everyday` alone, a typo) is never taken for a folder name
+  if (argc != 2 || argv[1][0] == '-') {
+    std::fprintf(stderr, "%s", usage);
     return 2;
   }
   std::filesystem::path out = argv[1];

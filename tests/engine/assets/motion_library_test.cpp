@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <sys/wait.h>
 #include <map>
 #include <set>
 
@@ -163,7 +164,7 @@ TEST(MotionLibrary, EverydayTakesAreDoneOnTheSpotFromRestByPeopleOfEverySize) {
     if (l == "walk" || l == "run") shows = std::min(foot_lift[0], foot_lift[1]) > 0.03 * h;
     if (l == "jump") shows = std::min(foot_lift[0], foot_lift[1]) > 0.04;
     if (l == "raise_arms" || l == "jumping_jacks") shows = both_hands_over_head;
-    if (l == "wave") shows = hand_over_head;
+    if (l == "wave") shows = hand_over_head || forward_reach > 0.25;  // a high wave, or a horizontal one in front
     if (l == "pick_up") shows = hand_below_knee;
     if (l == "punch") shows = forward_reach > 0.28;
     if (l == "throw") shows = hand_over_head && forward_reach > 0.15;
@@ -187,4 +188,23 @@ TEST(MotionLibrary, EverydayTakesAreDoneOnTheSpotFromRestByPeopleOfEverySize) {
   EXPECT_GT(highest, 1.8) << "tall adults among the performers";
   EXPECT_TRUE(any_left_handed);
   EXPECT_TRUE(left_handed_kick_uses_left_leg);
+}
+
+// A careless call never writes a library into a folder named after an option (bug: `--everyday`
+// alone, or `--help`, once wrote the embedded library into ./--everyday and ./--help).
+TEST(MotionLibrary, GeneratorRefusesOptionsWhereAFolderBelongs) {
+  const auto dir = test::temp_dir() / "careless";
+  std::filesystem::create_directories(dir);
+  auto run = [&](const std::string& args) {
+    const std::string cmd = "cd '" + dir.string() + "' && " + ENGINE_MAKE_MOTION_LIBRARY + " " + args + " > /dev/null 2>&1";
+    const int status = std::system(cmd.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  EXPECT_EQ(run("--everyday"), 2);
+  EXPECT_EQ(run("--everyday 0 out"), 2);
+  EXPECT_EQ(run("--everyday 201 out"), 2);
+  EXPECT_EQ(run("--everyday 3x out"), 2);
+  EXPECT_EQ(run("--evryday"), 2);
+  EXPECT_EQ(run("--help"), 0);
+  EXPECT_TRUE(std::filesystem::is_empty(dir)) << "something was written into " << dir;
 }
