@@ -50,8 +50,7 @@ tables() {
   [ -f "$ROOT/build/motion_everyday/labels.csv" ] || { echo "retrieval_tables: error: build/motion_everyday not generated (cmake --build build)" >&2; exit 1; }
   "$M" eval --protocol real --split test --steps --seeds 3 "${IN[@]}" "$ROOT/build/motion_everyday" 2>/dev/null
   echo
-  echo "Validation split, where the library's size was chosen (the generator's first version with 8, 16 and 32"
-  echo "performers: top-1 0.312, 0.396 and 0.378):"
+  echo "Validation split, on which the library's size was chosen and its actions revised (docs/RETRIEVAL.md):"
   echo
   "$M" eval --protocol real --split validation --steps --seeds 3 "${IN[@]}" "$ROOT/build/motion_everyday" 2>/dev/null | sed -n '1,/^Per class/p' | sed '$d'
   echo
