@@ -23,8 +23,10 @@ engine_set_warnings(bodytrack)
 # BVH, a fraction of a second), never committed; `mosearch` takes the folder like any other.
 set(ENGINE_EVERYDAY_PERFORMERS 16 CACHE STRING "performers in the generated everyday motion library")
 set(ENGINE_EVERYDAY_DIR ${PROJECT_BINARY_DIR}/motion_everyday)
+# a changed count regenerates the library (the command line alone is not a dependency)
+file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/motion_everyday.count CONTENT "${ENGINE_EVERYDAY_PERFORMERS}\n")
 add_custom_command(OUTPUT ${ENGINE_EVERYDAY_DIR}/labels.csv
   COMMAND make_motion_library --everyday ${ENGINE_EVERYDAY_PERFORMERS} ${ENGINE_EVERYDAY_DIR}
-  DEPENDS make_motion_library
+  DEPENDS make_motion_library ${PROJECT_BINARY_DIR}/motion_everyday.count
   COMMENT "Generating the everyday motion library (${ENGINE_EVERYDAY_PERFORMERS} performers)")
 add_custom_target(motion_everyday ALL DEPENDS ${ENGINE_EVERYDAY_DIR}/labels.csv)

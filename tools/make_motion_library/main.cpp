@@ -18,6 +18,7 @@
 
 #include <fmt/core.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -634,7 +635,17 @@ int write_everyday(int performers, const std::filesystem::path& out) {
                  s.error().message.c_str());
     return 1;
   }
-  std::printf("wrote %d everyday clips of %d performers under %s\n", written, performers, out.c_str());
+  // takes of an earlier, larger run would be indexed beside these with labels from their file names
+  int removed = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(out, ec)) {
+    const std::string name = entry.path().filename().string();
+    const bool ours = name.size() > 5 && name[0] == 'e' && std::isdigit(static_cast<unsigned char>(name[1])) &&
+                      entry.path().extension() == ".bvh";
+    if (ours && entry.is_regular_file(ec) && labels.find("\n" + name + ",") == std::string::npos)
+      removed += std::filesystem::remove(entry.path(), ec) ? 1 : 0;
+  }
+  std::printf("wrote %d everyday clips of %d performers under %s%s\n", written, performers, out.c_str(),
+              removed ? fmt::format(" (removed {} takes of an earlier run)", removed).c_str() : "");
   return 0;
 }
 

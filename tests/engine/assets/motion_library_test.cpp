@@ -208,3 +208,23 @@ TEST(MotionLibrary, GeneratorRefusesOptionsWhereAFolderBelongs) {
   EXPECT_EQ(run("--help"), 0);
   EXPECT_TRUE(std::filesystem::is_empty(dir)) << "something was written into " << dir;
 }
+
+// Regenerating with fewer performers leaves no takes of the earlier run beside the new ones (they
+// would be indexed with labels taken from their file names); other files are left alone.
+TEST(MotionLibrary, EverydayRegeneratedSmallerLeavesNoStaleTakes) {
+  const auto dir = test::temp_dir() / "everyday_twice";
+  auto gen = [&](int n) {
+    const std::string cmd = std::string(ENGINE_MAKE_MOTION_LIBRARY) + " --everyday " + std::to_string(n) + " " + dir.string() + " > /dev/null";
+    return std::system(cmd.c_str());
+  };
+  ASSERT_EQ(gen(3), 0);
+  ASSERT_TRUE(core::write_file_atomic(dir / "mine.bvh", "not ours\n"));
+  ASSERT_EQ(gen(1), 0);
+  int bvh = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) bvh += e.path().extension() == ".bvh";
+  EXPECT_EQ(bvh, 12 + 1);  // one performer's twelve takes, and the user's own file
+  auto rows = assets::labels_load(dir / "labels.csv");
+  ASSERT_TRUE(rows) << rows.error().message;
+  EXPECT_EQ(rows->size(), 12u);
+  EXPECT_TRUE(std::filesystem::exists(dir / "mine.bvh"));
+}
