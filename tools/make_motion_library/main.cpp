@@ -370,7 +370,7 @@ std::vector<EverydayAction> everyday_actions() {
          a.elbow[1] = 15 + 95 * wind;
          a.arm_twist[1] = -90 * wind;  // the forearm turns up: the hand behind the head
          a.arm_flex[0] = 50 * wind * w - 10 * release;
-         a.spine_twist += (30 * wind * w - 25 * release) * e;
+         a.spine_twist += (-30 * wind * w + 25 * release) * e;  // the throwing shoulder goes back, then comes through
          a.spine_flex += -8 * wind + v.lerp(4, 10, 30) * release;
          a.hip_flex[0] = 25 * release * step, a.knee[0] = 20 * release * step + 5;
          a.hip_flex[1] = -15 * release * step, a.knee[1] = 8;
@@ -384,7 +384,7 @@ std::vector<EverydayAction> everyday_actions() {
          } else {  // a high wave, with one hand or (about one wave in three) both
            const bool both = v.v[6] < -0.33f;
            for (int s = both ? 0 : 1; s < 2; ++s) {
-             const float o = s == 1 ? osc : -osc;  // two hands wave in mirror image
+             const float o = osc;  // abduction is mirrored per side already: two hands wave in mirror image
              a.arm_abd[s] = v.lerp(0, 110, 165) + v.lerp(4, 0, 15) * o * e;
              a.arm_flex[s] = v.lerp(1, 0, 40);
              a.elbow[s] = v.lerp(2, 30, 70) + v.lerp(3, 12, 35) * e * o;
@@ -399,7 +399,7 @@ std::vector<EverydayAction> everyday_actions() {
          const float target = v.lerp(1, 150, 175) * std::min(e, 1.0f);
          const bool sideways = v.v[0] > 0;  // up at the sides, else up in front
          for (int s = 0; s < 2; ++s) {
-           a.arm_abd[s] = sideways ? 5 + (target - 5) * up : 5 + v.lerp(4, 0, 15) * up;
+           a.arm_abd[s] = sideways ? 5 + (target - 5) * up : 0;  // past 90 degrees of flexion an abduction would cross the arms
            a.arm_flex[s] = sideways ? v.lerp(4, 0, 20) * up : target * up;
            a.elbow[s] = v.lerp(2, 5, 25);
          }
@@ -465,7 +465,7 @@ std::vector<EverydayAction> everyday_actions() {
       {"jumping_jacks", "jumping_jacks", 1.0f, false, [](Angles& a, float q, float e, const Variant& v) {
          float open = 0.5f - 0.5f * std::cos(2 * kPi * q);
          for (int s = 0; s < 2; ++s) {
-           a.arm_abd[s] = 10 + v.lerp(0, 110, 165) * open * e;
+           a.arm_abd[s] = 10 + v.lerp(0, 110, 165) * open * std::min(e, 1.0f);
            a.elbow[s] = 15 + 10 * open;
            a.hip_abd[s] = 3 + v.lerp(1, 8, 16) * open * e;
            a.knee[s] = 10 + 12 * (1 - std::abs(std::sin(2 * kPi * q)));
@@ -639,8 +639,14 @@ int write_everyday(int performers, const std::filesystem::path& out) {
   int removed = 0;
   for (const auto& entry : std::filesystem::directory_iterator(out, ec)) {
     const std::string name = entry.path().filename().string();
-    const bool ours = name.size() > 5 && name[0] == 'e' && std::isdigit(static_cast<unsigned char>(name[1])) &&
-                      entry.path().extension() == ".bvh";
+    // ours: e<digits>_<an everyday take>.bvh; anything else in the folder is left alone
+    std::size_t k = 1;
+    while (k < name.size() && std::isdigit(static_cast<unsigned char>(name[k]))) ++k;
+    bool ours = name.size() > 5 && name[0] == 'e' && k > 1 && k < name.size() && name[k] == '_';
+    if (ours) {
+      ours = false;
+      for (const auto& act : everyday_actions()) ours |= name == name.substr(0, k + 1) + act.name + ".bvh";
+    }
     if (ours && entry.is_regular_file(ec) && labels.find("\n" + name + ",") == std::string::npos)
       removed += std::filesystem::remove(entry.path(), ec) ? 1 : 0;
   }
@@ -664,10 +670,15 @@ int run(int argc, char** argv) {
       std::fprintf(stderr, "make_motion_library: error: --everyday: performer count must be 1 to 200, got '%.40s'\n", argv[2]);
       return 2;
     }
+    if (argv[3][0] == '\0' || argv[3][0] == '-') {
+      std::fprintf(stderr, "%s", usage);
+      return 2;
+    }
     return write_everyday(int(n), argv[3]);
   }
-  // an option where the folder belongs (`--everyday` alone, a typo) is never taken for a folder name
-  if (argc != 2 || argv[1][0] == '-') {
+  // an option where the folder belongs (`--everyday` alone, a typo) is never taken for a folder
+  // name, nor is an empty one (it would write into the current folder)
+  if (argc != 2 || argv[1][0] == '-' || argv[1][0] == '\0') {
     std::fprintf(stderr, "%s", usage);
     return 2;
   }

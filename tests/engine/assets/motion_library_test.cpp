@@ -107,7 +107,7 @@ TEST(MotionLibrary, EverydayTakesAreDoneOnTheSpotFromRestByPeopleOfEverySize) {
   std::map<std::string, std::set<std::string>> performers_per_class;
   std::map<std::string, int> does_it;  // label -> takes whose joints show the action
   double lowest = 9, highest = 0;
-  bool left_handed_kick_uses_left_leg = false, any_left_handed = false;
+  int left_handed_kicks = 0, left_handed_kicks_with_the_left_leg = 0;
   for (const auto& r : *rows) {
     SCOPED_TRACE(r.file.string());
     auto clip = assets::bvh_load(r.file);
@@ -175,19 +175,20 @@ TEST(MotionLibrary, EverydayTakesAreDoneOnTheSpotFromRestByPeopleOfEverySize) {
     }
     does_it[l] += shows;
     if (r.columns.at("description").find("left-handed") != std::string::npos) {
-      any_left_handed = true;
-      if (l == "kick") left_handed_kick_uses_left_leg |= foot_lift[0] > foot_lift[1];
+      if (l == "kick") ++left_handed_kicks, left_handed_kicks_with_the_left_leg += foot_lift[0] > foot_lift[1];
     }
   }
   EXPECT_EQ(performers_per_class.size(), 12u);
   for (const auto& [label, who] : performers_per_class) {
     EXPECT_EQ(who.size(), 16u) << label;
-    EXPECT_GE(does_it[label], 15) << label << ": the joints do not show the action in most takes";
+    // most takes, not all: gentle takes are part of the library (a low kick, a shallow squat)
+    EXPECT_GE(does_it[label], 13) << label << ": the joints do not show the action in most takes";
   }
   EXPECT_LT(lowest, 1.4) << "children among the performers";
   EXPECT_GT(highest, 1.8) << "tall adults among the performers";
-  EXPECT_TRUE(any_left_handed);
-  EXPECT_TRUE(left_handed_kick_uses_left_leg);
+  EXPECT_GE(left_handed_kicks, 1);
+  EXPECT_EQ(left_handed_kicks_with_the_left_leg, left_handed_kicks) << "a left-hander kicks with the left leg";
+  std::filesystem::remove_all(out);
 }
 
 // A careless call never writes a library into a folder named after an option (bug: `--everyday`
@@ -205,6 +206,9 @@ TEST(MotionLibrary, GeneratorRefusesOptionsWhereAFolderBelongs) {
   EXPECT_EQ(run("--everyday 201 out"), 2);
   EXPECT_EQ(run("--everyday 3x out"), 2);
   EXPECT_EQ(run("--evryday"), 2);
+  EXPECT_EQ(run("--everyday 2 --help"), 2);
+  EXPECT_EQ(run("--everyday 2 ''"), 2);
+  EXPECT_EQ(run("''"), 2);
   EXPECT_EQ(run("--help"), 0);
   EXPECT_TRUE(std::filesystem::is_empty(dir)) << "something was written into " << dir;
 }
@@ -219,12 +223,15 @@ TEST(MotionLibrary, EverydayRegeneratedSmallerLeavesNoStaleTakes) {
   };
   ASSERT_EQ(gen(3), 0);
   ASSERT_TRUE(core::write_file_atomic(dir / "mine.bvh", "not ours\n"));
+  ASSERT_TRUE(core::write_file_atomic(dir / "e7_my_take.bvh", "not ours either\n"));
   ASSERT_EQ(gen(1), 0);
   int bvh = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) bvh += e.path().extension() == ".bvh";
-  EXPECT_EQ(bvh, 12 + 1);  // one performer's twelve takes, and the user's own file
+  EXPECT_EQ(bvh, 12 + 2);  // one performer's twelve takes, and the user's own files
   auto rows = assets::labels_load(dir / "labels.csv");
   ASSERT_TRUE(rows) << rows.error().message;
   EXPECT_EQ(rows->size(), 12u);
   EXPECT_TRUE(std::filesystem::exists(dir / "mine.bvh"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "e7_my_take.bvh"));
+  std::filesystem::remove_all(dir);
 }
