@@ -26,6 +26,7 @@
 #include <motion_search/motion_index.hpp>
 #include <motion_search/options_text.hpp>
 #include <motion_search/result_json.hpp>
+#include <motion_search/retriever.hpp>
 
 #include <unistd.h>
 
@@ -361,16 +362,19 @@ struct QueryArgs {
   bool json = false, unweighted = false;
   std::string missing = "both";
   std::string time_confidence;
+  std::string method = "forest";
 };
 
 // One stream of a query run: its JSON object (one line) or its text block; an error names the file.
 engine::core::Result<nlohmann::json> query_one(const motion_search::MotionIndex& index, const std::string& path,
-                                               double start_s, const motion_search::QueryOptions& o) {
+                                               double start_s, const motion_search::QueryOptions& o,
+                                               const motion_search::Retriever* retriever) {
   const double t0 = engine::core::monotonic_seconds();
   auto stream = engine::assets::body_stream_load(path);
   if (!stream) return engine::core::unexpected(stream.error());
   const double load_us = (engine::core::monotonic_seconds() - t0) * 1e6;
-  auto r = motion_search::index_query(index, stream->frames, start_s, o);
+  auto r = retriever ? motion_search::retriever_query(*retriever, index, stream->frames, start_s, o)
+                     : motion_search::index_query(index, stream->frames, start_s, o);
   if (!r) return engine::core::unexpected(Error{r.error().code, path + ": " + r.error().message});
   nlohmann::json j = motion_search::query_result_json(index, *r);
   j["stream"] = path;
@@ -395,8 +399,16 @@ void print_query_text(const nlohmann::json& j, bool with_path) {
 // A bad stream reports `mosearch: error: FILE: ...` (and, with --json, an error line naming the
 // file) and the others still run; the exit status is 1 when any failed.
 int cmd_query(const QueryArgs& a) {
-  auto index = motion_search::index_load(a.index);
-  if (!index) return fail(index.error());
+  auto loaded = motion_search::index_load(a.index);
+  if (!loaded) return fail(loaded.error());
+  auto index = std::make_shared<const motion_search::MotionIndex>(std::move(*loaded));
+  std::unique_ptr<motion_search::Retriever> retriever;  // none: the forest through index_query
+  if (a.method != "forest") {
+    if (!a.time_confidence.empty()) return fail(Error{engine::core::ErrorCode::invalid_argument, "--time-confidence needs --method forest"});
+    auto r = motion_search::retriever_make(a.method, index);
+    if (!r) return fail(r.error());
+    retriever = std::move(*r);
+  }
   motion_search::QueryOptions o;
   o.top = a.top;
   o.vote.weighted = !a.unweighted;
@@ -407,7 +419,7 @@ int cmd_query(const QueryArgs& a) {
   int status = 0;
   for (std::size_t i = 0; i < a.streams.size(); ++i) {
     const auto& path = a.streams[i];
-    auto j = query_one(*index, path, a.start_s, o);
+    auto j = query_one(*index, path, a.start_s, o, retriever.get());
     if (!j) {
       status = fail(j.error());
       if (a.json) std::printf("%s\n", motion_search::json_text(nlohmann::json{{"stream", path}, {"error", j.error().message}}).c_str());
@@ -652,6 +664,9 @@ int run(int argc, char** argv) {
   query_cmd->add_option("--missing", qa.missing, "missing-joint rule: both (descend both children) or paper")
       ->check(CLI::IsMember({"both", "paper"}));
   query_cmd->add_option("--time-confidence", qa.time_confidence, "searcher's schedule, e.g. 0-1.2=0");
+  query_cmd->add_option("--method", qa.method,
+                        "forest (the weighted forest), knn (nearest window), or forest+knn (their label ranks fused)")
+      ->check(CLI::IsMember({"forest", "knn", "forest+knn"}));
 
   std::string feat_index, feat_out;
   auto* features_cmd = app.add_subcommand("features", "export the window feature matrix with classes");

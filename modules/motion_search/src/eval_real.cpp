@@ -298,6 +298,12 @@ std::vector<RealEvalConfig> real_eval_steps() {
   c.name = "default (shipped): + one training copy through each fitted sensor model";
   c.settings = shipped_index_settings();
   c.query = QueryOptions{};
+  {
+    RealEvalConfig v = c;
+    v.name = "(variant) the shipped index, forest and kNN label ranks fused";
+    v.method = "forest+knn";
+    out.push_back(v);
+  }
   out.push_back(c);
   return out;
 }

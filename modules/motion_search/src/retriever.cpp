@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -13,7 +14,7 @@ namespace {
 using engine::core::ErrorCode;
 using engine::core::fail;
 
-constexpr std::array<std::string_view, 3> kNames = {"forest", "knn", "dtw"};
+constexpr std::array<std::string_view, 4> kNames = {"forest", "knn", "dtw", "forest+knn"};
 
 QueryResult from_clip_scores(const std::vector<ClipScore>& ranked, const QueryFeatures& q, std::size_t top) {
   QueryResult r;
@@ -54,6 +55,60 @@ class KnnRetriever final : public Retriever {
   std::shared_ptr<const MotionIndex> index_;
 };
 
+// The forest and kNN's label rankings fused by reciprocal rank: a label's score is
+// (1 / (1 + its forest rank) + 1 / (1 + its kNN rank)) / 2, ranks 0-based over distinct labels;
+// each label is represented by its best clip in the forest's list (else kNN's nearest).
+class FusedRetriever final : public Retriever {
+ public:
+  explicit FusedRetriever(std::shared_ptr<const MotionIndex> index) : index_(std::move(index)) {}
+  std::string_view name() const override { return "forest+knn"; }
+  QueryResult rank(const QueryFeatures& q, std::span<const BodyFrame>, const QueryOptions& options) const override {
+    QueryOptions all = options;
+    all.top = index_->clips.size();
+    QueryResult f = forest_rank(*index_, q, all);
+    const auto k = knn_rank(*index_, q);
+    const std::size_t labels = index_->labels.size();
+    std::vector<double> score(labels, 0.0);
+    std::vector<std::int64_t> best_clip(labels, -1);
+    std::vector<char> seen(labels, 0);
+    std::size_t r = 0;
+    for (const auto& e : f.ranking) {
+      const auto l = index_->clip_label[e.clip];
+      if (seen[l]) continue;
+      seen[l] = 1, best_clip[l] = e.clip, score[l] += 0.5 / double(1 + r++);
+    }
+    std::fill(seen.begin(), seen.end(), 0);
+    r = 0;
+    for (const auto& c : k) {
+      const auto l = index_->clip_label[c.clip];
+      if (seen[l]) continue;
+      seen[l] = 1, score[l] += 0.5 / double(1 + r++);
+      if (best_clip[l] < 0) best_clip[l] = c.clip;
+    }
+    std::vector<std::uint32_t> order;
+    for (std::uint32_t l = 0; l < labels; ++l)
+      if (best_clip[l] >= 0) order.push_back(l);
+    std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return score[a] > score[b]; });
+    QueryResult out;
+    out.joint_confidence = q.joint_confidence;
+    out.usable = q.usable;
+    for (std::size_t i = 0; i < order.size() && i < options.top; ++i) {
+      QueryResultEntry e;
+      e.clip = std::uint32_t(best_clip[order[i]]);
+      e.score = score[order[i]];
+      e.label_score = e.score;
+      e.clip_score = e.score;
+      for (const auto& fe : f.ranking)
+        if (fe.clip == e.clip) e.offset_s = fe.offset_s, e.clip_score = fe.clip_score;
+      out.ranking.push_back(e);
+    }
+    return out;
+  }
+
+ private:
+  std::shared_ptr<const MotionIndex> index_;
+};
+
 class DtwRetriever final : public Retriever {
  public:
   DtwRetriever(std::shared_ptr<const MotionIndex> index, DtwDatabase db) : index_(std::move(index)), db_(std::move(db)) {}
@@ -78,6 +133,7 @@ engine::core::Result<std::unique_ptr<Retriever>> retriever_make(std::string_view
   if (!index) return fail(ErrorCode::invalid_argument, "retriever: no index");
   if (name == "forest") return std::unique_ptr<Retriever>(std::make_unique<ForestRetriever>(std::move(index)));
   if (name == "knn") return std::unique_ptr<Retriever>(std::make_unique<KnnRetriever>(std::move(index)));
+  if (name == "forest+knn") return std::unique_ptr<Retriever>(std::make_unique<FusedRetriever>(std::move(index)));
   if (name == "dtw") {
     if (!sources) return fail(ErrorCode::invalid_argument, "retriever dtw: needs the clips the index was built from");
     auto db = dtw_build(*index, *sources);

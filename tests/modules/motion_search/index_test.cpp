@@ -1,4 +1,5 @@
 #include <motion_search/motion_index.hpp>
+#include <motion_search/retriever.hpp>
 
 #include <engine/anim/body_map.hpp>
 #include <engine/anim/kinect_sim.hpp>
@@ -9,7 +10,10 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+#include <memory>
 #include <random>
+#include <set>
 
 using namespace motion_search;
 using namespace engine;
@@ -202,6 +206,43 @@ TEST(MotionIndex, HeldOutPerformerSimulatedKinectFindsTheClass) {
     ++total;
   }
   EXPECT_GE(correct, 8) << correct << "/" << total;
+}
+
+// The fused backend (retriever.hpp, forest+knn): distinct labels, each scored by the reciprocal
+// of its rank in the forest's label order and in kNN's, computed here from the two rankings; and
+// it still finds the held-out performer's actions.
+TEST(Retriever, FusedRanksEachLabelByItsReciprocalRanksInTheForestAndKnn) {
+  auto idx = std::make_shared<const MotionIndex>(small_index());
+  auto fused = retriever_make("forest+knn", idx).value();
+  auto knn = retriever_make("knn", idx).value();
+  int correct = 0;
+  for (const char* cls : {"walk", "run", "jump", "crouch", "kick", "punch", "wave", "throw", "bow", "jumping_jacks"}) {
+    SCOPED_TRACE(cls);
+    auto s = assets::body_stream_load(library() / "streams" / (std::string("p5_") + cls + ".csv")).value();
+    QueryOptions all;
+    all.top = idx->clips.size();
+    auto f = retriever_query(*fused, *idx, s.frames, -1, all).value();
+    auto forest = index_query(*idx, s.frames, -1, all).value();
+    auto near = retriever_query(*knn, *idx, s.frames, -1, all).value();
+    auto label_ranks = [&](const QueryResult& r) {
+      std::map<std::string, int> rank;
+      for (const auto& e : r.ranking) rank.emplace(idx->clips[e.clip].label, int(rank.size()));
+      return rank;
+    };
+    const auto rf = label_ranks(forest), rk = label_ranks(near);
+    ASSERT_EQ(f.ranking.size(), rf.size());  // one entry per label
+    std::set<std::string> seen;
+    for (std::size_t i = 0; i < f.ranking.size(); ++i) {
+      const std::string& l = idx->clips[f.ranking[i].clip].label;
+      EXPECT_TRUE(seen.insert(l).second) << l << " twice";
+      EXPECT_NEAR(f.ranking[i].score, 0.5 / (1 + rf.at(l)) + 0.5 / (1 + rk.at(l)), 1e-12) << l;
+      if (i > 0) {
+        EXPECT_LE(f.ranking[i].score, f.ranking[i - 1].score);
+      }
+    }
+    correct += idx->clips[f.ranking[0].clip].label == cls;
+  }
+  EXPECT_GE(correct, 8);
 }
 
 // ---- found while fuzzing the index reader (docs/RELIABILITY.md, "Fuzzing") -------------------------
