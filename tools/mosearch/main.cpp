@@ -665,7 +665,7 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"both", "paper"}));
   query_cmd->add_option("--time-confidence", qa.time_confidence, "searcher's schedule, e.g. 0-1.2=0");
   query_cmd->add_option("--method", qa.method,
-                        "forest (the weighted forest), knn (nearest window), or forest+knn (their label ranks fused)")
+                        "forest (the weighted forest), knn (nearest window; --unweighted and --missing do not apply), or forest+knn (their label ranks fused, one entry per label)")
       ->check(CLI::IsMember({"forest", "knn", "forest+knn"}));
 
   std::string feat_index, feat_out;

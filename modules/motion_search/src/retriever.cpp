@@ -56,8 +56,12 @@ class KnnRetriever final : public Retriever {
 };
 
 // The forest and kNN's label rankings fused by reciprocal rank: a label's score is
-// (1 / (1 + its forest rank) + 1 / (1 + its kNN rank)) / 2, ranks 0-based over distinct labels;
-// each label is represented by its best clip in the forest's list (else kNN's nearest).
+// (1 / (1 + its forest rank) + 1 / (1 + its kNN rank)) / 2. A label's forest rank is the number of
+// labels with more label vote (tied labels share a rank); a label the forest gave no vote has no
+// forest term. Its kNN rank is its place among distinct labels in kNN's order. Ties of the fused
+// score keep the forest's order. Each label is represented by its best clip in the forest's list
+// when that clip has vote, else by kNN's nearest clip of the label; label_score and clip_score
+// stay the forest's (summed vote / trees), score is the fused score.
 class FusedRetriever final : public Retriever {
  public:
   explicit FusedRetriever(std::shared_ptr<const MotionIndex> index) : index_(std::move(index)) {}
@@ -65,41 +69,49 @@ class FusedRetriever final : public Retriever {
   QueryResult rank(const QueryFeatures& q, std::span<const BodyFrame>, const QueryOptions& options) const override {
     QueryOptions all = options;
     all.top = index_->clips.size();
-    QueryResult f = forest_rank(*index_, q, all);
+    const QueryResult f = forest_rank(*index_, q, all);
     const auto k = knn_rank(*index_, q);
     const std::size_t labels = index_->labels.size();
-    std::vector<double> score(labels, 0.0);
-    std::vector<std::int64_t> best_clip(labels, -1);
-    std::vector<char> seen(labels, 0);
-    std::size_t r = 0;
+    std::vector<double> score(labels, 0.0), label_vote(labels, 0.0);
+    std::vector<const QueryResultEntry*> forest_best(labels, nullptr);
+    std::vector<std::int64_t> nearest(labels, -1);
+    std::vector<std::uint32_t> order;  // forest order first, then labels only kNN found
     for (const auto& e : f.ranking) {
       const auto l = index_->clip_label[e.clip];
-      if (seen[l]) continue;
-      seen[l] = 1, best_clip[l] = e.clip, score[l] += 0.5 / double(1 + r++);
+      if (forest_best[l]) continue;
+      forest_best[l] = &e, label_vote[l] = e.label_score, order.push_back(l);
     }
-    std::fill(seen.begin(), seen.end(), 0);
-    r = 0;
+    for (std::uint32_t l = 0; l < labels; ++l) {
+      if (!forest_best[l] || label_vote[l] <= 0) continue;
+      std::size_t above = 0;
+      for (std::uint32_t m = 0; m < labels; ++m) above += forest_best[m] && label_vote[m] > label_vote[l];
+      score[l] += 0.5 / double(1 + above);
+    }
+    std::size_t r = 0;
     for (const auto& c : k) {
       const auto l = index_->clip_label[c.clip];
-      if (seen[l]) continue;
-      seen[l] = 1, score[l] += 0.5 / double(1 + r++);
-      if (best_clip[l] < 0) best_clip[l] = c.clip;
+      if (nearest[l] >= 0) continue;
+      nearest[l] = c.clip, score[l] += 0.5 / double(1 + r++);
+      if (!forest_best[l]) order.push_back(l);
     }
-    std::vector<std::uint32_t> order;
-    for (std::uint32_t l = 0; l < labels; ++l)
-      if (best_clip[l] >= 0) order.push_back(l);
     std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return score[a] > score[b]; });
     QueryResult out;
     out.joint_confidence = q.joint_confidence;
     out.usable = q.usable;
     for (std::size_t i = 0; i < order.size() && i < options.top; ++i) {
+      const auto l = order[i];
       QueryResultEntry e;
-      e.clip = std::uint32_t(best_clip[order[i]]);
-      e.score = score[order[i]];
-      e.label_score = e.score;
-      e.clip_score = e.score;
-      for (const auto& fe : f.ranking)
-        if (fe.clip == e.clip) e.offset_s = fe.offset_s, e.clip_score = fe.clip_score;
+      const QueryResultEntry* fe = forest_best[l];
+      if (fe && (fe->clip_score > 0 || nearest[l] < 0)) {
+        e = *fe;
+      } else {
+        e.clip = std::uint32_t(nearest[l]);
+        e.label_score = label_vote[l];
+        e.clip_score = 0;
+        for (const auto& g : f.ranking)
+          if (g.clip == e.clip) e.clip_score = g.clip_score, e.offset_s = g.offset_s;
+      }
+      e.score = score[l];
       out.ranking.push_back(e);
     }
     return out;

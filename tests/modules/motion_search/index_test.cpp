@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <random>
@@ -224,25 +225,72 @@ TEST(Retriever, FusedRanksEachLabelByItsReciprocalRanksInTheForestAndKnn) {
     auto f = retriever_query(*fused, *idx, s.frames, -1, all).value();
     auto forest = index_query(*idx, s.frames, -1, all).value();
     auto near = retriever_query(*knn, *idx, s.frames, -1, all).value();
-    auto label_ranks = [&](const QueryResult& r) {
-      std::map<std::string, int> rank;
-      for (const auto& e : r.ranking) rank.emplace(idx->clips[e.clip].label, int(rank.size()));
-      return rank;
+    // the forest: a label's rank is how many labels have more vote; no vote, no forest term
+    std::map<std::string, double> vote;
+    for (const auto& e : forest.ranking) vote.emplace(idx->clips[e.clip].label, e.label_score);
+    auto forest_term = [&](const std::string& l) {
+      if (vote.at(l) <= 0) return 0.0;
+      int above = 0;
+      for (const auto& [m, v] : vote) above += v > vote.at(l);
+      return 0.5 / (1 + above);
     };
-    const auto rf = label_ranks(forest), rk = label_ranks(near);
-    ASSERT_EQ(f.ranking.size(), rf.size());  // one entry per label
+    std::map<std::string, int> rk;  // kNN: place among distinct labels
+    for (const auto& e : near.ranking) rk.emplace(idx->clips[e.clip].label, int(rk.size()));
+    ASSERT_EQ(f.ranking.size(), vote.size());  // one entry per label
     std::set<std::string> seen;
     for (std::size_t i = 0; i < f.ranking.size(); ++i) {
-      const std::string& l = idx->clips[f.ranking[i].clip].label;
+      const auto& e = f.ranking[i];
+      const std::string& l = idx->clips[e.clip].label;
       EXPECT_TRUE(seen.insert(l).second) << l << " twice";
-      EXPECT_NEAR(f.ranking[i].score, 0.5 / (1 + rf.at(l)) + 0.5 / (1 + rk.at(l)), 1e-12) << l;
+      EXPECT_NEAR(e.score, forest_term(l) + 0.5 / (1 + rk.at(l)), 1e-12) << l;
+      EXPECT_DOUBLE_EQ(e.label_score, vote.at(l)) << "label_score stays the forest's vote";
+      if (e.clip_score == 0) {  // a label the forest gave no clip vote is shown by kNN's nearest clip
+        for (const auto& n : near.ranking)
+          if (idx->clips[n.clip].label == l) {
+            EXPECT_EQ(e.clip, n.clip) << l;
+            break;
+          }
+      }
       if (i > 0) {
         EXPECT_LE(f.ranking[i].score, f.ranking[i - 1].score);
       }
     }
+    QueryOptions three;
+    three.top = 3;
+    auto f3 = retriever_query(*fused, *idx, s.frames, -1, three).value();
+    ASSERT_EQ(f3.ranking.size(), 3u);
+    for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(f3.ranking[i].clip, f.ranking[i].clip);
     correct += idx->clips[f.ranking[0].clip].label == cls;
   }
   EXPECT_GE(correct, 8);
+}
+
+// With every joint the forest needs missing (the paper's rule: no vote at all), the fused ranking
+// is kNN's label order, not the labels' alphabetical order.
+TEST(Retriever, FusedWithNoForestVoteFollowsKnn) {
+  auto idx = std::make_shared<const MotionIndex>(small_index());
+  auto fused = retriever_make("forest+knn", idx).value();
+  auto knn = retriever_make("knn", idx).value();
+  auto s = assets::body_stream_load(library() / "streams" / "p5_kick.csv").value();
+  for (auto& fr : s.frames)
+    for (std::size_t j = 0; j < fr.confidence.size(); ++j)
+      if (j != std::size_t(anim::BodyJoint::head) && j != std::size_t(anim::BodyJoint::neck) &&
+          j != std::size_t(anim::BodyJoint::torso))
+        fr.confidence[j] = 0;
+  QueryOptions o;
+  o.top = idx->clips.size();
+  o.vote.missing = MissingRule::paper;
+  auto forest = index_query(*idx, s.frames, -1, o);
+  if (!forest) GTEST_SKIP() << "refused: " << forest.error().message;
+  for (const auto& e : forest->ranking) ASSERT_EQ(e.label_score, 0.0) << "the forest still voted";
+  auto f = retriever_query(*fused, *idx, s.frames, -1, o).value();
+  auto n = retriever_query(*knn, *idx, s.frames, -1, o).value();
+  std::vector<std::string> knn_labels;
+  for (const auto& e : n.ranking)
+    if (std::find(knn_labels.begin(), knn_labels.end(), idx->clips[e.clip].label) == knn_labels.end())
+      knn_labels.push_back(idx->clips[e.clip].label);
+  ASSERT_EQ(f.ranking.size(), knn_labels.size());
+  for (std::size_t i = 0; i < knn_labels.size(); ++i) EXPECT_EQ(idx->clips[f.ranking[i].clip].label, knn_labels[i]);
 }
 
 // ---- found while fuzzing the index reader (docs/RELIABILITY.md, "Fuzzing") -------------------------

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <set>
 #include <sstream>
 
 using namespace engine;
@@ -126,4 +127,32 @@ TEST(MosearchQueryCli, TextOutputPerStreamAndExitStatus) {
   EXPECT_EQ(no_index.rc, 1);
   EXPECT_EQ(no_index.out, "");
   EXPECT_EQ(no_index.err.rfind("mosearch: error: ", 0), 0u);
+}
+
+// --method: every backend answers the held-out performer's moves; the fused one lists each label
+// once; a bad name and a time schedule for a backend that cannot use one are refused.
+TEST(MosearchQueryCli, MethodChoosesTheBackend) {
+  const auto kick = streams("p5_kick.csv"), wave = streams("p5_wave.csv");
+  for (const char* method : {"forest", "knn", "forest+knn"}) {
+    SCOPED_TRACE(method);
+    auto r = mosearch({"query", "--index", index_file(), kick, wave, "--json", "--method", method, "--top", "4"});
+    ASSERT_EQ(r.rc, 0) << r.err;
+    auto ls = lines(r.out);
+    ASSERT_EQ(ls.size(), 2u) << r.out;
+    const std::vector<std::string> labels{"kick", "wave"};
+    for (std::size_t i = 0; i < 2; ++i) {
+      auto j = nlohmann::json::parse(ls[i]);
+      ASSERT_FALSE(j["results"].empty());
+      EXPECT_EQ(j["results"][0]["label"], labels[i]);
+      if (std::string(method) == "forest+knn") {
+        std::set<std::string> seen;
+        for (const auto& e : j["results"]) EXPECT_TRUE(seen.insert(e["label"].get<std::string>()).second) << e["label"];
+        EXPECT_EQ(j["results"].size(), 4u);
+      }
+    }
+  }
+  EXPECT_NE(mosearch({"query", "--index", index_file(), kick, "--method", "dtw"}).rc, 0);
+  auto tc = mosearch({"query", "--index", index_file(), kick, "--method", "knn", "--time-confidence", "0-1=0"});
+  EXPECT_EQ(tc.rc, 1);
+  EXPECT_NE(tc.err.find("--time-confidence needs --method forest"), std::string::npos) << tc.err;
 }

@@ -45,7 +45,7 @@ engine::core::Result<std::vector<RealWindow>> real_windows_load(const std::files
 /// One row of the table: how the index is built and how it is queried.
 struct RealEvalConfig {
   std::string name;
-  std::string method = "forest";  ///< retrieval backend by name (retriever.hpp: forest, knn, dtw)
+  std::string method = "forest";  ///< retrieval backend by name (retriever.hpp: forest, knn, dtw, forest+knn)
   IndexSettings settings;
   QueryOptions query;
 };

@@ -114,7 +114,7 @@ struct ModuleConfig {
   QueryOptions query;                 ///< its body_scale is ignored: each performer's own is used
   double performer_gap_s = 1.5;       ///< no frames for this long: the next frame is a new performer
   bool performer_scale = true;        ///< false: every window measures the body itself
-  std::string retriever = "forest";   ///< backend by name (retriever.hpp: forest, knn)
+  std::string retriever = "forest";   ///< backend by name (retriever.hpp: forest, knn, forest+knn)
 };
 
 /// Per-world state of the module (in registry.ctx()).

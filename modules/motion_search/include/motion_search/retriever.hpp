@@ -7,6 +7,8 @@
 //           query lacks left out), clips ranked by their nearest sample
 //   dtw     per-frame paper features aligned by dynamic time warping against every database
 //           window (needs the clips themselves)
+//   forest+knn  the forest's and kNN's label rankings fused by reciprocal rank, one entry per
+//           label (retriever.cpp says how ties and the representative clip are chosen)
 // A new backend is one class here and one line in retriever_make.
 
 #include <motion_search/motion_index.hpp>
