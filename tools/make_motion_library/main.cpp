@@ -181,7 +181,6 @@ struct EverydayAction {
   const char* label;  // the class, as the mocap libraries name it
   const char* name;   // the take's name
   float cycle_s;
-  bool travels;
   std::function<void(Angles&, float q, float e, const Variant&)> fn;
 };
 
@@ -309,13 +308,13 @@ float active_phase(float q, float active) { return std::min(q / active, 1.0f); }
 
 std::vector<EverydayAction> everyday_actions() {
   return {
-      {"walk", "walk_in_place", 1.1f, false, [](Angles& a, float q, float e, const Variant& v) {
+      {"walk", "walk_in_place", 1.1f, [](Angles& a, float q, float e, const Variant& v) {
          leg_cycle(a, q, v.lerp(0, 18, 34) * e, v.lerp(1, 30, 70) * e, 5);
          const float swing = v.lerp(2, 0.3f, 1.1f);
          a.arm_flex[0] *= swing, a.arm_flex[1] *= swing;
          a.elbow[0] += v.lerp(3, 0, 25), a.elbow[1] += v.lerp(3, 0, 25);
        }},
-      {"run", "jog_in_place", 0.7f, false, [](Angles& a, float q, float e, const Variant& v) {
+      {"run", "jog_in_place", 0.7f, [](Angles& a, float q, float e, const Variant& v) {
          const float vigour = v.lerp(5, 0.3f, 1.0f);  // from a gentle jog, the feet barely leaving the floor
          leg_cycle(a, q, v.lerp(0, 25, 45) * e * vigour, v.lerp(1, 55, 100) * e * vigour, 15 * vigour);
          a.spine_flex += v.lerp(2, 0, 10);
@@ -323,7 +322,7 @@ std::vector<EverydayAction> everyday_actions() {
          a.arm_flex[0] *= 1.3f / vigour, a.arm_flex[1] *= 1.3f / vigour;  // the arms swing whatever the legs do
          a.lift = v.lerp(4, 0.02f, 0.07f) * e * vigour * pos(std::sin(4 * kPi * q - 0.5f));
        }},
-      {"kick", "kick", 1.9f, false, [](Angles& a, float q, float e, const Variant& v) {
+      {"kick", "kick", 1.9f, [](Angles& a, float q, float e, const Variant& v) {
          const float qa = active_phase(q, v.lerp(3, 0.5f, 0.8f));
          float chamber = smoothstep(0.1f, 0.35f, qa) * (1 - smoothstep(0.55f, 0.85f, qa));
          float snap = smoothstep(0.3f, 0.42f, qa) * (1 - smoothstep(0.45f, 0.6f, qa));
@@ -340,7 +339,7 @@ std::vector<EverydayAction> everyday_actions() {
            a.arm_abd[s] = v.lerp(4, 8, 20) + v.lerp(5, 0, 20) * chamber;
          }
        }},
-      {"punch", "punch", 1.2f, false, [](Angles& a, float q, float e, const Variant& v) {
+      {"punch", "punch", 1.2f, [](Angles& a, float q, float e, const Variant& v) {
          const bool alternate = v.v[3] > 0.3f;
          const int arm = alternate && q >= 0.5f ? 0 : 1;
          const float qq = alternate ? std::fmod(q * 2, 1.0f) : q;
@@ -360,7 +359,7 @@ std::vector<EverydayAction> everyday_actions() {
          a.arm_abd[arm] = abd0 + ((side_punch ? v.lerp(7, 80, 95) : 5.0f) - abd0) * ext;
          a.spine_twist += (arm == 0 ? -1.0f : 1.0f) * v.lerp(1, 10, 45) * ext * e;
        }},
-      {"throw", "throw_overhand", 2.2f, false, [](Angles& a, float q, float e, const Variant& v) {
+      {"throw", "throw_overhand", 2.2f, [](Angles& a, float q, float e, const Variant& v) {
          const float qa = active_phase(q, v.lerp(3, 0.6f, 0.9f));
          float wind = smoothstep(0.05f, 0.4f, qa) * (1 - smoothstep(0.45f, 0.58f, qa));
          float release = smoothstep(0.45f, 0.58f, qa) * (1 - smoothstep(0.7f, 1.0f, qa));
@@ -375,7 +374,7 @@ std::vector<EverydayAction> everyday_actions() {
          a.hip_flex[0] = 25 * release * step, a.knee[0] = 20 * release * step + 5;
          a.hip_flex[1] = -15 * release * step, a.knee[1] = 8;
        }},
-      {"wave", "wave", 0.6f, false, [](Angles& a, float q, float e, const Variant& v) {
+      {"wave", "wave", 0.6f, [](Angles& a, float q, float e, const Variant& v) {
          const float osc = std::sin(2 * kPi * q);
          if (v.v[6] > 0.33f) {  // a horizontal wave: the arm in front at shoulder height, swung side to side
            a.arm_flex[1] = v.lerp(1, 60, 90);
@@ -384,16 +383,16 @@ std::vector<EverydayAction> everyday_actions() {
          } else {  // a high wave, with one hand or (about one wave in three) both
            const bool both = v.v[6] < -0.33f;
            for (int s = both ? 0 : 1; s < 2; ++s) {
-             const float o = osc;  // abduction is mirrored per side already: two hands wave in mirror image
-             a.arm_abd[s] = v.lerp(0, 110, 165) + v.lerp(4, 0, 15) * o * e;
+             // abduction is mirrored per side already: the same osc makes two hands wave in mirror image
+             a.arm_abd[s] = v.lerp(0, 110, 165) + v.lerp(4, 0, 15) * osc * e;
              a.arm_flex[s] = v.lerp(1, 0, 40);
-             a.elbow[s] = v.lerp(2, 30, 70) + v.lerp(3, 12, 35) * e * o;
+             a.elbow[s] = v.lerp(2, 30, 70) + v.lerp(3, 12, 35) * e * osc;
            }
            if (!both) a.spine_side += -v.lerp(5, 0, 5) * osc;
          }
          a.neck_flex += -5;
        }},
-      {"raise_arms", "raise_arms", 2.6f, false, [](Angles& a, float q, float e, const Variant& v) {
+      {"raise_arms", "raise_arms", 2.6f, [](Angles& a, float q, float e, const Variant& v) {
          const float qa = active_phase(q, v.lerp(3, 0.6f, 0.9f));
          const float up = smoothstep(0.0f, 0.3f, qa) * (1 - smoothstep(0.65f, 1.0f, qa));
          const float target = v.lerp(1, 150, 175) * std::min(e, 1.0f);
@@ -405,7 +404,7 @@ std::vector<EverydayAction> everyday_actions() {
          }
          a.neck_flex += -5 * up;
        }},
-      {"pick_up", "pick_up", 3.0f, false, [](Angles& a, float q, float e, const Variant& v) {
+      {"pick_up", "pick_up", 3.0f, [](Angles& a, float q, float e, const Variant& v) {
          const float qa = active_phase(q, v.lerp(3, 0.7f, 0.95f));
          const float d = smoothstep(0.05f, 0.4f, qa) * (1 - smoothstep(0.6f, 0.95f, qa));
          const float squat = v.lerp(0, 0, 1);
@@ -423,7 +422,7 @@ std::vector<EverydayAction> everyday_actions() {
          a.arm_flex[0] = v.lerp(2, 0.3f, 1.0f) * stoop;
          a.neck_flex += 10 * d;
        }},
-      {"bow", "bow", 2.9f, false, [](Angles& a, float q, float e, const Variant& v) {
+      {"bow", "bow", 2.9f, [](Angles& a, float q, float e, const Variant& v) {
          const float qa = active_phase(q, v.lerp(2, 0.7f, 0.95f));
          float d = smoothstep(0.05f, 0.4f, qa) * (1 - smoothstep(0.6f, 0.95f, qa));
          const float depth = v.lerp(0, 35, 75) * d * e;
@@ -432,7 +431,7 @@ std::vector<EverydayAction> everyday_actions() {
          a.neck_flex += 15 * d;
          for (int s = 0; s < 2; ++s) a.hip_flex[s] = v.lerp(1, 5, 25) * d, a.arm_flex[s] = 10 * d, a.arm_abd[s] = 4;
        }},
-      {"crouch", "duck", 2.4f, false, [](Angles& a, float q, float e, const Variant& v) {
+      {"crouch", "duck", 2.4f, [](Angles& a, float q, float e, const Variant& v) {
          const float qa = active_phase(q, v.lerp(2, 0.6f, 0.9f));
          const float d = smoothstep(0.0f, 0.3f, qa) * (1 - smoothstep(0.75f, 1.0f, qa));  // down, held, up
          const float depth = v.lerp(0, 0.6f, 1.1f) * e;
@@ -446,7 +445,7 @@ std::vector<EverydayAction> everyday_actions() {
          }
          a.spine_flex += 30 * d;
        }},
-      {"jump", "jump_in_place", 1.8f, false, [](Angles& a, float q, float e, const Variant& v) {
+      {"jump", "jump_in_place", 1.8f, [](Angles& a, float q, float e, const Variant& v) {
          const float qa = active_phase(q, v.lerp(2, 0.6f, 0.9f));
          float crouch = smoothstep(0.0f, 0.3f, qa) * (1 - smoothstep(0.3f, 0.42f, qa)) +
                         0.7f * smoothstep(0.72f, 0.8f, qa) * (1 - smoothstep(0.8f, 1.0f, qa));
@@ -462,7 +461,7 @@ std::vector<EverydayAction> everyday_actions() {
          a.spine_flex += 35 * crouch * depth;
          a.lift = v.lerp(3, 0.1f, 0.35f) * e * flight;
        }},
-      {"jumping_jacks", "jumping_jacks", 1.0f, false, [](Angles& a, float q, float e, const Variant& v) {
+      {"jumping_jacks", "jumping_jacks", 1.0f, [](Angles& a, float q, float e, const Variant& v) {
          float open = 0.5f - 0.5f * std::cos(2 * kPi * q);
          for (int s = 0; s < 2; ++s) {
            a.arm_abd[s] = 10 + v.lerp(0, 110, 165) * open * std::min(e, 1.0f);
@@ -614,7 +613,7 @@ int write_everyday(int performers, const std::filesystem::path& out) {
       take.clip_name = fmt::format("e{}_{}", p.id, act.name);
       take.duration_s = 5.0f + 0.8f * u(rng);
       take.cycle_s = act.cycle_s * (1.0f + 0.15f * u(rng));
-      take.travels = act.travels;
+      take.travels = false;  // everyday takes are done on the spot
       take.stride = 0;
       take.mirror = left_handed;
       take.fn = [&act, v](Angles& a, float q, float e) { act.fn(a, q, e, v); };
@@ -636,6 +635,8 @@ int write_everyday(int performers, const std::filesystem::path& out) {
     return 1;
   }
   // takes of an earlier, larger run would be indexed beside these with labels from their file names
+  std::vector<std::string> take_names;
+  for (const auto& act : everyday_actions()) take_names.push_back(std::string(act.name) + ".bvh");
   int removed = 0;
   for (const auto& entry : std::filesystem::directory_iterator(out, ec)) {
     const std::string name = entry.path().filename().string();
@@ -645,7 +646,7 @@ int write_everyday(int performers, const std::filesystem::path& out) {
     bool ours = name.size() > 5 && name[0] == 'e' && k > 1 && k < name.size() && name[k] == '_';
     if (ours) {
       ours = false;
-      for (const auto& act : everyday_actions()) ours |= name == name.substr(0, k + 1) + act.name + ".bvh";
+      for (const auto& t : take_names) ours |= name.compare(k + 1, std::string::npos, t) == 0;
     }
     if (ours && entry.is_regular_file(ec) && labels.find("\n" + name + ",") == std::string::npos)
       removed += std::filesystem::remove(entry.path(), ec) ? 1 : 0;

@@ -368,13 +368,12 @@ struct QueryArgs {
 // One stream of a query run: its JSON object (one line) or its text block; an error names the file.
 engine::core::Result<nlohmann::json> query_one(const motion_search::MotionIndex& index, const std::string& path,
                                                double start_s, const motion_search::QueryOptions& o,
-                                               const motion_search::Retriever* retriever) {
+                                               const motion_search::Retriever& retriever) {
   const double t0 = engine::core::monotonic_seconds();
   auto stream = engine::assets::body_stream_load(path);
   if (!stream) return engine::core::unexpected(stream.error());
   const double load_us = (engine::core::monotonic_seconds() - t0) * 1e6;
-  auto r = retriever ? motion_search::retriever_query(*retriever, index, stream->frames, start_s, o)
-                     : motion_search::index_query(index, stream->frames, start_s, o);
+  auto r = motion_search::retriever_query(retriever, index, stream->frames, start_s, o);
   if (!r) return engine::core::unexpected(Error{r.error().code, path + ": " + r.error().message});
   nlohmann::json j = motion_search::query_result_json(index, *r);
   j["stream"] = path;
@@ -402,13 +401,10 @@ int cmd_query(const QueryArgs& a) {
   auto loaded = motion_search::index_load(a.index);
   if (!loaded) return fail(loaded.error());
   auto index = std::make_shared<const motion_search::MotionIndex>(std::move(*loaded));
-  std::unique_ptr<motion_search::Retriever> retriever;  // none: the forest through index_query
-  if (a.method != "forest") {
-    if (!a.time_confidence.empty()) return fail(Error{engine::core::ErrorCode::invalid_argument, "--time-confidence needs --method forest"});
-    auto r = motion_search::retriever_make(a.method, index);
-    if (!r) return fail(r.error());
-    retriever = std::move(*r);
-  }
+  if (a.method != "forest" && !a.time_confidence.empty())
+    return fail(Error{engine::core::ErrorCode::invalid_argument, "--time-confidence needs --method forest"});
+  auto retriever = motion_search::retriever_make(a.method, index);
+  if (!retriever) return fail(retriever.error());
   motion_search::QueryOptions o;
   o.top = a.top;
   o.vote.weighted = !a.unweighted;
@@ -419,7 +415,7 @@ int cmd_query(const QueryArgs& a) {
   int status = 0;
   for (std::size_t i = 0; i < a.streams.size(); ++i) {
     const auto& path = a.streams[i];
-    auto j = query_one(*index, path, a.start_s, o, retriever.get());
+    auto j = query_one(*index, path, a.start_s, o, **retriever);
     if (!j) {
       status = fail(j.error());
       if (a.json) std::printf("%s\n", motion_search::json_text(nlohmann::json{{"stream", path}, {"error", j.error().message}}).c_str());

@@ -13,7 +13,6 @@
 
 #include <algorithm>
 #include <cstdlib>
-#include <sys/wait.h>
 #include <map>
 #include <set>
 
@@ -99,8 +98,8 @@ TEST(MotionLibrary, RegeneratesIdentically) {
 TEST(MotionLibrary, EverydayTakesAreDoneOnTheSpotFromRestByPeopleOfEverySize) {
   using anim::BodyJoint;
   auto out = test::temp_dir() / "everyday";
-  std::string cmd = std::string(ENGINE_MAKE_MOTION_LIBRARY) + " --everyday 16 " + out.string() + " > /dev/null";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  auto made = test::run_tool(ENGINE_MAKE_MOTION_LIBRARY, {"--everyday", "16", out.string()});
+  ASSERT_EQ(made.rc, 0) << made.err;
   auto rows = assets::labels_load(out / "labels.csv");
   ASSERT_TRUE(rows) << rows.error().message;
   ASSERT_EQ(rows->size(), 16u * 12u);
@@ -196,20 +195,19 @@ TEST(MotionLibrary, EverydayTakesAreDoneOnTheSpotFromRestByPeopleOfEverySize) {
 TEST(MotionLibrary, GeneratorRefusesOptionsWhereAFolderBelongs) {
   const auto dir = test::temp_dir() / "careless";
   std::filesystem::create_directories(dir);
-  auto run = [&](const std::string& args) {
-    const std::string cmd = "cd '" + dir.string() + "' && " + ENGINE_MAKE_MOTION_LIBRARY + " " + args + " > /dev/null 2>&1";
-    const int status = std::system(cmd.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  };
-  EXPECT_EQ(run("--everyday"), 2);
-  EXPECT_EQ(run("--everyday 0 out"), 2);
-  EXPECT_EQ(run("--everyday 201 out"), 2);
-  EXPECT_EQ(run("--everyday 3x out"), 2);
-  EXPECT_EQ(run("--evryday"), 2);
-  EXPECT_EQ(run("--everyday 2 --help"), 2);
-  EXPECT_EQ(run("--everyday 2 ''"), 2);
-  EXPECT_EQ(run("''"), 2);
-  EXPECT_EQ(run("--help"), 0);
+  const auto cwd = std::filesystem::current_path();
+  std::filesystem::current_path(dir);  // a relative folder would land here
+  auto run = [](const std::vector<std::string>& args) { return test::run_tool(ENGINE_MAKE_MOTION_LIBRARY, args).rc; };
+  EXPECT_EQ(run({"--everyday"}), 2);
+  EXPECT_EQ(run({"--everyday", "0", "out"}), 2);
+  EXPECT_EQ(run({"--everyday", "201", "out"}), 2);
+  EXPECT_EQ(run({"--everyday", "3x", "out"}), 2);
+  EXPECT_EQ(run({"--evryday"}), 2);
+  EXPECT_EQ(run({"--everyday", "2", "--help"}), 2);
+  EXPECT_EQ(run({"--everyday", "2", ""}), 2);
+  EXPECT_EQ(run({""}), 2);
+  EXPECT_EQ(run({"--help"}), 0);
+  std::filesystem::current_path(cwd);
   EXPECT_TRUE(std::filesystem::is_empty(dir)) << "something was written into " << dir;
 }
 
@@ -217,10 +215,7 @@ TEST(MotionLibrary, GeneratorRefusesOptionsWhereAFolderBelongs) {
 // would be indexed with labels taken from their file names); other files are left alone.
 TEST(MotionLibrary, EverydayRegeneratedSmallerLeavesNoStaleTakes) {
   const auto dir = test::temp_dir() / "everyday_twice";
-  auto gen = [&](int n) {
-    const std::string cmd = std::string(ENGINE_MAKE_MOTION_LIBRARY) + " --everyday " + std::to_string(n) + " " + dir.string() + " > /dev/null";
-    return std::system(cmd.c_str());
-  };
+  auto gen = [&](int n) { return test::run_tool(ENGINE_MAKE_MOTION_LIBRARY, {"--everyday", std::to_string(n), dir.string()}).rc; };
   ASSERT_EQ(gen(3), 0);
   ASSERT_TRUE(core::write_file_atomic(dir / "mine.bvh", "not ours\n"));
   ASSERT_TRUE(core::write_file_atomic(dir / "e7_my_take.bvh", "not ours either\n"));
