@@ -18,12 +18,14 @@ function(engine_add_library)
   engine_set_warnings(${ARG_NAME})
 endfunction()
 
-# engine_add_test(NAME test_core SOURCES ... DEPS ... [LABELS slow;data] [TIMEOUT 60])
+# engine_add_test(NAME test_core SOURCES ... DEPS ... [LABELS slow;data] [TIMEOUT 300])
 # One gtest executable per library; every TEST becomes a ctest test.
 function(engine_add_test)
   cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
   if(NOT ARG_TIMEOUT)
-    set(ARG_TIMEOUT 60)
+    # a hang guard, not a timing: a test that takes 3 s alone took 20 s and more beside two other
+    # jobs on the 2-core machine
+    set(ARG_TIMEOUT 300)
   endif()
   if(ENGINE_SANITIZE)
     # sanitized code runs several times slower (20 times seen on a loaded 2-core machine): the

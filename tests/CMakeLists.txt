@@ -36,7 +36,7 @@ engine_add_test(NAME test_anim_body_structure
 engine_add_test(NAME test_anim_sensor
   SOURCES engine/anim/sensor_model_test.cpp engine/anim/kinect_sim_reference.cpp
   DEPS engine::anim engine::assets
-  TIMEOUT 120)
+  TIMEOUT 300)
 # refit from ../shared/data reproduces assets/sensors byte for byte (skips when the data is absent)
 engine_add_test(NAME test_anim_sensor_real_data
   SOURCES engine/anim/sensor_model_real_data_test.cpp
@@ -95,7 +95,7 @@ set_tests_properties(Mosearch.IndexThenQueryJson PROPERTIES
 engine_add_test(NAME test_mosearch_query
   SOURCES modules/motion_search/query_cli_test.cpp
   DEPS engine::core nlohmann_json::nlohmann_json
-  TIMEOUT 120)
+  TIMEOUT 300)
 target_compile_definitions(test_mosearch_query PRIVATE ENGINE_MOSEARCH="$<TARGET_FILE:mosearch>")
 add_dependencies(test_mosearch_query mosearch)
 # the tools under careless and hostile input (bad numbers, outputs over inputs, special files), and
@@ -123,7 +123,7 @@ engine_add_test(NAME test_input
 engine_add_test(NAME test_scene
   SOURCES engine/scene/scene_test.cpp
   DEPS engine::scene engine::assets
-  TIMEOUT 120)
+  TIMEOUT 300)
 
 # Render tests: headless on lavapipe, validation layer on (label gpu).
 engine_add_test(NAME test_render
@@ -141,7 +141,7 @@ if(ENGINE_XVFB)
   add_test(NAME RenderWindow.ResizeUnderXvfb
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh $<TARGET_FILE:test_render> --gtest_filter=RenderWindow.*)
   set_tests_properties(RenderWindow.ResizeUnderXvfb PROPERTIES LABELS gpu WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    FAIL_REGULAR_EXPRESSION "SKIPPED|FAILED" PASS_REGULAR_EXPRESSION "\\[  PASSED  \\] 1 test" TIMEOUT 60)
+    FAIL_REGULAR_EXPRESSION "SKIPPED|FAILED" PASS_REGULAR_EXPRESSION "\\[  PASSED  \\] 1 test" TIMEOUT 300)
 endif()
 # the samples' tests need the samples (ENGINE_BUILD_SAMPLES=OFF builds and tests the rest)
 if(ENGINE_BUILD_SAMPLES)
@@ -156,7 +156,7 @@ if(ENGINE_XVFB)
   add_test(NAME Viewer.WindowedUnderXvfb
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh $<TARGET_FILE:viewer>
             ${PROJECT_SOURCE_DIR}/assets/characters/humanoid.glb --frames 30 --validation)
-  set_tests_properties(Viewer.WindowedUnderXvfb PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "done, 30 frames" TIMEOUT 60)
+  set_tests_properties(Viewer.WindowedUnderXvfb PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "done, 30 frames" TIMEOUT 300)
 endif()
 
 # End-to-end: the main demo, headless on lavapipe
@@ -200,12 +200,12 @@ add_dependencies(test_openni SynthDepth FakeNiTE2)
 add_test(NAME OpenNi.SyntheticDeviceAndRecording COMMAND test_openni --gtest_filter=OpenNi.*)
 add_test(NAME OpenNi.Unplugged COMMAND test_openni --gtest_filter=OpenNiUnplug.*)
 set_tests_properties(OpenNi.SyntheticDeviceAndRecording PROPERTIES
-  ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
+  ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 300)
 add_test(NAME OpenNi.WithNiteUserTracker COMMAND test_openni --gtest_filter=OpenNiNite.*)
 set_tests_properties(OpenNi.WithNiteUserTracker PROPERTIES
-  ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib:${ENGINE_FAKE_NITE_DIR}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
+  ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib:${ENGINE_FAKE_NITE_DIR}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 300)
 set_tests_properties(OpenNi.Unplugged PROPERTIES
-  ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib;SYNTH_DEPTH_DISCONNECT_AFTER=10" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60)
+  ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib;SYNTH_DEPTH_DISCONNECT_AFTER=10" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 300)
 # libfreenect (engine/input/freenect_source.hpp): the disparity model and the fakenect writer; the
 # real library without a Kinect; replays under Debian's fakenect library, put first on
 # LD_LIBRARY_PATH as Debian's `fakenect` wrapper does. fakenect reads one recording per process,
@@ -229,9 +229,9 @@ add_test(NAME Fakenect.TrackedBodiesFollowTheMovingFigure COMMAND test_freenect 
 # a GTEST_SKIP (no fakenect, a Kinect attached, no tracker model) shows as skipped, not passed
 set(_gtest_skipped "\\[  SKIPPED \\]")
 set_tests_properties(Freenect.DepthModelAndWriter Freenect.NoKinectWithTheRealLibrary Freenect.UnpluggedOrStalledDevice PROPERTIES
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60 SKIP_REGULAR_EXPRESSION "${_gtest_skipped}")
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 300 SKIP_REGULAR_EXPRESSION "${_gtest_skipped}")
 set_tests_properties(Fakenect.MissingOrDamagedRecording Fakenect.ReplaysTheWrittenDepthInMm Fakenect.TrackedBodiesFollowTheMovingFigure
-  PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_fakenect_dir}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 60
+  PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_fakenect_dir}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 300
              SKIP_REGULAR_EXPRESSION "${_gtest_skipped}")
 # end to end (label gpu): depth the renderer draws of a held-out clip -> a fakenect recording ->
 # FreenectSource under fakenect -> the shipped depth tracker, checked against the clip's joints
@@ -250,18 +250,18 @@ if(ENGINE_XVFB AND ENGINE_BUILD_SAMPLES)
   add_test(NAME KinectRetrieval.WindowedUnderXvfb
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh $<TARGET_FILE:kinect_retrieval> --frames 60 --validation
             --stream ${PROJECT_SOURCE_DIR}/assets/motion/streams/p5_wave.csv --out ${CMAKE_CURRENT_BINARY_DIR}/kr_window)
-  set_tests_properties(KinectRetrieval.WindowedUnderXvfb PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "kinect_retrieval: 60 frames" TIMEOUT 120)
+  set_tests_properties(KinectRetrieval.WindowedUnderXvfb PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "kinect_retrieval: 60 frames" TIMEOUT 300)
   add_test(NAME GameplayPrototype.WindowedUnderXvfb
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh $<TARGET_FILE:gameplay_prototype> --frames 60 --validation
             --out ${CMAKE_CURRENT_BINARY_DIR}/gameplay_window)
-  set_tests_properties(GameplayPrototype.WindowedUnderXvfb PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "gameplay_prototype: 60 frames, .* windowed" TIMEOUT 120)
+  set_tests_properties(GameplayPrototype.WindowedUnderXvfb PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "gameplay_prototype: 60 frames, .* windowed" TIMEOUT 300)
 endif()
 
 # the depth body tracker: forest, segmentation and sensor artefacts on synthetic depth
 engine_add_test(NAME test_bodytrack
   SOURCES engine/bodytrack/forest_test.cpp
   DEPS engine::bodytrack
-  TIMEOUT 120)
+  TIMEOUT 300)
 # depth shots of a character drawn on lavapipe, and the shipped body tracker on them
 engine_add_test(NAME test_depth_render
   SOURCES engine/scene/depth_render_test.cpp

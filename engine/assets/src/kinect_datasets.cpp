@@ -25,8 +25,12 @@ constexpr std::array<int, kBodyJoints> kFromKinectSdk = {3, 2, 4, 8, 5, 9, 7, 11
 constexpr std::array<int, kBodyJoints> kFromMsr = {19, 2, 0, 1, 7, 8, 11, 12, 3, 4, 5, 13, 14, 15, 16};
 
 const float kNan = std::numeric_limits<float>::quiet_NaN();
-/// Confidence given to an MSR Action3D joint reported at 0 whose position is there.
-constexpr float kMsrInferredConfidence = 0.05f;
+/// Confidence given to an MSR Action3D joint reported at 0 whose position is there: what NiTE and
+/// our Kinect simulator give a joint the tracker inferred rather than saw (0.5). At 0.05 the search
+/// treated MSR's necks, spines and feet as missing, and every speed (measured from the torso) with
+/// them; their positions are as good as other low-confidence joints' (validation top-1 0.530 ->
+/// 0.548, docs/RETRIEVAL.md).
+constexpr float kMsrInferredConfidence = 0.5f;
 /// UTKinect frame numbers above this are not a recording (30 fps for over a year).
 constexpr float kMaxFrameNumber = 1e9f;
 
@@ -191,7 +195,7 @@ core::Result<BodyStream> msr3d_parse(std::string_view text, const std::string& f
       if (q[3] < 0.0f || q[3] > 1.0f)
         return core::fail(core::ErrorCode::parse_error, "{}: frame {} confidence {} outside [0, 1]", file, f, q[3]);
       // MSR's tracker reports 0 for joints it inferred rather than saw (neck, spine and feet in
-      // almost every frame); their positions are still its estimates, so they are kept, barely trusted.
+      // almost every frame); their positions are still its estimates, so they are kept as inferred.
       float c = q[3] > 0.0f ? q[3] : kMsrInferredConfidence;
       set_joint(bf, j, q[0], q[1], q[2], c);
     }

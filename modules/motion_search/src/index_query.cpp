@@ -17,6 +17,53 @@ namespace motion_search {
 namespace {
 using engine::core::ErrorCode;
 using engine::core::fail;
+
+// A window whose frames come slower than the index's rate on average (MSR Action3D records at
+// 15 fps; UTKinect saves only the frames it tracked, at uneven times; a loaded sensor drops
+// frames) is resampled to that rate, so its means, spreads and trends weigh each moment of the
+// window equally, as the database windows' do, not each frame. Each joint is interpolated between
+// the two frames around a sample time where both hold it, else taken from the nearer frame that
+// does; the confidence likewise. False (and `out` unused) when the window is at the rate already.
+std::vector<BodyFrame>& upsample_scratch() {
+  thread_local std::vector<BodyFrame> v;
+  return v;
+}
+bool upsample_window(std::span<const BodyFrame> w, double fps, std::vector<BodyFrame>& out) {
+  if (w.size() < 2 || !(fps > 0)) return false;
+  const double span = w.back().time_s - w.front().time_s;
+  const double dt = span / double(w.size() - 1);
+  if (!(dt > 1.25 / fps) || !(span > 0)) return false;
+  const auto n = std::size_t(std::floor(span * fps + 1e-6)) + 1;
+  if (n > 100000) return false;
+  out.resize(n);
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = w.front().time_s + double(i) / fps;
+    while (k + 2 < w.size() && w[k + 1].time_s <= t) ++k;
+    const BodyFrame& a = w[k];
+    const BodyFrame& b = w[k + 1];
+    const double gap = b.time_s - a.time_s;
+    const float u = gap > 0 ? float(std::clamp((t - a.time_s) / gap, 0.0, 1.0)) : 0.0f;
+    BodyFrame& f = out[i];
+    f.time_s = t;
+    f.weight = u < 0.5f ? a.weight : b.weight;
+    for (std::size_t j = 0; j < kBodyJoints; ++j) {
+      const bool ha = joint_present(a, BodyJoint(j)), hb = joint_present(b, BodyJoint(j));
+      if (ha && hb) {
+        f.positions[j] = glm::mix(a.positions[j], b.positions[j], u);
+        f.confidence[j] = std::min(a.confidence[j], b.confidence[j]);
+      } else if (ha || hb) {
+        const BodyFrame& s = ha ? a : b;
+        f.positions[j] = s.positions[j];
+        f.confidence[j] = (ha ? u < 0.5f : u >= 0.5f) ? s.confidence[j] : 0.0f;
+      } else {
+        f.positions[j] = a.positions[j];
+        f.confidence[j] = 0.0f;
+      }
+    }
+  }
+  return true;
+}
 }  // namespace
 
 engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std::span<const BodyFrame> frames,
@@ -46,7 +93,10 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
   if (!scale) scale = body_scale_estimate(frames);
   if (!scale) return fail(ErrorCode::invalid_argument, "query: {}", scale.error().message);
   thread_local FrameFeatures ff;  // reused: a warm query does not allocate its per-frame arrays
-  frame_features_into(ff, window, *scale, layout_normalise(index.settings.layout));
+  auto& up = upsample_scratch();
+  const bool upsampled = upsample_window(window, index.settings.fps, up);
+  const std::span<const BodyFrame> feature_frames = upsampled ? std::span<const BodyFrame>(up) : window;
+  frame_features_into(ff, feature_frames, *scale, layout_normalise(index.settings.layout));
   QueryFeatures q;
   const std::size_t nf = feature_table(index.settings.layout).size();
   q.values.resize(nf);
@@ -54,8 +104,8 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
   WindowOptions wo;
   wo.layout = index.settings.layout;
   wo.time_confidence = options.time_confidence;
-  window_features(q.values, q.confidence, ff, 0, count, wo);
-  q.joint_confidence = window_joint_confidence(ff, 0, count);
+  window_features(q.values, q.confidence, ff, 0, feature_frames.size(), wo);
+  q.joint_confidence = window_joint_confidence(ff, 0, feature_frames.size());
   float best = *std::max_element(q.joint_confidence.begin(), q.joint_confidence.end());
   if (!(best > 0.0f)) return fail(ErrorCode::invalid_argument, "query: no joint is tracked with confidence in the window");
   const double covered = count > 1 ? frames[e - 1].time_s - frames[b].time_s : 0.0;

@@ -166,8 +166,8 @@ TEST(RealData, MsrAction3dConfidenceAndLabels) {
   const auto& f0 = s->frames[0];
   EXPECT_NEAR(f0[anim::BodyJoint::left_shoulder].x, -0.371736f, 1e-5f);  // line 1 of the file
   EXPECT_NEAR(f0[anim::BodyJoint::right_shoulder].x, -0.014095f, 1e-5f); // line 2
-  // line 3 has confidence 0 but a position (MSR's inferred joints): kept, barely trusted
-  EXPECT_FLOAT_EQ(f0.conf(anim::BodyJoint::neck), 0.05f);
+  // line 3 has confidence 0 but a position (MSR's inferred joints): kept as inferred, as NiTE's 0.5
+  EXPECT_FLOAT_EQ(f0.conf(anim::BodyJoint::neck), 0.5f);
   EXPECT_NEAR(f0[anim::BodyJoint::neck].x, -0.190055f, 1e-5f);
   EXPECT_NEAR(f0[anim::BodyJoint::neck].z, 2.581967f, 1e-5f);
   auto zero = assets::msr3d_load(dir / "a13_s09_e02_skeleton3D.txt");

@@ -267,7 +267,7 @@ TEST(FakenectReplay, ReplaysTheWrittenDepthInMm) {
   ASSERT_TRUE(src->replay());
   std::vector<bodytrack::DepthFrame> got;
   const auto start = std::chrono::steady_clock::now();
-  const auto end = start + std::chrono::seconds(30);  // a hang guard, not a timing
+  const auto end = start + std::chrono::seconds(120);  // a hang guard, not a timing
   while (!src->finished() && std::chrono::steady_clock::now() < end) {
     const double now_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     auto r = src->poll(now_s, got);
@@ -333,7 +333,7 @@ TEST(FakenectReplay, TrackedBodiesFollowTheMovingFigure) {
   EXPECT_NE(bodies.describe().find("fakenect replay"), std::string::npos) << bodies.describe();
   std::vector<anim::BodyFrame> out;
   const auto start = std::chrono::steady_clock::now();
-  while (!bodies.finished() && std::chrono::steady_clock::now() < start + std::chrono::seconds(30)) {
+  while (!bodies.finished() && std::chrono::steady_clock::now() < start + std::chrono::seconds(120)) {
     auto r = bodies.poll(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), out);
     ASSERT_TRUE(r) << r.error().message;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -364,7 +364,7 @@ input::FreenectOptions synth_options() {
 std::vector<bodytrack::DepthFrame> poll_until_error(input::DepthSource& src, std::string& error) {
   std::vector<bodytrack::DepthFrame> frames;
   const auto start = std::chrono::steady_clock::now();
-  while (std::chrono::steady_clock::now() < start + std::chrono::seconds(30)) {
+  while (std::chrono::steady_clock::now() < start + std::chrono::seconds(120)) {
     auto r = src.poll(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), frames);
     if (!r) {
       error = r.error().message;

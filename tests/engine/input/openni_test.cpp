@@ -42,7 +42,7 @@ std::string recording_bytes(const std::filesystem::path& dir) {
 // machine may deliver the device's 30 frames a second late, and the test must still pass there.
 void pump_until(input::OpenNiSource& s, std::size_t frames) {
   std::vector<anim::BodyFrame> out;
-  auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  auto end = std::chrono::steady_clock::now() + std::chrono::seconds(120);
   while (s.depth_frames() < frames && std::chrono::steady_clock::now() < end) {
     if (!s.poll(0.0, out)) return;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -95,7 +95,7 @@ TEST(OpenNi, RealOniRecordingPlaysEveryDepthFrame) {
   auto src = input::OpenNiSource::open(oni.string());
   ASSERT_TRUE(src) << src.error().message;
   std::vector<anim::BodyFrame> out;
-  auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);  // a hang guard, not a timing
+  auto end = std::chrono::steady_clock::now() + std::chrono::seconds(120);  // a hang guard, not a timing
   while (!(*src)->finished() && std::chrono::steady_clock::now() < end) {
     ASSERT_TRUE((*src)->poll(0.0, out));
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -111,7 +111,7 @@ TEST(OpenNiUnplug, DisconnectIsReportedAndPollFails) {
   ASSERT_TRUE(src) << src.error().message;
   std::vector<anim::BodyFrame> out;
   bool failed = false;
-  auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);  // a hang guard, not a timing
+  auto end = std::chrono::steady_clock::now() + std::chrono::seconds(120);  // a hang guard, not a timing
   while (!failed && std::chrono::steady_clock::now() < end) {
     failed = !(*src)->poll(0.0, out);
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -309,7 +309,7 @@ TEST(OpenNi, DepthFramesInMillimetresWithTheStreamsIntrinsics) {
   EXPECT_FALSE((*src)->sensor().has_skeleton_tracker());
   std::vector<bodytrack::DepthFrame> frames;
   const auto start = std::chrono::steady_clock::now();
-  while (frames.size() < 6 && std::chrono::steady_clock::now() < start + std::chrono::seconds(30)) {
+  while (frames.size() < 6 && std::chrono::steady_clock::now() < start + std::chrono::seconds(120)) {
     const double now_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     auto r = (*src)->poll(now_s, frames);
     ASSERT_TRUE(r) << r.error().message;
@@ -408,7 +408,7 @@ TEST(OpenNi, DepthTrackerGivesBodiesWhenNiteIsAbsent) {
   ASSERT_NE(tracked, nullptr) << (*src)->describe();
   std::vector<anim::BodyFrame> bodies;
   const auto start = std::chrono::steady_clock::now();
-  while (bodies.size() < 3 && std::chrono::steady_clock::now() < start + std::chrono::seconds(30)) {
+  while (bodies.size() < 3 && std::chrono::steady_clock::now() < start + std::chrono::seconds(120)) {
     ASSERT_TRUE((*src)->poll(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), bodies));
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }

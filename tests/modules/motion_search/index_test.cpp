@@ -179,6 +179,48 @@ TEST(MotionIndex, ShortWindowsAreAnsweredAndReportHowMuchWasUsable) {
   EXPECT_NEAR(g->usable.body_fraction, 0.5, 1e-9);
 }
 
+TEST(MotionIndex, FramesAtUnevenTimesWeighEachMomentOfTheWindowEqually) {
+  // A sensor that saves only the frames it tracked (UTKinect) or runs at 15 fps (MSR Action3D):
+  // the window is resampled to the index's rate, so its features weigh each moment equally, as
+  // the database windows' do, not each frame.
+  const auto& idx = small_index();
+  auto stream = clean_stream("p1_punch.bvh");
+  const auto& all = stream.frames;
+  ASSERT_GE(all.size(), 70u);
+  const double t0 = all[5].time_s, T = idx.settings.window_s;
+  std::vector<anim::BodyFrame> full, uneven, half_rate;
+  for (std::size_t i = 5; i < all.size() && all[i].time_s < t0 + T; ++i) {
+    full.push_back(all[i]);
+    // every frame of the first half second, then one in four
+    if (all[i].time_s < t0 + 0.5 || (i - 5) % 4 == 0) uneven.push_back(all[i]);
+    if ((i - 5) % 2 == 0) half_rate.push_back(all[i]);
+  }
+  auto f = query_features(idx, full, t0, {}).value();
+  auto u = query_features(idx, uneven, t0, {}).value();
+  auto h = query_features(idx, half_rate, t0, {}).value();
+  EXPECT_EQ(u.usable.frames, uneven.size());  // what was captured, not the resampled count
+  // the same window's features weighed per frame, as they were before resampling
+  const auto scale = body_scale_estimate(uneven).value();
+  FrameFeatures ff;
+  frame_features_into(ff, uneven, scale, layout_normalise(idx.settings.layout));
+  const std::size_t nf = feature_table(idx.settings.layout).size();
+  std::vector<float> per_frame(nf), per_frame_conf(nf);
+  WindowOptions wo;
+  wo.layout = idx.settings.layout;
+  window_features(per_frame, per_frame_conf, ff, 0, uneven.size(), wo);
+  double d_uneven = 0, d_per_frame = 0, d_half = 0;
+  const auto& table = feature_table(idx.settings.layout);
+  for (std::size_t k = 0; k < nf; ++k) {
+    if (table[k].kind != FeatureKind::mean) continue;
+    d_uneven += std::abs(u.values[k] - f.values[k]);
+    d_per_frame += std::abs(per_frame[k] - f.values[k]);
+    d_half += std::abs(h.values[k] - f.values[k]);
+  }
+  EXPECT_GT(d_per_frame, 0.05);  // the frames' uneven times matter in this window
+  EXPECT_LT(d_uneven, 0.5 * d_per_frame) << "uneven " << d_uneven << ", per frame " << d_per_frame;
+  EXPECT_LT(d_half, 0.5 * d_per_frame) << "half rate " << d_half;
+}
+
 TEST(MotionIndex, OnlyAWindowWithNoBodyIsRefused) {
   const auto& idx = small_index();
   auto stream = clean_stream("p1_walk.bvh");
