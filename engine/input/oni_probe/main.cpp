@@ -44,6 +44,16 @@ static int run(int argc, char** argv) {
   openni::VideoStream stream;
   if (stream.create(device, openni::SENSOR_DEPTH) != openni::STATUS_OK || stream.start() != openni::STATUS_OK)
     return fail("cannot start the depth stream", file);
+  // Once the depth stream runs, every verdict ends the process at once, with no teardown: the
+  // verdict is known by then, and Debian's libOniFile crashes closing a recording in either order
+  // (its player thread walks the stream list unlocked and calls back into OpenNI2 while the
+  // device closes): a good recording was refused as damaged, "killed by signal 11", one run in
+  // six to forty on a loaded machine. The exit status is all the engine reads.
+  auto finish = [](int code) {
+    std::fflush(nullptr);
+    std::_Exit(code);
+    return code;
+  };
   std::uint64_t checksum = 0;  // every byte of every frame is read, as a user of the frame would
   const int frames = playback->getNumberOfFrames(stream);
   int read = 0;
@@ -57,18 +67,14 @@ static int run(int argc, char** argv) {
     const long long size = f.getDataSize(), need = (long long)f.getStrideInBytes() * f.getHeight();
     if (!bytes || size < 0 || f.getWidth() <= 0 || f.getHeight() <= 0 || need > size) {
       std::fprintf(stderr, "engine_oni_probe: %s: frame %d holds %lld bytes, its size says %lld\n", file, read, size, need);
-      return 3;
+      return finish(3);
     }
     for (long long i = 0; i < size; ++i) checksum += bytes[i];
   }
-  stream.stop();
-  stream.destroy();
-  device.close();
-  openni::OpenNI::shutdown();
   std::printf("%s: %d of %d depth frames read, byte sum %llu\n", file, read, frames, (unsigned long long)checksum);
   // none of the frames it counts can be read: the driver is stuck on the recording (it can then
   // hold a lock the engine's own reads wait on for ever)
-  return frames > 0 && read == 0 ? 4 : 0;
+  return finish(frames > 0 && read == 0 ? 4 : 0);
 }
 
 // The exit status is all the engine reads: _Exit skips the exit handlers, so neither OpenNI's
