@@ -7,6 +7,14 @@ target_compile_definitions(engine_test_support PRIVATE ENGINE_TEST_SOURCE_DIR="$
                                                        ENGINE_TEST_DATA_DIR="${ENGINE_SHARED_DATA_DIR}")
 engine_set_warnings(engine_test_support)
 
+# The limit of the tests added with add_test below: a hang guard, not a timing (a test that takes
+# 3 s alone took 24 s beside a full build); five times longer in a sanitizer build, as
+# engine_add_test's are.
+set(ENGINE_HANG_GUARD 300)
+if(ENGINE_SANITIZE)
+  set(ENGINE_HANG_GUARD 1500)
+endif()
+
 add_subdirectory(openni_synth)
 
 engine_add_test(NAME test_core
@@ -141,7 +149,7 @@ if(ENGINE_XVFB)
   add_test(NAME RenderWindow.ResizeUnderXvfb
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh $<TARGET_FILE:test_render> --gtest_filter=RenderWindow.*)
   set_tests_properties(RenderWindow.ResizeUnderXvfb PROPERTIES LABELS gpu WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    FAIL_REGULAR_EXPRESSION "SKIPPED|FAILED" PASS_REGULAR_EXPRESSION "\\[  PASSED  \\] 1 test" TIMEOUT 300)
+    FAIL_REGULAR_EXPRESSION "SKIPPED|FAILED" PASS_REGULAR_EXPRESSION "\\[  PASSED  \\] 1 test" TIMEOUT ${ENGINE_HANG_GUARD})
 endif()
 # the samples' tests need the samples (ENGINE_BUILD_SAMPLES=OFF builds and tests the rest)
 if(ENGINE_BUILD_SAMPLES)
@@ -156,7 +164,7 @@ if(ENGINE_XVFB)
   add_test(NAME Viewer.WindowedUnderXvfb
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh $<TARGET_FILE:viewer>
             ${PROJECT_SOURCE_DIR}/assets/characters/humanoid.glb --frames 30 --validation)
-  set_tests_properties(Viewer.WindowedUnderXvfb PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "done, 30 frames" TIMEOUT 300)
+  set_tests_properties(Viewer.WindowedUnderXvfb PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "done, 30 frames" TIMEOUT ${ENGINE_HANG_GUARD})
 endif()
 
 # End-to-end: the main demo, headless on lavapipe
@@ -200,12 +208,12 @@ add_dependencies(test_openni SynthDepth FakeNiTE2)
 add_test(NAME OpenNi.SyntheticDeviceAndRecording COMMAND test_openni --gtest_filter=OpenNi.*)
 add_test(NAME OpenNi.Unplugged COMMAND test_openni --gtest_filter=OpenNiUnplug.*)
 set_tests_properties(OpenNi.SyntheticDeviceAndRecording PROPERTIES
-  ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 300)
+  ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT ${ENGINE_HANG_GUARD})
 add_test(NAME OpenNi.WithNiteUserTracker COMMAND test_openni --gtest_filter=OpenNiNite.*)
 set_tests_properties(OpenNi.WithNiteUserTracker PROPERTIES
-  ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib:${ENGINE_FAKE_NITE_DIR}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 300)
+  ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib:${ENGINE_FAKE_NITE_DIR}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT ${ENGINE_HANG_GUARD})
 set_tests_properties(OpenNi.Unplugged PROPERTIES
-  ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib;SYNTH_DEPTH_DISCONNECT_AFTER=10" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 300)
+  ENVIRONMENT "LD_LIBRARY_PATH=${ENGINE_OPENNI_PRIVATE}/lib;SYNTH_DEPTH_DISCONNECT_AFTER=10" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT ${ENGINE_HANG_GUARD})
 # libfreenect (engine/input/freenect_source.hpp): the disparity model and the fakenect writer; the
 # real library without a Kinect; replays under Debian's fakenect library, put first on
 # LD_LIBRARY_PATH as Debian's `fakenect` wrapper does. fakenect reads one recording per process,
@@ -229,9 +237,9 @@ add_test(NAME Fakenect.TrackedBodiesFollowTheMovingFigure COMMAND test_freenect 
 # a GTEST_SKIP (no fakenect, a Kinect attached, no tracker model) shows as skipped, not passed
 set(_gtest_skipped "\\[  SKIPPED \\]")
 set_tests_properties(Freenect.DepthModelAndWriter Freenect.NoKinectWithTheRealLibrary Freenect.UnpluggedOrStalledDevice PROPERTIES
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 300 SKIP_REGULAR_EXPRESSION "${_gtest_skipped}")
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT ${ENGINE_HANG_GUARD} SKIP_REGULAR_EXPRESSION "${_gtest_skipped}")
 set_tests_properties(Fakenect.MissingOrDamagedRecording Fakenect.ReplaysTheWrittenDepthInMm Fakenect.TrackedBodiesFollowTheMovingFigure
-  PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_fakenect_dir}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 300
+  PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_fakenect_dir}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT ${ENGINE_HANG_GUARD}
              SKIP_REGULAR_EXPRESSION "${_gtest_skipped}")
 # end to end (label gpu): depth the renderer draws of a held-out clip -> a fakenect recording ->
 # FreenectSource under fakenect -> the shipped depth tracker, checked against the clip's joints
@@ -244,17 +252,17 @@ if(ENGINE_SANITIZE)
 endif()
 add_test(NAME Fakenect.RenderedClipThroughTheTracker COMMAND test_fakenect_tracking)
 set_tests_properties(Fakenect.RenderedClipThroughTheTracker PROPERTIES LABELS gpu
-  ENVIRONMENT "LD_LIBRARY_PATH=${_fakenect_dir}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT 300
+  ENVIRONMENT "LD_LIBRARY_PATH=${_fakenect_dir}" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TIMEOUT ${ENGINE_HANG_GUARD}
   SKIP_REGULAR_EXPRESSION "${_gtest_skipped}")
 if(ENGINE_XVFB AND ENGINE_BUILD_SAMPLES)
   add_test(NAME KinectRetrieval.WindowedUnderXvfb
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh $<TARGET_FILE:kinect_retrieval> --frames 60 --validation
             --stream ${PROJECT_SOURCE_DIR}/assets/motion/streams/p5_wave.csv --out ${CMAKE_CURRENT_BINARY_DIR}/kr_window)
-  set_tests_properties(KinectRetrieval.WindowedUnderXvfb PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "kinect_retrieval: 60 frames" TIMEOUT 300)
+  set_tests_properties(KinectRetrieval.WindowedUnderXvfb PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "kinect_retrieval: 60 frames" TIMEOUT ${ENGINE_HANG_GUARD})
   add_test(NAME GameplayPrototype.WindowedUnderXvfb
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_under_xvfb.sh $<TARGET_FILE:gameplay_prototype> --frames 60 --validation
             --out ${CMAKE_CURRENT_BINARY_DIR}/gameplay_window)
-  set_tests_properties(GameplayPrototype.WindowedUnderXvfb PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "gameplay_prototype: 60 frames, .* windowed" TIMEOUT 300)
+  set_tests_properties(GameplayPrototype.WindowedUnderXvfb PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "gameplay_prototype: 60 frames, .* windowed" TIMEOUT ${ENGINE_HANG_GUARD})
 endif()
 
 # the depth body tracker: forest, segmentation and sensor artefacts on synthetic depth

@@ -31,29 +31,30 @@ static int run(int argc, char** argv) {
     return 2;
   }
   const char* file = argv[1];
-  if (openni::OpenNI::initialize() != openni::STATUS_OK) return fail("OpenNI2 initialisation failed", file);
-  openni::Device device;
-  if (device.open(file) != openni::STATUS_OK) return fail("cannot open", file);
-  openni::PlaybackControl* playback = device.getPlaybackControl();
-  if (!playback) return fail("not a recording", file);
-  playback->setSpeed(-1);  // manual: every frame, in order, as fast as they are asked for
-  playback->setRepeatEnabled(false);
-  // the depth stream, the one the engine reads (a colour stream costs seconds of decoding and is
-  // never opened by the engine)
-  if (!device.hasSensor(openni::SENSOR_DEPTH)) return fail("no depth stream", file);
-  openni::VideoStream stream;
-  if (stream.create(device, openni::SENSOR_DEPTH) != openni::STATUS_OK || stream.start() != openni::STATUS_OK)
-    return fail("cannot start the depth stream", file);
-  // Once the depth stream runs, every verdict ends the process at once, with no teardown: the
-  // verdict is known by then, and Debian's libOniFile crashes closing a recording in either order
-  // (its player thread walks the stream list unlocked and calls back into OpenNI2 while the
-  // device closes): a good recording was refused as damaged, "killed by signal 11", one run in
-  // six to forty on a loaded machine. The exit status is all the engine reads.
+  // Every verdict ends the process at once, with no teardown (no stream stop or destroy, no device
+  // close, no OpenNI shutdown; not even the destructors of leaving this function): Debian's
+  // libOniFile crashes closing a recording in either order (its player thread walks the stream
+  // list unlocked and calls back into OpenNI2 while the device closes), and a good recording was
+  // refused as damaged, "killed by signal 11", one run in six to forty on a loaded machine. The
+  // exit status is all the engine reads.
   auto finish = [](int code) {
     std::fflush(nullptr);
     std::_Exit(code);
     return code;
   };
+  if (openni::OpenNI::initialize() != openni::STATUS_OK) return fail("OpenNI2 initialisation failed", file);
+  openni::Device device;
+  if (device.open(file) != openni::STATUS_OK) return finish(fail("cannot open", file));
+  openni::PlaybackControl* playback = device.getPlaybackControl();
+  if (!playback) return finish(fail("not a recording", file));
+  playback->setSpeed(-1);  // manual: every frame, in order, as fast as they are asked for
+  playback->setRepeatEnabled(false);
+  // the depth stream, the one the engine reads (a colour stream costs seconds of decoding and is
+  // never opened by the engine)
+  if (!device.hasSensor(openni::SENSOR_DEPTH)) return finish(fail("no depth stream", file));
+  openni::VideoStream stream;
+  if (stream.create(device, openni::SENSOR_DEPTH) != openni::STATUS_OK || stream.start() != openni::STATUS_OK)
+    return finish(fail("cannot start the depth stream", file));
   std::uint64_t checksum = 0;  // every byte of every frame is read, as a user of the frame would
   const int frames = playback->getNumberOfFrames(stream);
   int read = 0;

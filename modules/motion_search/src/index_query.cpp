@@ -22,8 +22,13 @@ using engine::core::fail;
 // 15 fps; UTKinect saves only the frames it tracked, at uneven times; a loaded sensor drops
 // frames) is resampled to that rate, so its means, spreads and trends weigh each moment of the
 // window equally, as the database windows' do, not each frame. Each joint is interpolated between
-// the two frames around a sample time where both hold it, else taken from the nearer frame that
-// does; the confidence likewise. False (and `out` unused) when the window is at the rate already.
+// the two frames around a sample time where both hold it (at the lower of their confidences, or
+// the frame's own when the sample falls on it); where only one holds it, the sample takes it when
+// that frame is the nearer one and has no such joint otherwise. A gap longer than
+// kMaxBridgedGapS (the tracker lost the person: UTKinect's saved frames jump by up to 10 s) is not
+// bridged: its samples hold no body but within half a sample period of its two ends. False (and
+// `out` unused) when the window is at the rate already.
+constexpr double kMaxBridgedGapS = 0.3;
 std::vector<BodyFrame>& upsample_scratch() {
   thread_local std::vector<BodyFrame> v;
   return v;
@@ -47,11 +52,19 @@ bool upsample_window(std::span<const BodyFrame> w, double fps, std::vector<BodyF
     BodyFrame& f = out[i];
     f.time_s = t;
     f.weight = u < 0.5f ? a.weight : b.weight;
+    if (gap > kMaxBridgedGapS) {
+      const bool near_a = t - a.time_s <= 0.5 / fps, near_b = b.time_s - t <= 0.5 / fps;
+      const BodyFrame& s = near_a ? a : b;
+      f.positions = s.positions;
+      f.confidence = s.confidence;
+      if (!near_a && !near_b) f.confidence.fill(0.0f);
+      continue;
+    }
     for (std::size_t j = 0; j < kBodyJoints; ++j) {
       const bool ha = joint_present(a, BodyJoint(j)), hb = joint_present(b, BodyJoint(j));
       if (ha && hb) {
         f.positions[j] = glm::mix(a.positions[j], b.positions[j], u);
-        f.confidence[j] = std::min(a.confidence[j], b.confidence[j]);
+        f.confidence[j] = u <= 0.0f ? a.confidence[j] : u >= 1.0f ? b.confidence[j] : std::min(a.confidence[j], b.confidence[j]);
       } else if (ha || hb) {
         const BodyFrame& s = ha ? a : b;
         f.positions[j] = s.positions[j];

@@ -113,7 +113,7 @@ TEST(FakenectTracking, RenderedClipReplayedThroughLibfreenectAndTheTracker) {
   input::TrackedBodySource source(std::move(*kinect), track, "depth body tracker");
   std::vector<anim::BodyFrame> bodies;
   const auto start = std::chrono::steady_clock::now();
-  while (!source.finished() && std::chrono::steady_clock::now() < start + std::chrono::seconds(60)) {  // a hang guard
+  while (!source.finished() && std::chrono::steady_clock::now() < start + std::chrono::seconds(120)) {  // a hang guard
     auto r = source.poll(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), bodies);
     ASSERT_TRUE(r) << r.error().message;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));

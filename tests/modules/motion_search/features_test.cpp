@@ -213,7 +213,7 @@ TEST(BodyScale, MissingTrunkAndFeetStillGiveASize) {
 
 TEST(BodyScale, LowConfidencePositionsCountWhenNothingBetterIsSeen) {
   auto frames = repeat(tpose(), 6);
-  for (auto& f : frames) f.confidence[std::size_t(J::neck)] = 0.05f;  // MSR's inferred neck
+  for (auto& f : frames) f.confidence[std::size_t(J::neck)] = 0.05f;  // a barely trusted neck
   auto s = body_scale_estimate(frames).value();
   EXPECT_NEAR(s.head, 0.2, 1e-6);
   EXPECT_NEAR(s.height, 1.55, 1e-6);

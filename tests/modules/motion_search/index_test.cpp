@@ -219,6 +219,32 @@ TEST(MotionIndex, FramesAtUnevenTimesWeighEachMomentOfTheWindowEqually) {
   EXPECT_GT(d_per_frame, 0.05);  // the frames' uneven times matter in this window
   EXPECT_LT(d_uneven, 0.5 * d_per_frame) << "uneven " << d_uneven << ", per frame " << d_per_frame;
   EXPECT_LT(d_half, 0.5 * d_per_frame) << "half rate " << d_half;
+
+  // A second of lost tracking inside a slow window is not bridged by a straight line: with the
+  // right hand held still before and raised after, the interpolated hand would sweep the gap;
+  // its mean stays that of the frames that were seen, weighed by the time they cover.
+  std::vector<anim::BodyFrame> lost;
+  for (std::size_t i = 0; i < half_rate.size(); ++i) {
+    const double t = half_rate[i].time_s - t0;
+    if (t > 0.5 && t < 1.5) continue;
+    auto frame = half_rate[i];
+    const auto rh = std::size_t(anim::BodyJoint::right_hand), rs = std::size_t(anim::BodyJoint::right_shoulder);
+    frame.positions[rh] = frame.positions[rs] + glm::vec3(0.0f, t < 1.0 ? -0.5f : 0.5f, 0.0f);
+    lost.push_back(frame);
+  }
+  auto l = query_features(idx, lost, t0, {}).value();
+  auto feature = [&](std::string_view name) {
+    for (std::size_t k = 0; k < nf; ++k)
+      if (table[k].name == name) return k;
+    ADD_FAILURE() << "no feature " << name;
+    return std::size_t(0);
+  };
+  // held at -h and +h (arm lengths) for about equal times: the spread is h; a straight line across
+  // the gap would add a second of samples in between and lower it to about 0.82 h
+  const double held = 0.5 / body_scale_estimate(lost).value().arm[1];
+  const float spread = l.values[feature("rhand_pos_y_std")];
+  EXPECT_NEAR(spread, held, 0.06 * held) << "spread " << spread << ", held at +-" << held;
+  EXPECT_LT(std::abs(l.values[feature("rhand_pos_y")]), 0.15 * held);
 }
 
 TEST(MotionIndex, OnlyAWindowWithNoBodyIsRefused) {
