@@ -43,14 +43,12 @@ engine_add_test(NAME test_anim_body_structure
 # sensor models: file format, simulator with a model, fit recovery, the shipped assets/sensors files
 engine_add_test(NAME test_anim_sensor
   SOURCES engine/anim/sensor_model_test.cpp engine/anim/kinect_sim_reference.cpp
-  DEPS engine::anim engine::assets
-  TIMEOUT 300)
+  DEPS engine::anim engine::assets)
 # refit from ../shared/data reproduces assets/sensors byte for byte (skips when the data is absent)
 engine_add_test(NAME test_anim_sensor_real_data
   SOURCES engine/anim/sensor_model_real_data_test.cpp
   DEPS engine::anim
-  LABELS "data"
-  TIMEOUT 300)
+  LABELS "data")
 target_compile_definitions(test_anim_sensor_real_data PRIVATE ENGINE_FIT_SENSOR_MODELS="$<TARGET_FILE:fit_sensor_models>")
 add_dependencies(test_anim_sensor_real_data fit_sensor_models)
 
@@ -65,8 +63,7 @@ add_dependencies(test_assets make_motion_library)
 engine_add_test(NAME test_assets_real_data
   SOURCES engine/assets/real_data_test.cpp
   DEPS engine::assets
-  LABELS "data;slow"
-  TIMEOUT 300)
+  LABELS "data;slow")
 
 # mosearch command line: exit codes and one-line errors.
 set(_clip ${PROJECT_SOURCE_DIR}/assets/motion/clips/p1_walk.bvh)
@@ -102,16 +99,14 @@ set_tests_properties(Mosearch.IndexThenQueryJson PROPERTIES
 # mosearch query over several streams (JSON Lines, a bad stream among good ones), run without a shell
 engine_add_test(NAME test_mosearch_query
   SOURCES modules/motion_search/query_cli_test.cpp
-  DEPS engine::core nlohmann_json::nlohmann_json
-  TIMEOUT 300)
+  DEPS engine::core nlohmann_json::nlohmann_json)
 target_compile_definitions(test_mosearch_query PRIVATE ENGINE_MOSEARCH="$<TARGET_FILE:mosearch>")
 add_dependencies(test_mosearch_query mosearch)
 # the tools under careless and hostile input (bad numbers, outputs over inputs, special files), and
 # each mosearch failure checked for its one error line and exit status
 engine_add_test(NAME test_tools_hostile
   SOURCES tools/hostile_input_test.cpp
-  DEPS engine::assets nlohmann_json::nlohmann_json CLI11::CLI11
-  TIMEOUT 300)
+  DEPS engine::assets nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_definitions(test_tools_hostile PRIVATE ENGINE_MOSEARCH="$<TARGET_FILE:mosearch>" ENGINE_BODYTRACK="$<TARGET_FILE:bodytrack>"
   ENGINE_MAKE_CHARACTER="$<TARGET_FILE:make_character>" ENGINE_FIT_SENSOR_MODELS="$<TARGET_FILE:fit_sensor_models>")
 add_dependencies(test_tools_hostile mosearch bodytrack make_character fit_sensor_models)
@@ -130,15 +125,13 @@ engine_add_test(NAME test_input
 # the scene's components and systems without a screen: clip players, puppets, the camera
 engine_add_test(NAME test_scene
   SOURCES engine/scene/scene_test.cpp
-  DEPS engine::scene engine::assets
-  TIMEOUT 300)
+  DEPS engine::scene engine::assets)
 
 # Render tests: headless on lavapipe, validation layer on (label gpu).
 engine_add_test(NAME test_render
   SOURCES engine/render/render_test.cpp
   DEPS engine::render engine::render_ui
-  LABELS gpu
-  TIMEOUT 300)
+  LABELS gpu)
 if(ENGINE_SANITIZE)
   # lavapipe's unloaded driver module shows up as an LSan leak (TOOLCHAIN.md section 1)
   set_property(TARGET test_render APPEND PROPERTY COMPILE_DEFINITIONS ENGINE_SANITIZER_BUILD)
@@ -171,8 +164,7 @@ endif()
 engine_add_test(NAME test_kinect_retrieval
   SOURCES samples/kinect_retrieval_test.cpp
   DEPS motion_search::motion_search nlohmann_json::nlohmann_json
-  LABELS "gpu;slow"
-  TIMEOUT 300)
+  LABELS "gpu;slow")
 target_compile_definitions(test_kinect_retrieval PRIVATE ENGINE_KINECT_RETRIEVAL="$<TARGET_FILE:kinect_retrieval>"
                                                     ENGINE_MOSEARCH="$<TARGET_FILE:mosearch>")
 add_dependencies(test_kinect_retrieval kinect_retrieval mosearch)
@@ -190,8 +182,7 @@ add_dependencies(test_character_framing kinect_retrieval)
 engine_add_test(NAME test_gameplay_prototype
   SOURCES samples/gameplay_prototype_test.cpp
   DEPS motion_search::motion_search nlohmann_json::nlohmann_json
-  LABELS "gpu;slow"
-  TIMEOUT 300)
+  LABELS "gpu;slow")
 target_compile_definitions(test_gameplay_prototype PRIVATE ENGINE_GAMEPLAY_PROTOTYPE="$<TARGET_FILE:gameplay_prototype>")
 add_dependencies(test_gameplay_prototype gameplay_prototype)
 endif()
@@ -268,14 +259,12 @@ endif()
 # the depth body tracker: forest, segmentation and sensor artefacts on synthetic depth
 engine_add_test(NAME test_bodytrack
   SOURCES engine/bodytrack/forest_test.cpp
-  DEPS engine::bodytrack
-  TIMEOUT 300)
+  DEPS engine::bodytrack)
 # depth shots of a character drawn on lavapipe, and the shipped body tracker on them
 engine_add_test(NAME test_depth_render
   SOURCES engine/scene/depth_render_test.cpp
   DEPS engine::scene engine::bodytrack engine::assets
-  LABELS gpu
-  TIMEOUT 300)
+  LABELS gpu)
 if(ENGINE_SANITIZE)
   set_property(TARGET test_depth_render APPEND PROPERTY COMPILE_DEFINITIONS ENGINE_SANITIZER_BUILD)
 endif()

@@ -27,10 +27,10 @@ constexpr std::array<int, kBodyJoints> kFromMsr = {19, 2, 0, 1, 7, 8, 11, 12, 3,
 const float kNan = std::numeric_limits<float>::quiet_NaN();
 /// Confidence given to an MSR Action3D joint reported at 0 whose position is there: what NiTE and
 /// our hand-set Kinect simulator give a joint the tracker inferred rather than saw (0.5; the
-/// sensor models fitted from MSR's raw files keep its near-0 values for their simulated copies). At 0.05 the search
-/// treated MSR's necks, spines and feet as missing, and every speed (measured from the torso) with
-/// them; their positions are as good as other low-confidence joints' (validation top-1 0.530 ->
-/// 0.548, docs/RETRIEVAL.md).
+/// sensor models fitted from MSR's raw files keep its near-0 values for their simulated copies).
+/// At 0.05 the search treated MSR's necks, spines and feet as missing, and every speed (measured
+/// from the torso) with them; their positions are as good as other low-confidence joints'
+/// (validation top-1 0.530 -> 0.548, docs/RETRIEVAL.md).
 constexpr float kMsrInferredConfidence = 0.5f;
 /// UTKinect frame numbers above this are not a recording (30 fps for over a year).
 constexpr float kMaxFrameNumber = 1e9f;

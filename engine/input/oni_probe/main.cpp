@@ -23,6 +23,13 @@ int fail(const char* what, const char* file) {
   return 2;
 }
 
+// The exit status is all the engine reads: _Exit skips the exit handlers and any teardown, so
+// neither OpenNI's shutdown nor a sanitizer's leak report at exit can change it.
+[[noreturn]] void end_process(int code) {
+  std::fflush(nullptr);
+  std::_Exit(code);
+}
+
 }  // namespace
 
 static int run(int argc, char** argv) {
@@ -31,30 +38,24 @@ static int run(int argc, char** argv) {
     return 2;
   }
   const char* file = argv[1];
-  // Every verdict ends the process at once, with no teardown (no stream stop or destroy, no device
-  // close, no OpenNI shutdown; not even the destructors of leaving this function): Debian's
-  // libOniFile crashes closing a recording in either order (its player thread walks the stream
-  // list unlocked and calls back into OpenNI2 while the device closes), and a good recording was
-  // refused as damaged, "killed by signal 11", one run in six to forty on a loaded machine. The
-  // exit status is all the engine reads.
-  auto finish = [](int code) {
-    std::fflush(nullptr);
-    std::_Exit(code);
-    return code;
-  };
+  // Once the device is open, every verdict ends the process at once (end_process), before this
+  // function's destructors could close the stream and the device: Debian's libOniFile crashes
+  // closing a recording in either order (its player thread walks the stream list unlocked and
+  // calls back into OpenNI2 while the device closes), and a good recording was refused as
+  // damaged, "killed by signal 11", one run in six to forty on a loaded machine.
   if (openni::OpenNI::initialize() != openni::STATUS_OK) return fail("OpenNI2 initialisation failed", file);
   openni::Device device;
-  if (device.open(file) != openni::STATUS_OK) return finish(fail("cannot open", file));
+  if (device.open(file) != openni::STATUS_OK) end_process(fail("cannot open", file));
   openni::PlaybackControl* playback = device.getPlaybackControl();
-  if (!playback) return finish(fail("not a recording", file));
+  if (!playback) end_process(fail("not a recording", file));
   playback->setSpeed(-1);  // manual: every frame, in order, as fast as they are asked for
   playback->setRepeatEnabled(false);
   // the depth stream, the one the engine reads (a colour stream costs seconds of decoding and is
   // never opened by the engine)
-  if (!device.hasSensor(openni::SENSOR_DEPTH)) return finish(fail("no depth stream", file));
+  if (!device.hasSensor(openni::SENSOR_DEPTH)) end_process(fail("no depth stream", file));
   openni::VideoStream stream;
   if (stream.create(device, openni::SENSOR_DEPTH) != openni::STATUS_OK || stream.start() != openni::STATUS_OK)
-    return finish(fail("cannot start the depth stream", file));
+    end_process(fail("cannot start the depth stream", file));
   std::uint64_t checksum = 0;  // every byte of every frame is read, as a user of the frame would
   const int frames = playback->getNumberOfFrames(stream);
   int read = 0;
@@ -68,20 +69,14 @@ static int run(int argc, char** argv) {
     const long long size = f.getDataSize(), need = (long long)f.getStrideInBytes() * f.getHeight();
     if (!bytes || size < 0 || f.getWidth() <= 0 || f.getHeight() <= 0 || need > size) {
       std::fprintf(stderr, "engine_oni_probe: %s: frame %d holds %lld bytes, its size says %lld\n", file, read, size, need);
-      return finish(3);
+      end_process(3);
     }
     for (long long i = 0; i < size; ++i) checksum += bytes[i];
   }
   std::printf("%s: %d of %d depth frames read, byte sum %llu\n", file, read, frames, (unsigned long long)checksum);
   // none of the frames it counts can be read: the driver is stuck on the recording (it can then
   // hold a lock the engine's own reads wait on for ever)
-  return finish(frames > 0 && read == 0 ? 4 : 0);
+  end_process(frames > 0 && read == 0 ? 4 : 0);
 }
 
-// The exit status is all the engine reads: _Exit skips the exit handlers, so neither OpenNI's
-// teardown nor a sanitizer's leak report at exit can change it.
-int main(int argc, char** argv) {
-  const int code = run(argc, argv);
-  std::fflush(nullptr);
-  std::_Exit(code);
-}
+int main(int argc, char** argv) { end_process(run(argc, argv)); }

@@ -29,10 +29,6 @@ using engine::core::fail;
 // bridged: its samples hold no body but within half a sample period of its two ends. False (and
 // `out` unused) when the window is at the rate already.
 constexpr double kMaxBridgedGapS = 0.3;
-std::vector<BodyFrame>& upsample_scratch() {
-  thread_local std::vector<BodyFrame> v;
-  return v;
-}
 bool upsample_window(std::span<const BodyFrame> w, double fps, std::vector<BodyFrame>& out) {
   if (w.size() < 2 || !(fps > 0)) return false;
   const double span = w.back().time_s - w.front().time_s;
@@ -106,7 +102,7 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
   if (!scale) scale = body_scale_estimate(frames);
   if (!scale) return fail(ErrorCode::invalid_argument, "query: {}", scale.error().message);
   thread_local FrameFeatures ff;  // reused: a warm query does not allocate its per-frame arrays
-  auto& up = upsample_scratch();
+  thread_local std::vector<BodyFrame> up;  // likewise the resampled window
   const bool upsampled = upsample_window(window, index.settings.fps, up);
   const std::span<const BodyFrame> feature_frames = upsampled ? std::span<const BodyFrame>(up) : window;
   frame_features_into(ff, feature_frames, *scale, layout_normalise(index.settings.layout));
