@@ -2,6 +2,8 @@
 
 #include <engine/assets/limits.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 
 namespace engine::assets::detail {
@@ -126,6 +128,22 @@ core::Result<std::vector<std::uint32_t>> gltf_read_uints(const tinygltf::Model& 
                         index, ct);
   }
   return read_accessor<std::uint32_t>(model, index, file, [](double v) { return std::uint32_t(v); });
+}
+
+core::Status gltf_check_key_times(const tinygltf::Model& model, int input, const std::vector<float>& times,
+                                  const std::string& file, const std::string& where) {
+  if (input < 0 || std::size_t(input) >= model.accessors.size() || times.empty()) return {};
+  const auto& acc = model.accessors[std::size_t(input)];
+  const auto [lo, hi] = std::minmax_element(times.begin(), times.end());
+  // an exporter writes the float it stored, maybe printed to a few digits
+  auto slack = [](double v) { return 1e-4 * std::max(1.0, std::abs(v)); };
+  if (acc.maxValues.size() == 1 && std::isfinite(acc.maxValues[0]) && double(*hi) > acc.maxValues[0] + slack(acc.maxValues[0]))
+    return core::fail(core::ErrorCode::parse_error, "{}: {}: key time {} is past accessors[{}].max ({})", file, where, *hi, input,
+                      acc.maxValues[0]);
+  if (acc.minValues.size() == 1 && std::isfinite(acc.minValues[0]) && double(*lo) < acc.minValues[0] - slack(acc.minValues[0]))
+    return core::fail(core::ErrorCode::parse_error, "{}: {}: key time {} is before accessors[{}].min ({})", file, where, *lo, input,
+                      acc.minValues[0]);
+  return {};
 }
 
 }  // namespace engine::assets::detail

@@ -258,6 +258,42 @@ TEST(GltfFuzz, SkinnedMeshWithoutASkinIsAnError) {
       << r.error().message;
 }
 
+// The fuzzer's two slowest glTF units (2026-12-22): key times far past the `max` their input
+// accessor declares (glTF requires it), so a clip declared 4.5 s long was resampled over minutes.
+// A key outside the declared [min, max] is now refused before sampling; a file that declares no
+// bounds is read as before, and float rounding in the declared bound is allowed for.
+TEST(GltfFuzz, KeyTimesPastTheirAccessorsDeclaredBoundsAreRefusedBeforeSampling) {
+  auto declared = [](float key, const std::string& bounds) {
+    std::string t = gltf_one_key(key);
+    const std::string plain = R"("count":1,"type":"SCALAR"})";
+    auto at = t.find(plain);
+    EXPECT_NE(at, std::string::npos);
+    return t.replace(at, plain.size(), R"("count":1,"type":"SCALAR",)" + bounds + "}");
+  };
+  for (auto* parse : {+[](const std::string& t) { return bool(assets::gltf_parse_animations(t, "k.gltf", {})); },
+                      +[](const std::string& t) { return bool(assets::gltf_parse_model(t, "k.gltf", {})); }}) {
+    EXPECT_TRUE(parse(declared(2.0f, R"("min":[2.0],"max":[2.0])")));
+    EXPECT_TRUE(parse(declared(2.0f, R"("min":[0],"max":[2.00001])")));
+    EXPECT_TRUE(parse(declared(2.0001f, R"("min":[2],"max":[2])")));  // printed to fewer digits than stored
+    EXPECT_FALSE(parse(declared(900.0f, R"("min":[0],"max":[4.5])")));
+    EXPECT_FALSE(parse(declared(-3.0f, R"("min":[0],"max":[4.5])")));
+  }
+  auto past = assets::gltf_parse_animations(declared(900.0f, R"("min":[0],"max":[4.5])"), "keys.gltf", {});
+  ASSERT_FALSE(past);
+  EXPECT_NE(past.error().message.find("keys.gltf: animations[0].samplers[0]: key time 900 is past accessors[0].max (4.5)"),
+            std::string::npos)
+      << past.error().message;
+  auto before = assets::gltf_parse_model(declared(-3.0f, R"("min":[0],"max":[4.5])"), "keys.gltf", {});
+  ASSERT_FALSE(before);
+  EXPECT_NE(before.error().message.find("keys.gltf: animations[0].samplers[0]: key time -3 is before accessors[0].min (0)"),
+            std::string::npos)
+      << before.error().message;
+  // no declared bounds: read as before (the key at 2 s gives 61 frames at 30 fps)
+  auto plain = assets::gltf_parse_animations(gltf_one_key(2.0f), "keys.gltf", {});
+  ASSERT_TRUE(plain) << plain.error().message;
+  EXPECT_EQ(plain->front().frames(), 61u);
+}
+
 TEST(GltfFuzz, DeeplyNestedJsonIsAnErrorNotAStackOverflow) {
   std::string deep = R"({"asset":{"version":"2.0"},"extras":)" + std::string(100000, '[') + std::string(100000, ']') + "}";
   for (auto* r : {&deep}) {
