@@ -68,11 +68,11 @@ engine_add_test(NAME test_assets_real_data
 # mosearch command line: exit codes and one-line errors.
 set(_clip ${PROJECT_SOURCE_DIR}/assets/motion/clips/p1_walk.bvh)
 add_test(NAME Mosearch.InspectJson COMMAND mosearch inspect ${_clip} --json)
-set_tests_properties(Mosearch.InspectJson PROPERTIES PASS_REGULAR_EXPRESSION "\"standing_height_m\"")
+set_tests_properties(Mosearch.InspectJson PROPERTIES TIMEOUT ${ENGINE_HANG_GUARD} PASS_REGULAR_EXPRESSION "\"standing_height_m\"")
 add_test(NAME Mosearch.SimulateWrites COMMAND mosearch simulate ${_clip} --out ${CMAKE_CURRENT_BINARY_DIR}/sim_p1_walk.csv --seed 3)
-set_tests_properties(Mosearch.SimulateWrites PROPERTIES PASS_REGULAR_EXPRESSION "wrote .*frames")
+set_tests_properties(Mosearch.SimulateWrites PROPERTIES TIMEOUT ${ENGINE_HANG_GUARD} PASS_REGULAR_EXPRESSION "wrote .*frames")
 add_test(NAME Mosearch.HelpOnSubcommand COMMAND mosearch convert --help)
-set_tests_properties(Mosearch.HelpOnSubcommand PROPERTIES PASS_REGULAR_EXPRESSION "--format")
+set_tests_properties(Mosearch.HelpOnSubcommand PROPERTIES TIMEOUT ${ENGINE_HANG_GUARD} PASS_REGULAR_EXPRESSION "--format")
 
 engine_add_test(NAME test_motion_search
   SOURCES modules/motion_search/features_test.cpp modules/motion_search/forest_test.cpp
@@ -95,6 +95,7 @@ set(_idx ${CMAKE_CURRENT_BINARY_DIR}/cli_embedded.idx)
 add_test(NAME Mosearch.IndexThenQueryJson
   COMMAND sh -c "$<TARGET_FILE:mosearch> index ${PROJECT_SOURCE_DIR}/assets/motion/clips --out ${_idx} --trees 16 && $<TARGET_FILE:mosearch> query --index ${_idx} ${PROJECT_SOURCE_DIR}/assets/motion/streams/p5_kick.csv --json")
 set_tests_properties(Mosearch.IndexThenQueryJson PROPERTIES
+  TIMEOUT ${ENGINE_HANG_GUARD}
   PASS_REGULAR_EXPRESSION "\"results\":\\[\\{\"clip\":\"p[0-9]_kick\",\"clip_score\":[0-9.e-]+,\"label\":\"kick\",\"label_score\":[0-9.e-]+,\"offset_s\":[0-9.]+,\"rank\":1")
 # mosearch query over several streams (JSON Lines, a bad stream among good ones), run without a shell
 engine_add_test(NAME test_mosearch_query
@@ -149,7 +150,7 @@ if(ENGINE_BUILD_SAMPLES)
 add_test(NAME Viewer.HeadlessWritesFrames
   COMMAND viewer ${PROJECT_SOURCE_DIR}/assets/characters/humanoid.glb --headless --frames 3
           --width 320 --height 240 --validation --out ${CMAKE_CURRENT_BINARY_DIR}/viewer_out)
-set_tests_properties(Viewer.HeadlessWritesFrames PROPERTIES LABELS gpu PASS_REGULAR_EXPRESSION "wrote 3 frames")
+set_tests_properties(Viewer.HeadlessWritesFrames PROPERTIES TIMEOUT ${ENGINE_HANG_GUARD} LABELS gpu PASS_REGULAR_EXPRESSION "wrote 3 frames")
 # Viewer.BadFileFails, GameplayPrototype.BadStreamFails and KinectRetrieval.BadIndexFails are in
 # test_tools_hostile: the exit status and the one error line naming the file
 if(ENGINE_XVFB)
@@ -189,7 +190,7 @@ endif()
 
 add_test(NAME Mosearch.ExportGlbAndBvh
   COMMAND sh -c "$<TARGET_FILE:mosearch> index ${PROJECT_SOURCE_DIR}/assets/motion/clips --out ${CMAKE_CURRENT_BINARY_DIR}/export.idx --trees 8 && $<TARGET_FILE:mosearch> export --index ${CMAKE_CURRENT_BINARY_DIR}/export.idx --clip p2_kick --offset-s 0.5 --length-s 2 --character ${PROJECT_SOURCE_DIR}/assets/characters/humanoid.glb --out ${CMAKE_CURRENT_BINARY_DIR}/kick.glb && $<TARGET_FILE:mosearch> export --index ${CMAKE_CURRENT_BINARY_DIR}/export.idx --clip p2_kick --character ${PROJECT_SOURCE_DIR}/assets/characters/humanoid.glb --out ${CMAKE_CURRENT_BINARY_DIR}/kick.bvh && $<TARGET_FILE:mosearch> inspect ${CMAKE_CURRENT_BINARY_DIR}/kick.glb && $<TARGET_FILE:mosearch> inspect ${CMAKE_CURRENT_BINARY_DIR}/kick.bvh")
-set_tests_properties(Mosearch.ExportGlbAndBvh PROPERTIES PASS_REGULAR_EXPRESSION "clip p2_kick: 22 joints, 61 frames.*clip kick: 22 joints")
+set_tests_properties(Mosearch.ExportGlbAndBvh PROPERTIES TIMEOUT ${ENGINE_HANG_GUARD} PASS_REGULAR_EXPRESSION "clip p2_kick: 22 joints, 61 frames.*clip kick: 22 joints")
 
 # OpenNI2: the real library with the synthetic driver, from a private folder (no /usr changes)
 add_executable(test_openni engine/input/openni_test.cpp)
