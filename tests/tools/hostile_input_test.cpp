@@ -160,6 +160,10 @@ TEST(HostileOptions, BodytrackRefusesBadNumbersAndPathsBeforeAnyWork) {
       {ENGINE_BODYTRACK, {"retrieval"}, "--beta", {"-1"}},
       {ENGINE_BODYTRACK, {"train", "--out", never}, "--seed", {"-1", "99999999999999999999"}},
       {ENGINE_BODYTRACK, {"train", "--out", never}, "--images", {"0", "-1"}},
+      {ENGINE_BODYTRACK, {"train", "--out", never}, "--pixels", {"0", "-1", "1e9"}},
+      {ENGINE_BODYTRACK, {"train", "--out", never}, "--candidates", {"0", "-1", "1e9"}},
+      {ENGINE_BODYTRACK, {"train", "--out", never}, "--thresholds", {"0", "-1", "1e9"}},
+      {ENGINE_BODYTRACK, {"train", "--out", never}, "--split-samples", {"1", "-1", "1e12"}},
   });
   ASSERT_TRUE(core::write_file_atomic(forest, std::string("not a forest")));
   const std::string starts = "bodytrack: error: ";

@@ -441,6 +441,15 @@ int run(int argc, char** argv) {
   train->add_option("--trees", trees, "trees")->check(CLI::Range(1, 16))->capture_default_str();
   train->add_option("--depth", depth, "maximum tree depth")->check(CLI::Range(4, 26))->capture_default_str();
   train->add_option("--seed", seed, "seed of every random draw")->check(core::whole_in(0, std::numeric_limits<std::int64_t>::max()))->capture_default_str();
+  bodytrack::ForestTrainOptions fo;
+  train->add_option("--pixels", fo.pixels_per_image, "person pixels sampled per shot")->check(CLI::Range(10, 20000))->capture_default_str();
+  train->add_option("--candidates", fo.candidate_features, "depth-difference offset pairs tried per node")
+      ->check(CLI::Range(1, 20000))
+      ->capture_default_str();
+  train->add_option("--thresholds", fo.candidate_thresholds, "thresholds tried per offset pair")->check(CLI::Range(1, 1000))->capture_default_str();
+  train->add_option("--split-samples", fo.max_split_samples, "samples a node's split is chosen on")
+      ->check(CLI::Range(2, 10000000))
+      ->capture_default_str();
   std::string trees_from;
   train->add_option("--trees-from", trees_from, "keep this forest file's trees and only recalibrate them on the shots");
   auto* eval = app.add_subcommand("eval", "measure the tracker on held-out performers and a held-out body");
@@ -581,15 +590,21 @@ int run(int argc, char** argv) {
     auto clips = clip_files(data, kTrainPerformers, kTrainCmu);
     std::fprintf(stderr, "bodytrack: %zu bodies, %zu clips; rendering %d shots\n", bodies.size(), clips.size(), images);
     auto shots = make_shots(*w.renderer, bodies, clips, images, seed, true, true);
-    bodytrack::ForestTrainOptions o;
+    bodytrack::ForestTrainOptions o = fo;
     o.trees = trees;
     o.max_depth = depth;
     o.seed = seed;
     if (trees_from.empty()) std::fprintf(stderr, "bodytrack: training %d trees on %zu images\n", trees, shots.images.size());
     auto forest = kept ? std::move(*kept) : must(bodytrack::forest_train(shots.images, o));
     if (auto st = bodytrack::tracker_calibrate(forest, shots.images, shots.joints); !st) die(st.error().to_string());
-    forest.provenance = fmt::format("bodytrack train --images {} --trees {} --depth {} --seed {}; {} bodies, {} clips{}", images, trees,
-                                    depth, seed, bodies.size(), clips.size(), data.empty() ? " (embedded library only)" : "");
+    const bodytrack::ForestTrainOptions plain;
+    std::string knobs;  // the training options that differ from the defaults, so the provenance names every one
+    if (o.pixels_per_image != plain.pixels_per_image) knobs += fmt::format(" --pixels {}", o.pixels_per_image);
+    if (o.candidate_features != plain.candidate_features) knobs += fmt::format(" --candidates {}", o.candidate_features);
+    if (o.candidate_thresholds != plain.candidate_thresholds) knobs += fmt::format(" --thresholds {}", o.candidate_thresholds);
+    if (o.max_split_samples != plain.max_split_samples) knobs += fmt::format(" --split-samples {}", o.max_split_samples);
+    forest.provenance = fmt::format("bodytrack train --images {} --trees {} --depth {} --seed {}{}; {} bodies, {} clips{}", images, trees,
+                                    depth, seed, knobs, bodies.size(), clips.size(), data.empty() ? " (embedded library only)" : "");
     if (auto st = bodytrack::forest_save(out, forest); !st) die(st.error().to_string());
     std::size_t nodes = 0;
     for (const auto& t : forest.trees) nodes += t.nodes.size();
