@@ -135,8 +135,8 @@ core::Status gltf_check_key_times(const tinygltf::Model& model, int input, const
   if (input < 0 || std::size_t(input) >= model.accessors.size() || times.empty()) return {};
   const auto& acc = model.accessors[std::size_t(input)];
   const auto [lo, hi] = std::minmax_element(times.begin(), times.end());
-  // an exporter writes the float it stored, maybe printed to a few digits
-  auto slack = [](double v) { return 1e-4 * std::max(1.0, std::abs(v)); };
+  // an exporter writes the float it stored, maybe printed to three decimals and rounded down
+  auto slack = [](double v) { return 1e-3 * std::max(1.0, std::abs(v)); };
   if (acc.maxValues.size() == 1 && std::isfinite(acc.maxValues[0]) && double(*hi) > acc.maxValues[0] + slack(acc.maxValues[0]))
     return core::fail(core::ErrorCode::parse_error, "{}: {}: key time {} is past accessors[{}].max ({})", file, where, *hi, input,
                       acc.maxValues[0]);

@@ -226,9 +226,8 @@ core::Result<std::vector<anim::Clip>> model_animations(const tinygltf::Model& gl
       for (std::size_t k = 1; k < tr.times.size(); ++k)
         if (!(tr.times[k] >= tr.times[k - 1]))
           return core::fail(core::ErrorCode::parse_error, "{}: animations[{}].samplers[{}]: key times decrease", file, ai, ch.sampler);
-      if (auto st = detail::gltf_check_key_times(gltf, s.input, tr.times, file, fmt::format("animations[{}].samplers[{}]", ai, ch.sampler));
-          !st)
-        return core::unexpected(st.error());
+      ENGINE_TRY_STATUS(
+          detail::gltf_check_key_times(gltf, s.input, tr.times, file, fmt::format("animations[{}].samplers[{}]", ai, ch.sampler)));
       for (float v : tr.values)
         if (!std::isfinite(v))
           return core::fail(core::ErrorCode::parse_error, "{}: animations[{}].samplers[{}]: non-finite value", file, ai, ch.sampler);

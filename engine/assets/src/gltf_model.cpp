@@ -284,9 +284,8 @@ core::Result<ModelData> model_data(const tinygltf::Model& g, const std::string& 
       for (std::size_t k = 1; k < mc.times.size(); ++k)
         if (!(mc.times[k] >= mc.times[k - 1]))
           return fail(ErrorCode::parse_error, "{}: animations[{}].samplers[{}]: key times decrease", file, ai, ch.sampler);
-      if (auto st = detail::gltf_check_key_times(g, s.input, mc.times, file, fmt::format("animations[{}].samplers[{}]", ai, ch.sampler));
-          !st)
-        return core::unexpected(st.error());
+      ENGINE_TRY_STATUS(
+          detail::gltf_check_key_times(g, s.input, mc.times, file, fmt::format("animations[{}].samplers[{}]", ai, ch.sampler)));
       anim.duration_s = std::max(anim.duration_s, mc.times.back());
       anim.channels.push_back(std::move(mc));
     }

@@ -258,16 +258,21 @@ TEST(GltfFuzz, SkinnedMeshWithoutASkinIsAnError) {
       << r.error().message;
 }
 
-// The fuzzer's two slowest glTF units (2026-12-22): key times far past the `max` their input
-// accessor declares (glTF requires it), so a clip declared 4.5 s long was resampled over minutes.
-// A key outside the declared [min, max] is now refused before sampling; a file that declares no
-// bounds is read as before, and float rounding in the declared bound is allowed for.
+// The fuzzer's two slowest glTF units (2026-12-22): one key time of hours (48,105 s) under a
+// declared `max` of 0, so the animation was resampled over that whole span. A key outside the
+// [min, max] its input accessor declares (glTF requires both) is now refused before sampling; a
+// file that declares no bounds is read as before, and a bound printed to fewer digits than the
+// float it rounds is allowed for. (A conformance check, not a cost bound: a file that declares
+// honest bounds of hours is sampled, within kMaxClipJointFrames.)
 TEST(GltfFuzz, KeyTimesPastTheirAccessorsDeclaredBoundsAreRefusedBeforeSampling) {
   auto declared = [](float key, const std::string& bounds) {
     std::string t = gltf_one_key(key);
     const std::string plain = R"("count":1,"type":"SCALAR"})";
-    auto at = t.find(plain);
-    EXPECT_NE(at, std::string::npos);
+    const auto at = t.find(plain);
+    if (at == std::string::npos) {
+      ADD_FAILURE() << "gltf_one_key no longer writes " << plain;
+      return t;
+    }
     return t.replace(at, plain.size(), R"("count":1,"type":"SCALAR",)" + bounds + "}");
   };
   for (auto* parse : {+[](const std::string& t) { return bool(assets::gltf_parse_animations(t, "k.gltf", {})); },
@@ -275,6 +280,7 @@ TEST(GltfFuzz, KeyTimesPastTheirAccessorsDeclaredBoundsAreRefusedBeforeSampling)
     EXPECT_TRUE(parse(declared(2.0f, R"("min":[2.0],"max":[2.0])")));
     EXPECT_TRUE(parse(declared(2.0f, R"("min":[0],"max":[2.00001])")));
     EXPECT_TRUE(parse(declared(2.0001f, R"("min":[2],"max":[2])")));  // printed to fewer digits than stored
+    EXPECT_TRUE(parse(declared(4.1666665f, R"("min":[0],"max":[4.166])")));  // 125/30 s, rounded down to 3 decimals
     EXPECT_FALSE(parse(declared(900.0f, R"("min":[0],"max":[4.5])")));
     EXPECT_FALSE(parse(declared(-3.0f, R"("min":[0],"max":[4.5])")));
   }
