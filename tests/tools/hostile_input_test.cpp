@@ -160,10 +160,10 @@ TEST(HostileOptions, BodytrackRefusesBadNumbersAndPathsBeforeAnyWork) {
       {ENGINE_BODYTRACK, {"retrieval"}, "--beta", {"-1"}},
       {ENGINE_BODYTRACK, {"train", "--out", never}, "--seed", {"-1", "99999999999999999999"}},
       {ENGINE_BODYTRACK, {"train", "--out", never}, "--images", {"0", "-1"}},
-      {ENGINE_BODYTRACK, {"train", "--out", never}, "--pixels", {"0", "-1", "1e9"}},
-      {ENGINE_BODYTRACK, {"train", "--out", never}, "--candidates", {"0", "-1", "1e9"}},
-      {ENGINE_BODYTRACK, {"train", "--out", never}, "--thresholds", {"0", "-1", "1e9"}},
-      {ENGINE_BODYTRACK, {"train", "--out", never}, "--split-samples", {"1", "-1", "1e12"}},
+      {ENGINE_BODYTRACK, {"train", "--out", never}, "--pixels", {"0", "-1", "5001"}},
+      {ENGINE_BODYTRACK, {"train", "--out", never}, "--candidates", {"0", "-1", "20001"}},
+      {ENGINE_BODYTRACK, {"train", "--out", never}, "--thresholds", {"0", "-1", "1001"}},
+      {ENGINE_BODYTRACK, {"train", "--out", never}, "--split-samples", {"1", "-1", "10000001"}},
   });
   ASSERT_TRUE(core::write_file_atomic(forest, std::string("not a forest")));
   const std::string starts = "bodytrack: error: ";
@@ -176,6 +176,9 @@ TEST(HostileOptions, BodytrackRefusesBadNumbersAndPathsBeforeAnyWork) {
   refused({"train", "--out", (dir / "no" / "x.forest").string()}, "no such folder");
   refused({"train", "--out", forest, "--trees-from", forest}, "same file as the input");
   refused({"train", "--out", never, "--trees-from", (dir / "missing.forest").string()}, "missing.forest");
+  // the trees are kept as they are: options that shape them are refused, not silently ignored
+  refused({"train", "--out", never, "--trees-from", forest, "--candidates", "500"}, "--candidates: not used with --trees-from");
+  refused({"train", "--out", never, "--trees-from", forest, "--depth", "12"}, "--depth: not used with --trees-from");
   refused({"eval", "--model", forest, "--json", forest}, "same file as the input");
   refused({"eval", "--json", dir.string()}, "is a folder");
   refused({"eval", "--data", forest}, "--data: " + forest + " is not a folder");

@@ -442,7 +442,7 @@ int run(int argc, char** argv) {
   train->add_option("--depth", depth, "maximum tree depth")->check(CLI::Range(4, 26))->capture_default_str();
   train->add_option("--seed", seed, "seed of every random draw")->check(core::whole_in(0, std::numeric_limits<std::int64_t>::max()))->capture_default_str();
   bodytrack::ForestTrainOptions fo;
-  train->add_option("--pixels", fo.pixels_per_image, "person pixels sampled per shot")->check(CLI::Range(10, 20000))->capture_default_str();
+  train->add_option("--pixels", fo.pixels_per_image, "person pixels sampled per shot")->check(CLI::Range(10, 5000))->capture_default_str();
   train->add_option("--candidates", fo.candidate_features, "depth-difference offset pairs tried per node")
       ->check(CLI::Range(1, 20000))
       ->capture_default_str();
@@ -463,6 +463,9 @@ int run(int argc, char** argv) {
   bool no_kinematic = false;
   const char* const no_kinematic_help = "each part's densest mode on its own, not the likeliest skeleton over all parts' modes";
   eval->add_flag("--no-kinematic", no_kinematic, no_kinematic_help);
+  bool no_votes = false;
+  const char* const no_votes_help = "joints from each part's own pixels, not the leaves' offset votes (the tracker before 2026-12-22)";
+  eval->add_flag("--no-votes", no_votes, no_votes_help);
   bool validation = false;
   eval->add_flag("--validation", validation,
                  "measure on the validation set instead: the training performers and bodies, in shots training did not draw "
@@ -493,6 +496,7 @@ int run(int argc, char** argv) {
   retrieval->add_option("--beta", smoothing.beta, "One Euro filter: cutoff rise per m/s")->check(core::finite_in(0.0, 100.0));
   retrieval->add_flag("--no-smoothing", smoothing.off, "no temporal filter");
   retrieval->add_flag("--no-kinematic", no_kinematic, no_kinematic_help);
+  retrieval->add_flag("--no-votes", no_votes, no_votes_help);
   bool absolute_confidence = false;
   retrieval->add_flag("--absolute-confidence", absolute_confidence,
                       "part confidence against the training bodies' typical part mass, whatever the body's size");
@@ -534,6 +538,9 @@ int run(int argc, char** argv) {
     if (fs::exists(path, ec) && !fs::is_directory(path, ec)) die(fmt::format("{}: {} exists and is not a folder", option, path));
   };
   if (train->parsed()) check_output(out, "--out", {fs::path(trees_from)});
+  if (train->parsed() && !trees_from.empty())
+    for (const char* knob : {"--pixels", "--candidates", "--thresholds", "--split-samples", "--depth", "--trees"})
+      if (train->count(knob) > 0) die(fmt::format("{}: not used with --trees-from (its trees are kept as they are)", knob));
   if (eval->parsed() && !json_out.empty()) check_output(json_out, "--json", {fs::path(model_arg), bodytrack::BodyTracker::default_model_path()});
   if (shots_cmd->parsed() || show->parsed()) check_folder(out, "--out");
   if (show->parsed()) {
@@ -597,14 +604,19 @@ int run(int argc, char** argv) {
     if (trees_from.empty()) std::fprintf(stderr, "bodytrack: training %d trees on %zu images\n", trees, shots.images.size());
     auto forest = kept ? std::move(*kept) : must(bodytrack::forest_train(shots.images, o));
     if (auto st = bodytrack::tracker_calibrate(forest, shots.images, shots.joints); !st) die(st.error().to_string());
+    if (auto st = bodytrack::tracker_calibrate_votes(forest, shots.images, shots.joints); !st) die(st.error().to_string());
     const bodytrack::ForestTrainOptions plain;
     std::string knobs;  // the training options that differ from the defaults, so the provenance names every one
     if (o.pixels_per_image != plain.pixels_per_image) knobs += fmt::format(" --pixels {}", o.pixels_per_image);
     if (o.candidate_features != plain.candidate_features) knobs += fmt::format(" --candidates {}", o.candidate_features);
     if (o.candidate_thresholds != plain.candidate_thresholds) knobs += fmt::format(" --thresholds {}", o.candidate_thresholds);
     if (o.max_split_samples != plain.max_split_samples) knobs += fmt::format(" --split-samples {}", o.max_split_samples);
-    forest.provenance = fmt::format("bodytrack train --images {} --trees {} --depth {} --seed {}{}; {} bodies, {} clips{}", images, trees,
-                                    depth, seed, knobs, bodies.size(), clips.size(), data.empty() ? " (embedded library only)" : "");
+    if (kept)  // the trees' own provenance, and how they were calibrated again
+      forest.provenance = fmt::format("{}; calibrated again: bodytrack train --trees-from FILE --images {} --seed {}", forest.provenance,
+                                      images, seed);
+    else
+      forest.provenance = fmt::format("bodytrack train --images {} --trees {} --depth {} --seed {}{}; {} bodies, {} clips{}", images,
+                                      trees, depth, seed, knobs, bodies.size(), clips.size(), data.empty() ? " (embedded library only)" : "");
     if (auto st = bodytrack::forest_save(out, forest); !st) die(st.error().to_string());
     std::size_t nodes = 0;
     for (const auto& t : forest.trees) nodes += t.nodes.size();
@@ -657,6 +669,7 @@ int run(int argc, char** argv) {
     if (smoothing.beta) rto.smooth_beta = float(*smoothing.beta);
     rto.smooth = !smoothing.off;
     rto.kinematic = !no_kinematic;
+    rto.offset_votes = !no_votes;
     rto.size_relative_confidence = !absolute_confidence;
     rto.detect_by_motion = !no_detect;  // a clip is a stream of frames, as a sensor's
     auto tracker = must(bodytrack::BodyTracker::load(model, rto));
@@ -734,8 +747,9 @@ int run(int argc, char** argv) {
   const fs::path model = model_arg.empty() ? bodytrack::BodyTracker::default_model_path() : fs::path(model_arg);
   to.smooth = false;  // independent shots
   to.kinematic = !no_kinematic;
-  auto tracker = must(bodytrack::BodyTracker::load(model, to));
   auto train_bodies = training_bodies(w);
+  to.offset_votes = !no_votes;
+  auto tracker = must(bodytrack::BodyTracker::load(model, to));
   std::vector<Body> test_bodies;
   struct Set {
     std::string name;

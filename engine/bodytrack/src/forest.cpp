@@ -37,13 +37,16 @@ inline int feature(const DepthFrame& d, int x, int y, std::uint16_t z_mm, const 
   return probe(d, x, y, sx, sy, o[0], o[1]) - probe(d, x, y, sx, sy, o[2], o[3]);
 }
 
-const std::array<std::uint8_t, kParts>& leaf_at(const PartTree& tree, const DepthFrame& d, int x, int y, std::uint16_t z) {
+std::int32_t leaf_index_at(const PartTree& tree, const DepthFrame& d, int x, int y, std::uint16_t z) {
   std::size_t n = 0;
   for (;;) {
     const PartNode& node = tree.nodes[n];
-    if (node.left < 0) return tree.leaves[std::size_t(node.leaf)];
+    if (node.left < 0) return node.leaf;
     n = std::size_t(node.left) + (feature(d, x, y, z, node.offsets_mm) < node.threshold_mm ? 0u : 1u);
   }
+}
+const std::array<std::uint8_t, kParts>& leaf_at(const PartTree& tree, const DepthFrame& d, int x, int y, std::uint16_t z) {
+  return tree.leaves[std::size_t(leaf_index_at(tree, d, x, y, z))];
 }
 
 struct Sample {
@@ -196,7 +199,10 @@ class TreeTrainer {
 };
 
 constexpr char kMagic[8] = {'E', 'N', 'G', 'P', 'A', 'R', 'T', 'S'};
-constexpr std::uint32_t kVersion = 1;
+/// 2: each tree's leaves are followed by their joint votes (version 1 files, which have none,
+/// are still read).
+constexpr std::uint32_t kVersion = 2;
+static_assert(sizeof(JointVote) == 8);
 
 class Writer {
  public:
@@ -244,6 +250,27 @@ void forest_classify(const PartForest& forest, const DepthFrame& depth, int x, i
   if (z == 0 || forest.trees.empty()) return;
   for (const auto& tree : forest.trees) {
     const auto& leaf = leaf_at(tree, depth, x, y, z);
+    for (int c = 0; c < kParts; ++c) out[std::size_t(c)] += float(leaf[std::size_t(c)]);
+  }
+  const float s = 1.0f / (255.0f * float(forest.trees.size()));
+  for (auto& v : out) v *= s;
+}
+
+std::int32_t tree_leaf(const PartTree& tree, const DepthFrame& depth, int x, int y) {
+  return leaf_index_at(tree, depth, x, y, depth.at(x, y));
+}
+
+void forest_classify(const PartForest& forest, const DepthFrame& depth, int x, int y, std::span<float, kParts> out,
+                     std::span<std::int32_t> leaves) {
+  std::fill(out.begin(), out.end(), 0.0f);
+  std::fill(leaves.begin(), leaves.end(), -1);
+  const std::uint16_t z = depth.at(x, y);
+  if (z == 0 || forest.trees.empty()) return;
+  for (std::size_t t = 0; t < forest.trees.size(); ++t) {
+    const auto& tree = forest.trees[t];
+    const std::int32_t li = leaf_index_at(tree, depth, x, y, z);
+    if (t < leaves.size()) leaves[t] = li;
+    const auto& leaf = tree.leaves[std::size_t(li)];
     for (int c = 0; c < kParts; ++c) out[std::size_t(c)] += float(leaf[std::size_t(c)]);
   }
   const float s = 1.0f / (255.0f * float(forest.trees.size()));
@@ -320,6 +347,11 @@ core::Status forest_save(const std::filesystem::path& path, const PartForest& fo
     w.put(std::uint32_t(t.leaves.size()));
     for (const auto& n : t.nodes) w.put(n);
     for (const auto& l : t.leaves) w.put(l);
+    w.put(std::uint32_t(t.vote_first.empty() ? 0 : t.votes.size()));
+    if (!t.vote_first.empty()) {
+      for (auto v : t.vote_first) w.put(v);
+      for (const auto& v : t.votes) w.put(v);
+    }
   }
   w.put(forest.joint_offset_m);
   w.put(forest.full_mass);
@@ -341,7 +373,8 @@ core::Result<PartForest> forest_load(const std::filesystem::path& path) {
   Reader r(std::string_view(bytes).substr(sizeof(kMagic), bytes.size() - sizeof(kMagic) - 8), file);
   std::uint32_t version = 0, parts = 0, trees = 0;
   ENGINE_TRY_STATUS(r.get(version, "the version"));
-  if (version != kVersion) return fail(ErrorCode::unsupported, "{}: forest format version {}, this build reads {}", file, version, kVersion);
+  if (version < 1 || version > kVersion)
+    return fail(ErrorCode::unsupported, "{}: forest format version {}, this build reads 1 to {}", file, version, kVersion);
   ENGINE_TRY_STATUS(r.get(parts, "the part count"));
   if (parts != kParts) return fail(ErrorCode::unsupported, "{}: {} parts, this build has {}", file, parts, kParts);
   ENGINE_TRY_STATUS(r.get(trees, "the tree count"));
@@ -366,6 +399,27 @@ core::Result<PartForest> forest_load(const std::filesystem::path& path) {
                          : (node.left != -1 || node.leaf < 0 || std::uint32_t(node.leaf) >= leaves))
         return fail(ErrorCode::parse_error, "{}: tree {} node {}: child {} / leaf {} out of range", file, t, n, node.left, node.leaf);
     }
+    if (version < 2) continue;
+    std::uint32_t votes = 0;
+    ENGINE_TRY_STATUS(r.get(votes, "a vote count"));
+    if (votes == 0) continue;
+    // at most one vote per joint and leaf, and the whole table inside the file
+    if (std::uint64_t(votes) > std::uint64_t(leaves) * kParts ||
+        (std::uint64_t(leaves) + 1) * 4 + std::uint64_t(votes) * sizeof(JointVote) > r.left())
+      return fail(ErrorCode::parse_error, "{}: tree {}: {} votes over {} leaves do not fit the file", file, t, votes, leaves);
+    tree.vote_first.resize(std::size_t(leaves) + 1);
+    ENGINE_TRY_STATUS(r.get_bytes(tree.vote_first.data(), tree.vote_first.size() * 4, "the vote index"));
+    tree.votes.resize(votes);
+    ENGINE_TRY_STATUS(r.get_bytes(tree.votes.data(), std::size_t(votes) * sizeof(JointVote), "the votes"));
+    if (tree.vote_first.front() != 0 || tree.vote_first.back() != votes)
+      return fail(ErrorCode::parse_error, "{}: tree {}: the vote index does not span its {} votes", file, t, votes);
+    for (std::size_t l = 0; l < leaves; ++l)
+      if (tree.vote_first[l + 1] < tree.vote_first[l] || tree.vote_first[l + 1] - tree.vote_first[l] > std::uint32_t(kParts))
+        return fail(ErrorCode::parse_error, "{}: tree {} leaf {}: vote index {} then {}", file, t, l, tree.vote_first[l], tree.vote_first[l + 1]);
+    for (std::size_t v = 0; v < votes; ++v)
+      if (tree.votes[v].joint >= kParts || tree.votes[v].weight == 0)
+        return fail(ErrorCode::parse_error, "{}: tree {} vote {}: joint {} weight {}", file, t, v, int(tree.votes[v].joint),
+                    int(tree.votes[v].weight));
   }
   ENGINE_TRY_STATUS(r.get(f.joint_offset_m, "joint_offset_m"));
   ENGINE_TRY_STATUS(r.get(f.full_mass, "full_mass"));

@@ -318,13 +318,33 @@ PartProposals part_proposals(const PartForest& forest, const DepthFrame& person,
     view->parts.assign(person.mm.size(), -1);
   }
   std::array<float, kParts> prob{};
+  const bool voting = o.offset_votes && !forest.trees.empty() && !forest.trees[0].vote_first.empty();
+  struct Vote {
+    glm::vec3 p;
+    float weight;
+  };
+  std::array<std::vector<Vote>, kParts> votes;
+  std::vector<std::int32_t> leaves(voting ? forest.trees.size() : 0);
   for (int y = 0; y < h; y += step)
     for (int x = 0; x < w; x += step) {
       std::uint16_t z = person.at(x, y);
       if (z == 0) continue;
-      forest_classify(forest, person, x, y, prob);
+      if (voting)
+        forest_classify(forest, person, x, y, prob, leaves);
+      else
+        forest_classify(forest, person, x, y, prob);
       float pixel_m = float(z) * 0.001f / person.intrinsics.fx;
       pts.push_back({depth_to_camera(person.intrinsics, float(x), float(y), float(z)), pixel_m * pixel_m * float(step * step), prob});
+      if (voting)
+        for (std::size_t t = 0; t < leaves.size(); ++t) {
+          const auto& tree = forest.trees[t];
+          if (leaves[t] < 0) continue;
+          for (std::uint32_t v = tree.vote_first[std::size_t(leaves[t])]; v < tree.vote_first[std::size_t(leaves[t]) + 1]; ++v) {
+            const JointVote& jv = tree.votes[v];
+            const glm::vec3 off(float(jv.offset_mm[0]) * 0.001f, float(jv.offset_mm[1]) * 0.001f, float(jv.offset_mm[2]) * 0.001f);
+            votes[jv.joint].push_back({pts.back().p + off, float(jv.weight) / 255.0f * pts.back().area});
+          }
+        }
       if (view) {
         auto best = std::max_element(prob.begin(), prob.end());
         auto part = std::int8_t(best - prob.begin());
@@ -391,6 +411,59 @@ PartProposals part_proposals(const PartForest& forest, const DepthFrame& person,
     }
     std::sort(found.begin(), found.end(), [](const Mode& x, const Mode& y) { return x.density > y.density; });
   }
+  if (voting)
+    for (int c = 0; c < kParts; ++c) {
+      auto& vs = votes[std::size_t(c)];
+      if (vs.size() < 20) continue;
+      // the mean shift runs over the strongest votes (Girshick et al. keep a sample too), from the
+      // strongest ones as seeds, as for the parts' pixels above
+      constexpr std::size_t kKeep = 1000;
+      if (vs.size() > kKeep) {
+        std::nth_element(vs.begin(), vs.begin() + long(kKeep), vs.end(), [](const Vote& a, const Vote& b) { return a.weight > b.weight; });
+        vs.resize(kKeep);
+      }
+      std::sort(vs.begin(), vs.end(), [](const Vote& a, const Vote& b) { return a.weight > b.weight; });
+      std::vector<glm::vec3> seeds;
+      for (std::size_t k = 0; k < vs.size() && seeds.size() < kSeeds; ++k) {
+        bool far = true;
+        for (const auto& sd : seeds) far = far && glm::length(vs[k].p - sd) > 2.0f * o.bandwidth_m;
+        if (far) seeds.push_back(vs[k].p);
+      }
+      std::vector<Mode> found;
+      for (glm::vec3 m : seeds) {
+        float density = 0;
+        for (int it = 0; it < 12; ++it) {
+          glm::vec3 sum(0.0f);
+          float wsum = 0;
+          for (const auto& q : vs) {
+            glm::vec3 d = q.p - m;
+            float k = std::exp(-glm::dot(d, d) / b2);
+            sum += k * q.weight * q.p;
+            wsum += k * q.weight;
+          }
+          if (wsum <= 0) break;
+          glm::vec3 next = sum / wsum;
+          density = wsum;
+          bool done = glm::length(next - m) < 1e-3f;
+          m = next;
+          if (done) break;
+        }
+        if (density <= 0) continue;
+        bool merged = false;
+        for (auto& f : found)
+          if (glm::length(f.p - m) < o.bandwidth_m) {
+            if (density > f.density) f = {m, density};
+            merged = true;
+            break;
+          }
+        if (!merged) found.push_back({m, density});
+      }
+      if (found.empty()) continue;
+      std::sort(found.begin(), found.end(), [](const Mode& x, const Mode& y) { return x.density > y.density; });
+      // the joint itself, held as a surface mode (the joint offset is added back below)
+      for (auto& f : found) f.p -= forest.joint_offset_m[std::size_t(c)];
+      modes[std::size_t(c)] = std::move(found);
+    }
   const std::array<int, kParts> chosen = o.kinematic ? choose_part_modes(modes, forest.joint_offset_m) : std::array<int, kParts>{};
   for (int c = 0; c < kParts; ++c) {
     const auto& found = modes[std::size_t(c)];
@@ -438,6 +511,76 @@ core::Status tracker_calibrate(PartForest& forest, std::span<const PartImage> im
     }
     forest.joint_offset_m[std::size_t(c)] = m;
     if (!mass[std::size_t(c)].empty()) forest.full_mass[std::size_t(c)] = median(mass[std::size_t(c)]);
+  }
+  return {};
+}
+
+core::Status tracker_calibrate_votes(PartForest& forest, std::span<const PartImage> images,
+                                     std::span<const std::array<glm::vec3, kParts>> joints) {
+  if (images.size() != joints.size() || images.empty())
+    return fail(ErrorCode::invalid_argument, "tracker_calibrate_votes: {} images and {} joint sets", images.size(), joints.size());
+  // Which pixels may vote for a joint: those within reach of it (hands, elbows, knees and
+  // feet move against the body, so only their own limb's pixels, 12 cm, say where they are; the
+  // head, neck, shoulders, torso and hips are found from the trunk around them, 50 cm); then a
+  // leaf's vote is the mean of the offsets within kVoteNear (8 cm) of their first mean, weighted
+  // by the share of the leaf's pixels that agree, and kept where that share is kVoteShare or more
+  // (0.05, 0.12, 0.25 and 0.4 all found 0.80 of the validation joints within 10 cm; 0.4 makes the
+  // smallest file, 3.9 MB against 5.8, and the fastest tracker). Chosen on the validation shots
+  // (bodytrack eval --validation; docs/BENCHMARKS.md).
+  constexpr int kStep = 2;
+  constexpr float kVoteNear = 0.08f, kReachTrunk = 0.5f, kReachLimb = 0.12f, kVoteShare = 0.4f;
+  auto reach = [](int c) {
+    const J j = J(c);
+    const bool limb = j == J::left_elbow || j == J::right_elbow || j == J::left_hand || j == J::right_hand || j == J::left_knee ||
+                      j == J::right_knee || j == J::left_foot || j == J::right_foot;
+    return limb ? kReachLimb : kReachTrunk;
+  };
+  for (auto& tree : forest.trees) {
+    const std::size_t nl = tree.leaves.size();
+    std::vector<std::uint32_t> total(nl, 0);
+    std::vector<glm::vec4> first(nl * kParts, glm::vec4(0.0f)), second(nl * kParts, glm::vec4(0.0f));
+    for (int pass = 0; pass < 2; ++pass)
+      for (std::size_t i = 0; i < images.size(); ++i) {
+        const DepthFrame& d = images[i].depth;
+        std::array<glm::vec3, kParts> truth;
+        for (int c = 0; c < kParts; ++c) truth[std::size_t(c)] = image_from_body(joints[i][std::size_t(c)]);
+        for (int y = 0; y < d.height(); y += kStep)
+          for (int x = 0; x < d.width(); x += kStep) {
+            const std::uint16_t z = d.at(x, y);
+            if (z == 0) continue;
+            const std::size_t li = std::size_t(tree_leaf(tree, d, x, y));
+            const glm::vec3 p = depth_to_camera(d.intrinsics, float(x), float(y), float(z));
+            if (pass == 0) ++total[li];
+            for (int c = 0; c < kParts; ++c) {
+              const glm::vec3 off = truth[std::size_t(c)] - p;
+              glm::vec4& acc = pass == 0 ? first[li * kParts + std::size_t(c)] : second[li * kParts + std::size_t(c)];
+              if (pass == 0) {
+                if (glm::length(off) < reach(c)) acc += glm::vec4(off, 1.0f);
+              } else {
+                const glm::vec4& f = first[li * kParts + std::size_t(c)];
+                if (f.w > 0 && glm::length(off - glm::vec3(f) / f.w) < kVoteNear) acc += glm::vec4(off, 1.0f);
+              }
+            }
+          }
+      }
+    tree.vote_first.assign(nl + 1, 0);
+    tree.votes.clear();
+    for (std::size_t li = 0; li < nl; ++li) {
+      tree.vote_first[li] = std::uint32_t(tree.votes.size());
+      for (int c = 0; c < kParts; ++c) {
+        const glm::vec4& a = second[li * kParts + std::size_t(c)];
+        if (a.w < 3 || total[li] == 0) continue;
+        const float share = a.w / float(total[li]);
+        if (share < kVoteShare) continue;
+        const glm::vec3 m = glm::vec3(a) / a.w;
+        JointVote v;
+        v.joint = std::uint8_t(c);
+        v.weight = std::uint8_t(std::clamp(std::lround(share * 255.0f), 1l, 255l));
+        for (int k = 0; k < 3; ++k) v.offset_mm[std::size_t(k)] = std::int16_t(std::clamp(std::lround(m[k] * 1000.0f), -32000l, 32000l));
+        tree.votes.push_back(v);
+      }
+    }
+    tree.vote_first[nl] = std::uint32_t(tree.votes.size());
   }
   return {};
 }

@@ -119,6 +119,42 @@ TEST(PartForest, SaveLoadKeepsEveryAnswer) {
     }
 }
 
+// Files of format version 1 (before the offset votes: no vote table after each tree's leaves)
+// are still read, as forests without votes.
+TEST(PartForest, VersionOneFilesWithoutVotesAreStillRead) {
+  auto train = figures(10, 6);
+  auto forest = forest_train(train, small_options());
+  ASSERT_TRUE(forest);
+  const auto dir = test::temp_dir();
+  ASSERT_TRUE(forest_save(dir / "v2.forest", *forest));
+  std::string v2 = *core::read_file(dir / "v2.forest");
+  std::string v1 = v2.substr(0, v2.size() - 8);
+  const std::uint32_t one = 1;
+  std::memcpy(v1.data() + 8, &one, 4);
+  std::size_t at = 8 + 4 * 3;  // magic, version, parts, trees
+  for (const auto& t : forest->trees) {
+    at += 8 + t.nodes.size() * sizeof(PartNode) + t.leaves.size() * kParts;
+    std::uint32_t votes = 1;
+    std::memcpy(&votes, v1.data() + at, 4);
+    ASSERT_EQ(votes, 0u) << "a forest without votes writes a zero vote count";
+    v1.erase(at, 4);
+  }
+  const std::uint64_t sum = core::fnv1a64(v1);
+  v1.append(reinterpret_cast<const char*>(&sum), 8);
+  ASSERT_TRUE(core::write_file_atomic(dir / "v1.forest", v1));
+  auto loaded = forest_load(dir / "v1.forest");
+  ASSERT_TRUE(loaded) << loaded.error().to_string();
+  std::array<float, kParts> a{}, b{};
+  for (int y = 0; y < train[0].depth.height(); y += 4)
+    for (int x = 0; x < train[0].depth.width(); x += 4) {
+      if (train[0].depth.at(x, y) == 0) continue;
+      forest_classify(*forest, train[0].depth, x, y, a);
+      forest_classify(*loaded, train[0].depth, x, y, b);
+      ASSERT_EQ(a, b);
+    }
+  for (const auto& t : loaded->trees) EXPECT_TRUE(t.vote_first.empty() && t.votes.empty());
+}
+
 TEST(PartForest, LoadRefusesDamagedFilesNamingThem) {
   auto train = figures(10, 5);
   auto forest = forest_train(train, small_options());
@@ -147,6 +183,86 @@ TEST(PartForest, LoadRefusesDamagedFilesNamingThem) {
   std::uint64_t sum = core::fnv1a64(loop);
   loop.append(reinterpret_cast<const char*>(&sum), 8);
   expect_error(loop, "loop.forest", "out of range");
+}
+
+// Offset votes (Girshick et al. 2011): the figure's two joints lie 10 cm behind its surface,
+// the upper one 8 cm left of its box's middle, where no pixel of either part is. After the votes
+// are calibrated on figures at other places and distances, every pixel votes for the joints near
+// it and the joints of new figures are found where they are; the saved file keeps every vote.
+TEST(PartForest, OffsetVotesFindJointsThatNoPixelLiesOn) {
+  auto truth_of = [](float x_m, float z_m) {
+    std::array<glm::vec3, kParts> j{};
+    for (auto& v : j) v = glm::vec3(0.0f, 5.0f, 0.0f);  // parts the figure lacks: far from every pixel
+    j[0] = body_from_image(glm::vec3(x_m - 0.08f, 0.25f, z_m + 0.10f));
+    j[1] = body_from_image(glm::vec3(x_m, -0.25f, z_m + 0.10f));
+    return j;
+  };
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<float> ux(-0.4f, 0.4f), uz(1.5f, 3.5f);
+  std::vector<PartImage> train;
+  std::vector<std::array<glm::vec3, kParts>> joints;
+  for (int i = 0; i < 60; ++i) {
+    const float x = ux(rng), z = uz(rng);
+    train.push_back(figure(x, z));
+    joints.push_back(truth_of(x, z));
+  }
+  auto forest = forest_train(train, small_options());
+  ASSERT_TRUE(forest);
+  ASSERT_TRUE(tracker_calibrate_votes(*forest, train, joints));
+  std::size_t votes = 0;
+  for (const auto& t : forest->trees) {
+    ASSERT_EQ(t.vote_first.size(), t.leaves.size() + 1);
+    votes += t.votes.size();
+    for (const auto& v : t.votes) EXPECT_LT(v.joint, 2) << "a vote for a joint no pixel is near";
+  }
+  EXPECT_GT(votes, 0u);
+  TrackerOptions with, without;
+  without.offset_votes = false;
+  double err_with = 0, err_without = 0;
+  for (int i = 0; i < 10; ++i) {
+    const float x = ux(rng), z = uz(rng);
+    const PartImage im = figure(x, z);
+    const auto truth = truth_of(x, z);
+    auto pw = part_proposals(*forest, im.depth, with), po = part_proposals(*forest, im.depth, without);
+    for (int c = 0; c < 2; ++c) {
+      const glm::vec3 t = image_from_body(truth[std::size_t(c)]);
+      const float ew = glm::length(pw.mode[std::size_t(c)] + forest->joint_offset_m[std::size_t(c)] - t);
+      EXPECT_LT(ew, 0.04f) << "figure " << i << " joint " << c;
+      err_with += ew;
+      err_without += glm::length(po.mode[std::size_t(c)] + forest->joint_offset_m[std::size_t(c)] - t);
+    }
+  }
+  // without votes the joint is the part's surface mode (joint_offset_m is not calibrated here: 0)
+  EXPECT_LT(err_with, 0.5 * err_without);
+  const auto path = test::temp_dir() / "votes.forest";
+  ASSERT_TRUE(forest_save(path, *forest));
+  auto loaded = forest_load(path);
+  ASSERT_TRUE(loaded) << loaded.error().to_string();
+  for (std::size_t t = 0; t < forest->trees.size(); ++t) {
+    EXPECT_EQ(loaded->trees[t].vote_first, forest->trees[t].vote_first);
+    ASSERT_EQ(loaded->trees[t].votes.size(), forest->trees[t].votes.size());
+    for (std::size_t v = 0; v < forest->trees[t].votes.size(); ++v) {
+      EXPECT_EQ(loaded->trees[t].votes[v].joint, forest->trees[t].votes[v].joint);
+      EXPECT_EQ(loaded->trees[t].votes[v].weight, forest->trees[t].votes[v].weight);
+      EXPECT_EQ(loaded->trees[t].votes[v].offset_mm, forest->trees[t].votes[v].offset_mm);
+    }
+  }
+  // a vote table whose content is wrong under a right checksum is refused, naming the file
+  auto damaged = [&](auto&& edit, const std::string& name, const std::string& says) {
+    PartForest f = *forest;
+    edit(f);
+    const auto p = test::temp_dir() / name;
+    ASSERT_TRUE(forest_save(p, f));
+    auto r = forest_load(p);
+    ASSERT_FALSE(r) << name;
+    EXPECT_NE(r.error().message.find(name), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find(says), std::string::npos) << r.error().message;
+  };
+  damaged([](PartForest& f) { f.trees[0].votes.back().joint = kParts; }, "joint.forest", "joint 15");
+  damaged([](PartForest& f) { f.trees[0].votes.back().weight = 0; }, "weight.forest", "weight 0");
+  damaged([](PartForest& f) { f.trees[0].vote_first.back() += 1; }, "span.forest", "does not span");
+  damaged([](PartForest& f) { std::swap(f.trees[0].vote_first[1], f.trees[0].vote_first[f.trees[0].vote_first.size() - 2]); },
+          "order.forest", "vote index");
 }
 
 TEST(PersonSegment, KeepsThePersonDropsFloorWallAndSmallThings) {

@@ -31,9 +31,19 @@ struct PartNode {
   std::int32_t leaf = -1;   ///< leaf: index into the tree's leaf distributions
 };
 
+/// A leaf's vote for where a joint lies from the pixel that reached it (Girshick et al. 2011).
+struct JointVote {
+  std::uint8_t joint = 0;
+  std::uint8_t weight = 0;                  ///< the share of the leaf's pixels that agree, in 1/255
+  std::array<std::int16_t, 3> offset_mm{};  ///< image space, from the pixel's point to the joint
+};
+
 struct PartTree {
   std::vector<PartNode> nodes;                              ///< nodes[0] is the root
   std::vector<std::array<std::uint8_t, kParts>> leaves;     ///< probabilities in 1/255
+  /// votes of leaf i: votes[vote_first[i] .. vote_first[i + 1]) (empty: no votes)
+  std::vector<std::uint32_t> vote_first;
+  std::vector<JointVote> votes;
 };
 
 struct PartForest {
@@ -52,6 +62,11 @@ struct PartForest {
 /// Part probabilities at pixel (x, y) of `depth` (which holds only the person: 0 elsewhere), the
 /// mean over the trees' leaves, into `out`.
 void forest_classify(const PartForest& forest, const DepthFrame& depth, int x, int y, std::span<float, kParts> out);
+/// The leaf of `tree` that pixel (x, y) of `depth` reaches (its reading must not be 0).
+std::int32_t tree_leaf(const PartTree& tree, const DepthFrame& depth, int x, int y);
+/// The same, also giving each tree's leaf index at the pixel (-1 where the pixel holds nothing).
+void forest_classify(const PartForest& forest, const DepthFrame& depth, int x, int y, std::span<float, kParts> out,
+                     std::span<std::int32_t> leaves);
 
 /// A labelled training image: depth of the person alone (0 elsewhere) and a part per pixel.
 struct PartImage {

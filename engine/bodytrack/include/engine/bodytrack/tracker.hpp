@@ -45,6 +45,13 @@ struct TrackerOptions {
   /// For streams of frames (sensors, recordings: scene::depth_tracker_factory turns it on); off,
   /// every frame is judged alone (training and test shots, which have no frames before them).
   bool detect_by_motion = false;
+  /// Joints from the leaves' offset votes (Girshick et al., "Efficient regression of
+  /// general-activity human poses from depth images", ICCV 2011) where the forest holds them
+  /// (tracker_calibrate_votes): every pixel votes for where the joints near it lie, so a hip
+  /// inside the body is found from the trunk around it; off (or a forest without votes), from
+  /// the mean shift of each part's own pixels. Either way the likeliest skeleton is chosen over
+  /// the modes (choose_part_modes), and confidence comes from the part's pixels.
+  bool offset_votes = true;
 };
 
 /// What the tracker saw in the last frame (for a panel view): per pixel, -1 not the person, else
@@ -104,6 +111,11 @@ std::array<int, kParts> choose_part_modes(const std::array<std::vector<PartMode>
 /// of people alone with their true joints (camera space).
 core::Status tracker_calibrate(PartForest& forest, std::span<const PartImage> images,
                                std::span<const std::array<glm::vec3, kParts>> joints, const TrackerOptions& options = {});
+/// Fills each leaf's joint votes from shots and their true joints (engine body space): per leaf
+/// and joint, the mean offset from the pixels that reach the leaf to the joint, over the pixels
+/// near it that agree, weighted by the share that agree (tracker.cpp says which pixels count).
+core::Status tracker_calibrate_votes(PartForest& forest, std::span<const PartImage> images,
+                                     std::span<const std::array<glm::vec3, kParts>> joints);
 
 class BodyTracker {
  public:
