@@ -318,7 +318,8 @@ PartProposals part_proposals(const PartForest& forest, const DepthFrame& person,
     view->parts.assign(person.mm.size(), -1);
   }
   std::array<float, kParts> prob{};
-  const bool voting = o.offset_votes && !forest.trees.empty() && !forest.trees[0].vote_first.empty();
+  // (a file may hold votes for some trees and not others: each tree's table is checked below)
+  const bool voting = o.offset_votes && std::any_of(forest.trees.begin(), forest.trees.end(), [](const PartTree& t) { return !t.vote_first.empty(); });
   struct Vote {
     glm::vec3 p;
     float weight;
@@ -338,7 +339,7 @@ PartProposals part_proposals(const PartForest& forest, const DepthFrame& person,
       if (voting)
         for (std::size_t t = 0; t < leaves.size(); ++t) {
           const auto& tree = forest.trees[t];
-          if (leaves[t] < 0) continue;
+          if (leaves[t] < 0 || tree.vote_first.empty()) continue;
           for (std::uint32_t v = tree.vote_first[std::size_t(leaves[t])]; v < tree.vote_first[std::size_t(leaves[t]) + 1]; ++v) {
             const JointVote& jv = tree.votes[v];
             const glm::vec3 off(float(jv.offset_mm[0]) * 0.001f, float(jv.offset_mm[1]) * 0.001f, float(jv.offset_mm[2]) * 0.001f);

@@ -247,6 +247,25 @@ TEST(PartForest, OffsetVotesFindJointsThatNoPixelLiesOn) {
       EXPECT_EQ(loaded->trees[t].votes[v].offset_mm, forest->trees[t].votes[v].offset_mm);
     }
   }
+  // a file may hold votes for some trees only: those vote, the others only classify
+  {
+    PartForest some = *forest;
+    some.trees[1].vote_first.clear();
+    some.trees[1].votes.clear();
+    const auto sp = test::temp_dir() / "some.forest";
+    ASSERT_TRUE(forest_save(sp, some));
+    auto back = forest_load(sp);
+    ASSERT_TRUE(back) << back.error().to_string();
+    EXPECT_TRUE(back->trees[1].votes.empty());
+    const PartImage im = figure(0.1f, 2.5f);
+    const auto truth = truth_of(0.1f, 2.5f);
+    auto pp = part_proposals(*back, im.depth, with);  // (under ASan: no read past a tree's empty table)
+    for (int c = 0; c < 2; ++c) {
+      const float e = glm::length(pp.mode[std::size_t(c)] + back->joint_offset_m[std::size_t(c)] - image_from_body(truth[std::size_t(c)]));
+      EXPECT_TRUE(std::isfinite(e));
+      EXPECT_LT(e, 0.15f) << "joint " << c;  // one tree's votes, or its part's surface mode
+    }
+  }
   // a vote table whose content is wrong under a right checksum is refused, naming the file
   auto damaged = [&](auto&& edit, const std::string& name, const std::string& says) {
     PartForest f = *forest;
