@@ -257,7 +257,8 @@ void forest_classify(const PartForest& forest, const DepthFrame& depth, int x, i
 }
 
 std::int32_t tree_leaf(const PartTree& tree, const DepthFrame& depth, int x, int y) {
-  return leaf_index_at(tree, depth, x, y, depth.at(x, y));
+  const std::uint16_t z = depth.at(x, y);
+  return z == 0 || tree.nodes.empty() ? -1 : leaf_index_at(tree, depth, x, y, z);
 }
 
 void forest_classify(const PartForest& forest, const DepthFrame& depth, int x, int y, std::span<float, kParts> out,
@@ -337,6 +338,12 @@ core::Result<PartForest> forest_train(std::span<const PartImage> images, const F
 }
 
 core::Status forest_save(const std::filesystem::path& path, const PartForest& forest) {
+  for (std::size_t t = 0; t < forest.trees.size(); ++t) {
+    const auto& tree = forest.trees[t];
+    if (!tree.votes.empty() && (tree.vote_first.size() != tree.leaves.size() + 1 || tree.vote_first.back() != tree.votes.size()))
+      return fail(ErrorCode::invalid_argument, "{}: tree {}: its vote index does not match its {} leaves and {} votes", path.string(), t,
+                  tree.leaves.size(), tree.votes.size());
+  }
   Writer w;
   w.out.append(kMagic, sizeof(kMagic));
   w.put(kVersion);
@@ -347,8 +354,10 @@ core::Status forest_save(const std::filesystem::path& path, const PartForest& fo
     w.put(std::uint32_t(t.leaves.size()));
     for (const auto& n : t.nodes) w.put(n);
     for (const auto& l : t.leaves) w.put(l);
-    w.put(std::uint32_t(t.vote_first.empty() ? 0 : t.votes.size()));
-    if (!t.vote_first.empty()) {
+    // a tree without votes writes a count of 0 and no table (its loader reads no table then)
+    const bool votes = !t.votes.empty();
+    w.put(std::uint32_t(votes ? t.votes.size() : 0));
+    if (votes) {
       for (auto v : t.vote_first) w.put(v);
       for (const auto& v : t.votes) w.put(v);
     }
@@ -413,9 +422,15 @@ core::Result<PartForest> forest_load(const std::filesystem::path& path) {
     ENGINE_TRY_STATUS(r.get_bytes(tree.votes.data(), std::size_t(votes) * sizeof(JointVote), "the votes"));
     if (tree.vote_first.front() != 0 || tree.vote_first.back() != votes)
       return fail(ErrorCode::parse_error, "{}: tree {}: the vote index does not span its {} votes", file, t, votes);
-    for (std::size_t l = 0; l < leaves; ++l)
+    for (std::size_t l = 0; l < leaves; ++l) {
       if (tree.vote_first[l + 1] < tree.vote_first[l] || tree.vote_first[l + 1] - tree.vote_first[l] > std::uint32_t(kParts))
         return fail(ErrorCode::parse_error, "{}: tree {} leaf {}: vote index {} then {}", file, t, l, tree.vote_first[l], tree.vote_first[l + 1]);
+      // one vote per joint, in joint order
+      for (std::uint32_t v = tree.vote_first[l] + 1; v < tree.vote_first[l + 1]; ++v)
+        if (tree.votes[v].joint <= tree.votes[v - 1].joint)
+          return fail(ErrorCode::parse_error, "{}: tree {} leaf {}: votes for joints {} then {}", file, t, l, int(tree.votes[v - 1].joint),
+                      int(tree.votes[v].joint));
+    }
     for (std::size_t v = 0; v < votes; ++v)
       if (tree.votes[v].joint >= kParts || tree.votes[v].weight == 0)
         return fail(ErrorCode::parse_error, "{}: tree {} vote {}: joint {} weight {}", file, t, v, int(tree.votes[v].joint),

@@ -484,10 +484,14 @@ core::Status tracker_calibrate(PartForest& forest, std::span<const PartImage> im
                                const TrackerOptions& o) {
   if (images.size() != joints.size() || images.empty())
     return fail(ErrorCode::invalid_argument, "tracker_calibrate: {} images and {} joint sets", images.size(), joints.size());
+  // the offset and the typical mass are those of each part's own pixels' mode, whatever votes the
+  // forest holds already (a forest calibrated again with --trees-from)
+  TrackerOptions surface = o;
+  surface.offset_votes = false;
   std::array<std::vector<glm::vec3>, kParts> offset;
   std::array<std::vector<float>, kParts> mass;
   for (std::size_t i = 0; i < images.size(); ++i) {
-    PartProposals pp = part_proposals(forest, images[i].depth, o);
+    PartProposals pp = part_proposals(forest, images[i].depth, surface);
     for (int c = 0; c < kParts; ++c) {
       if (pp.mass[std::size_t(c)] <= 0) continue;
       glm::vec3 truth = image_from_body(joints[i][std::size_t(c)]), mode = pp.mode[std::size_t(c)];
@@ -549,7 +553,9 @@ core::Status tracker_calibrate_votes(PartForest& forest, std::span<const PartIma
           for (int x = 0; x < d.width(); x += kStep) {
             const std::uint16_t z = d.at(x, y);
             if (z == 0) continue;
-            const std::size_t li = std::size_t(tree_leaf(tree, d, x, y));
+            const std::int32_t leaf = tree_leaf(tree, d, x, y);
+            if (leaf < 0) continue;
+            const std::size_t li = std::size_t(leaf);
             const glm::vec3 p = depth_to_camera(d.intrinsics, float(x), float(y), float(z));
             if (pass == 0) ++total[li];
             for (int c = 0; c < kParts; ++c) {
@@ -582,6 +588,7 @@ core::Status tracker_calibrate_votes(PartForest& forest, std::span<const PartIma
       }
     }
     tree.vote_first[nl] = std::uint32_t(tree.votes.size());
+    if (tree.votes.empty()) tree.vote_first.clear();  // no leaf agrees enough: the tree only classifies
   }
   return {};
 }

@@ -234,6 +234,23 @@ TEST(PartForest, OffsetVotesFindJointsThatNoPixelLiesOn) {
   }
   // without votes the joint is the part's surface mode (joint_offset_m is not calibrated here: 0)
   EXPECT_LT(err_with, 0.5 * err_without);
+  // with the offsets calibrated as well (a voted joint is held as its mode less the part's offset,
+  // and the offset is added back): the joints are still found where they are
+  {
+    PartForest calibrated = *forest;
+    ASSERT_TRUE(tracker_calibrate(calibrated, train, joints));
+    EXPECT_GT(glm::length(calibrated.joint_offset_m[0]), 0.05f) << "the upper joint lies 13 cm from its surface";
+    for (int i = 0; i < 5; ++i) {
+      const float x = ux(rng), z = uz(rng);
+      const PartImage im = figure(x, z);
+      const auto truth = truth_of(x, z);
+      auto pp = part_proposals(calibrated, im.depth, with);
+      for (int c = 0; c < 2; ++c)
+        EXPECT_LT(glm::length(pp.mode[std::size_t(c)] + calibrated.joint_offset_m[std::size_t(c)] - image_from_body(truth[std::size_t(c)])),
+                  0.04f)
+            << "calibrated, figure " << i << " joint " << c;
+    }
+  }
   const auto path = test::temp_dir() / "votes.forest";
   ASSERT_TRUE(forest_save(path, *forest));
   auto loaded = forest_load(path);
@@ -279,9 +296,24 @@ TEST(PartForest, OffsetVotesFindJointsThatNoPixelLiesOn) {
   };
   damaged([](PartForest& f) { f.trees[0].votes.back().joint = kParts; }, "joint.forest", "joint 15");
   damaged([](PartForest& f) { f.trees[0].votes.back().weight = 0; }, "weight.forest", "weight 0");
-  damaged([](PartForest& f) { f.trees[0].vote_first.back() += 1; }, "span.forest", "does not span");
   damaged([](PartForest& f) { std::swap(f.trees[0].vote_first[1], f.trees[0].vote_first[f.trees[0].vote_first.size() - 2]); },
-          "order.forest", "vote index");
+          "order.forest", "tree 0 leaf ");
+  damaged(
+      [](PartForest& f) {
+        auto& t = f.trees[0];
+        for (std::size_t l = 0; l + 1 < t.vote_first.size(); ++l)
+          if (t.vote_first[l + 1] - t.vote_first[l] >= 2) {
+            t.votes[t.vote_first[l] + 1].joint = t.votes[t.vote_first[l]].joint;  // two votes for one joint
+            return;
+          }
+        FAIL() << "no leaf with two votes";
+      },
+      "twice.forest", "votes for joints");
+  // a vote index that does not match its votes is not written at all
+  PartForest bad = *forest;
+  bad.trees[0].vote_first.pop_back();
+  EXPECT_FALSE(forest_save(test::temp_dir() / "bad.forest", bad));
+  EXPECT_FALSE(std::filesystem::exists(test::temp_dir() / "bad.forest"));
 }
 
 TEST(PersonSegment, KeepsThePersonDropsFloorWallAndSmallThings) {

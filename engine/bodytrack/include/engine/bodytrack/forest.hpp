@@ -62,7 +62,7 @@ struct PartForest {
 /// Part probabilities at pixel (x, y) of `depth` (which holds only the person: 0 elsewhere), the
 /// mean over the trees' leaves, into `out`.
 void forest_classify(const PartForest& forest, const DepthFrame& depth, int x, int y, std::span<float, kParts> out);
-/// The leaf of `tree` that pixel (x, y) of `depth` reaches (its reading must not be 0).
+/// The leaf of `tree` that pixel (x, y) of `depth` reaches (-1 where the pixel holds no reading).
 std::int32_t tree_leaf(const PartTree& tree, const DepthFrame& depth, int x, int y);
 /// The same, also giving each tree's leaf index at the pixel (-1 where the pixel holds nothing).
 void forest_classify(const PartForest& forest, const DepthFrame& depth, int x, int y, std::span<float, kParts> out,
