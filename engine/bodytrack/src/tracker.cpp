@@ -304,6 +304,55 @@ std::array<int, kParts> choose_part_modes(const std::array<std::vector<PartMode>
   return chosen;
 }
 
+namespace {
+// Mean shift over weighted points (anything with .p and .weight), Gaussian kernel of the given
+// bandwidth: seeds are the points in `seed_order` (strongest first), each at least two bandwidths
+// from the seeds before it, up to kSeeds (so every blob gets one, not only the strongest); each
+// climbs to its mode; seeds that reach the same mode are one. Modes densest first.
+template <typename P>
+std::vector<PartMode> mean_shift_modes(const std::vector<P>& pts, const std::vector<std::size_t>& seed_order, float bandwidth) {
+  const float b2 = bandwidth * bandwidth;
+  std::vector<glm::vec3> seeds;
+  for (std::size_t k = 0; k < seed_order.size() && seeds.size() < kSeeds; ++k) {
+    const glm::vec3 q = pts[seed_order[k]].p;
+    bool far = true;
+    for (const auto& sd : seeds) far = far && glm::length(q - sd) > 2.0f * bandwidth;
+    if (far) seeds.push_back(q);
+  }
+  std::vector<PartMode> found;
+  for (glm::vec3 m : seeds) {
+    float density = 0;
+    for (int it = 0; it < 12; ++it) {
+      glm::vec3 sum(0.0f);
+      float wsum = 0;
+      for (const auto& q : pts) {
+        glm::vec3 d = q.p - m;
+        float k = std::exp(-glm::dot(d, d) / b2);
+        sum += k * q.weight * q.p;
+        wsum += k * q.weight;
+      }
+      if (wsum <= 0) break;
+      glm::vec3 next = sum / wsum;
+      density = wsum;
+      bool done = glm::length(next - m) < 1e-3f;
+      m = next;
+      if (done) break;
+    }
+    if (density <= 0) continue;
+    bool merged = false;
+    for (auto& f : found)
+      if (glm::length(f.p - m) < bandwidth) {
+        if (density > f.density) f = {m, density};
+        merged = true;
+        break;
+      }
+    if (!merged) found.push_back({m, density});
+  }
+  std::sort(found.begin(), found.end(), [](const PartMode& x, const PartMode& y) { return x.density > y.density; });
+  return found;
+}
+}  // namespace
+
 PartProposals part_proposals(const PartForest& forest, const DepthFrame& person, const TrackerOptions& o, TrackerView* view) {
   const int w = person.width(), h = person.height(), step = std::max(1, o.pixel_step);
   struct Point {
@@ -355,7 +404,6 @@ PartProposals part_proposals(const PartForest& forest, const DepthFrame& person,
       }
     }
   PartProposals out;
-  const float b2 = o.bandwidth_m * o.bandwidth_m;
   // a part's candidate pixels: their point, weight (probability times area) and area
   struct Candidate {
     glm::vec3 p;
@@ -373,44 +421,7 @@ PartProposals part_proposals(const PartForest& forest, const DepthFrame& person,
     std::vector<std::size_t> order(cand.size());
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return cand[x].weight > cand[y].weight; });
-    std::vector<glm::vec3> seeds;
-    for (std::size_t k = 0; k < order.size() && seeds.size() < kSeeds; ++k) {
-      const glm::vec3 q = cand[order[k]].p;
-      bool far = true;
-      for (const auto& sd : seeds) far = far && glm::length(q - sd) > 2.0f * o.bandwidth_m;
-      if (far) seeds.push_back(q);
-    }
-    auto& found = modes[std::size_t(c)];
-    for (glm::vec3 m : seeds) {
-      float density = 0;
-      for (int it = 0; it < 12; ++it) {
-        glm::vec3 sum(0.0f);
-        float wsum = 0;
-        for (const auto& q : cand) {
-          glm::vec3 d = q.p - m;
-          float k = std::exp(-glm::dot(d, d) / b2);
-          sum += k * q.weight * q.p;
-          wsum += k * q.weight;
-        }
-        if (wsum <= 0) break;
-        glm::vec3 next = sum / wsum;
-        density = wsum;
-        bool done = glm::length(next - m) < 1e-3f;
-        m = next;
-        if (done) break;
-      }
-      if (density <= 0) continue;
-      // seeds that climbed to the same mode are one mode
-      bool merged = false;
-      for (auto& f : found)
-        if (glm::length(f.p - m) < o.bandwidth_m) {
-          if (density > f.density) f = {m, density};
-          merged = true;
-          break;
-        }
-      if (!merged) found.push_back({m, density});
-    }
-    std::sort(found.begin(), found.end(), [](const Mode& x, const Mode& y) { return x.density > y.density; });
+    modes[std::size_t(c)] = mean_shift_modes(cand, order, o.bandwidth_m);
   }
   if (voting)
     for (int c = 0; c < kParts; ++c) {
@@ -424,43 +435,10 @@ PartProposals part_proposals(const PartForest& forest, const DepthFrame& person,
         vs.resize(kKeep);
       }
       std::sort(vs.begin(), vs.end(), [](const Vote& a, const Vote& b) { return a.weight > b.weight; });
-      std::vector<glm::vec3> seeds;
-      for (std::size_t k = 0; k < vs.size() && seeds.size() < kSeeds; ++k) {
-        bool far = true;
-        for (const auto& sd : seeds) far = far && glm::length(vs[k].p - sd) > 2.0f * o.bandwidth_m;
-        if (far) seeds.push_back(vs[k].p);
-      }
-      std::vector<Mode> found;
-      for (glm::vec3 m : seeds) {
-        float density = 0;
-        for (int it = 0; it < 12; ++it) {
-          glm::vec3 sum(0.0f);
-          float wsum = 0;
-          for (const auto& q : vs) {
-            glm::vec3 d = q.p - m;
-            float k = std::exp(-glm::dot(d, d) / b2);
-            sum += k * q.weight * q.p;
-            wsum += k * q.weight;
-          }
-          if (wsum <= 0) break;
-          glm::vec3 next = sum / wsum;
-          density = wsum;
-          bool done = glm::length(next - m) < 1e-3f;
-          m = next;
-          if (done) break;
-        }
-        if (density <= 0) continue;
-        bool merged = false;
-        for (auto& f : found)
-          if (glm::length(f.p - m) < o.bandwidth_m) {
-            if (density > f.density) f = {m, density};
-            merged = true;
-            break;
-          }
-        if (!merged) found.push_back({m, density});
-      }
+      std::vector<std::size_t> by_weight(vs.size());
+      std::iota(by_weight.begin(), by_weight.end(), 0);
+      std::vector<Mode> found = mean_shift_modes(vs, by_weight, o.bandwidth_m);
       if (found.empty()) continue;
-      std::sort(found.begin(), found.end(), [](const Mode& x, const Mode& y) { return x.density > y.density; });
       // the joint itself, held as a surface mode (the joint offset is added back below)
       for (auto& f : found) f.p -= forest.joint_offset_m[std::size_t(c)];
       modes[std::size_t(c)] = std::move(found);
