@@ -74,6 +74,18 @@ double accuracy(const PartForest& f, const std::vector<PartImage>& images) {
   return double(right) / double(n);
 }
 
+// Every n-th pixel of the image holding someone gets the same part probabilities from both forests.
+void expect_same_answers(const PartForest& f, const PartForest& g, const PartImage& im, int step) {
+  std::array<float, kParts> a{}, b{};
+  for (int y = 0; y < im.depth.height(); y += step)
+    for (int x = 0; x < im.depth.width(); x += step) {
+      if (im.depth.at(x, y) == 0) continue;
+      forest_classify(f, im.depth, x, y, a);
+      forest_classify(g, im.depth, x, y, b);
+      ASSERT_EQ(a, b) << "pixel " << x << ", " << y;
+    }
+}
+
 }  // namespace
 
 TEST(PartForest, LearnsThePartsOfAFigureAtAnyDistance) {
@@ -108,15 +120,7 @@ TEST(PartForest, SaveLoadKeepsEveryAnswer) {
   EXPECT_EQ(loaded->joint_offset_m[3], glm::vec3(0.01f, -0.02f, 0.042f));
   EXPECT_EQ(loaded->full_mass[5], 0.0123f);
   EXPECT_EQ(loaded->provenance, "test");
-  std::array<float, kParts> a{}, b{};
-  const auto& im = train.front();
-  for (int y = 0; y < im.depth.height(); y += 3)
-    for (int x = 0; x < im.depth.width(); x += 3) {
-      if (im.depth.at(x, y) == 0) continue;
-      forest_classify(*forest, im.depth, x, y, a);
-      forest_classify(*loaded, im.depth, x, y, b);
-      ASSERT_EQ(a, b);
-    }
+  expect_same_answers(*forest, *loaded, train.front(), 3);
 }
 
 // Files of format version 1 (before the offset votes: no vote table after each tree's leaves)
@@ -144,14 +148,7 @@ TEST(PartForest, VersionOneFilesWithoutVotesAreStillRead) {
   ASSERT_TRUE(core::write_file_atomic(dir / "v1.forest", v1));
   auto loaded = forest_load(dir / "v1.forest");
   ASSERT_TRUE(loaded) << loaded.error().to_string();
-  std::array<float, kParts> a{}, b{};
-  for (int y = 0; y < train[0].depth.height(); y += 4)
-    for (int x = 0; x < train[0].depth.width(); x += 4) {
-      if (train[0].depth.at(x, y) == 0) continue;
-      forest_classify(*forest, train[0].depth, x, y, a);
-      forest_classify(*loaded, train[0].depth, x, y, b);
-      ASSERT_EQ(a, b);
-    }
+  expect_same_answers(*forest, *loaded, train[0], 4);
   for (const auto& t : loaded->trees) EXPECT_TRUE(t.vote_first.empty() && t.votes.empty());
 }
 
