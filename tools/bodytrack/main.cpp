@@ -586,12 +586,14 @@ int run(int argc, char** argv) {
   }
 
   const fs::path data = core::shared_data_dir(data_arg);
+  // the kept trees are read before the renderer starts (and the minutes of rendering): a missing
+  // or damaged file is one error line, with no device opened
+  std::optional<bodytrack::PartForest> kept;
+  if (train->parsed() && !trees_from.empty()) kept = must(bodytrack::forest_load(trees_from));
   World w;
   w.renderer = must(scene::DepthRenderer::create(bodytrack::DepthIntrinsics::kinect_v1(320, 240), render::renderer_desc_from_environment()));
 
   if (train->parsed()) {
-    std::optional<bodytrack::PartForest> kept;  // read before the minutes of rendering
-    if (!trees_from.empty()) kept = must(bodytrack::forest_load(trees_from));
     if (data.empty()) std::fprintf(stderr, "bodytrack: no real-data folder: training on the embedded library only\n");
     auto bodies = training_bodies(w);
     auto clips = clip_files(data, kTrainPerformers, kTrainCmu);
