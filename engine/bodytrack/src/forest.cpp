@@ -45,9 +45,6 @@ std::int32_t leaf_index_at(const PartTree& tree, const DepthFrame& d, int x, int
     n = std::size_t(node.left) + (feature(d, x, y, z, node.offsets_mm) < node.threshold_mm ? 0u : 1u);
   }
 }
-const std::array<std::uint8_t, kParts>& leaf_at(const PartTree& tree, const DepthFrame& d, int x, int y, std::uint16_t z) {
-  return tree.leaves[std::size_t(leaf_index_at(tree, d, x, y, z))];
-}
 
 struct Sample {
   std::uint32_t image;
@@ -245,15 +242,7 @@ static_assert(sizeof(glm::vec3) == 12);
 }  // namespace
 
 void forest_classify(const PartForest& forest, const DepthFrame& depth, int x, int y, std::span<float, kParts> out) {
-  std::fill(out.begin(), out.end(), 0.0f);
-  const std::uint16_t z = depth.at(x, y);
-  if (z == 0 || forest.trees.empty()) return;
-  for (const auto& tree : forest.trees) {
-    const auto& leaf = leaf_at(tree, depth, x, y, z);
-    for (int c = 0; c < kParts; ++c) out[std::size_t(c)] += float(leaf[std::size_t(c)]);
-  }
-  const float s = 1.0f / (255.0f * float(forest.trees.size()));
-  for (auto& v : out) v *= s;
+  forest_classify(forest, depth, x, y, out, {});
 }
 
 std::int32_t tree_leaf(const PartTree& tree, const DepthFrame& depth, int x, int y) {

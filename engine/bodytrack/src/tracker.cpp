@@ -379,10 +379,7 @@ PartProposals part_proposals(const PartForest& forest, const DepthFrame& person,
     for (int x = 0; x < w; x += step) {
       std::uint16_t z = person.at(x, y);
       if (z == 0) continue;
-      if (voting)
-        forest_classify(forest, person, x, y, prob, leaves);
-      else
-        forest_classify(forest, person, x, y, prob);
+      forest_classify(forest, person, x, y, prob, leaves);  // (leaves: empty unless voting)
       float pixel_m = float(z) * 0.001f / person.intrinsics.fx;
       pts.push_back({depth_to_camera(person.intrinsics, float(x), float(y), float(z)), pixel_m * pixel_m * float(step * step), prob});
       if (voting)
