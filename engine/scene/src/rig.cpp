@@ -79,6 +79,42 @@ std::array<glm::vec3, anim::kBodyJoints> rig_body(const CharacterRig& rig, const
   return anim::body_positions(rig.retargeter.target_map, gp, gr);
 }
 
+namespace {
+
+// The direction of node n's bone in its own frame at rest: to the mean of its children, or, for a
+// node without children, on from its parent to it. Zero where neither is known.
+glm::vec3 bone_direction(const assets::ModelData& model, std::size_t n) {
+  glm::vec3 sum(0.0f);
+  for (const auto& c : model.nodes)
+    if (c.parent == int(n)) sum += c.translation;
+  if (glm::length(sum) < 1e-6f) sum = glm::inverse(model.nodes[n].rotation) * model.nodes[n].translation;
+  const float len = glm::length(sum);
+  return len > 1e-6f ? sum / len : glm::vec3(0.0f);
+}
+
+// Each skinned joint's palette matrix G x IBM becomes G x S x IBM, S scaling the joint's own
+// frame by `girth` across its bone: the mesh skinned to it thickens about the bone's axis, its
+// children's frames (and so the skeleton) untouched.
+void thicken_bones(const CharacterRig& rig, const std::vector<float>& girth, render::ModelPose& p) {
+  const auto& model = rig.model;
+  for (std::size_t s = 0; s < model.skins.size() && s < p.skin_offsets.size(); ++s) {
+    const auto& skin = model.skins[s];
+    for (std::size_t k = 0; k < skin.joints.size(); ++k) {
+      const auto n = std::size_t(skin.joints[k]);
+      if (n >= girth.size() || n >= model.nodes.size() || girth[n] == 1.0f) continue;
+      const glm::vec3 axis = bone_direction(model, n);
+      if (axis == glm::vec3(0.0f)) continue;
+      const glm::mat3 across = glm::mat3(1.0f) - glm::outerProduct(axis, axis);
+      const glm::mat4 scale(glm::mat3(1.0f) + (girth[n] - 1.0f) * across);
+      const glm::mat4& ibm = skin.inverse_bind[k];
+      auto& m = p.palette[p.skin_offsets[s] + k];
+      m = m * glm::inverse(ibm) * scale * ibm;
+    }
+  }
+}
+
+}  // namespace
+
 render::ModelPose drawable_matrices(const CharacterRig& rig, const Drawable& d) {
   auto nodes = rig.model.nodes;
   if (d.posed)
@@ -88,14 +124,18 @@ render::ModelPose drawable_matrices(const CharacterRig& rig, const Drawable& d) 
       nodes[j].rotation = d.pose.local_rotations[j];
     }
   for (std::size_t j = 0; j < nodes.size() && j < d.joint_scale.size(); ++j) nodes[j].scale *= d.joint_scale[j];
-  if (d.transform == glm::mat4(1.0f)) return render::model_pose_matrices(rig.model, nodes);
   render::ModelPose p;
-  p.node_globals = assets::model_node_globals(nodes);
-  for (auto& g : p.node_globals) g = d.transform * g;
-  for (std::size_t s = 0; s < rig.model.skins.size(); ++s) {
-    p.skin_offsets.push_back(std::uint32_t(p.palette.size()));
-    assets::model_skin_palette(p.palette, rig.model, int(s), p.node_globals);
+  if (d.transform == glm::mat4(1.0f)) {
+    p = render::model_pose_matrices(rig.model, nodes);
+  } else {
+    p.node_globals = assets::model_node_globals(nodes);
+    for (auto& g : p.node_globals) g = d.transform * g;
+    for (std::size_t s = 0; s < rig.model.skins.size(); ++s) {
+      p.skin_offsets.push_back(std::uint32_t(p.palette.size()));
+      assets::model_skin_palette(p.palette, rig.model, int(s), p.node_globals);
+    }
   }
+  if (!d.joint_girth.empty()) thicken_bones(rig, d.joint_girth, p);
   return p;
 }
 

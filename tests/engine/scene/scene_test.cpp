@@ -202,6 +202,69 @@ TEST(FollowCamera, KeepsItsTargetsCentred) {
   }
 }
 
+TEST(Drawable, JointGirthThickensOnlyTheMeshAcrossItsBone) {
+  // the left upper arm 1.5x thicker, the arm raised and the body moved: each point of the mesh
+  // skinned to the upper arm alone lies 1.5x as far from the shoulder-elbow line as before, at the
+  // same place along it; a point not skinned to it does not move, nor does any joint
+  auto rig = scene::rig_load(asset("characters/humanoid.glb"));
+  ASSERT_TRUE(rig) << rig.error().message;
+  const auto& src = rig->retargeter.target_map.sources;
+  const int arm = src[std::size_t(J::left_shoulder)].joint;
+  ASSERT_GE(arm, 0);
+  scene::Drawable d;
+  d.posed = true;
+  d.pose = anim::Pose::rest(rig->skeleton);
+  d.pose.local_rotations[std::size_t(arm)] = glm::angleAxis(glm::radians(50.0f), glm::normalize(glm::vec3(0.2f, 0.3f, 1.0f)));
+  d.transform = glm::translate(glm::mat4(1.0f), glm::vec3(0.4f, 0.0f, -2.0f));
+  const auto body_before = scene::drawable_body(*rig, d);
+  const auto m_before = scene::drawable_matrices(*rig, d);
+  d.joint_girth.assign(rig->skeleton.size(), 1.0f);
+  d.joint_girth[std::size_t(arm)] = 1.5f;
+  const auto body_after = scene::drawable_body(*rig, d);
+  const auto m_after = scene::drawable_matrices(*rig, d);
+  for (std::size_t j = 0; j < anim::kBodyJoints; ++j) EXPECT_LT(glm::length(body_after[j] - body_before[j]), 1e-6f) << anim::body_joint_name(j);
+  int forearm = -1;  // the upper arm's child, whose joint ends its bone
+  for (std::size_t n = 0; n < rig->model.nodes.size(); ++n)
+    if (rig->model.nodes[n].parent == arm) forearm = int(n);
+  ASSERT_GE(forearm, 0);
+  const glm::vec3 a(m_before.node_globals[std::size_t(arm)][3]);
+  const glm::vec3 axis = glm::normalize(glm::vec3(m_before.node_globals[std::size_t(forearm)][3]) - a);
+  ASSERT_EQ(rig->model.skins.size(), 1u);
+  const auto& skin = rig->model.skins[0];
+  int k_arm = -1;
+  for (std::size_t k = 0; k < skin.joints.size(); ++k)
+    if (skin.joints[k] == arm) k_arm = int(k);
+  ASSERT_GE(k_arm, 0);
+  int thickened = 0, still = 0;
+  for (const auto& mesh : rig->model.meshes)
+    for (const auto& prim : mesh.primitives) {
+      ASSERT_FALSE(prim.joints.empty());
+      const auto before = assets::model_skin_positions(prim, m_before.palette, glm::mat4(1.0f));
+      const auto after = assets::model_skin_positions(prim, m_after.palette, glm::mat4(1.0f));
+      for (std::size_t v = 0; v < prim.positions.size(); ++v) {
+        const auto& jv = prim.joints[v];
+        const auto& wv = prim.weights[v];
+        float on_arm = 0.0f;
+        for (int c = 0; c < 4; ++c) on_arm += jv[c] == k_arm ? wv[c] : 0.0f;
+        if (on_arm == 0.0f) {
+          EXPECT_LT(glm::length(after[v] - before[v]), 1e-6f) << "vertex " << v;
+          ++still;
+        } else if (on_arm > 0.999f) {
+          const glm::vec3 pb = before[v] - a, pa = after[v] - a;
+          const glm::vec3 rb = pb - glm::dot(pb, axis) * axis, ra = pa - glm::dot(pa, axis) * axis;
+          EXPECT_NEAR(glm::dot(pa, axis), glm::dot(pb, axis), 1e-4f) << "vertex " << v;
+          EXPECT_NEAR(glm::length(ra), 1.5f * glm::length(rb), 1e-4f) << "vertex " << v;
+          if (glm::length(rb) > 1e-3f) {  // the same way out from the axis (a point on it stays there)
+            EXPECT_LT(glm::length(glm::normalize(ra) - glm::normalize(rb)), 1e-3f) << "vertex " << v;
+          }
+          ++thickened;
+        }
+      }
+    }
+  EXPECT_GT(thickened, 0);
+  EXPECT_GT(still, thickened);
+}
+
 TEST(Drawable, JointScaleGrowsALimbAndItsMeshFromItsJoint) {
   // the left upper arm scaled 1.25x: the elbow and hand move 1.25x further from the shoulder along
   // the same directions, nothing else moves, and the node matrices the mesh is drawn with agree

@@ -19,6 +19,12 @@ struct Drawable {
   /// everything below it included (a bigger head, longer arms; the depth tracker's training
   /// bodies). drawable_body follows it.
   std::vector<float> joint_scale;
+  /// Empty, or one factor per skeleton joint: the mesh skinned to that joint is made this much
+  /// thicker across its bone (the directions perpendicular to the bone to its children, or, for a
+  /// joint without children, to it from its parent), its length, its joint and every other joint
+  /// unchanged (thinner or heavier arms, a wider trunk, a head with hair). The body drawable_body
+  /// gives does not move.
+  std::vector<float> joint_girth;
   render::DrawOptions options;
   bool visible = true;
 };
