@@ -181,6 +181,8 @@ TEST(HostileOptions, BodytrackRefusesBadNumbersAndPathsBeforeAnyWork) {
   refused({"train", "--out", never, "--trees-from", forest, "--depth", "12"}, "--depth: not used with --trees-from");
   refused({"eval", "--model", forest, "--json", forest}, "same file as the input");
   refused({"eval", "--json", dir.string()}, "is a folder");
+  refused({"retrieval", "--answers", dir.string()}, "is a folder");
+  refused({"retrieval", "--model", forest, "--answers", forest}, "same file as the input");
   refused({"eval", "--data", forest}, "--data: " + forest + " is not a folder");
   refused({"eval", "--model", ""}, "--model: an empty value");
   refused({"shots", "--out", ""}, "--out: an empty value");

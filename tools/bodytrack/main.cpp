@@ -141,17 +141,52 @@ std::vector<float> random_proportions(const scene::CharacterRig& rig, std::mt199
   return scale;
 }
 
+enum class BodyVariety { as_drawn, proportions, proportions_and_girth };
+
+// Per skeleton joint, one shot's thickness across each bone (scene::Drawable::joint_girth), the
+// lengths untouched: arms 0.75-1.35x and legs 0.8-1.3x (each side within 5% of the other, the
+// forearm or shin within 10% of the bone above it), the trunk and neck 0.9-1.2x, the head
+// 0.9-1.45x (hair, a hood). The characters have one build each; people are thin or heavy limbed,
+// slim or broad, on top of the whole body's girth (make_shots). Drawn only with `--part-girth`:
+// retrained with it (2026-12-22), validation 0.77 of joints within 10 cm against 0.78 without
+// (on its own shots; 0.79 against 0.80 on the shots without), held-out bodies 0.73 against 0.74.
+std::vector<float> random_girths(const scene::CharacterRig& rig, std::mt19937_64& rng) {
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  auto range = [&](float a, float b) { return a + (b - a) * unit(rng); };
+  std::vector<float> girth(rig.skeleton.size(), 1.0f);
+  const auto& src = rig.retargeter.target_map.sources;
+  auto node = [&](anim::BodyJoint j) { return src[std::size_t(j)].joint; };
+  auto set = [&](int k, float f) {
+    if (k >= 0 && std::size_t(k) < girth.size()) girth[std::size_t(k)] = f;
+  };
+  using J = anim::BodyJoint;
+  const float trunk = range(0.9f, 1.2f);
+  for (int k = node(J::neck); k >= 0; k = rig.skeleton.parent(std::size_t(k))) set(k, trunk);  // neck, chest, spine, hips
+  set(node(J::head), range(0.9f, 1.45f));
+  const float arms = range(0.75f, 1.35f), legs = range(0.8f, 1.3f);
+  for (auto [upper, lower] : {std::pair{J::left_shoulder, J::left_elbow}, std::pair{J::right_shoulder, J::right_elbow}}) {
+    const float f = arms * range(0.95f, 1.05f);
+    set(node(upper), f), set(node(lower), f * range(0.9f, 1.1f));
+  }
+  for (auto [upper, lower] : {std::pair{J::left_hip, J::left_knee}, std::pair{J::right_hip, J::right_knee}}) {
+    const float f = legs * range(0.95f, 1.05f);
+    set(node(upper), f), set(node(lower), f * range(0.9f, 1.1f));
+  }
+  return girth;
+}
+
 // `count` shots of random bodies, clips, times and sensor placements, each seen through the
 // sensor artefacts and cut out by the tracker's own segmentation. Every body is drawn equally
 // often: a body is kept until one of its shots fits the image (a tall one fits less often, and
 // choosing again after each miss gave the smallest body five times the shots of the tallest).
-// `proportions`: each shot's body also gets random proportions (random_proportions).
+// `variety`: each shot's body as drawn, or with random proportions (random_proportions), and
+// also each bone's own girth (random_girths).
 // `whole_frames` (evaluation): each image is the whole frame the sensor sees, floor and room
 // included, for the tracker to segment itself as it does a sensor's; a shot in which the
 // segmentation finds nobody is kept (the tracker then loses that body, and the eval counts it),
 // not drawn again as training does.
 Shots make_shots(scene::DepthRenderer& renderer, std::vector<Body>& bodies, const std::vector<ClipFile>& clips, int count,
-                 std::uint64_t seed, bool verbose, bool proportions = false, bool keep_raw = false, bool whole_frames = false) {
+                 std::uint64_t seed, bool verbose, BodyVariety variety = BodyVariety::as_drawn, bool keep_raw = false, bool whole_frames = false) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<float> unit(0.0f, 1.0f);
   auto range = [&](float a, float b) { return a + (b - a) * unit(rng); };
@@ -170,7 +205,8 @@ Shots make_shots(scene::DepthRenderer& renderer, std::vector<Body>& bodies, cons
     scene::Drawable d;
     d.posed = true;
     d.pose = anim::clip_sample(clip, range(0.0f, float(clip.duration_s())));
-    if (proportions) d.joint_scale = random_proportions(*b.rig, rng);
+    if (variety != BodyVariety::as_drawn) d.joint_scale = random_proportions(*b.rig, rng);
+    if (variety == BodyVariety::proportions_and_girth) d.joint_girth = random_girths(*b.rig, rng);
     // girth: 0.9-1.35x across (world x and z), so that bodies wider than the characters' are
     // seen too (an arm held out sideways grows with it: a small price for broader bodies)
     const float girth = range(0.9f, 1.35f);
@@ -384,7 +420,7 @@ TrackedClip track_clip(scene::DepthRenderer& renderer, Body& b, const anim::Clip
 
 void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, std::uint64_t seed, bodytrack::BodyTracker& tracker,
                     const motion_search::MotionIndex& index, const std::vector<ClipFile>& clips, const std::vector<std::string>& labels,
-                    bool performer_scale, std::vector<RetrievalCounts>& out) {
+                    bool performer_scale, std::vector<RetrievalCounts>& out, std::string* answers = nullptr) {
   std::mt19937_64 rng(seed);
   out.assign(bodies.size(), {});
   for (std::size_t bi = 0; bi < bodies.size(); ++bi) {
@@ -402,7 +438,8 @@ void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, s
       const double T = index.settings.window_s, dur = clip.duration_s();
       std::size_t fed_truth = 0, fed_tracked = 0;
       for (double t0 = 0.0; t0 == 0.0 || t0 + T <= dur + 1e-6; t0 += 1.0) {
-        auto grade = [&](const std::vector<anim::BodyFrame>& frames, motion_search::PerformerScale& seen, std::size_t& fed, int& top1, int& top3) {
+        auto grade = [&](const char* skeleton, const std::vector<anim::BodyFrame>& frames, motion_search::PerformerScale& seen, std::size_t& fed,
+                         int& top1, int& top3) {
           motion_search::QueryOptions qo;
           qo.top = 3;
           if (performer_scale) {
@@ -410,6 +447,12 @@ void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, s
             qo.body_scale = seen.current();
           }
           auto r = motion_search::index_query(index, frames, t0, qo);
+          if (answers) {
+            *answers += fmt::format("{},{},{},{:.1f},{}", b.name, fs::path(clips[ci].path).filename().string(), labels[ci], t0, skeleton);
+            for (std::size_t k = 0; k < 3; ++k)
+              *answers += "," + (r && k < r->ranking.size() ? index.clips[r->ranking[k].clip].label : std::string());
+            *answers += "\n";
+          }
           if (!r) return false;
           for (std::size_t k = 0; k < r->ranking.size() && k < 3; ++k)
             if (index.clips[r->ranking[k].clip].label == labels[ci]) {
@@ -421,8 +464,8 @@ void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, s
         };
         auto& c = out[bi];
         c.windows += 1;
-        grade(tc.truth.frames, seen_truth, fed_truth, c.truth_top1, c.truth_top3);
-        if (!grade(tc.tracked.frames, seen_tracked, fed_tracked, c.tracked_top1, c.tracked_top3)) c.tracked_failed += 1;
+        grade("truth", tc.truth.frames, seen_truth, fed_truth, c.truth_top1, c.truth_top3);
+        if (!grade("tracked", tc.tracked.frames, seen_tracked, fed_tracked, c.tracked_top1, c.tracked_top3)) c.tracked_failed += 1;
       }
     }
   }
@@ -513,9 +556,16 @@ int run(int argc, char** argv) {
       "judge every frame alone: no user detection (by default a region is a person only once it moves, as the engine's sensor sources track)";
   show->add_flag("--no-detect", no_detect, no_detect_help);
   retrieval->add_flag("--no-detect", no_detect, no_detect_help);
+  std::string retrieval_answers;
+  retrieval->add_option("--answers", retrieval_answers, "write each window's answers to this CSV (body,clip,label,start_s,skeleton,first,second,third)");
   int max_frames = 300;
   show->add_option("--frames", max_frames, "at most this many frames")->check(CLI::Range(1, 100000))->capture_default_str();
+  bool part_girth = false;
+  for (auto* cmd : {train, eval, shots_cmd})
+    cmd->add_flag("--part-girth", part_girth,
+                  "training shots (and the validation set) also vary each bone's own girth (random_girths; tried 2026-12-22, not kept)");
   CLI11_PARSE(app, argc, argv);
+  const BodyVariety variety = part_girth ? BodyVariety::proportions_and_girth : BodyVariety::proportions;
   // Paths are checked before any work (a training run takes minutes): none given empty, a --data
   // given is a folder, an output is not a folder, its folder exists, and it is not an input.
   for (const auto* cmd : app.get_subcommands())
@@ -542,6 +592,8 @@ int run(int argc, char** argv) {
     for (const char* knob : {"--pixels", "--candidates", "--thresholds", "--split-samples", "--depth", "--trees"})
       if (train->count(knob) > 0) die(fmt::format("{}: not used with --trees-from (its trees are kept as they are)", knob));
   if (eval->parsed() && !json_out.empty()) check_output(json_out, "--json", {fs::path(model_arg), bodytrack::BodyTracker::default_model_path()});
+  if (retrieval->parsed() && !retrieval_answers.empty())
+    check_output(retrieval_answers, "--answers", {fs::path(model_arg), bodytrack::BodyTracker::default_model_path()});
   if (shots_cmd->parsed() || show->parsed()) check_folder(out, "--out");
   if (show->parsed()) {
     // the frames written into --out may not replace the recording kept there
@@ -598,7 +650,7 @@ int run(int argc, char** argv) {
     auto bodies = training_bodies(w);
     auto clips = clip_files(data, kTrainPerformers, kTrainCmu);
     std::fprintf(stderr, "bodytrack: %zu bodies, %zu clips; rendering %d shots\n", bodies.size(), clips.size(), images);
-    auto shots = make_shots(*w.renderer, bodies, clips, images, seed, true, true);
+    auto shots = make_shots(*w.renderer, bodies, clips, images, seed, true, variety);
     bodytrack::ForestTrainOptions o = fo;
     o.trees = trees;
     o.max_depth = depth;
@@ -628,7 +680,7 @@ int run(int argc, char** argv) {
   if (shots_cmd->parsed()) {
     auto bodies = held_out ? held_out_bodies(w, data) : training_bodies(w);
     auto clips = held_out ? clip_files(data, kTestPerformers, kTestCmu) : clip_files(data, kTrainPerformers, kTrainCmu);
-    auto shots = make_shots(*w.renderer, bodies, clips, count, seed, false, !held_out, raw);  // as training draws them
+    auto shots = make_shots(*w.renderer, bodies, clips, count, seed, false, held_out ? BodyVariety::as_drawn : variety, raw);  // as training draws them
     std::error_code ec;
     fs::create_directories(out, ec);
     std::optional<bodytrack::BodyTracker> tracker;
@@ -690,6 +742,7 @@ int run(int argc, char** argv) {
     // performers 1-3 in turn queried against an index of the other two (performer 4 never seen)
     const std::vector<std::string> folds = retrieval_validation ? std::vector<std::string>{"1", "2", "3"} : std::vector<std::string>{"4"};
     std::vector<RetrievalCounts> counts(bodies.size());
+    std::string answers = "body,clip,label,start_s,skeleton,first,second,third\n";
     for (std::size_t fold = 0; fold < folds.size(); ++fold) {
       const std::string& query_subject = folds[fold];
       std::vector<motion_search::ClipSource> train_sources;
@@ -728,7 +781,8 @@ int run(int argc, char** argv) {
       }
       auto index = must(motion_search::index_build(std::move(train_sources), settings));
       std::vector<RetrievalCounts> fold_counts;
-      retrieval_eval(*w.renderer, bodies, seed + 77 + fold, tracker, index, query_clips, query_labels, performer_scale, fold_counts);
+      retrieval_eval(*w.renderer, bodies, seed + 77 + fold, tracker, index, query_clips, query_labels, performer_scale, fold_counts,
+                     retrieval_answers.empty() ? nullptr : &answers);
       for (std::size_t i = 0; i < bodies.size(); ++i) counts[i] += fold_counts[i];
     }
     std::printf("| body | windows | true skeleton top-1 | top-3 | tracked from depth top-1 | top-3 | tracked windows with no body | joints within 10 cm | mean joint error cm |\n|---|---|---|---|---|---|---|---|---|\n");
@@ -743,6 +797,8 @@ int run(int argc, char** argv) {
     std::printf("| all | %d | %.3f | %.3f | %.3f | %.3f | %d |\n", all.windows, double(all.truth_top1) / all.windows,
                 double(all.truth_top3) / all.windows, double(all.tracked_top1) / all.windows, double(all.tracked_top3) / all.windows,
                 all.tracked_failed);
+    if (!retrieval_answers.empty())
+      if (auto st = core::write_file_atomic(retrieval_answers, answers); !st) die(st.error().to_string());
     return 0;
   }
   // eval
@@ -758,23 +814,23 @@ int run(int argc, char** argv) {
     std::vector<Body>* bodies;
     std::vector<ClipFile> clips;
     std::uint64_t seed;
-    bool proportions;  ///< random proportions, as training draws them
+    BodyVariety variety;  ///< as drawn, or random proportions (and girths) as training draws them
   };
   std::vector<Set> sets;
   if (validation) {
     sets.push_back({"validation: training performers and bodies, other shots", &train_bodies, clip_files(data, kTrainPerformers, kTrainCmu),
-                    seed + 5000, true});
+                    seed + 5000, variety});
   } else {
     test_bodies = held_out_bodies(w, data);
     const auto test_clips = clip_files(data, kTestPerformers, kTestCmu);
-    sets.push_back({"held-out performers, training bodies", &train_bodies, test_clips, seed + 1000, false});
-    sets.push_back({"held-out performers, held-out bodies", &test_bodies, test_clips, seed + 1001, false});
+    sets.push_back({"held-out performers, training bodies", &train_bodies, test_clips, seed + 1000, BodyVariety::as_drawn});
+    sets.push_back({"held-out performers, held-out bodies", &test_bodies, test_clips, seed + 1001, BodyVariety::as_drawn});
   }
   std::string json = "{\n  \"model\": \"" + model.filename().string() + "\",\n  \"sets\": [\n";
   for (std::size_t si = 0; si < sets.size(); ++si) {
     // whole frames: the tracker segments each one itself, as it does a sensor's, and a body it
     // does not find counts (every joint 1 m off)
-    auto shots = make_shots(*w.renderer, *sets[si].bodies, sets[si].clips, count, sets[si].seed, false, sets[si].proportions, false, true);
+    auto shots = make_shots(*w.renderer, *sets[si].bodies, sets[si].clips, count, sets[si].seed, false, sets[si].variety, false, true);
     std::array<std::array<double, bodytrack::kParts>, bodytrack::kParts> conf{};
     double secs = 0;
     auto s = measure(tracker, shots, &conf, &secs);
