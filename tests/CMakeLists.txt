@@ -109,8 +109,9 @@ engine_add_test(NAME test_tools_hostile
   SOURCES tools/hostile_input_test.cpp
   DEPS engine::assets nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_definitions(test_tools_hostile PRIVATE ENGINE_MOSEARCH="$<TARGET_FILE:mosearch>" ENGINE_BODYTRACK="$<TARGET_FILE:bodytrack>"
-  ENGINE_MAKE_CHARACTER="$<TARGET_FILE:make_character>" ENGINE_FIT_SENSOR_MODELS="$<TARGET_FILE:fit_sensor_models>")
-add_dependencies(test_tools_hostile mosearch bodytrack make_character fit_sensor_models)
+  ENGINE_MAKE_CHARACTER="$<TARGET_FILE:make_character>" ENGINE_FIT_SENSOR_MODELS="$<TARGET_FILE:fit_sensor_models>"
+  ENGINE_ONI_PROBE="$<TARGET_FILE:engine_oni_probe>")
+add_dependencies(test_tools_hostile mosearch bodytrack make_character fit_sensor_models engine_oni_probe)
 if(ENGINE_BUILD_SAMPLES)
   target_compile_definitions(test_tools_hostile PRIVATE ENGINE_VIEWER="$<TARGET_FILE:viewer>"
     ENGINE_KINECT_RETRIEVAL="$<TARGET_FILE:kinect_retrieval>" ENGINE_ENGINE_TOUR="$<TARGET_FILE:engine_tour>"

@@ -90,7 +90,7 @@ int run(int argc, char** argv) {
   app.add_option("--depth-model", depth_model, "the depth tracker's body-part forest (default: assets/bodytrack/body_parts.forest)");
   app.add_option("--character", character_path, "glTF character");
   app.add_flag("--headless", headless, "render offscreen: PNG frames, mp4, contact sheet, results.json");
-  app.add_option("--out", out_dir, "output folder");
+  app.add_option("--out", out_dir, "output folder, made if missing (relative to the working directory)")->capture_default_str();
   app.add_option("--width", width, "image width")->check(core::whole_in(64, 8192));
   app.add_option("--height", height, "image height")->check(core::whole_in(64, 8192));
   app.add_option("--frames", max_frames, "stop after this many frames (0: when the inputs end / the window closes)")
@@ -149,7 +149,8 @@ int run(int argc, char** argv) {
   auto index = std::make_shared<const ms::MotionIndex>(std::move(*loaded_index));
 
   // the inputs, played in turn: a simulated performance and streams, or a sensor
-  if (streams.empty() && simulate.empty()) {
+  const bool use_sensor = use_openni || use_freenect || use_replay;
+  if (streams.empty() && simulate.empty() && !use_sensor) {
     auto found = assets::body_stream_files(core::assets_dir() / "motion" / "streams");
     if (!found) return die(found.error().message);
     streams.assign(found->begin(), found->end());
@@ -249,11 +250,10 @@ int run(int argc, char** argv) {
   int correct = 0, labelled = 0;
   for (const auto& rec : done.records)
     if (!rec.expected.empty() && !rec.results.empty()) ++labelled, correct += rec.results[0]["label"] == rec.expected;
-  const double frame_median = median(stats->frame_ms);
-  std::printf("kinect_retrieval: %d frames, %zu queries (%d of %d labelled ones retrieved their action), frame median %.2f ms, "
-              "loop (input, capture, search, animation, render, readback) median %.2f ms, "
-              "window close -> first frame of the new clip median %.2f ms\n",
-              stats->frames, done.records.size(), correct, labelled, frame_median, frame_median, median(done.latencies));
+  const std::string switch_ms = done.latencies.empty() ? std::string("n/a (no query)") : fmt::format("{:.2f} ms", median(done.latencies));
+  std::printf("kinect_retrieval: %d frames, %zu queries (%d of %d labelled ones retrieved their action), frame median %.2f ms "
+              "(input, capture, search, animation, render, readback), window close -> first frame of the new clip median %s\n",
+              stats->frames, done.records.size(), correct, labelled, median(stats->frame_ms), switch_ms.c_str());
   if (headless) std::printf("wrote %s/results.json\n", out_dir.c_str());
   auto video = scene::program_screen_close(world);
   if (!video) return die(video.error().message);

@@ -176,7 +176,9 @@ void draw_panel(ecs::Registry& reg, const core::FrameTime&) {
   ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_Always);
   ImGui::SetNextWindowSize(ImVec2(330, 0), ImGuiCond_Always);
   ImGui::Begin("mosearch", nullptr, ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse);
-  ImGui::Text("input: %s", std::filesystem::path(list.entries[std::min(list.current, list.entries.size() - 1)].name).filename().c_str());
+  const std::string& input_name = list.entries[std::min(list.current, list.entries.size() - 1)].name;
+  // a file by its name; a sensor as it describes itself ("OpenNI2 device (uri)")
+  ImGui::Text("input: %s", demo.sensor ? input_name.c_str() : std::filesystem::path(input_name).filename().c_str());
   ImGui::ProgressBar(wcap.capturing ? wcap.progress : 0.0f, ImVec2(-1, 0), wcap.capturing ? "capturing" : "waiting");
   if (overlay && overlay->last) {
     const auto& bf = *overlay->last;

@@ -192,6 +192,19 @@ TEST(HostileOptions, BodytrackRefusesBadNumbersAndPathsBeforeAnyWork) {
   EXPECT_FALSE(std::filesystem::exists(never));
 }
 
+TEST(HostileInputs, OniProbeSaysWhatItIsAndWhatIsMissing) {
+  // the probe the engine runs before OpenNI2 opens a recording, run by hand: --help is help, a
+  // path that is not there or not a file is said so (not OpenNI's "couldn't open device")
+  auto help = test::run_tool(ENGINE_ONI_PROBE, {"--help"});
+  EXPECT_EQ(help.rc, 0) << help.err;
+  EXPECT_EQ(help.out.rfind("usage: engine_oni_probe FILE.oni", 0), 0u) << help.out;
+  const auto dir = test::temp_dir();
+  expect_refused(test::run_tool(ENGINE_ONI_PROBE, {(dir / "missing.oni").string()}), "missing.oni: no such file", "a missing file", 2,
+                 "engine_oni_probe: ");
+  expect_refused(test::run_tool(ENGINE_ONI_PROBE, {dir.string()}), "not a file", "a folder", 2, "engine_oni_probe: ");
+  expect_refused(test::run_tool(ENGINE_ONI_PROBE, {}), "usage: engine_oni_probe FILE.oni", "no argument", 2, "usage: ");
+}
+
 TEST(HostileInputs, MakeCharacterRefusesSkeletonsWithNoMeshToBuild) {
   // the audit's cases (2026-12-18): a skeleton whose bones all have length 0 gave a glTF with
   // empty accessors (which glTF forbids), and one with offsets of 1e20 a mesh of NaN, both exit 0

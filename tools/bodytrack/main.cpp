@@ -478,7 +478,7 @@ int run(int argc, char** argv) {
   int images = 4000, count = 300, trees = 3, depth = 20;
   std::uint64_t seed = 1;
   auto* train = app.add_subcommand("train", "render training depth, train the part forest, calibrate it, write it");
-  train->add_option("--data", data_arg, "the real-data folder (CMU clips, VRM body); ENGINE_DATA_DIR overrides")->capture_default_str();
+  train->add_option("--data", data_arg, "the real-data folder (CMU clips); without it, $ENGINE_DATA_DIR, else this default")->capture_default_str();
   train->add_option("--out", out, "the forest file to write")->required();
   train->add_option("--images", images, "training images")->check(CLI::Range(50, 20000))->capture_default_str();
   train->add_option("--trees", trees, "trees")->check(CLI::Range(1, 16))->capture_default_str();
@@ -496,7 +496,7 @@ int run(int argc, char** argv) {
   std::string trees_from;
   train->add_option("--trees-from", trees_from, "keep this forest file's trees and only recalibrate them on the shots");
   auto* eval = app.add_subcommand("eval", "measure the tracker on held-out performers and a held-out body");
-  eval->add_option("--data", data_arg, "the real-data folder")->capture_default_str();
+  eval->add_option("--data", data_arg, "the real-data folder (held-out CMU performers, CesiumMan); without it, $ENGINE_DATA_DIR, else this default")->capture_default_str();
   eval->add_option("--model", model_arg, "the forest file (default: the shipped one)");
   eval->add_option("--count", count, "shots per held-out set")->check(CLI::Range(10, 20000))->capture_default_str();
   eval->add_option("--json", json_out, "also write the figures as JSON");
@@ -514,7 +514,7 @@ int run(int argc, char** argv) {
                  "measure on the validation set instead: the training performers and bodies, in shots training did not draw "
                  "(where tracker settings are chosen; the held-out sets only report)");
   auto* shots_cmd = app.add_subcommand("shots", "write a few training shots as PNG (depth, true parts and skeleton)");
-  shots_cmd->add_option("--data", data_arg, "the real-data folder")->capture_default_str();
+  shots_cmd->add_option("--data", data_arg, "the real-data folder; without it, $ENGINE_DATA_DIR, else this default")->capture_default_str();
   shots_cmd->add_option("--out", out, "folder for the PNG files")->required();
   shots_cmd->add_option("--count", count, "shots")->check(CLI::Range(1, 1000))->capture_default_str();
   bool held_out = false;
@@ -525,7 +525,7 @@ int run(int argc, char** argv) {
   shots_cmd->add_flag("--track", track_shots, "also what the tracker makes of each shot: its parts and joints (tracked_NNN.png)");
   shots_cmd->add_option("--model", model_arg, "the forest file for --track (default: the shipped one)");
   auto* retrieval = app.add_subcommand("retrieval", "retrieval from tracked skeletons against the true skeletons of the same windows");
-  retrieval->add_option("--data", data_arg, "the real-data folder (CesiumMan)")->capture_default_str();
+  retrieval->add_option("--data", data_arg, "the real-data folder (CesiumMan); without it, $ENGINE_DATA_DIR, else this default")->capture_default_str();
   retrieval->add_option("--model", model_arg, "the forest file (default: the shipped one)");
   bool tracker_sensor = false;
   retrieval->add_flag("--tracker-sensor", tracker_sensor,
@@ -637,7 +637,16 @@ int run(int argc, char** argv) {
     return 0;
   }
 
-  const fs::path data = core::shared_data_dir(data_arg);
+  // an explicit --data (checked to be a folder above) wins over ENGINE_DATA_DIR, which wins over
+  // the default ../shared/data
+  bool data_given = false;
+  for (auto* cmd : {train, eval, shots_cmd, retrieval}) data_given = data_given || (cmd->parsed() && cmd->count("--data") > 0);
+  const fs::path data = data_given ? fs::weakly_canonical(fs::path(data_arg)) : core::shared_data_dir(data_arg);
+  if (data.empty() && !train->parsed())
+    std::fprintf(stderr,
+                 "bodytrack: warning: no real-data folder (%s does not exist; --data or ENGINE_DATA_DIR names one): the CMU performers and "
+                 "CesiumMan are left out, so the sets and figures are not those of docs/BENCHMARKS.md\n",
+                 data_arg.c_str());
   // the kept trees are read before the renderer starts (and the minutes of rendering): a missing
   // or damaged file is one error line, with no device opened
   std::optional<bodytrack::PartForest> kept;

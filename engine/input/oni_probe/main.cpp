@@ -15,11 +15,17 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <string>
 
 namespace {
 
 int fail(const char* what, const char* file) {
-  std::fprintf(stderr, "engine_oni_probe: %s: %s: %s\n", file, what, openni::OpenNI::getExtendedError());
+  // OpenNI's own reason, without the tabs and newlines it wraps it in ("" when it gave none)
+  std::string why = openni::OpenNI::getExtendedError();
+  const auto first = why.find_first_not_of(" \t\r\n"), last = why.find_last_not_of(" \t\r\n");
+  why = first == std::string::npos ? std::string() : why.substr(first, last - first + 1);
+  std::fprintf(stderr, "engine_oni_probe: %s: %s%s%s\n", file, what, why.empty() ? "" : ": ", why.c_str());
   return 2;
 }
 
@@ -33,11 +39,25 @@ int fail(const char* what, const char* file) {
 }  // namespace
 
 static int run(int argc, char** argv) {
+  const char* const usage =
+      "usage: engine_oni_probe FILE.oni\n"
+      "Reads every depth frame of an OpenNI recording through OpenNI2's file driver, in a process of its own (the engine runs it\n"
+      "before opening a recording). Exit status: 0 read to the end, 2 OpenNI refused the file, 3 a frame smaller than its own\n"
+      "size says, 4 none of the depth frames could be read; a signal when the driver crashed.\n";
+  if (argc == 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+    std::fputs(usage, stdout);
+    return 0;
+  }
   if (argc != 2) {
-    std::fprintf(stderr, "usage: engine_oni_probe FILE.oni\n");
+    std::fputs(usage, stderr);
     return 2;
   }
   const char* file = argv[1];
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    std::fprintf(stderr, "engine_oni_probe: %s: %s\n", file, std::filesystem::exists(file, ec) ? "not a file" : "no such file");
+    return 2;
+  }
   // Once the device is open, every verdict ends the process at once (end_process), before this
   // function's destructors could close the stream and the device: Debian's libOniFile crashes
   // closing a recording in either order (its player thread walks the stream list unlocked and

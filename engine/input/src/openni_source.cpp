@@ -44,15 +44,15 @@ struct Nite {
   nite_abi::FnReadFrame read_frame = nullptr;
   nite_abi::FnReleaseFrame release_frame = nullptr;
   bool ready = false;
+  std::string missing;  ///< why it is not ready (said where it matters: the caller knows what follows)
 };
 
-Nite* find_nite() {
+Nite& nite_library() {
   static Nite nite = [] {
     Nite n;
     n.lib = dlopen("libNiTE2.so", RTLD_NOW | RTLD_LOCAL);
     if (!n.lib) {
-      core::log_warn("NiTE2 (libNiTE2.so) is not installed: OpenNI2 bodies come from the engine's depth tracker instead, where "
-                     "it is chosen (depth or automatic tracking)");
+      n.missing = "libNiTE2.so is not installed";
       return n;
     }
     auto sym = [&](const char* name) { return dlsym(n.lib, name); };
@@ -63,19 +63,27 @@ Nite* find_nite() {
     n.read_frame = reinterpret_cast<nite_abi::FnReadFrame>(sym("niteReadUserTrackerFrame"));
     n.release_frame = reinterpret_cast<nite_abi::FnReleaseFrame>(sym("niteUserTrackerFrameRelease"));
     if (!n.initialize || !n.init_tracker || !n.shutdown_tracker || !n.start_skeleton || !n.read_frame || !n.release_frame) {
-      core::log_warn("libNiTE2.so lacks the user-tracker functions; depth only");
+      n.missing = "libNiTE2.so lacks the user-tracker functions";
       return n;
     }
     if (n.initialize() != 0) {
-      core::log_warn("NiTE2 failed to initialise; depth only");
+      n.missing = "NiTE2 failed to initialise";
       return n;
     }
     n.ready = true;
     core::log_info("NiTE2 user tracker loaded: bodies from the sensor");
     return n;
   }();
-  return nite.ready ? &nite : nullptr;
+  return nite;
 }
+
+Nite* find_nite() {
+  Nite& n = nite_library();
+  return n.ready ? &n : nullptr;
+}
+
+// Why find_nite() gives nothing.
+const std::string& nite_missing() { return nite_library().missing; }
 
 class Listener : public openni::OpenNI::DeviceConnectedListener, public openni::OpenNI::DeviceDisconnectedListener {
  public:
@@ -235,6 +243,7 @@ core::Result<std::unique_ptr<OpenNiSource>> OpenNiSource::open(const std::string
   openni::OpenNI::addDeviceConnectedListener(impl->listener.get());
   openni::OpenNI::addDeviceDisconnectedListener(impl->listener.get());
   impl->nite = options.nite ? find_nite() : nullptr;
+  if (options.nite && !impl->nite) core::log_warn("{}: {}: depth only, no bodies", impl->uri, nite_missing());
   if (impl->nite && impl->nite->init_tracker(impl->device._getHandle(), &impl->tracker) != 0) {
     core::log_warn("NiTE2 could not start a user tracker on {}; depth only", impl->uri);
     impl->tracker = nullptr;
@@ -386,20 +395,25 @@ core::Result<std::unique_ptr<BodySource>> openni_body_source(const std::string& 
     return std::unique_ptr<BodySource>(std::make_unique<TrackedBodySource>(std::move(depth), std::move(track)));
   };
   if (tracking == BodyTracking::depth) return with_depth_tracker();
+  if (tracking == BodyTracking::nite && !openni_nite_available())
+    return core::fail(core::ErrorCode::unsupported, "{}: NiTE2 was asked for, but {} (the depth tracker needs no NiTE2)",
+                      uri.empty() ? "OpenNI2 (any device)" : uri, nite_missing());
   if (tracking == BodyTracking::nite || openni_nite_available()) {
     ENGINE_TRY(sensor, OpenNiSource::open(uri));
     if (sensor->has_skeleton_tracker()) return std::unique_ptr<BodySource>(std::move(sensor));
     if (tracking == BodyTracking::nite)
-      return core::fail(core::ErrorCode::unsupported, "{}: NiTE2 was asked for, but {}", sensor->describe(),
-                        openni_nite_available() ? "it could not start a user tracker on this device"
-                                                : "libNiTE2.so is not installed (the depth tracker needs no NiTE2)");
+      return core::fail(core::ErrorCode::unsupported, "{}: NiTE2 was asked for, but it could not start a user tracker on this device",
+                        sensor->describe());
   }
   auto tracked = with_depth_tracker();
-  if (tracked) return tracked;
+  if (tracked) {
+    if (!openni_nite_available()) core::log_info("{} ({}): bodies from the engine's depth tracker", (*tracked)->describe(), nite_missing());
+    return tracked;
+  }
   // automatic, and no tracker at all: the sensor still streams depth (as before the depth tracker)
   ENGINE_TRY(sensor, OpenNiSource::open(uri, OpenNiOptions{.nite = false}));
-  core::log_warn("{}: depth only, no bodies: the depth tracker is not available either ({})", sensor->describe(),
-                 tracked.error().message);
+  core::log_warn("{}: depth only, no bodies: {}, and the depth tracker is not available either ({})", sensor->describe(),
+                 openni_nite_available() ? "NiTE2 could not start a user tracker" : nite_missing(), tracked.error().message);
   return std::unique_ptr<BodySource>(std::move(sensor));
 }
 
