@@ -563,7 +563,7 @@ int run(int argc, char** argv) {
   bool part_girth = false;
   for (auto* cmd : {train, eval, shots_cmd})
     cmd->add_flag("--part-girth", part_girth,
-                  "training shots (and the validation set) also vary each bone's own girth (random_girths; tried 2026-12-22, not kept)");
+                  "also vary each bone's own thickness in the training shots and the validation set (not used for the shipped model: docs/BENCHMARKS.md)");
   CLI11_PARSE(app, argc, argv);
   const BodyVariety variety = part_girth ? BodyVariety::proportions_and_girth : BodyVariety::proportions;
   // Paths are checked before any work (a training run takes minutes): none given empty, a --data

@@ -245,8 +245,8 @@ core::Result<BodyMapping> body_map_auto(const Skeleton& skeleton, std::string_vi
   for (std::size_t b = 0; b < kBodyJoints; ++b)  // a follower is never a joint the body is mapped to
     if (int f = named.followers[b]; f >= 0 && std::none_of(m.sources.begin(), m.sources.end(), [&](const BodyJointSource& s) { return s.joint == f; }))
       m.followers[b] = f;
-  core::log_info("{}body joints mapped by {} ({} of {} joint names not recognised)", who, body_map_method_name(m.method),
-                 missing.size(), kBodyJoints);
+  core::log_info("{}body joints mapped by {} ({} of the {} body joints have no standard joint name to go by)", who,
+                 body_map_method_name(m.method), missing.size(), kBodyJoints);
   return m;
 }
 

@@ -14,7 +14,7 @@ input::DepthTrackerFactory depth_tracker_factory(const std::string& model) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec))
       return core::fail(core::ErrorCode::not_found,
-                        "the depth body tracker's model {} is missing (tools/bodytrack trains it; --depth-model names another)",
+                        "the depth body tracker's model {} is missing (`bodytrack train` writes one, see docs/BODYTRACK.md; --depth-model names another)",
                         path.string());
     // a sensor's stream: a person is taken for one once they move (a chair is not)
     bodytrack::TrackerOptions options;
