@@ -553,7 +553,8 @@ int run(int argc, char** argv) {
   show->add_option("--out", out, "folder for the PNG files")->required();
   show->add_option("--model", model_arg, "the forest file (default: the shipped one)");
   const char* no_detect_help =
-      "judge every frame alone: no user detection (by default a region is a person only once it moves, as the engine's sensor sources track)";
+      "no user detection: a region of a person's size is taken for one whether or not it has moved (by default only once it moves, as the "
+      "engine's sensor sources track); the temporal filter and the following of the last body still run";
   show->add_flag("--no-detect", no_detect, no_detect_help);
   retrieval->add_flag("--no-detect", no_detect, no_detect_help);
   std::string retrieval_answers;
