@@ -133,22 +133,8 @@ int run(int argc, char** argv) {
     if (auto st = core::refuse_inputs_among_outputs(out_dir, inputs, written); !st) return die(st.error().message);
   }
 
-  // the index (the embedded library, indexed into the output folder on first use)
-  core::Result<ms::MotionIndex> loaded_index = core::fail(core::ErrorCode::not_found, "no index");
-  if (index_path.empty()) {
-    index_path = (std::filesystem::path(out_dir) / "embedded.idx").string();
-    bool built = false;
-    std::string warning;
-    loaded_index = ms::index_load_or_build(index_path, core::assets_dir() / "motion" / "clips", &built, &warning);
-    if (!warning.empty()) std::fprintf(stderr, "kinect_retrieval: warning: %s\n", warning.c_str());
-    if (loaded_index && built) std::printf("indexed the embedded library into %s\n", index_path.c_str());
-  } else {
-    loaded_index = ms::index_load(index_path);
-  }
-  if (!loaded_index) return die(loaded_index.error().message);
-  auto index = std::make_shared<const ms::MotionIndex>(std::move(*loaded_index));
-
-  // the inputs, played in turn: a simulated performance and streams, or a sensor
+  // the inputs, played in turn: a simulated performance and streams, or a sensor (opened before
+  // the index is built, so that a missing device or a bad recording costs no indexing)
   const bool use_sensor = use_openni || use_freenect || use_replay;
   if (streams.empty() && simulate.empty() && !use_sensor) {
     auto found = assets::body_stream_files(core::assets_dir() / "motion" / "streams");
@@ -197,6 +183,21 @@ int run(int argc, char** argv) {
     if (!loaded_inputs) return die(loaded_inputs.error().message);
     inputs = std::move(*loaded_inputs);
   }
+  // the index (the embedded library, indexed into the output folder on first use)
+  core::Result<ms::MotionIndex> loaded_index = core::fail(core::ErrorCode::not_found, "no index");
+  if (index_path.empty()) {
+    index_path = (std::filesystem::path(out_dir) / "embedded.idx").string();
+    bool built = false;
+    std::string warning;
+    loaded_index = ms::index_load_or_build(index_path, core::assets_dir() / "motion" / "clips", &built, &warning);
+    if (!warning.empty()) std::fprintf(stderr, "kinect_retrieval: warning: %s\n", warning.c_str());
+    if (loaded_index && built) std::printf("indexed the embedded library into %s\n", index_path.c_str());
+  } else {
+    loaded_index = ms::index_load(index_path);
+  }
+  if (!loaded_index) return die(loaded_index.error().message);
+  auto index = std::make_shared<const ms::MotionIndex>(std::move(*loaded_index));
+
   if (inputs.entries.empty()) return die("no input streams");
   auto rig = scene::rig_load(character_path);
   if (!rig) return die(rig.error().message);
