@@ -642,7 +642,8 @@ int run(int argc, char** argv) {
   // the default ../shared/data
   bool data_given = false;
   for (auto* cmd : {train, eval, shots_cmd, retrieval}) data_given = data_given || (cmd->parsed() && cmd->count("--data") > 0);
-  const fs::path data = data_given ? fs::weakly_canonical(fs::path(data_arg)) : core::shared_data_dir(data_arg);
+  std::error_code data_ec;
+  const fs::path data = data_given ? fs::weakly_canonical(fs::path(data_arg), data_ec) : core::shared_data_dir(data_arg);
   if (data.empty() && !train->parsed())
     std::fprintf(stderr,
                  "bodytrack: warning: no real-data folder (%s does not exist; --data or ENGINE_DATA_DIR names one): the CMU performers and "
