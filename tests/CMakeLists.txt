@@ -20,6 +20,7 @@ add_subdirectory(openni_synth)
 engine_add_test(NAME test_core
   SOURCES engine/core/result_test.cpp engine/core/span2d_test.cpp engine/core/log_test.cpp
           engine/core/time_test.cpp engine/core/fs_test.cpp engine/core/process_test.cpp engine/core/main_guard_test.cpp
+          engine/core/text_test.cpp
   DEPS engine::core)
 
 engine_add_test(NAME test_ecs

@@ -178,7 +178,7 @@ void draw_panel(ecs::Registry& reg, const core::FrameTime&) {
   ImGui::Begin("mosearch", nullptr, ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse);
   const std::string& input_name = list.entries[std::min(list.current, list.entries.size() - 1)].name;
   // a file by its name; a sensor as it describes itself ("OpenNI2 device (uri)")
-  ImGui::Text("input: %s", demo.sensor ? input_name.c_str() : std::filesystem::path(input_name).filename().c_str());
+  ImGui::TextWrapped("input: %s", demo.sensor ? input_name.c_str() : std::filesystem::path(input_name).filename().c_str());
   ImGui::ProgressBar(wcap.capturing ? wcap.progress : 0.0f, ImVec2(-1, 0), wcap.capturing ? "capturing" : "waiting");
   if (overlay && overlay->last) {
     const auto& bf = *overlay->last;

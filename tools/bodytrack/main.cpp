@@ -24,6 +24,7 @@
 #include <engine/core/cli_checks.hpp>
 #include <engine/core/fs.hpp>
 #include <engine/core/main_guard.hpp>
+#include <engine/core/text.hpp>
 #include <engine/input/openni_source.hpp>
 #include <engine/render/renderer.hpp>
 #include <engine/scene/depth_render.hpp>
@@ -39,6 +40,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <optional>
 #include <random>
@@ -144,9 +146,9 @@ std::vector<float> random_proportions(const scene::CharacterRig& rig, std::mt199
 enum class BodyVariety { as_drawn, proportions, proportions_and_girth };
 
 // Per skeleton joint, one shot's thickness across each bone (scene::Drawable::joint_girth), the
-// lengths untouched: arms 0.75-1.35x and legs 0.8-1.3x (each side within 5% of the other, the
-// forearm or shin within 10% of the bone above it), the trunk and neck 0.9-1.2x, the head
-// 0.9-1.45x (hair, a hood). The characters have one build each; people are thin or heavy limbed,
+// lengths untouched: the arms a shared 0.75-1.35x and the legs 0.8-1.3x, each side's upper bone
+// that times 0.95-1.05 and its forearm or shin the upper bone's times 0.9-1.1; the trunk and neck
+// 0.9-1.2x, the head 0.9-1.45x (hair, a hood). The characters have one build each; people are thin or heavy limbed,
 // slim or broad, on top of the whole body's girth (make_shots). Drawn only with `--part-girth`:
 // retrained with it (2026-12-22), validation 0.77 of joints within 10 cm against 0.78 without
 // (on its own shots; 0.79 against 0.80 on the shots without), held-out bodies 0.73 against 0.74.
@@ -448,9 +450,10 @@ void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, s
           }
           auto r = motion_search::index_query(index, frames, t0, qo);
           if (answers) {
-            *answers += fmt::format("{},{},{},{:.1f},{}", b.name, fs::path(clips[ci].path).filename().string(), labels[ci], t0, skeleton);
+            *answers += fmt::format("{},{},{},{:.1f},{}", core::csv_field(b.name), core::csv_field(fs::path(clips[ci].path).filename().string()),
+                                    core::csv_field(labels[ci]), t0, skeleton);
             for (std::size_t k = 0; k < 3; ++k)
-              *answers += "," + (r && k < r->ranking.size() ? index.clips[r->ranking[k].clip].label : std::string());
+              *answers += "," + core::csv_field(r && k < r->ranking.size() ? index.clips[r->ranking[k].clip].label : std::string());
             *answers += "\n";
           }
           if (!r) return false;
@@ -593,6 +596,8 @@ int run(int argc, char** argv) {
     for (const char* knob : {"--pixels", "--candidates", "--thresholds", "--split-samples", "--depth", "--trees"})
       if (train->count(knob) > 0) die(fmt::format("{}: not used with --trees-from (its trees are kept as they are)", knob));
   if (eval->parsed() && !json_out.empty()) check_output(json_out, "--json", {fs::path(model_arg), bodytrack::BodyTracker::default_model_path()});
+  if (part_girth && eval->parsed() && !validation) die("--part-girth: only with --validation (the held-out sets are drawn as they are)");
+  if (part_girth && shots_cmd->parsed() && held_out) die("--part-girth: not with --held-out (the held-out bodies are drawn as they are)");
   if (retrieval->parsed() && !retrieval_answers.empty())
     check_output(retrieval_answers, "--answers", {fs::path(model_arg), bodytrack::BodyTracker::default_model_path()});
   if (shots_cmd->parsed() || show->parsed()) check_folder(out, "--out");
@@ -644,11 +649,16 @@ int run(int argc, char** argv) {
   for (auto* cmd : {train, eval, shots_cmd, retrieval}) data_given = data_given || (cmd->parsed() && cmd->count("--data") > 0);
   std::error_code data_ec;
   const fs::path data = data_given ? fs::weakly_canonical(fs::path(data_arg), data_ec) : core::shared_data_dir(data_arg);
-  if (data.empty() && !train->parsed())
+  if (data.empty() && !train->parsed()) {
+    const char* env = std::getenv("ENGINE_DATA_DIR");
+    const std::string tried = data_given ? fmt::format("--data {}: {}", data_arg, data_ec.message())
+                              : env && *env ? fmt::format("ENGINE_DATA_DIR={} is not a folder", env)
+                                            : fmt::format("{} is not a folder; --data or ENGINE_DATA_DIR names one", data_arg);
     std::fprintf(stderr,
-                 "bodytrack: warning: no real-data folder (%s does not exist; --data or ENGINE_DATA_DIR names one): the CMU performers and "
-                 "CesiumMan are left out, so the sets and figures are not those of docs/BENCHMARKS.md\n",
-                 data_arg.c_str());
+                 "bodytrack: warning: no real-data folder (%s): the CMU performers and CesiumMan are left out, so the sets and figures "
+                 "are not those of docs/BENCHMARKS.md\n",
+                 tried.c_str());
+  }
   // the kept trees are read before the renderer starts (and the minutes of rendering): a missing
   // or damaged file is one error line, with no device opened
   std::optional<bodytrack::PartForest> kept;

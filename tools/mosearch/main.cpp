@@ -18,6 +18,7 @@
 #include <engine/assets/motion_import.hpp>
 #include <engine/core/cli_checks.hpp>
 #include <engine/core/fs.hpp>
+#include <engine/core/text.hpp>
 #include <engine/core/log.hpp>
 #include <engine/core/main_guard.hpp>
 #include <engine/core/time.hpp>
@@ -460,14 +461,6 @@ struct EvalArgs {
   std::string answers;  ///< real protocol: per-window answers CSV
 };
 
-// A CSV field: quoted when it holds a comma, a quote or a line break.
-std::string csv_field(std::string_view s) {
-  if (s.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(s);
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
-
 std::filesystem::path data_dir_from(const EvalArgs& e) {
   return e.data_dir.empty() ? engine::core::shared_data_dir() : std::filesystem::path(e.data_dir);
 }
@@ -519,10 +512,10 @@ int cmd_eval_real(const IndexArgs& a, const EvalArgs& e) {
     for (const auto& row : report->rows)
       for (const auto& ans : row.answers) {
         const auto& w = *ans.window;
-        csv += fmt::format("{},{},{},{},{:.3f},{},{},{},{},{},{}\n", csv_field(row.config), w.dataset, csv_field(w.subject),
-                           csv_field(w.file), w.start_s, w.label, ans.rank < ans.top.size() ? std::to_string(ans.rank + 1) : "",
+        csv += fmt::format("{},{},{},{},{:.3f},{},{},{},{},{},{}\n", engine::core::csv_field(row.config), w.dataset, engine::core::csv_field(w.subject),
+                           engine::core::csv_field(w.file), w.start_s, w.label, ans.rank < ans.top.size() ? std::to_string(ans.rank + 1) : "",
                            ans.top.size() > 0 ? ans.top[0] : "", ans.top.size() > 1 ? ans.top[1] : "",
-                           ans.top.size() > 2 ? ans.top[2] : "", csv_field(ans.refusal));
+                           ans.top.size() > 2 ? ans.top[2] : "", engine::core::csv_field(ans.refusal));
       }
     if (auto st = engine::core::write_file_atomic(e.answers, csv); !st) return fail(st.error());
   }

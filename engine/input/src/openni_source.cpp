@@ -243,7 +243,10 @@ core::Result<std::unique_ptr<OpenNiSource>> OpenNiSource::open(const std::string
   openni::OpenNI::addDeviceConnectedListener(impl->listener.get());
   openni::OpenNI::addDeviceDisconnectedListener(impl->listener.get());
   impl->nite = options.nite ? find_nite() : nullptr;
-  if (options.nite && !impl->nite) core::log_warn("{}: {}: depth only, no bodies", impl->uri, nite_missing());
+  if (options.nite && !impl->nite) {
+    static std::once_flag said;  // once per process, as the library is looked for once
+    std::call_once(said, [&] { core::log_warn("{}: NiTE2 unavailable ({}): depth only, no bodies", impl->uri, nite_missing()); });
+  }
   if (impl->nite && impl->nite->init_tracker(impl->device._getHandle(), &impl->tracker) != 0) {
     core::log_warn("NiTE2 could not start a user tracker on {}; depth only", impl->uri);
     impl->tracker = nullptr;
@@ -407,7 +410,7 @@ core::Result<std::unique_ptr<BodySource>> openni_body_source(const std::string& 
   }
   auto tracked = with_depth_tracker();
   if (tracked) {
-    if (!openni_nite_available()) core::log_info("{} ({}): bodies from the engine's depth tracker", (*tracked)->describe(), nite_missing());
+    if (!openni_nite_available()) core::log_info("{}: bodies from the engine's depth tracker ({})", (*tracked)->describe(), nite_missing());
     return tracked;
   }
   // automatic, and no tracker at all: the sensor still streams depth (as before the depth tracker)

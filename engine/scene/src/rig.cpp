@@ -81,34 +81,63 @@ std::array<glm::vec3, anim::kBodyJoints> rig_body(const CharacterRig& rig, const
 
 namespace {
 
-// The direction of node n's bone in its own frame at rest: to the mean of its children, or, for a
-// node without children, on from its parent to it. Zero where neither is known.
-glm::vec3 bone_direction(const assets::ModelData& model, std::size_t n) {
+// The direction of skin joint k's bone in its own bind frame (the frame its inverse bind matrix
+// maps to), from the bind matrices, the skin's joints only: to the mean of its child joints, or,
+// for a joint without any, on from its nearest ancestor joint to it. Zero where that is not a
+// direction: no joint to go by, or children pointing away from each other (a pelvis with only
+// its legs below it), whose mean is under a quarter of their mean distance.
+glm::vec3 bone_direction(const assets::ModelData& model, const assets::ModelSkin& skin, std::size_t k) {
+  auto bind_position = [&](std::size_t j) { return glm::vec3(glm::inverse(skin.inverse_bind[j])[3]); };
+  auto skin_index = [&](int node) -> int {
+    for (std::size_t j = 0; j < skin.joints.size(); ++j)
+      if (skin.joints[j] == node) return int(j);
+    return -1;
+  };
+  const int node = skin.joints[k];
+  const glm::vec3 at = bind_position(k);
   glm::vec3 sum(0.0f);
-  for (const auto& c : model.nodes)
-    if (c.parent == int(n)) sum += c.translation;
-  if (glm::length(sum) < 1e-6f) sum = glm::inverse(model.nodes[n].rotation) * model.nodes[n].translation;
-  const float len = glm::length(sum);
-  return len > 1e-6f ? sum / len : glm::vec3(0.0f);
+  float spread = 0.0f;
+  int children = 0;
+  for (std::size_t j = 0; j < skin.joints.size(); ++j) {
+    const int nj = skin.joints[j];
+    if (nj < 0 || std::size_t(nj) >= model.nodes.size()) continue;
+    int up = model.nodes[std::size_t(nj)].parent;  // the nearest ancestor that is a joint of the skin
+    while (up >= 0 && skin_index(up) < 0) up = model.nodes[std::size_t(up)].parent;
+    if (up != node) continue;
+    const glm::vec3 d = bind_position(j) - at;
+    sum += d, spread += glm::length(d), ++children;
+  }
+  glm::vec3 dir = sum;
+  if (children == 0) {
+    int up = node >= 0 && std::size_t(node) < model.nodes.size() ? model.nodes[std::size_t(node)].parent : -1;
+    while (up >= 0 && skin_index(up) < 0) up = model.nodes[std::size_t(up)].parent;
+    if (up < 0) return glm::vec3(0.0f);
+    dir = at - bind_position(std::size_t(skin_index(up)));
+    spread = glm::length(dir);
+  } else if (glm::length(sum) < 0.25f * spread) {
+    return glm::vec3(0.0f);
+  }
+  const glm::vec3 local = glm::mat3(skin.inverse_bind[k]) * dir;
+  const float len = glm::length(local);
+  return len > 1e-6f && spread > 1e-6f ? local / len : glm::vec3(0.0f);
 }
 
-// Each skinned joint's palette matrix G x IBM becomes G x S x IBM, S scaling the joint's own
+// Each skinned joint's palette matrix G x IBM becomes G x S x IBM, S scaling the joint's own bind
 // frame by `girth` across its bone: the mesh skinned to it thickens about the bone's axis, its
-// children's frames (and so the skeleton) untouched.
+// children's frames (and so the skeleton) untouched. (A bind matrix with a scale in it makes
+// "across" slightly off perpendicular; rigs' bind matrices are rigid.)
 void thicken_bones(const CharacterRig& rig, const std::vector<float>& girth, render::ModelPose& p) {
   const auto& model = rig.model;
   for (std::size_t s = 0; s < model.skins.size() && s < p.skin_offsets.size(); ++s) {
     const auto& skin = model.skins[s];
     for (std::size_t k = 0; k < skin.joints.size(); ++k) {
       const auto n = std::size_t(skin.joints[k]);
-      if (n >= girth.size() || n >= model.nodes.size() || girth[n] == 1.0f) continue;
-      const glm::vec3 axis = bone_direction(model, n);
+      if (n >= girth.size() || n >= p.node_globals.size() || girth[n] == 1.0f) continue;
+      const glm::vec3 axis = bone_direction(model, skin, k);
       if (axis == glm::vec3(0.0f)) continue;
       const glm::mat3 across = glm::mat3(1.0f) - glm::outerProduct(axis, axis);
       const glm::mat4 scale(glm::mat3(1.0f) + (girth[n] - 1.0f) * across);
-      const glm::mat4& ibm = skin.inverse_bind[k];
-      auto& m = p.palette[p.skin_offsets[s] + k];
-      m = m * glm::inverse(ibm) * scale * ibm;
+      p.palette[p.skin_offsets[s] + k] = p.node_globals[n] * scale * skin.inverse_bind[k];
     }
   }
 }

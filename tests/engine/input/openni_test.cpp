@@ -65,7 +65,7 @@ TEST(OpenNi, EnumeratesOpensAndStreamsTheSyntheticDevice) {
   auto c = (*src)->last_centre_depth_mm();
   EXPECT_TRUE(c == 1500 || c == 2000 + 10 * 120) << c;  // the square or the ramp under it
   EXPECT_TRUE((*src)->connected());
-  EXPECT_FALSE((*src)->has_skeleton_tracker());  // no NiTE2 in Debian: depth only, said once
+  EXPECT_FALSE((*src)->has_skeleton_tracker());  // no NiTE2 in Debian: depth only (said once per process)
   std::vector<anim::BodyFrame> bodies;
   EXPECT_TRUE((*src)->poll(0.0, bodies));
   EXPECT_TRUE(bodies.empty());

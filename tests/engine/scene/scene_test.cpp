@@ -202,54 +202,39 @@ TEST(FollowCamera, KeepsItsTargetsCentred) {
   }
 }
 
-TEST(Drawable, JointGirthThickensOnlyTheMeshAcrossItsBone) {
-  // the left upper arm 1.5x thicker, the arm raised and the body moved: each point of the mesh
-  // skinned to the upper arm alone lies 1.5x as far from the shoulder-elbow line as before, at the
-  // same place along it; a point not skinned to it does not move, nor does any joint
-  auto rig = scene::rig_load(asset("characters/humanoid.glb"));
-  ASSERT_TRUE(rig) << rig.error().message;
-  const auto& src = rig->retargeter.target_map.sources;
-  const int arm = src[std::size_t(J::left_shoulder)].joint;
-  ASSERT_GE(arm, 0);
-  scene::Drawable d;
-  d.posed = true;
-  d.pose = anim::Pose::rest(rig->skeleton);
-  d.pose.local_rotations[std::size_t(arm)] = glm::angleAxis(glm::radians(50.0f), glm::normalize(glm::vec3(0.2f, 0.3f, 1.0f)));
-  d.transform = glm::translate(glm::mat4(1.0f), glm::vec3(0.4f, 0.0f, -2.0f));
-  const auto body_before = scene::drawable_body(*rig, d);
-  const auto m_before = scene::drawable_matrices(*rig, d);
-  d.joint_girth.assign(rig->skeleton.size(), 1.0f);
-  d.joint_girth[std::size_t(arm)] = 1.5f;
-  const auto body_after = scene::drawable_body(*rig, d);
-  const auto m_after = scene::drawable_matrices(*rig, d);
+// Joint `node` of the default character made 1.5x thicker in drawable d: each point of the mesh
+// skinned to it alone lies 1.5x as far from the line through nodes `from` and `to` (its bone, as
+// drawn) as before, at the same place along it; a point not skinned to it does not move, nor does
+// any body joint. Returns how many points were thickened.
+int expect_thickened(const scene::CharacterRig& rig, scene::Drawable d, int node, int from, int to) {
+  const auto body_before = scene::drawable_body(rig, d);
+  const auto m_before = scene::drawable_matrices(rig, d);
+  d.joint_girth.assign(rig.skeleton.size(), 1.0f);
+  d.joint_girth[std::size_t(node)] = 1.5f;
+  const auto body_after = scene::drawable_body(rig, d);
+  const auto m_after = scene::drawable_matrices(rig, d);
   for (std::size_t j = 0; j < anim::kBodyJoints; ++j) EXPECT_LT(glm::length(body_after[j] - body_before[j]), 1e-6f) << anim::body_joint_name(j);
-  int forearm = -1;  // the upper arm's child, whose joint ends its bone
-  for (std::size_t n = 0; n < rig->model.nodes.size(); ++n)
-    if (rig->model.nodes[n].parent == arm) forearm = int(n);
-  ASSERT_GE(forearm, 0);
-  const glm::vec3 a(m_before.node_globals[std::size_t(arm)][3]);
-  const glm::vec3 axis = glm::normalize(glm::vec3(m_before.node_globals[std::size_t(forearm)][3]) - a);
-  ASSERT_EQ(rig->model.skins.size(), 1u);
-  const auto& skin = rig->model.skins[0];
-  int k_arm = -1;
+  const glm::vec3 a(m_before.node_globals[std::size_t(from)][3]);
+  const glm::vec3 axis = glm::normalize(glm::vec3(m_before.node_globals[std::size_t(to)][3]) - a);
+  EXPECT_EQ(rig.model.skins.size(), 1u);
+  const auto& skin = rig.model.skins[0];
+  int k_node = -1;
   for (std::size_t k = 0; k < skin.joints.size(); ++k)
-    if (skin.joints[k] == arm) k_arm = int(k);
-  ASSERT_GE(k_arm, 0);
+    if (skin.joints[k] == node) k_node = int(k);
+  EXPECT_GE(k_node, 0);
   int thickened = 0, still = 0;
-  for (const auto& mesh : rig->model.meshes)
+  for (const auto& mesh : rig.model.meshes)
     for (const auto& prim : mesh.primitives) {
-      ASSERT_FALSE(prim.joints.empty());
+      EXPECT_FALSE(prim.joints.empty());
       const auto before = assets::model_skin_positions(prim, m_before.palette, glm::mat4(1.0f));
       const auto after = assets::model_skin_positions(prim, m_after.palette, glm::mat4(1.0f));
       for (std::size_t v = 0; v < prim.positions.size(); ++v) {
-        const auto& jv = prim.joints[v];
-        const auto& wv = prim.weights[v];
-        float on_arm = 0.0f;
-        for (int c = 0; c < 4; ++c) on_arm += jv[c] == k_arm ? wv[c] : 0.0f;
-        if (on_arm == 0.0f) {
+        float on_joint = 0.0f;
+        for (int c = 0; c < 4; ++c) on_joint += prim.joints[v][c] == k_node ? prim.weights[v][c] : 0.0f;
+        if (on_joint == 0.0f) {
           EXPECT_LT(glm::length(after[v] - before[v]), 1e-6f) << "vertex " << v;
           ++still;
-        } else if (on_arm > 0.999f) {
+        } else if (on_joint > 0.999f) {
           const glm::vec3 pb = before[v] - a, pa = after[v] - a;
           const glm::vec3 rb = pb - glm::dot(pb, axis) * axis, ra = pa - glm::dot(pa, axis) * axis;
           EXPECT_NEAR(glm::dot(pa, axis), glm::dot(pb, axis), 1e-4f) << "vertex " << v;
@@ -261,8 +246,45 @@ TEST(Drawable, JointGirthThickensOnlyTheMeshAcrossItsBone) {
         }
       }
     }
-  EXPECT_GT(thickened, 0);
   EXPECT_GT(still, thickened);
+  return thickened;
+}
+
+// The node whose parent is `node` (the first one).
+int child_of(const scene::CharacterRig& rig, int node) {
+  for (std::size_t n = 0; n < rig.model.nodes.size(); ++n)
+    if (rig.model.nodes[n].parent == node) return int(n);
+  return -1;
+}
+
+TEST(Drawable, JointGirthThickensOnlyTheMeshAcrossItsBone) {
+  auto rig = scene::rig_load(asset("characters/humanoid.glb"));
+  ASSERT_TRUE(rig) << rig.error().message;
+  const auto& src = rig->retargeter.target_map.sources;
+  // the left upper arm, the arm raised and the body moved (the palette built from moved node
+  // globals): about the shoulder-elbow line
+  const int arm = src[std::size_t(J::left_shoulder)].joint;
+  ASSERT_GE(arm, 0);
+  const int forearm = child_of(*rig, arm);
+  ASSERT_GE(forearm, 0);
+  scene::Drawable d;
+  d.posed = true;
+  d.pose = anim::Pose::rest(rig->skeleton);
+  d.pose.local_rotations[std::size_t(arm)] = glm::angleAxis(glm::radians(50.0f), glm::normalize(glm::vec3(0.2f, 0.3f, 1.0f)));
+  d.transform = glm::translate(glm::mat4(1.0f), glm::vec3(0.4f, 0.0f, -2.0f));
+  EXPECT_GT(expect_thickened(*rig, d, arm, arm, forearm), 0);
+  // the head, a joint with no child joint, in place (the model's own matrices) and tilted: about
+  // the line its bone comes in on, from the neck
+  const int head = src[std::size_t(J::head)].joint;
+  ASSERT_GE(head, 0);
+  ASSERT_LT(child_of(*rig, head), 0) << "the head has no child joint in this rig";
+  const int neck = rig->model.nodes[std::size_t(head)].parent;
+  ASSERT_GE(neck, 0);
+  scene::Drawable still;
+  still.posed = true;
+  still.pose = anim::Pose::rest(rig->skeleton);
+  still.pose.local_rotations[std::size_t(neck)] = glm::angleAxis(glm::radians(30.0f), glm::vec3(1.0f, 0.0f, 0.0f));
+  EXPECT_GT(expect_thickened(*rig, still, head, neck, head), 0);
 }
 
 TEST(Drawable, JointScaleGrowsALimbAndItsMeshFromItsJoint) {

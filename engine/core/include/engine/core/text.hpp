@@ -22,6 +22,10 @@ std::string name_sanitize(std::string_view text);
 /// characters (then "..." is appended), so a message stays one short printable line.
 std::string excerpt(std::string_view text, std::size_t max_chars = 40);
 
+/// A CSV field (RFC 4180): as it is, or quoted with its quotes doubled when it holds a comma, a
+/// quote or a line break.
+std::string csv_field(std::string_view s);
+
 /// FNV-1a, 64 bits: the checksum our binary files (motion index, body-part forest) end with.
 std::uint64_t fnv1a64(std::string_view bytes);
 

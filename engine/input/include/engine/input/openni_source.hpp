@@ -25,7 +25,8 @@ struct OpenNiDeviceInfo {
 /// Devices OpenNI2 sees now (initialises OpenNI2 on first use).
 core::Result<std::vector<OpenNiDeviceInfo>> openni_devices();
 
-/// NiTE2 (libNiTE2.so) can be loaded and initialised; says once when it cannot.
+/// NiTE2 (libNiTE2.so) can be loaded and initialised (looked for once per process; the callers
+/// say why not where it matters: openni_body_source, an OpenNiSource opened with NiTE asked for).
 bool openni_nite_available();
 
 struct OpenNiOptions {
