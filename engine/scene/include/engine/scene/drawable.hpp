@@ -23,7 +23,7 @@ struct Drawable {
   /// thicker across its bone (the directions perpendicular to the bone to its children, or, for a
   /// joint without children, to it from its parent), its length, its joint and every other joint
   /// unchanged (thinner or heavier arms, a wider trunk, a head with hair). The body drawable_body
-  /// gives does not move.
+  /// gives does not move; drawable_bounds does not widen with it (framing only).
   std::vector<float> joint_girth;
   render::DrawOptions options;
   bool visible = true;
