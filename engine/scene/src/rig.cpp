@@ -81,38 +81,48 @@ std::array<glm::vec3, anim::kBodyJoints> rig_body(const CharacterRig& rig, const
 
 namespace {
 
+// A skin's joints as its bind matrices place them: each joint's position in mesh space, and the
+// skin index of its nearest ancestor that is a joint of the skin (-1: none).
+struct SkinBind {
+  std::vector<glm::vec3> at;
+  std::vector<int> parent;
+};
+SkinBind skin_bind(const assets::ModelData& model, const assets::ModelSkin& skin) {
+  SkinBind b;
+  const std::size_t n = skin.joints.size();
+  std::vector<int> index_of(model.nodes.size(), -1);  // node -> skin index
+  for (std::size_t j = 0; j < n; ++j)
+    if (skin.joints[j] >= 0 && std::size_t(skin.joints[j]) < model.nodes.size()) index_of[std::size_t(skin.joints[j])] = int(j);
+  b.at.resize(n);
+  b.parent.assign(n, -1);
+  for (std::size_t j = 0; j < n; ++j) {
+    b.at[j] = glm::vec3(glm::inverse(skin.inverse_bind[j])[3]);
+    const int node = skin.joints[j];
+    int up = node >= 0 && std::size_t(node) < model.nodes.size() ? model.nodes[std::size_t(node)].parent : -1;
+    while (up >= 0 && index_of[std::size_t(up)] < 0) up = model.nodes[std::size_t(up)].parent;
+    b.parent[j] = up >= 0 ? index_of[std::size_t(up)] : -1;
+  }
+  return b;
+}
+
 // The direction of skin joint k's bone in its own bind frame (the frame its inverse bind matrix
-// maps to), from the bind matrices, the skin's joints only: to the mean of its child joints, or,
-// for a joint without any, on from its nearest ancestor joint to it. Zero where that is not a
-// direction: no joint to go by, or children pointing away from each other (a pelvis with only
-// its legs below it), whose mean is under a quarter of their mean distance.
-glm::vec3 bone_direction(const assets::ModelData& model, const assets::ModelSkin& skin, std::size_t k) {
-  auto bind_position = [&](std::size_t j) { return glm::vec3(glm::inverse(skin.inverse_bind[j])[3]); };
-  auto skin_index = [&](int node) -> int {
-    for (std::size_t j = 0; j < skin.joints.size(); ++j)
-      if (skin.joints[j] == node) return int(j);
-    return -1;
-  };
-  const int node = skin.joints[k];
-  const glm::vec3 at = bind_position(k);
+// maps to): to the mean of its child joints, or, for a joint without any, on from its parent
+// joint to it. Zero where that is not a direction: no joint to go by, or children pointing away
+// from each other (a pelvis with only its legs below it), whose mean is under a quarter of their
+// mean distance.
+glm::vec3 bone_direction(const assets::ModelSkin& skin, const SkinBind& bind, std::size_t k) {
   glm::vec3 sum(0.0f);
   float spread = 0.0f;
   int children = 0;
-  for (std::size_t j = 0; j < skin.joints.size(); ++j) {
-    const int nj = skin.joints[j];
-    if (nj < 0 || std::size_t(nj) >= model.nodes.size()) continue;
-    int up = model.nodes[std::size_t(nj)].parent;  // the nearest ancestor that is a joint of the skin
-    while (up >= 0 && skin_index(up) < 0) up = model.nodes[std::size_t(up)].parent;
-    if (up != node) continue;
-    const glm::vec3 d = bind_position(j) - at;
+  for (std::size_t j = 0; j < bind.at.size(); ++j) {
+    if (bind.parent[j] != int(k)) continue;
+    const glm::vec3 d = bind.at[j] - bind.at[k];
     sum += d, spread += glm::length(d), ++children;
   }
   glm::vec3 dir = sum;
   if (children == 0) {
-    int up = node >= 0 && std::size_t(node) < model.nodes.size() ? model.nodes[std::size_t(node)].parent : -1;
-    while (up >= 0 && skin_index(up) < 0) up = model.nodes[std::size_t(up)].parent;
-    if (up < 0) return glm::vec3(0.0f);
-    dir = at - bind_position(std::size_t(skin_index(up)));
+    if (bind.parent[k] < 0) return glm::vec3(0.0f);
+    dir = bind.at[k] - bind.at[std::size_t(bind.parent[k])];
     spread = glm::length(dir);
   } else if (glm::length(sum) < 0.25f * spread) {
     return glm::vec3(0.0f);
@@ -130,10 +140,11 @@ void thicken_bones(const CharacterRig& rig, const std::vector<float>& girth, ren
   const auto& model = rig.model;
   for (std::size_t s = 0; s < model.skins.size() && s < p.skin_offsets.size(); ++s) {
     const auto& skin = model.skins[s];
+    const SkinBind bind = skin_bind(model, skin);
     for (std::size_t k = 0; k < skin.joints.size(); ++k) {
       const auto n = std::size_t(skin.joints[k]);
       if (n >= girth.size() || n >= p.node_globals.size() || girth[n] == 1.0f) continue;
-      const glm::vec3 axis = bone_direction(model, skin, k);
+      const glm::vec3 axis = bone_direction(skin, bind, k);
       if (axis == glm::vec3(0.0f)) continue;
       const glm::mat3 across = glm::mat3(1.0f) - glm::outerProduct(axis, axis);
       const glm::mat4 scale(glm::mat3(1.0f) + (girth[n] - 1.0f) * across);
