@@ -459,6 +459,7 @@ struct EvalArgs {
   bool steps = false;
   int seeds = 1;
   std::string answers;  ///< real protocol: per-window answers CSV
+  std::string method = "forest";  ///< real protocol: the retriever queried
 };
 
 std::filesystem::path data_dir_from(const EvalArgs& e) {
@@ -488,6 +489,8 @@ int cmd_eval_real(const IndexArgs& a, const EvalArgs& e) {
   auto windows = motion_search::real_windows_load(data, settings->window_s, *split, &skipped);
   if (!windows) return fail(windows.error());
   std::vector<motion_search::RealEvalConfig> configs;
+  if (e.steps && e.method != "forest")
+    return fail(Error{engine::core::ErrorCode::invalid_argument, "--method and --steps: the step table names each row's method itself"});
   if (e.steps) {
     configs = motion_search::real_eval_steps();
     for (auto& c : configs)
@@ -495,8 +498,9 @@ int cmd_eval_real(const IndexArgs& a, const EvalArgs& e) {
       c.settings.forest.seed = settings->forest.seed, c.settings.forest.trees = settings->forest.trees;
   } else {
     motion_search::RealEvalConfig c;
-    c.name = "these settings";
+    c.name = e.method == "forest" ? "these settings" : "these settings, " + e.method;
     c.settings = *settings;
+    c.method = e.method;
     configs.push_back(c);
   }
   double t0 = engine::core::monotonic_seconds();
@@ -570,6 +574,11 @@ int cmd_eval_cross(const IndexArgs& a, const EvalArgs& e, int queries_per_clip) 
 int cmd_eval(const IndexArgs& a, int queries_per_clip, const std::vector<std::string>& streams, bool no_dtw,
              const std::string& missing_part, const EvalArgs& e) {
   if (e.protocol == "real") return cmd_eval_real(a, e);
+  if (e.method != "forest")
+    return fail(Error{engine::core::ErrorCode::invalid_argument,
+                      "--method applies to --protocol real (loso compares every method already; cross-sensor and stand-in measure the forest)"});
+  if (e.steps)
+    return fail(Error{engine::core::ErrorCode::invalid_argument, "--steps applies to --protocol real"});
   if (e.protocol == "cross-sensor") return cmd_eval_cross(a, e, queries_per_clip);
   if (e.protocol == "stand-in") {
     auto settings = settings_from(a);
@@ -681,6 +690,9 @@ int run(int argc, char** argv) {
   eval_cmd->add_option("--seeds", eargs.seeds, "real protocol: forests per configuration (seed, seed+1, ...), scores averaged")
       ->check(whole_in(1, 100));
   eval_cmd->add_option("--answers", eargs.answers, "real protocol: write each window's answers (first seed) to this CSV");
+  eval_cmd->add_option("--method", eargs.method,
+                       "real protocol: forest (default), knn, dtw (per-frame features aligned, slow) or forest+knn")
+      ->check(CLI::IsMember({"forest", "knn", "dtw", "forest+knn"}));
   eval_cmd->add_flag("--steps", eargs.steps, "real protocol: the table from the paper's configuration to the default");
   eval_cmd->add_option("--queries-per-clip", queries_per_clip, "query windows per held-out clip")->check(whole_in(1, 1000));
   eval_cmd->add_option("--streams", eval_streams, "labelled real sensor streams to query as well");

@@ -156,3 +156,21 @@ TEST(MosearchQueryCli, MethodChoosesTheBackend) {
   EXPECT_EQ(tc.rc, 1);
   EXPECT_NE(tc.err.find("--time-confidence needs --method forest"), std::string::npos) << tc.err;
 }
+
+// `mosearch eval --method` picks the retriever of the real-sensor protocol; the other protocols
+// say so instead of measuring the forest under another name.
+TEST(MosearchQueryCli, EvalMethodIsTheRealProtocolsAndNamedWhereItDoesNotApply) {
+  const auto clips = (test::source_dir() / "assets" / "motion" / "clips").string();
+  auto loso = mosearch({"eval", clips, "--method", "knn", "--no-dtw"});
+  EXPECT_EQ(loso.rc, 1);
+  EXPECT_NE(loso.err.find("--method applies to --protocol real"), std::string::npos) << loso.err;
+  auto steps = mosearch({"eval", clips, "--steps"});
+  EXPECT_EQ(steps.rc, 1);
+  EXPECT_NE(steps.err.find("--steps applies to --protocol real"), std::string::npos) << steps.err;
+  auto both = mosearch({"eval", "--protocol", "real", "--steps", "--method", "knn", clips});
+  EXPECT_EQ(both.rc, 1);
+  EXPECT_NE(both.err.find("--method and --steps"), std::string::npos) << both.err;
+  auto bogus = mosearch({"eval", "--protocol", "real", "--method", "bogus", clips});
+  EXPECT_NE(bogus.rc, 0);
+  EXPECT_NE(bogus.err.find("--method"), std::string::npos) << bogus.err;
+}
