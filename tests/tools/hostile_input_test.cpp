@@ -188,6 +188,10 @@ TEST(HostileOptions, BodytrackRefusesBadNumbersAndPathsBeforeAnyWork) {
   refused({"shots", "--out", ""}, "--out: an empty value");
   refused({"shots", "--out", forest}, "exists and is not a folder");
   refused({"shots", "--out", (dir / "s").string(), "--model", forest}, "--model: only used with --track");
+  // pose folders: named in the error when they list no clips, refused where nothing would use them
+  refused({"train", "--out", never, "--poses", dir.string()}, dir.string());
+  refused({"eval", "--poses", dir.string()}, "--poses, --unseen-poses: only with --validation");
+  refused({"eval", "--validation", "--unseen-poses", dir.string()}, dir.string());
   EXPECT_EQ(*core::read_file(forest), "not a forest");
   EXPECT_FALSE(std::filesystem::exists(never));
 }

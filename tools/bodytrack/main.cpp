@@ -95,6 +95,27 @@ std::vector<ClipFile> clip_files(const fs::path& data, const std::vector<int>& p
   return out;
 }
 
+// The clips of pose folders (each with its labels.csv, as `make_motion_library` writes them).
+std::vector<ClipFile> pose_folder_clips(const std::vector<std::string>& folders) {
+  std::vector<ClipFile> out;
+  for (const auto& folder : folders) {
+    const fs::path dir(folder);
+    const auto rows = assets::labels_load(dir / "labels.csv");
+    if (!rows) die(fmt::format("{}: {}", folder, rows.error().to_string()));
+    for (const auto& row : *rows) out.push_back({row.file, "poses/" + dir.filename().string() + "/" + row.file.filename().string()});
+    if (rows->empty()) die(fmt::format("{}: labels.csv lists no clip", folder));
+  }
+  return out;
+}
+
+// The training poses: the fixed split's, and those of the --poses folders.
+std::vector<ClipFile> training_clip_files(const fs::path& data, const std::vector<int>& performers, const std::vector<int>& cmu_subjects,
+                                          const std::vector<ClipFile>& more) {
+  auto out = clip_files(data, performers, cmu_subjects);
+  out.insert(out.end(), more.begin(), more.end());
+  return out;
+}
+
 const anim::Clip& rig_clip_of(scene::CharacterRig& rig, const ClipFile& f) {
   auto clip = scene::rig_clip(rig, f.key, [&]() -> core::Result<anim::Clip> {
     ENGINE_TRY(clips, assets::motion_load(f.path));
@@ -496,6 +517,10 @@ int run(int argc, char** argv) {
   train->add_option("--split-samples", fo.max_split_samples, "samples a node's split is chosen on")
       ->check(CLI::Range(2, 10000000))
       ->capture_default_str();
+  std::vector<std::string> pose_folders, unseen_pose_folders;
+  const char* const poses_help =
+      "also pose the training bodies by the clips of this folder (its labels.csv lists them; e.g. build/motion_everyday); repeatable";
+  train->add_option("--poses", pose_folders, poses_help)->check(CLI::ExistingDirectory);
   std::string trees_from;
   train->add_option("--trees-from", trees_from, "keep this forest file's trees and only recalibrate them on the shots");
   auto* eval = app.add_subcommand("eval", "measure the tracker on held-out performers and a held-out body");
@@ -516,6 +541,11 @@ int run(int argc, char** argv) {
   eval->add_flag("--validation", validation,
                  "measure on the validation set instead: the training performers and bodies, in shots training did not draw "
                  "(where tracker settings are chosen; the held-out sets only report)");
+  eval->add_option("--poses", pose_folders, "with --validation: the training poses include this folder's clips, as in `train --poses`")
+      ->check(CLI::ExistingDirectory);
+  eval->add_option("--unseen-poses", unseen_pose_folders,
+                   "with --validation: one more set, the training bodies posed by this folder's clips (poses the model never saw)")
+      ->check(CLI::ExistingDirectory);
   auto* shots_cmd = app.add_subcommand("shots", "write a few training shots as PNG (depth, true parts and skeleton)");
   shots_cmd->add_option("--data", data_arg, "the real-data folder; without it, $ENGINE_DATA_DIR, else this default")->capture_default_str();
   shots_cmd->add_option("--out", out, "folder for the PNG files")->required();
@@ -596,6 +626,8 @@ int run(int argc, char** argv) {
     for (const char* knob : {"--pixels", "--candidates", "--thresholds", "--split-samples", "--depth", "--trees"})
       if (train->count(knob) > 0) die(fmt::format("{}: not used with --trees-from (its trees are kept as they are)", knob));
   if (eval->parsed() && !json_out.empty()) check_output(json_out, "--json", {fs::path(model_arg), bodytrack::BodyTracker::default_model_path()});
+  if (eval->parsed() && !validation && (!pose_folders.empty() || !unseen_pose_folders.empty()))
+    die("--poses, --unseen-poses: only with --validation (the held-out sets are fixed)");
   if (part_girth && eval->parsed() && !validation) die("--part-girth: only with --validation (the held-out sets are drawn as they are)");
   if (part_girth && shots_cmd->parsed() && held_out) die("--part-girth: not with --held-out (the held-out bodies are drawn as they are)");
   if (retrieval->parsed() && !retrieval_answers.empty())
@@ -659,6 +691,8 @@ int run(int argc, char** argv) {
                  "are not those of docs/BENCHMARKS.md\n",
                  tried.c_str());
   }
+  // the pose folders' clip lists too (a folder without a labels.csv is one error line)
+  const auto extra_poses = pose_folder_clips(pose_folders), unseen_poses = pose_folder_clips(unseen_pose_folders);
   // the kept trees are read before the renderer starts (and the minutes of rendering): a missing
   // or damaged file is one error line, with no device opened
   std::optional<bodytrack::PartForest> kept;
@@ -669,7 +703,7 @@ int run(int argc, char** argv) {
   if (train->parsed()) {
     if (data.empty()) std::fprintf(stderr, "bodytrack: no real-data folder: training on the embedded library only\n");
     auto bodies = training_bodies(w);
-    auto clips = clip_files(data, kTrainPerformers, kTrainCmu);
+    auto clips = training_clip_files(data, kTrainPerformers, kTrainCmu, extra_poses);
     std::fprintf(stderr, "bodytrack: %zu bodies, %zu clips; rendering %d shots\n", bodies.size(), clips.size(), images);
     auto shots = make_shots(*w.renderer, bodies, clips, images, seed, true, variety);
     bodytrack::ForestTrainOptions o = fo;
@@ -686,6 +720,7 @@ int run(int argc, char** argv) {
     if (o.candidate_features != plain.candidate_features) knobs += fmt::format(" --candidates {}", o.candidate_features);
     if (o.candidate_thresholds != plain.candidate_thresholds) knobs += fmt::format(" --thresholds {}", o.candidate_thresholds);
     if (o.max_split_samples != plain.max_split_samples) knobs += fmt::format(" --split-samples {}", o.max_split_samples);
+    for (const auto& f : pose_folders) knobs += fmt::format(" --poses {}", fs::path(f).filename().string());
     if (kept)  // the trees' own provenance, and how they were calibrated again
       forest.provenance = fmt::format("{}; calibrated again: bodytrack train --trees-from FILE --images {} --seed {}", forest.provenance,
                                       images, seed);
@@ -839,8 +874,11 @@ int run(int argc, char** argv) {
   };
   std::vector<Set> sets;
   if (validation) {
-    sets.push_back({"validation: training performers and bodies, other shots", &train_bodies, clip_files(data, kTrainPerformers, kTrainCmu),
-                    seed + 5000, variety});
+    sets.push_back({"validation: training performers and bodies, other shots", &train_bodies,
+                    training_clip_files(data, kTrainPerformers, kTrainCmu, extra_poses), seed + 5000, variety});
+    if (!unseen_pose_folders.empty())
+      sets.push_back({"validation: poses the model never saw (--unseen-poses), training bodies", &train_bodies,
+                      unseen_poses, seed + 6000, variety});
   } else {
     test_bodies = held_out_bodies(w, data);
     const auto test_clips = clip_files(data, kTestPerformers, kTestCmu);
