@@ -377,7 +377,11 @@ JointStats measure(bodytrack::BodyTracker& tracker, const Shots& shots, std::arr
 struct RetrievalCounts {
   int windows = 0, truth_top1 = 0, truth_top3 = 0, tracked_top1 = 0, tracked_top3 = 0, tracked_failed = 0;
   double joint_error_sum = 0, joints_within = 0, joints = 0;  // tracked against true, every joint of every tracked frame
+  // the true label's vote margin, (its label vote - the best other label's) / (their sum), summed
+  // over windows: a finer reading than top-1 where nearly every window is found (validation)
+  double truth_margin = 0, tracked_margin = 0;
   RetrievalCounts& operator+=(const RetrievalCounts& o) {
+    truth_margin += o.truth_margin, tracked_margin += o.tracked_margin;
     windows += o.windows, truth_top1 += o.truth_top1, truth_top3 += o.truth_top3;
     tracked_top1 += o.tracked_top1, tracked_top3 += o.tracked_top3, tracked_failed += o.tracked_failed;
     joint_error_sum += o.joint_error_sum, joints_within += o.joints_within, joints += o.joints;
@@ -462,9 +466,9 @@ void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, s
       std::size_t fed_truth = 0, fed_tracked = 0;
       for (double t0 = 0.0; t0 == 0.0 || t0 + T <= dur + 1e-6; t0 += 1.0) {
         auto grade = [&](const char* skeleton, const std::vector<anim::BodyFrame>& frames, motion_search::PerformerScale& seen, std::size_t& fed,
-                         int& top1, int& top3) {
+                         int& top1, int& top3, double& margin) {
           motion_search::QueryOptions qo;
-          qo.top = 3;
+          qo.top = index.clips.size();  // every clip: the margin needs every label's vote
           if (performer_scale) {
             while (fed < frames.size() && frames[fed].time_s < t0 + T) seen.add(frames[fed++]);
             qo.body_scale = seen.current();
@@ -477,7 +481,15 @@ void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, s
               *answers += "," + core::csv_field(r && k < r->ranking.size() ? index.clips[r->ranking[k].clip].label : std::string());
             *answers += "\n";
           }
-          if (!r) return false;
+          if (!r) {
+            margin -= 1.0;  // no answer counts as the worst margin
+            return false;
+          }
+          double mine = 0, other = 0;
+          for (const auto& e : r->ranking)
+            (index.clips[e.clip].label == labels[ci] ? mine : other) =
+                std::max(index.clips[e.clip].label == labels[ci] ? mine : other, e.label_score);
+          margin += mine + other > 0 ? (mine - other) / (mine + other) : 0.0;
           for (std::size_t k = 0; k < r->ranking.size() && k < 3; ++k)
             if (index.clips[r->ranking[k].clip].label == labels[ci]) {
               top3 += 1;
@@ -488,8 +500,9 @@ void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, s
         };
         auto& c = out[bi];
         c.windows += 1;
-        grade("truth", tc.truth.frames, seen_truth, fed_truth, c.truth_top1, c.truth_top3);
-        if (!grade("tracked", tc.tracked.frames, seen_tracked, fed_tracked, c.tracked_top1, c.tracked_top3)) c.tracked_failed += 1;
+        grade("truth", tc.truth.frames, seen_truth, fed_truth, c.truth_top1, c.truth_top3, c.truth_margin);
+        if (!grade("tracked", tc.tracked.frames, seen_tracked, fed_tracked, c.tracked_top1, c.tracked_top3, c.tracked_margin))
+          c.tracked_failed += 1;
       }
     }
   }
@@ -853,6 +866,9 @@ int run(int argc, char** argv) {
     std::printf("| all | %d | %.3f | %.3f | %.3f | %.3f | %d |\n", all.windows, double(all.truth_top1) / all.windows,
                 double(all.truth_top3) / all.windows, double(all.tracked_top1) / all.windows, double(all.tracked_top3) / all.windows,
                 all.tracked_failed);
+    std::printf("vote margin of the true label ((its vote - the best other label's) / their sum; mean over windows): true skeletons "
+                "%.3f, tracked %.3f\n",
+                all.truth_margin / std::max(1, all.windows), all.tracked_margin / std::max(1, all.windows));
     if (!retrieval_answers.empty())
       if (auto st = core::write_file_atomic(retrieval_answers, answers); !st) die(st.error().to_string());
     return 0;
