@@ -192,6 +192,10 @@ TEST(HostileOptions, BodytrackRefusesBadNumbersAndPathsBeforeAnyWork) {
   refused({"train", "--out", never, "--poses", dir.string()}, dir.string());
   refused({"eval", "--poses", dir.string()}, "--poses, --unseen-poses: only with --validation");
   refused({"eval", "--validation", "--unseen-poses", dir.string()}, dir.string());
+  const auto poses = dir / "poses";
+  std::filesystem::create_directories(poses);
+  ASSERT_TRUE(core::write_file_atomic(poses / "labels.csv", std::string("file,class\nnot_there.bvh,walk\n")));
+  refused({"train", "--out", never, "--poses", poses.string() + "/"}, "not_there.bvh, which is not a file");
   EXPECT_EQ(*core::read_file(forest), "not a forest");
   EXPECT_FALSE(std::filesystem::exists(never));
 }

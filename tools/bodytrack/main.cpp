@@ -102,10 +102,22 @@ std::vector<ClipFile> pose_folder_clips(const std::vector<std::string>& folders)
     const fs::path dir(folder);
     const auto rows = assets::labels_load(dir / "labels.csv");
     if (!rows) die(fmt::format("{}: {}", folder, rows.error().to_string()));
-    for (const auto& row : *rows) out.push_back({row.file, "poses/" + dir.filename().string() + "/" + row.file.filename().string()});
     if (rows->empty()) die(fmt::format("{}: labels.csv lists no clip", folder));
+    for (const auto& row : *rows) {
+      // every clip is checked now, not minutes into the rendering
+      std::error_code ec;
+      if (!fs::is_regular_file(row.file, ec)) die(fmt::format("{}: labels.csv lists {}, which is not a file", folder, row.file.string()));
+      out.push_back({row.file, "poses:" + row.file.string()});  // the clip cache key: the file itself
+    }
   }
   return out;
+}
+
+// A folder's own name, also when it is given with a trailing slash ("build/motion_everyday/").
+std::string folder_name(const std::string& folder) {
+  std::error_code ec;
+  const fs::path p = fs::weakly_canonical(fs::path(folder), ec);
+  return (ec ? fs::path(folder) : p).filename().string();
 }
 
 // The training poses: the fixed split's, and those of the --poses folders.
@@ -486,9 +498,10 @@ void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, s
             return false;
           }
           double mine = 0, other = 0;
-          for (const auto& e : r->ranking)
-            (index.clips[e.clip].label == labels[ci] ? mine : other) =
-                std::max(index.clips[e.clip].label == labels[ci] ? mine : other, e.label_score);
+          for (const auto& e : r->ranking) {
+            double& best = index.clips[e.clip].label == labels[ci] ? mine : other;
+            best = std::max(best, e.label_score);
+          }
           margin += mine + other > 0 ? (mine - other) / (mine + other) : 0.0;
           for (std::size_t k = 0; k < r->ranking.size() && k < 3; ++k)
             if (index.clips[r->ranking[k].clip].label == labels[ci]) {
@@ -688,6 +701,9 @@ int run(int argc, char** argv) {
     return 0;
   }
 
+  // the pose folders' clip lists, before any warning or work (a folder without a labels.csv, or
+  // one that lists a missing clip, is one error line)
+  const auto extra_poses = pose_folder_clips(pose_folders), unseen_poses = pose_folder_clips(unseen_pose_folders);
   // an explicit --data (checked to be a folder above) wins over ENGINE_DATA_DIR, which wins over
   // the default ../shared/data
   bool data_given = false;
@@ -704,8 +720,6 @@ int run(int argc, char** argv) {
                  "are not those of docs/BENCHMARKS.md\n",
                  tried.c_str());
   }
-  // the pose folders' clip lists too (a folder without a labels.csv is one error line)
-  const auto extra_poses = pose_folder_clips(pose_folders), unseen_poses = pose_folder_clips(unseen_pose_folders);
   // the kept trees are read before the renderer starts (and the minutes of rendering): a missing
   // or damaged file is one error line, with no device opened
   std::optional<bodytrack::PartForest> kept;
@@ -733,10 +747,10 @@ int run(int argc, char** argv) {
     if (o.candidate_features != plain.candidate_features) knobs += fmt::format(" --candidates {}", o.candidate_features);
     if (o.candidate_thresholds != plain.candidate_thresholds) knobs += fmt::format(" --thresholds {}", o.candidate_thresholds);
     if (o.max_split_samples != plain.max_split_samples) knobs += fmt::format(" --split-samples {}", o.max_split_samples);
-    for (const auto& f : pose_folders) knobs += fmt::format(" --poses {}", fs::path(f).filename().string());
+    for (const auto& f : pose_folders) knobs += fmt::format(" --poses {}", folder_name(f));
     if (kept)  // the trees' own provenance, and how they were calibrated again
-      forest.provenance = fmt::format("{}; calibrated again: bodytrack train --trees-from FILE --images {} --seed {}", forest.provenance,
-                                      images, seed);
+      forest.provenance = fmt::format("{}; calibrated again: bodytrack train --trees-from FILE --images {} --seed {}{}", forest.provenance,
+                                      images, seed, knobs);
     else
       forest.provenance = fmt::format("bodytrack train --images {} --trees {} --depth {} --seed {}{}; {} bodies, {} clips{}", images,
                                       trees, depth, seed, knobs, bodies.size(), clips.size(), data.empty() ? " (embedded library only)" : "");

@@ -489,8 +489,6 @@ int cmd_eval_real(const IndexArgs& a, const EvalArgs& e) {
   auto windows = motion_search::real_windows_load(data, settings->window_s, *split, &skipped);
   if (!windows) return fail(windows.error());
   std::vector<motion_search::RealEvalConfig> configs;
-  if (e.steps && e.method != "forest")
-    return fail(Error{engine::core::ErrorCode::invalid_argument, "--method and --steps: the step table names each row's method itself"});
   if (e.steps) {
     configs = motion_search::real_eval_steps();
     for (auto& c : configs)
@@ -573,10 +571,14 @@ int cmd_eval_cross(const IndexArgs& a, const EvalArgs& e, int queries_per_clip) 
 
 int cmd_eval(const IndexArgs& a, int queries_per_clip, const std::vector<std::string>& streams, bool no_dtw,
              const std::string& missing_part, const EvalArgs& e) {
+  // usage first: a refused combination costs no data loading
+  if (e.protocol == "real" && e.steps && e.method != "forest")
+    return fail(Error{engine::core::ErrorCode::invalid_argument, "--method and --steps: the step table names each row's method itself"});
   if (e.protocol == "real") return cmd_eval_real(a, e);
   if (e.method != "forest")
     return fail(Error{engine::core::ErrorCode::invalid_argument,
-                      "--method applies to --protocol real (loso compares every method already; cross-sensor and stand-in measure the forest)"});
+                      "--method applies to --protocol real (loso compares the forest, kNN and DTW already; cross-sensor and stand-in "
+                      "measure the forest)"});
   if (e.steps)
     return fail(Error{engine::core::ErrorCode::invalid_argument, "--steps applies to --protocol real"});
   if (e.protocol == "cross-sensor") return cmd_eval_cross(a, e, queries_per_clip);
