@@ -164,6 +164,8 @@ TEST(HostileOptions, BodytrackRefusesBadNumbersAndPathsBeforeAnyWork) {
       {ENGINE_BODYTRACK, {"train", "--out", never}, "--candidates", {"0", "-1", "20001"}},
       {ENGINE_BODYTRACK, {"train", "--out", never}, "--thresholds", {"0", "-1", "1001"}},
       {ENGINE_BODYTRACK, {"train", "--out", never}, "--split-samples", {"1", "-1", "10000001"}},
+      {ENGINE_BODYTRACK, {"train", "--out", never}, "--leave-out-performer", {"0", "4", "-1"}},
+      {ENGINE_BODYTRACK, {"retrieval", "--validation"}, "--validation-performer", {"0", "4"}},
   });
   ASSERT_TRUE(core::write_file_atomic(forest, std::string("not a forest")));
   const std::string starts = "bodytrack: error: ";
@@ -179,6 +181,8 @@ TEST(HostileOptions, BodytrackRefusesBadNumbersAndPathsBeforeAnyWork) {
   // the trees are kept as they are: options that shape them are refused, not silently ignored
   refused({"train", "--out", never, "--trees-from", forest, "--candidates", "500"}, "--candidates: not used with --trees-from");
   refused({"train", "--out", never, "--trees-from", forest, "--depth", "12"}, "--depth: not used with --trees-from");
+  refused({"train", "--out", never, "--trees-from", forest, "--leave-out-performer", "3"}, "--leave-out-performer: not used with --trees-from");
+  refused({"retrieval", "--validation-performer", "2"}, "--validation-performer: only with --validation");
   refused({"eval", "--model", forest, "--json", forest}, "same file as the input");
   refused({"eval", "--json", dir.string()}, "is a folder");
   refused({"retrieval", "--answers", dir.string()}, "is a folder");

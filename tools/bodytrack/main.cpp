@@ -543,6 +543,11 @@ int run(int argc, char** argv) {
   train->add_option("--split-samples", fo.max_split_samples, "samples a node's split is chosen on")
       ->check(CLI::Range(2, 10000000))
       ->capture_default_str();
+  int leave_out = 0;
+  train->add_option("--leave-out-performer", leave_out,
+                    "train without this one of the embedded performers 1-3, for `retrieval --validation-performer` (a validation "
+                    "model: the tracker has not seen that performer, as it has not seen performer 4)")
+      ->check(CLI::Range(1, 3));
   std::vector<std::string> pose_folders, unseen_pose_folders;
   const char* const poses_help =
       "also pose the training bodies by the clips of this folder (its labels.csv lists them; e.g. build/motion_everyday); repeatable";
@@ -593,6 +598,11 @@ int run(int argc, char** argv) {
   retrieval->add_flag("--validation", retrieval_validation,
                       "the validation protocol instead: each of performers 1-3 queried against an index of the other two, "
                       "training bodies only (where settings are chosen; performer 4 only reports)");
+  int validation_performer = 0;
+  retrieval->add_option("--validation-performer", validation_performer,
+                        "with --validation: query only this one of performers 1-3 against the other two (with --model trained "
+                        "--leave-out-performer N, the tracker has not seen them either)")
+      ->check(CLI::Range(1, 3));
   TrackerSmoothing smoothing;
   retrieval->add_option("--min-cutoff", smoothing.min_cutoff_hz, "One Euro filter: cutoff at rest (Hz)")->check(core::finite_in(0.05, 30.0));
   retrieval->add_option("--beta", smoothing.beta, "One Euro filter: cutoff rise per m/s")->check(core::finite_in(0.0, 100.0));
@@ -652,6 +662,8 @@ int run(int argc, char** argv) {
     for (const char* knob : {"--pixels", "--candidates", "--thresholds", "--split-samples", "--depth", "--trees"})
       if (train->count(knob) > 0) die(fmt::format("{}: not used with --trees-from (its trees are kept as they are)", knob));
   if (eval->parsed() && !json_out.empty()) check_output(json_out, "--json", {fs::path(model_arg), bodytrack::BodyTracker::default_model_path()});
+  if (retrieval->parsed() && validation_performer && !retrieval_validation) die("--validation-performer: only with --validation");
+  if (train->parsed() && leave_out && !trees_from.empty()) die("--leave-out-performer: not used with --trees-from");
   if (eval->parsed() && !validation && (!pose_folders.empty() || !unseen_pose_folders.empty()))
     die("--poses, --unseen-poses: only with --validation (the held-out sets are fixed)");
   if (part_girth && eval->parsed() && !validation) die("--part-girth: only with --validation (the held-out sets are drawn as they are)");
@@ -730,7 +742,9 @@ int run(int argc, char** argv) {
   if (train->parsed()) {
     if (data.empty()) std::fprintf(stderr, "bodytrack: no real-data folder: training on the embedded library only\n");
     auto bodies = training_bodies(w);
-    auto clips = training_clip_files(data, kTrainPerformers, kTrainCmu, extra_poses);
+    std::vector<int> performers = kTrainPerformers;
+    std::erase(performers, leave_out);
+    auto clips = training_clip_files(data, performers, kTrainCmu, extra_poses);
     std::fprintf(stderr, "bodytrack: %zu bodies, %zu clips; rendering %d shots\n", bodies.size(), clips.size(), images);
     auto shots = make_shots(*w.renderer, bodies, clips, images, seed, true, variety);
     bodytrack::ForestTrainOptions o = fo;
@@ -748,6 +762,7 @@ int run(int argc, char** argv) {
     if (o.candidate_thresholds != plain.candidate_thresholds) knobs += fmt::format(" --thresholds {}", o.candidate_thresholds);
     if (o.max_split_samples != plain.max_split_samples) knobs += fmt::format(" --split-samples {}", o.max_split_samples);
     for (const auto& f : pose_folders) knobs += fmt::format(" --poses {}", folder_name(f));
+    if (leave_out) knobs += fmt::format(" --leave-out-performer {}", leave_out);
     if (kept)  // the trees' own provenance, and how they were calibrated again
       forest.provenance = fmt::format("{}; calibrated again: bodytrack train --trees-from FILE --images {} --seed {}{}", forest.provenance,
                                       images, seed, knobs);
@@ -823,7 +838,9 @@ int run(int argc, char** argv) {
     }
     // test: performer 4 queried against an index of performers 1-3; validation: each of
     // performers 1-3 in turn queried against an index of the other two (performer 4 never seen)
-    const std::vector<std::string> folds = retrieval_validation ? std::vector<std::string>{"1", "2", "3"} : std::vector<std::string>{"4"};
+    const std::vector<std::string> folds = !retrieval_validation ? std::vector<std::string>{"4"}
+                                           : validation_performer ? std::vector<std::string>{std::to_string(validation_performer)}
+                                                                  : std::vector<std::string>{"1", "2", "3"};
     std::vector<RetrievalCounts> counts(bodies.size());
     std::string answers = "body,clip,label,start_s,skeleton,first,second,third\n";
     for (std::size_t fold = 0; fold < folds.size(); ++fold) {
