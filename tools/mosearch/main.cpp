@@ -692,9 +692,10 @@ int run(int argc, char** argv) {
   eval_cmd->add_option("--seeds", eargs.seeds, "real protocol: forests per configuration (seed, seed+1, ...), scores averaged")
       ->check(whole_in(1, 100));
   eval_cmd->add_option("--answers", eargs.answers, "real protocol: write each window's answers (first seed) to this CSV");
+  const auto names = motion_search::retriever_names();  // every retriever: the real protocol has the clips DTW needs
   eval_cmd->add_option("--method", eargs.method,
                        "real protocol: forest (default), knn, dtw (per-frame features aligned, slow) or forest+knn")
-      ->check(CLI::IsMember({"forest", "knn", "dtw", "forest+knn"}));
+      ->check(CLI::IsMember(std::vector<std::string>(names.begin(), names.end())));
   eval_cmd->add_flag("--steps", eargs.steps, "real protocol: the table from the paper's configuration to the default");
   eval_cmd->add_option("--queries-per-clip", queries_per_clip, "query windows per held-out clip")->check(whole_in(1, 1000));
   eval_cmd->add_option("--streams", eval_streams, "labelled real sensor streams to query as well");
