@@ -166,6 +166,7 @@ TEST(HostileOptions, BodytrackRefusesBadNumbersAndPathsBeforeAnyWork) {
       {ENGINE_BODYTRACK, {"train", "--out", never}, "--split-samples", {"1", "-1", "10000001"}},
       {ENGINE_BODYTRACK, {"train", "--out", never}, "--leave-out-performer", {"0", "4", "-1"}},
       {ENGINE_BODYTRACK, {"retrieval", "--validation"}, "--validation-performer", {"0", "4"}},
+      {ENGINE_BODYTRACK, {"copies", clips_dir(), "--out", (dir / "copies").string()}, "--bodies", {"0", "4"}},
   });
   ASSERT_TRUE(core::write_file_atomic(forest, std::string("not a forest")));
   const std::string starts = "bodytrack: error: ";
@@ -200,6 +201,13 @@ TEST(HostileOptions, BodytrackRefusesBadNumbersAndPathsBeforeAnyWork) {
   std::filesystem::create_directories(poses);
   ASSERT_TRUE(core::write_file_atomic(poses / "labels.csv", std::string("file,class\nnot_there.bvh,walk\n")));
   refused({"train", "--out", never, "--poses", poses.string() + "/"}, "not_there.bvh, which is not a file");
+  // the copies' folder is read whole by `mosearch index --sensed`: not an input, not a folder
+  // with a labels.csv; the clips and the model are read before the renderer starts
+  refused({"copies", clips_dir(), "--out", clips_dir()}, "is one of the inputs");
+  refused({"copies", clips_dir(), "--out", poses.string()}, "holds a labels.csv");
+  refused({"copies", (dir / "no_clips").string(), "--out", (dir / "copies").string()}, "no_clips: no such file or folder");
+  refused({"copies", clips_dir(), "--out", (dir / "copies").string(), "--model", forest}, forest);
+  EXPECT_FALSE(std::filesystem::exists(dir / "copies"));
   EXPECT_EQ(*core::read_file(forest), "not a forest");
   EXPECT_FALSE(std::filesystem::exists(never));
 }
@@ -406,6 +414,9 @@ TEST(HostileOutputs, AFullDiskLeavesTheOldFileAndExitsNonZero) {
 
 TEST(MosearchErrors, EachFailureIsOneErrorLineNamingTheFileAndExitOne) {
   const auto dir = test::temp_dir();
+  // a sensed-copies folder holding a body stream that names no clip
+  std::filesystem::create_directories(dir / "sensed");
+  std::filesystem::copy_file(a_stream(), dir / "sensed" / "p5_kick.csv");
   struct Case {
     std::vector<std::string> args;
     std::string says;
@@ -422,6 +433,8 @@ TEST(MosearchErrors, EachFailureIsOneErrorLineNamingTheFileAndExitOne) {
       {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--time-confidence", "0-1=0.5x"},
        "--time-confidence: '0-1=0.5x'"},
       {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--time-confidence", "nan-1=0"}, "--time-confidence: 'nan-1=0'"},
+      {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--sensed", (dir / "sensed").string()},
+       "--sensed: " + (dir / "sensed" / "p5_kick.csv").string() + ": a sensed copy names its clip"},
   };
   for (const auto& c : cases) {
     auto r = test::run_tool(ENGINE_MOSEARCH, c.args);

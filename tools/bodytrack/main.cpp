@@ -18,6 +18,7 @@
 #include <engine/anim/body_map.hpp>
 #include <engine/anim/retarget.hpp>
 #include <engine/anim/sensor_model.hpp>
+#include <engine/assets/body_stream_io.hpp>
 #include <engine/assets/labels.hpp>
 #include <engine/assets/motion_import.hpp>
 #include <engine/bodytrack/tracker.hpp>
@@ -25,6 +26,7 @@
 #include <engine/core/fs.hpp>
 #include <engine/core/main_guard.hpp>
 #include <engine/core/text.hpp>
+#include <engine/core/time.hpp>
 #include <engine/input/openni_source.hpp>
 #include <engine/render/renderer.hpp>
 #include <engine/scene/depth_render.hpp>
@@ -37,11 +39,13 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <map>
 #include <optional>
 #include <random>
 #include <string>
@@ -326,6 +330,15 @@ std::vector<Body> held_out_bodies(World& w, const fs::path& data) {
   return out;
 }
 
+// The training bodies (training_bodies' order) that tracked copies are performed by: one, the
+// 0.85x character; two, the 0.65x and 1.0x; three, all three.
+std::vector<std::size_t> copy_bodies_of(int n) {
+  if (n <= 0) return {};
+  if (n == 1) return {1};
+  if (n == 2) return {0, 2};
+  return {0, 1, 2};
+}
+
 const std::vector<int> kTrainPerformers = {1, 2, 3}, kTrainCmu = {1, 2, 5, 6};
 const std::vector<int> kTestPerformers = {4}, kTestCmu = {7, 8, 9};
 
@@ -412,43 +425,18 @@ struct TrackedClip {
 
 TrackedClip track_clip(scene::DepthRenderer& renderer, Body& b, const anim::Clip& clip, std::mt19937_64& rng,
                        bodytrack::BodyTracker& tracker) {
-  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
-  scene::Drawable d0;
-  d0.posed = true;
-  d0.pose = clip.pose(0);
-  d0.transform = glm::scale(glm::mat4(1.0f), glm::vec3(b.scale));
-  const auto start = scene::drawable_body(*b.rig, d0);
-  const glm::vec3 torso = start[std::size_t(anim::BodyJoint::torso)];
-  const float heading = anim::body_heading(start) + glm::radians(-25.0f + 50.0f * unit(rng));
-  scene::SensorPlacement p;
-  p.eye = glm::vec3(torso.x, 0.9f, torso.z) + 3.0f * glm::vec3(std::sin(heading), 0.0f, std::cos(heading));
-  p.target = glm::vec3(torso.x, torso.y, torso.z);
+  scene::FilmedPerformance filmed;
+  filmed.scale = b.scale;
+  auto seen = must(scene::track_rendered_clip(renderer, b.handle, *b.rig, clip, tracker, filmed, rng));
   TrackedClip out;
-  tracker.reset();
-  for (std::size_t f = 0; f < clip.frames(); ++f) {
-    scene::Drawable d = d0;
-    d.pose = clip.pose(f);
-    // the sensor keeps its place relative to the performer across the floor, as if the clip were
-    // performed on the spot (as every Kinect user does: a run would leave the view in a second)
-    const glm::vec3 torso_now = scene::drawable_body(*b.rig, d)[std::size_t(anim::BodyJoint::torso)];
-    const glm::vec3 travel(torso_now.x - torso.x, 0.0f, torso_now.z - torso.z);
-    scene::SensorPlacement pf = p;
-    pf.eye += travel;
-    pf.target += travel;
-    auto shot = must(renderer.render(b.handle, *b.rig, d, pf));
-    const double t = double(f) / clip.fps;
-    shot.depth.time_s = t;
-    anim::BodyFrame g;
-    g.time_s = t;
-    for (std::size_t j = 0; j < anim::kBodyJoints; ++j) g.positions[j] = shot.joints[j], g.confidence[j] = 1.0f;
-    out.truth.frames.push_back(g);
-    bodytrack::depth_sensor_artifacts(shot.depth, rng());
-    auto body = tracker.track(shot.depth);
-    if (!body) die(body.error().to_string());
-    if (!*body) continue;
-    out.tracked.frames.push_back(**body);
+  out.tracked = std::move(seen.tracked);
+  out.truth = std::move(seen.truth);
+  // every tracked frame against the drawn body at its time (the truth holds every frame)
+  std::size_t g = 0;
+  for (const auto& body : out.tracked.frames) {
+    while (g + 1 < out.truth.frames.size() && out.truth.frames[g].time_s < body.time_s) ++g;
     for (std::size_t j = 0; j < anim::kBodyJoints; ++j) {
-      double e = glm::length((**body).positions[j] - g.positions[j]);
+      double e = glm::length(body.positions[j] - out.truth.frames[g].positions[j]);
       out.error_sum += e;
       out.within += e < 0.1 ? 1 : 0;
       out.joints += 1;
@@ -594,6 +582,13 @@ int run(int argc, char** argv) {
   bool tracker_sensor = false;
   retrieval->add_flag("--tracker-sensor", tracker_sensor,
                       "also train the index through a sensor model of this tracker, fitted on the training performers' tracked clips");
+  int tracked_copies = 3;
+  retrieval->add_option("--tracked-copies", tracked_copies,
+                        "the index also trains on its clips as this tracker follows them on depth drawn of this many training bodies "
+                        "(as `bodytrack copies --bodies N` and `mosearch index --sensed` make an index for the tracker's queries); 0: "
+                        "the simulated sensors only, the protocol before 2026-12-22")
+      ->check(CLI::Range(0, 3))
+      ->capture_default_str();
   bool retrieval_validation = false;
   retrieval->add_flag("--validation", retrieval_validation,
                       "the validation protocol instead: each of performers 1-3 queried against an index of the other two, "
@@ -628,6 +623,21 @@ int run(int argc, char** argv) {
   retrieval->add_flag("--no-detect", no_detect, no_detect_help);
   std::string retrieval_answers;
   retrieval->add_option("--answers", retrieval_answers, "write each window's answers to this CSV (body,clip,label,start_s,skeleton,first,second,third)");
+  auto* copies_cmd = app.add_subcommand(
+      "copies", "track motion clips on depth drawn of the training bodies and write each tracked copy as a body stream, for "
+                "`mosearch index --sensed DIR` (an index whose queries come from this tracker)");
+  std::vector<std::string> copy_inputs, copy_labels;
+  copies_cmd->add_option("FILE_OR_DIR", copy_inputs, "motion files or folders, as `mosearch index` takes them")->required();
+  copies_cmd->add_option("--labels", copy_labels, "labels.csv (columns file,class[,subject]); repeatable");
+  copies_cmd->add_option("--out", out, "folder for the copies (one CSV per clip and body)")->required();
+  copies_cmd->add_option("--model", model_arg, "the forest file (default: the shipped one)");
+  int copy_bodies = 3;
+  copies_cmd->add_option("--bodies", copy_bodies, "training bodies each clip is performed by: 1 (the default character at 0.85x), 2 (0.65x, 1.0x) or 3 (all three)")
+      ->check(CLI::Range(1, 3))
+      ->capture_default_str();
+  copies_cmd->add_option("--seed", seed, "seed of the sensor angles and depth noise")
+      ->check(core::whole_in(0, std::numeric_limits<std::int64_t>::max()))
+      ->capture_default_str();
   int max_frames = 300;
   show->add_option("--frames", max_frames, "at most this many frames")->check(CLI::Range(1, 100000))->capture_default_str();
   bool part_girth = false;
@@ -670,7 +680,15 @@ int run(int argc, char** argv) {
   if (part_girth && shots_cmd->parsed() && held_out) die("--part-girth: not with --held-out (the held-out bodies are drawn as they are)");
   if (retrieval->parsed() && !retrieval_answers.empty())
     check_output(retrieval_answers, "--answers", {fs::path(model_arg), bodytrack::BodyTracker::default_model_path()});
-  if (shots_cmd->parsed() || show->parsed()) check_folder(out, "--out");
+  if (shots_cmd->parsed() || show->parsed() || copies_cmd->parsed()) check_folder(out, "--out");
+  if (copies_cmd->parsed()) {
+    // the copies' folder is read whole by `mosearch index --sensed` (every .csv in it): not a
+    // clips folder, nor one holding a labels.csv
+    std::error_code ec;
+    for (const auto& in : copy_inputs)
+      if (fs::equivalent(in, out, ec)) die(fmt::format("--out: {} is one of the inputs; the copies need a folder of their own", out));
+    if (fs::exists(fs::path(out) / "labels.csv", ec)) die(fmt::format("--out: {} holds a labels.csv; the copies need a folder of their own", out));
+  }
   if (show->parsed()) {
     // the frames written into --out may not replace the recording kept there
     const std::vector<fs::path> inputs{fs::path(openni_uri)};
@@ -722,7 +740,7 @@ int run(int argc, char** argv) {
   for (auto* cmd : {train, eval, shots_cmd, retrieval}) data_given = data_given || (cmd->parsed() && cmd->count("--data") > 0);
   std::error_code data_ec;
   const fs::path data = data_given ? fs::weakly_canonical(fs::path(data_arg), data_ec) : core::shared_data_dir(data_arg);
-  if (data.empty() && !train->parsed()) {
+  if (data.empty() && !train->parsed() && !copies_cmd->parsed()) {
     const char* env = std::getenv("ENGINE_DATA_DIR");
     const std::string tried = data_given ? fmt::format("--data {}: {}", data_arg, data_ec.message())
                               : env && *env ? fmt::format("ENGINE_DATA_DIR={} is not a folder", env)
@@ -732,6 +750,15 @@ int run(int argc, char** argv) {
                  "are not those of docs/BENCHMARKS.md\n",
                  tried.c_str());
   }
+  // the clips to copy, and the model that tracks them, are read before the renderer starts: a
+  // missing or damaged one is one error line
+  std::optional<std::vector<motion_search::ClipSource>> copy_sources;
+  if (copies_cmd->parsed()) {
+    std::vector<fs::path> in(copy_inputs.begin(), copy_inputs.end()), lab(copy_labels.begin(), copy_labels.end());
+    copy_sources = must(motion_search::load_clip_sources(in, lab));
+    const fs::path model = model_arg.empty() ? bodytrack::BodyTracker::default_model_path() : fs::path(model_arg);
+    must(bodytrack::BodyTracker::load(model, {}));
+  }
   // the kept trees are read before the renderer starts (and the minutes of rendering): a missing
   // or damaged file is one error line, with no device opened
   std::optional<bodytrack::PartForest> kept;
@@ -739,6 +766,61 @@ int run(int argc, char** argv) {
   World w;
   w.renderer = must(scene::DepthRenderer::create(bodytrack::DepthIntrinsics::kinect_v1(320, 240), render::renderer_desc_from_environment()));
 
+  if (copies_cmd->parsed()) {
+    auto& sources = *copy_sources;
+    const fs::path model = model_arg.empty() ? bodytrack::BodyTracker::default_model_path() : fs::path(model_arg);
+    bodytrack::TrackerOptions co;
+    co.detect_by_motion = true;  // as the engine's sensor sources track
+    auto tracker = must(bodytrack::BodyTracker::load(model, co));
+    auto bodies = training_bodies(w);
+    const std::vector<std::size_t> which = copy_bodies_of(copy_bodies);
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    if (ec) die(fmt::format("{}: cannot create the folder: {}", out, ec.message()));
+    std::mt19937_64 rng(seed + 991);
+    std::size_t written = 0, empty = 0;
+    double motion_s = 0;
+    const double t0 = core::monotonic_seconds();
+    for (std::size_t i = 0; i < sources.size(); ++i) {
+      const auto& src = sources[i];
+      const fs::path file(src.path);
+      const std::string name = src.clip.name.empty() ? file.stem().string() : src.clip.name;
+      // a file name of safe characters; the comments name the clip exactly
+      std::string base = file.parent_path().filename().string() + "_" + name;
+      for (char& ch : base)
+        if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_') ch = '_';
+      const anim::Clip at30 = anim::clip_resample(src.clip, 30.0);
+      for (std::size_t k : which) {
+        Body& b = bodies[k];
+        auto clip = scene::rig_clip(*b.rig, "copies:" + src.path + "|" + name, [&]() -> core::Result<anim::Clip> { return at30; });
+        if (!clip) die(fmt::format("{}: {}", src.path, clip.error().message));
+        scene::FilmedPerformance filmed;
+        filmed.scale = b.scale;
+        auto seen = scene::track_rendered_clip(*w.renderer, b.handle, *b.rig, **clip, tracker, filmed, rng);
+        if (!seen) die(fmt::format("{}: {}", src.path, seen.error().message));
+        motion_s += (**clip).duration_s();
+        if (seen->tracked.frames.empty()) {
+          ++empty;
+          continue;
+        }
+        anim::BodyStream& t = seen->tracked;
+        t.set_meta("source", "bodytrack copies");
+        t.set_meta("clip", fs::weakly_canonical(file, ec).string());
+        t.set_meta("animation", name);
+        t.set_meta("label", src.label);
+        t.set_meta("body", b.name);
+        t.set_meta("fps", "30");
+        const fs::path dest = fs::path(out) / fmt::format("{}.b{}.csv", base, k + 1);
+        if (auto st = core::write_file_atomic(dest, assets::body_stream_write(t)); !st) die(st.error().to_string());
+        ++written;
+      }
+      std::fprintf(stderr, "\rbodytrack: %zu of %zu clips", i + 1, sources.size());
+    }
+    std::fprintf(stderr, "\n");
+    std::printf("wrote %zu tracked copies of %zu clips to %s (%.0f s of motion in %.0f s%s)\n", written, sources.size(), out.c_str(), motion_s,
+                core::monotonic_seconds() - t0, empty ? fmt::format("; {} copies in which the tracker found nobody, not written", empty).c_str() : "");
+    return 0;
+  }
   if (train->parsed()) {
     if (data.empty()) std::fprintf(stderr, "bodytrack: no real-data folder: training on the embedded library only\n");
     auto bodies = training_bodies(w);
@@ -843,6 +925,9 @@ int run(int argc, char** argv) {
                                                                   : std::vector<std::string>{"1", "2", "3"};
     std::vector<RetrievalCounts> counts(bodies.size());
     std::string answers = "body,clip,label,start_s,skeleton,first,second,third\n";
+    // the tracked copies of each indexed clip, made once (validation folds share clips)
+    std::map<std::string, std::vector<anim::BodyStream>> tracked_of;
+    std::mt19937_64 copy_rng(seed + 991);
     for (std::size_t fold = 0; fold < folds.size(); ++fold) {
       const std::string& query_subject = folds[fold];
       std::vector<motion_search::ClipSource> train_sources;
@@ -879,6 +964,17 @@ int run(int argc, char** argv) {
         settings.sensor_models.push_back(model_fit);
         settings.sensor_copies += 1;
       }
+      if (tracked_copies > 0)
+        for (auto& src : train_sources) {
+          auto& copies = tracked_of[src.path];
+          if (copies.empty())
+            for (std::size_t bi : copy_bodies_of(tracked_copies)) {
+              Body& tb = train_body[bi];
+              ClipFile cf{src.path, "lib/" + fs::path(src.path).filename().string()};
+              copies.push_back(track_clip(*w.renderer, tb, rig_clip_of(*tb.rig, cf), copy_rng, tracker).tracked);
+            }
+          src.sensed = copies;
+        }
       auto index = must(motion_search::index_build(std::move(train_sources), settings));
       std::vector<RetrievalCounts> fold_counts;
       retrieval_eval(*w.renderer, bodies, seed + 77 + fold, tracker, index, query_clips, query_labels, performer_scale, fold_counts,

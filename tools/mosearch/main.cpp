@@ -252,6 +252,7 @@ struct IndexArgs {
   std::string sensor_models = "shipped";
   bool label_balance = false;
   bool on_the_spot = false;
+  std::vector<std::string> sensed;  ///< folders of sensed copies (`bodytrack copies`)
 };
 
 void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true) {
@@ -272,6 +273,10 @@ void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true)
                   "features: paper (25 window means over height), motion (+ spread, trend, speed) or limbs (lengths "
                   "over each limb's length, + elbow and knee directions, spread, trend, speed)")
       ->check(CLI::IsMember(motion_search::layout_names()));
+  cmd->add_option("--sensed", a.sensed,
+                  "a folder of sensed copies of the clips (body streams naming their clip, as `bodytrack copies` writes them): "
+                  "each is trained on beside the simulated-sensor copies; repeatable")
+      ->check(CLI::ExistingDirectory);
   cmd->add_flag("--on-the-spot", a.on_the_spot, "add on-the-spot copies of clips whose performer travels (walks, runs)");
   cmd->add_flag("--label-balance", a.label_balance, "bootstrap draws every label equally often (default: every clip)");
   cmd->add_flag("--no-mirror", a.no_mirror, "do not add mirrored windows");
@@ -323,7 +328,15 @@ engine::core::Result<motion_search::IndexSettings> settings_from(const IndexArgs
 
 engine::core::Result<std::vector<motion_search::ClipSource>> sources_from(const IndexArgs& a) {
   std::vector<std::filesystem::path> in(a.inputs.begin(), a.inputs.end()), lab(a.labels.begin(), a.labels.end());
-  return motion_search::load_clip_sources(in, lab);
+  auto sources = motion_search::load_clip_sources(in, lab);
+  if (!sources) return sources;
+  for (const auto& dir : a.sensed) {
+    auto got = motion_search::sensed_copies_attach(*sources, dir);
+    if (!got) return engine::core::fail(got.error().code, "--sensed: {}", got.error().message);
+    std::fprintf(stderr, "mosearch: %s: %zu sensed copies of %zu clips%s\n", dir.c_str(), got->attached, got->clips,
+                 got->unmatched ? fmt::format(" ({} copies of clips not indexed, left out)", got->unmatched).c_str() : "");
+  }
+  return sources;
 }
 
 int cmd_index(const IndexArgs& a, const std::string& out) {

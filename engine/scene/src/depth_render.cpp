@@ -1,5 +1,6 @@
 #include <engine/scene/depth_render.hpp>
 
+#include <engine/anim/retarget.hpp>
 #include <engine/platform/surface.hpp>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -194,6 +195,47 @@ core::Result<DepthShot> DepthRenderer::render(render::ModelHandle model, const C
     shot.joints[j] = bodytrack::body_from_image(glm::vec3(v.x, v.y, -v.z));  // z away from the sensor
   }
   return shot;
+}
+
+core::Result<TrackedPerformance> track_rendered_clip(DepthRenderer& renderer, render::ModelHandle model, const CharacterRig& rig,
+                                                     const anim::Clip& clip, bodytrack::BodyTracker& tracker,
+                                                     const FilmedPerformance& filmed, std::mt19937_64& rng) {
+  if (clip.frames() == 0) return core::fail(core::ErrorCode::invalid_argument, "clip '{}' has no frames", clip.name);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  Drawable d0;
+  d0.posed = true;
+  d0.pose = clip.pose(0);
+  d0.transform = glm::scale(glm::mat4(1.0f), glm::vec3(filmed.scale));
+  const auto start = drawable_body(rig, d0);
+  const glm::vec3 torso = start[std::size_t(anim::BodyJoint::torso)];
+  const float heading = anim::body_heading(start) + glm::radians(-filmed.yaw_range_deg + 2.0f * filmed.yaw_range_deg * unit(rng));
+  SensorPlacement p;
+  p.eye = glm::vec3(torso.x, filmed.height_m, torso.z) + filmed.distance_m * glm::vec3(std::sin(heading), 0.0f, std::cos(heading));
+  p.target = torso;
+  TrackedPerformance out;
+  tracker.reset();
+  for (std::size_t f = 0; f < clip.frames(); ++f) {
+    Drawable d = d0;
+    d.pose = clip.pose(f);
+    SensorPlacement pf = p;
+    if (filmed.follow) {
+      const glm::vec3 torso_now = drawable_body(rig, d)[std::size_t(anim::BodyJoint::torso)];
+      const glm::vec3 travel(torso_now.x - torso.x, 0.0f, torso_now.z - torso.z);
+      pf.eye += travel;
+      pf.target += travel;
+    }
+    ENGINE_TRY(shot, renderer.render(model, rig, d, pf));
+    const double t = double(f) / clip.fps;
+    shot.depth.time_s = t;
+    anim::BodyFrame g;
+    g.time_s = t;
+    for (std::size_t j = 0; j < anim::kBodyJoints; ++j) g.positions[j] = shot.joints[j], g.confidence[j] = 1.0f;
+    out.truth.frames.push_back(g);
+    bodytrack::depth_sensor_artifacts(shot.depth, rng());
+    ENGINE_TRY(body, tracker.track(shot.depth));
+    if (body) out.tracked.frames.push_back(*body);
+  }
+  return out;
 }
 
 }  // namespace engine::scene

@@ -4,6 +4,7 @@
 
 #include <motion_search/motion_index.hpp>
 
+#include <engine/assets/body_stream_io.hpp>
 #include <engine/assets/labels.hpp>
 #include <engine/assets/motion_import.hpp>
 
@@ -105,6 +106,46 @@ engine::core::Result<std::vector<ClipSource>> load_clip_sources(const std::vecto
 }  // namespace motion_search
 
 namespace motion_search {
+
+std::string sensed_copy_key(const std::filesystem::path& clip_file, const std::string& clip_name) {
+  // a clip without a name is named by its file, as the index names it
+  return (clip_file.parent_path().filename() / clip_file.filename()).generic_string() + "|" +
+         (clip_name.empty() ? clip_file.stem().string() : clip_name);
+}
+
+engine::core::Result<SensedCopies> sensed_copies_attach(std::vector<ClipSource>& sources, const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) return fail(ErrorCode::not_found, "{}: not a folder", dir.string());
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+    if (e.is_regular_file() && e.path().extension() == ".csv") files.push_back(e.path());
+  if (ec) return fail(ErrorCode::io_error, "{}: {}", dir.string(), ec.message());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) return fail(ErrorCode::not_found, "{}: no sensed copies (.csv body streams) in the folder", dir.string());
+  std::map<std::string, std::size_t> source_of;
+  for (std::size_t i = 0; i < sources.size(); ++i) source_of.emplace(sensed_copy_key(sources[i].path, sources[i].clip.name), i);
+  SensedCopies out;
+  std::vector<bool> given(sources.size(), false);
+  for (const auto& f : files) {
+    auto stream = engine::assets::body_stream_load(f);
+    if (!stream) return engine::core::unexpected(stream.error());
+    const std::string clip = stream->meta_value("clip"), animation = stream->meta_value("animation");
+    if (clip.empty() || animation.empty())
+      return fail(ErrorCode::parse_error, "{}: a sensed copy names its clip in '# clip: FILE' and '# animation: NAME' lines; this file has {}",
+                  f.string(), clip.empty() && animation.empty() ? "neither" : clip.empty() ? "no clip line" : "no animation line");
+    ++out.files;
+    auto it = source_of.find(sensed_copy_key(clip, animation));
+    if (it == source_of.end()) {
+      ++out.unmatched;
+      continue;
+    }
+    sources[it->second].sensed.push_back(std::move(*stream));
+    ++out.attached;
+    given[it->second] = true;
+  }
+  out.clips = std::size_t(std::count(given.begin(), given.end(), true));
+  return out;
+}
 
 engine::core::Result<engine::anim::Clip> load_index_clip(const IndexClip& ic) {
   auto clips = engine::assets::motion_load(ic.path);

@@ -31,6 +31,29 @@ struct Streams {
   std::vector<FrameFeatures> sensor;
 };
 
+// A sensed copy on the database clip's frames (frame k at k / fps): the copy's frame nearest in
+// time within half a period, else a frame with no body. Error for times that are not finite or
+// go backwards.
+engine::core::Result<std::vector<BodyFrame>> align_to_frames(const std::vector<BodyFrame>& copy, std::size_t n, double fps) {
+  for (std::size_t i = 0; i < copy.size(); ++i) {
+    if (!std::isfinite(copy[i].time_s)) return fail(ErrorCode::invalid_argument, "frame {}: time is not finite", i);
+    if (i > 0 && copy[i].time_s < copy[i - 1].time_s) return fail(ErrorCode::invalid_argument, "frame {}: time goes backwards", i);
+  }
+  std::vector<BodyFrame> out(n);
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = double(k) / fps;
+    out[k].time_s = t;
+    out[k].confidence.fill(0.0f);
+    while (j + 1 < copy.size() && std::abs(copy[j + 1].time_s - t) <= std::abs(copy[j].time_s - t)) ++j;
+    if (j < copy.size() && std::abs(copy[j].time_s - t) <= 0.5 / fps + 1e-9) {
+      out[k].positions = copy[j].positions;
+      out[k].confidence = copy[j].confidence;
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<float> feature_sampling_weights(Layout layout, const std::array<float, kParts>& part_confidence) {
@@ -133,6 +156,12 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
       sensed.frames.resize(std::min(sensed.frames.size(), stream.frames.size()));
       auto sensed_scale = body_scale_estimate(sensed.frames);
       st.sensor.push_back(frame_features(sensed.frames, sensed_scale ? *sensed_scale : *scale, norm));
+    }
+    for (std::size_t k = 0; k < src.sensed.size(); ++k) {
+      auto frames = align_to_frames(src.sensed[k].frames, stream.frames.size(), s.fps);
+      if (!frames) return fail(ErrorCode::invalid_argument, "{}: sensed copy {}: {}", src.path, k + 1, frames.error().message);
+      auto sensed_scale = body_scale_estimate(*frames);
+      st.sensor.push_back(frame_features(*frames, sensed_scale ? *sensed_scale : *scale, norm));
     }
 
     IndexClip ic;

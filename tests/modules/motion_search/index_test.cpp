@@ -430,3 +430,112 @@ TEST(MotionIndexFuzz, NamesThatAreNotPrintableUtf8AreRefused) {
   }
   EXPECT_TRUE(index_deserialize(index_serialize(small_index()), "good.idx"));
 }
+
+namespace {
+// A grossly wrong sensor, for the sensed-copy tests: arms and legs exchanged (each hand where its
+// foot is, each elbow at its knee, each shoulder at its hip, and back).
+anim::BodyStream limbs_exchanged(anim::BodyStream s) {
+  using J = anim::BodyJoint;
+  const std::pair<J, J> pairs[] = {{J::left_hand, J::left_foot},   {J::right_hand, J::right_foot}, {J::left_elbow, J::left_knee},
+                                   {J::right_elbow, J::right_knee}, {J::left_shoulder, J::left_hip}, {J::right_shoulder, J::right_hip}};
+  for (auto& f : s.frames)
+    for (auto [a, b] : pairs) {
+      std::swap(f.positions[std::size_t(a)], f.positions[std::size_t(b)]);
+      std::swap(f.confidence[std::size_t(a)], f.confidence[std::size_t(b)]);
+    }
+  return s;
+}
+}  // namespace
+
+// Sensed copies (ClipSource::sensed, what `bodytrack copies` makes: the clips as the depth
+// tracker followed them) are trained on as the sensor's own copies of the same windows. Through a
+// sensor that exchanges arms and legs, performer 3's moves are found only by an index that was
+// given the database clips through that sensor too.
+TEST(MotionIndex, SensedCopiesTeachTheForestWhatASensorMakesOfEachClip) {
+  auto sources = load_clip_sources({library() / "clips"}, {}).value();
+  std::vector<ClipSource> train;
+  std::vector<anim::BodyStream> queries;
+  std::vector<std::string> labels;
+  for (auto& s : sources) {
+    if (s.subject == "1" || s.subject == "2") {
+      train.push_back(s);
+    } else if (s.subject == "3") {
+      queries.push_back(limbs_exchanged(clean_stream(std::filesystem::path(s.path).filename().string())));
+      labels.push_back(s.label);
+    }
+  }
+  ASSERT_EQ(train.size(), 20u);
+  ASSERT_EQ(queries.size(), 10u);
+  IndexSettings st;
+  st.forest.trees = 32;
+  st.sensor_copies = 0;
+  auto plain = index_build(train, st).value();
+  std::size_t copy_frames = 0;
+  for (auto& s : train) {
+    auto clip = anim::clip_resample(s.clip, 30.0);
+    s.sensed.push_back(limbs_exchanged(anim::clip_to_body_stream(clip, anim::body_map_auto(clip.skeleton).value())));
+    copy_frames += s.sensed.back().frames.size();
+  }
+  ASSERT_GT(copy_frames, 0u);
+  auto taught = index_build(train, st).value();
+  // every window gained one sample, of the sensor kind
+  ASSERT_EQ(taught.windows.size(), plain.windows.size());
+  EXPECT_EQ(taught.samples.rows(), plain.samples.rows() + plain.windows.size());
+  EXPECT_EQ(std::count(taught.sample_kind.begin(), taught.sample_kind.end(), std::uint8_t(SampleKind::sensor)), std::ptrdiff_t(plain.windows.size()));
+  int found_plain = 0, found_taught = 0;
+  for (std::size_t q = 0; q < queries.size(); ++q) {
+    auto a = index_query(plain, queries[q].frames, -1, {}).value();
+    auto b = index_query(taught, queries[q].frames, -1, {}).value();
+    found_plain += plain.clips[a.ranking[0].clip].label == labels[q];
+    found_taught += taught.clips[b.ranking[0].clip].label == labels[q];
+  }
+  EXPECT_GE(found_taught, 8) << "with the copies";
+  EXPECT_LE(found_plain, found_taught - 3) << "without: " << found_plain << ", with: " << found_taught;
+
+  // a copy with times out of order is refused, naming the clip and the copy
+  auto bad = train;
+  bad[3].sensed.front().frames[5].time_s = -1.0;
+  auto refused = index_build(bad, st);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message.find(bad[3].path + ": sensed copy 1: frame 5: time goes backwards"), std::string::npos)
+      << refused.error().message;
+}
+
+// The copies' folder: each file names its clip in its comments, and is attached by the clip file's
+// folder and name and the clip's name (so a data folder may move); copies of other clips are
+// counted, a file that names no clip is an error naming it.
+TEST(MotionIndex, SensedCopiesAreFoundByTheClipTheyName) {
+  auto sources = load_clip_sources({library() / "clips"}, {}).value();
+  const auto dir = test::temp_dir();
+  auto copy_of = [&](const std::string& clip_path, const std::string& animation) {
+    anim::BodyStream s = clean_stream("p1_walk.bvh");
+    s.frames.resize(10);
+    s.set_meta("clip", clip_path);
+    s.set_meta("animation", animation);
+    return assets::body_stream_write(s);
+  };
+  const auto& walk = *std::find_if(sources.begin(), sources.end(), [](const ClipSource& s) {
+    return std::filesystem::path(s.path).filename() == "p1_walk.bvh";
+  });
+  // the same clip named from another place the data folder once was
+  ASSERT_TRUE(core::write_file_atomic(dir / "a.csv", copy_of("/elsewhere/clips/p1_walk.bvh", walk.clip.name.empty() ? "p1_walk" : walk.clip.name)));
+  ASSERT_TRUE(core::write_file_atomic(dir / "b.csv", copy_of("/elsewhere/other/p1_walk.bvh", "p1_walk")));  // another folder
+  ASSERT_TRUE(core::write_file_atomic(dir / "c.csv", copy_of("/elsewhere/clips/p1_walk.bvh", "p1_run")));   // another clip
+  ASSERT_TRUE(core::write_file_atomic(dir / "notes.txt", std::string("not a copy")));
+  auto got = sensed_copies_attach(sources, dir).value();
+  EXPECT_EQ(got.files, 3u);
+  EXPECT_EQ(got.attached, 1u);
+  EXPECT_EQ(got.unmatched, 2u);
+  EXPECT_EQ(got.clips, 1u);
+  for (const auto& s : sources) EXPECT_EQ(s.sensed.size(), &s == &walk ? 1u : 0u) << s.path;
+  EXPECT_EQ(walk.sensed.front().frames.size(), 10u);
+
+  anim::BodyStream unnamed = clean_stream("p1_walk.bvh");
+  unnamed.frames.resize(3);
+  ASSERT_TRUE(core::write_file_atomic(dir / "d.csv", assets::body_stream_write(unnamed)));
+  auto refused = sensed_copies_attach(sources, dir);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message.find((dir / "d.csv").string() + ": a sensed copy names its clip"), std::string::npos)
+      << refused.error().message;
+  EXPECT_FALSE(sensed_copies_attach(sources, dir / "missing"));
+}

@@ -101,6 +101,11 @@ struct ClipSource {
   std::string label;
   std::string subject;
   std::string path;
+  /// Copies of the clip as a real sensing path saw it (e.g. the depth body tracker on depth drawn
+  /// of the clip): each is trained on beside the simulated-sensor copies, as SampleKind::sensor
+  /// samples of the same windows. Times are the clip's (its first frame at 0); each database frame
+  /// takes the copy's frame nearest in time within half a frame period, else no body.
+  std::vector<engine::anim::BodyStream> sensed;
 };
 
 struct BuildProgress {
@@ -233,6 +238,21 @@ QueryResult index_rank(const MotionIndex& index, const QueryFeatures& q, const Q
 /// given labels.csv files, else from the nearest labels.csv, else from the file name.
 engine::core::Result<std::vector<ClipSource>> load_clip_sources(const std::vector<std::filesystem::path>& inputs,
                                                                 const std::vector<std::filesystem::path>& label_files);
+
+/// Sensed copies (ClipSource::sensed) from a folder of body-stream files (*.csv,
+/// ../shared/formats/body-stream.md) that name the clip they are a copy of in their comments:
+/// `# clip: PATH` (the clip file) and `# animation: NAME` (the clip's name, as the index names
+/// it). `bodytrack copies` writes them. A copy is attached to the source whose file has the same
+/// name in a folder of the same name and whose clip has that name, so a data folder may move.
+/// Error for a file that does not read or names no clip; copies of clips not among the sources are
+/// counted, not attached.
+struct SensedCopies {
+  std::size_t files = 0, attached = 0, unmatched = 0, clips = 0;  ///< clips: sources given at least one copy
+};
+engine::core::Result<SensedCopies> sensed_copies_attach(std::vector<ClipSource>& sources, const std::filesystem::path& dir);
+/// The key a sensed copy names its clip by: the file's folder and name, and the clip's name (the
+/// file's stem for a clip without one).
+std::string sensed_copy_key(const std::filesystem::path& clip_file, const std::string& clip_name);
 
 /// The source clip of an index entry, re-read from its file (the animation of that name for files
 /// holding several, as glTF does).

@@ -16,7 +16,9 @@
 #include <engine/scene/rig.hpp>
 
 #include <array>
+#include <cstdint>
 #include <memory>
+#include <random>
 #include <vector>
 
 namespace engine::scene {
@@ -64,5 +66,30 @@ class DepthRenderer {
   std::unique_ptr<platform::HeadlessSurface> surface_;
   std::unique_ptr<render::Renderer> renderer_;
 };
+
+/// How a performance is filmed for track_rendered_clip: a sensor `distance_m` in front of where
+/// the performer starts, `height_m` up, aimed at their torso, turned off their facing by a random
+/// angle within +-yaw_range_deg; with `follow`, the sensor keeps its place relative to the
+/// performer across the floor, as if the clip were performed on the spot (as every Kinect user
+/// does: a run would leave the view in a second).
+struct FilmedPerformance {
+  float scale = 1.0f;  ///< the character's size
+  float distance_m = 3.0f;
+  float height_m = 0.9f;
+  float yaw_range_deg = 25.0f;
+  bool follow = true;
+};
+
+/// A clip as the depth tracker follows it: each frame drawn as depth, given the Kinect v1
+/// artefacts (bodytrack::depth_sensor_artifacts) and tracked, in order (the tracker is reset
+/// first). `tracked` holds the tracker's bodies (frames where it found nobody are absent; times
+/// from the clip, first frame at 0), `truth` the drawn body of every frame at confidence 1, both in
+/// the tracker's body space. The angle and every frame's noise come from `rng`.
+struct TrackedPerformance {
+  anim::BodyStream tracked, truth;
+};
+core::Result<TrackedPerformance> track_rendered_clip(DepthRenderer& renderer, render::ModelHandle model, const CharacterRig& rig,
+                                                     const anim::Clip& clip, bodytrack::BodyTracker& tracker,
+                                                     const FilmedPerformance& filmed, std::mt19937_64& rng);
 
 }  // namespace engine::scene
