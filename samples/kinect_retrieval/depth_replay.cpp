@@ -4,9 +4,13 @@
 #include <engine/assets/motion_import.hpp>
 #include <engine/scene/depth_render.hpp>
 #include <engine/scene/rig.hpp>
+#include <engine/bodytrack/tracker.hpp>
+#include <engine/core/fs.hpp>
+#include <motion_search/module.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 namespace kinect_retrieval {
 
@@ -43,6 +47,35 @@ core::Result<std::vector<bodytrack::DepthFrame>> depth_replay_render(const std::
     frames.push_back(std::move(shot.depth));
   }
   return frames;
+}
+
+core::Result<motion_search::MotionIndex> tracked_index_load_or_build(const std::filesystem::path& index_path,
+                                                                    const std::filesystem::path& clips_dir,
+                                                                    const std::filesystem::path& tracker_model,
+                                                                    const render::RendererDesc& desc, bool* built, std::string* warning) {
+  if (built) *built = false;
+  std::error_code ec;
+  if (std::filesystem::exists(index_path, ec))
+    if (auto loaded = motion_search::index_load(index_path)) return loaded;
+  ENGINE_TRY(sources, motion_search::load_clip_sources({clips_dir}, {}));
+  bodytrack::TrackerOptions options;
+  options.detect_by_motion = true;  // as the sensor sources track
+  ENGINE_TRY(tracker, bodytrack::BodyTracker::load(tracker_model, options));
+  ENGINE_TRY(rig, scene::rig_load(core::assets_dir() / "characters" / "humanoid.glb"));  // the tracker's training character
+  auto renderer = scene::DepthRenderer::create(bodytrack::DepthIntrinsics::kinect_v1(320, 240), desc);
+  if (!renderer) return core::fail(renderer.error().code, "the tracked index: {}", renderer.error().message);
+  ENGINE_TRY(model, (*renderer)->add_rig(rig));
+  std::mt19937_64 rng(992);
+  for (auto& src : sources) {
+    auto copies = scene::tracked_copies(**renderer, model, rig, src.path + "|" + src.clip.name, src.clip, tracker, scene::kTrackedCopyScales, rng);
+    if (!copies) return core::fail(copies.error().code, "{}: {}", src.path, copies.error().message);
+    src.sensed = std::move(*copies);
+  }
+  auto settings = motion_search::shipped_index_settings(warning);
+  ENGINE_TRY(index, motion_search::index_build(std::move(sources), settings));
+  ENGINE_TRY_STATUS(motion_search::index_save(index_path, index));
+  if (built) *built = true;
+  return motion_search::index_load(index_path);
 }
 
 }  // namespace kinect_retrieval

@@ -5,9 +5,12 @@
 // played on the demo's clock (input::RecordedDepthSource) to the depth tracker, whose bodies go
 // to capture and search like any sensor's. The same depth is written as a fakenect recording, so
 // `fakenect DIR kinect_retrieval --freenect` replays it through libfreenect as a Kinect would.
+// The index those bodies are searched in is trained on the clips as the tracker follows them too
+// (tracked_index_load_or_build).
 
 #include <engine/bodytrack/depth.hpp>
 #include <engine/render/renderer.hpp>
+#include <motion_search/motion_index.hpp>
 
 #include <filesystem>
 #include <string>
@@ -20,5 +23,21 @@ namespace kinect_retrieval {
 engine::core::Result<std::vector<engine::bodytrack::DepthFrame>> depth_replay_render(const std::filesystem::path& clip,
                                                                                      const std::filesystem::path& character,
                                                                                      const engine::render::RendererDesc& desc);
+
+}  // namespace kinect_retrieval
+
+namespace kinect_retrieval {
+
+/// The index for the depth tracker's bodies (a Kinect through libfreenect, an OpenNI2 sensor or
+/// recording without NiTE2, a depth replay): the clips of `clips_dir` with the shipped settings
+/// plus each clip's tracked copies (engine::scene::tracked_copies: the default character at 0.65x,
+/// 0.85x and 1.0x, drawn as depth and followed by the tracker of `tracker_model`), so that the
+/// forest has seen what this tracker makes of each move. Loaded from `index_path` when that file
+/// is an index, else built (a few minutes: every clip is drawn three times) and saved there.
+engine::core::Result<motion_search::MotionIndex> tracked_index_load_or_build(const std::filesystem::path& index_path,
+                                                                             const std::filesystem::path& clips_dir,
+                                                                             const std::filesystem::path& tracker_model,
+                                                                             const engine::render::RendererDesc& desc, bool* built,
+                                                                             std::string* warning);
 
 }  // namespace kinect_retrieval

@@ -6,7 +6,8 @@
 //                    [--openni [URI|FILE.oni] | --freenect [INDEX] | --depth-replay CLIP] [--tracker nite|depth|auto]
 //                    [--depth-model FILE]
 //                    [--headless --out DIR] [--width W --height H] [--validation]
-// Defaults: the embedded library (indexed on first run into the output folder), the held-out
+// Defaults: the embedded library (indexed on first run into the output folder; for the depth
+// tracker's bodies with the clips as the tracker follows them too), the held-out
 // performer's streams in assets/motion/streams, the default character.
 // Headless output: numbered PNG frames, an mp4 when ffmpeg is present, contact_sheet.png of each
 // query's top results, and results.json with every query and its ranking.
@@ -26,6 +27,7 @@
 #include <engine/assets/labels.hpp>
 #include <engine/core/cli_checks.hpp>
 #include <engine/bodytrack/forest.hpp>
+#include <engine/bodytrack/tracker.hpp>
 #include <engine/core/fs.hpp>
 #include <engine/core/main_guard.hpp>
 #include <engine/input/body_input.hpp>
@@ -129,7 +131,7 @@ int run(int argc, char** argv) {
     if (use_openni) inputs.emplace_back(openni_uri);
     for (const auto& s : streams) inputs.emplace_back(s);
     std::vector<std::string_view> written{"frame_*.png", "*.mp4", "results.json", "contact_sheet.png", "depth_replay/*"};
-    if (index_path.empty()) written.push_back("embedded.idx");
+    if (index_path.empty()) written.push_back("embedded.idx"), written.push_back("embedded_tracked.idx");
     if (auto st = core::refuse_inputs_among_outputs(out_dir, inputs, written); !st) return die(st.error().message);
   }
 
@@ -143,6 +145,7 @@ int run(int argc, char** argv) {
   }
   std::sort(streams.begin(), streams.end());
   input::BodyPlaylist inputs;
+  bool depth_tracked = false;  // the sensor's bodies come from the engine's depth tracker
   if (use_openni || use_freenect || use_replay) {
     // a sensor alone: its bodies from NiTE2 or the depth tracker (--tracker)
     const auto make_tracker = scene::depth_tracker_factory(depth_model);
@@ -174,6 +177,7 @@ int run(int argc, char** argv) {
       sensor = std::move(*openni);
     }
     std::printf("kinect_retrieval: sensor %s%s\n", sensor->describe().c_str(), sensor_bodies(*sensor).c_str());
+    depth_tracked = dynamic_cast<const input::TrackedBodySource*>(sensor.get()) != nullptr;
     anim::BodyStream none;
     none.frames.resize(1);  // a sensor has no file: one empty frame stands for its stream
     if (!label.empty()) none.set_meta("label", label);
@@ -185,7 +189,19 @@ int run(int argc, char** argv) {
   }
   // the index (the embedded library, indexed into the output folder on first use)
   core::Result<ms::MotionIndex> loaded_index = core::fail(core::ErrorCode::not_found, "no index");
-  if (index_path.empty()) {
+  if (index_path.empty() && depth_tracked) {
+    // the depth tracker's bodies: an index that has seen what the tracker makes of each clip
+    index_path = (std::filesystem::path(out_dir) / "embedded_tracked.idx").string();
+    bool built = false;
+    std::string warning;
+    if (!std::filesystem::exists(index_path, ec))
+      std::printf("kinect_retrieval: indexing the embedded library with its clips as the depth tracker follows them (once, a few minutes)\n");
+    loaded_index = kinect_retrieval::tracked_index_load_or_build(
+        index_path, core::assets_dir() / "motion" / "clips", depth_model.empty() ? bodytrack::BodyTracker::default_model_path() : std::filesystem::path(depth_model),
+        vk, &built, &warning);
+    if (!warning.empty()) std::fprintf(stderr, "kinect_retrieval: warning: %s\n", warning.c_str());
+    if (loaded_index && built) std::printf("indexed the embedded library and its tracked copies into %s\n", index_path.c_str());
+  } else if (index_path.empty()) {
     index_path = (std::filesystem::path(out_dir) / "embedded.idx").string();
     bool built = false;
     std::string warning;

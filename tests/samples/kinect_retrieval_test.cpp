@@ -117,6 +117,13 @@ TEST(KinectRetrievalDemo, DepthReplayRetrievesTheClipsAction) {
   ASSERT_EQ(std::system(cmd.c_str()), 0) << core::read_file(out.parent_path() / "log.txt").value_or("");
   const auto log = core::read_file(out.parent_path() / "log.txt").value_or("");
   EXPECT_NE(log.find("bodies from the depth tracker"), std::string::npos) << log;
+  // searched in an index that has seen what the tracker makes of each clip: every clip's windows
+  // through the tracker at the three copy sizes beside the simulated sensors' copies
+  EXPECT_NE(log.find("indexed the embedded library and its tracked copies into"), std::string::npos) << log;
+  auto tracked = motion_search::index_load(out / "embedded_tracked.idx");
+  ASSERT_TRUE(tracked) << tracked.error().message;
+  const auto sensed = std::count(tracked->sample_kind.begin(), tracked->sample_kind.end(), std::uint8_t(motion_search::SampleKind::sensor));
+  EXPECT_EQ(std::size_t(sensed), tracked->windows.size() * std::size_t(tracked->settings.sensor_copies + 3)) << "copies per window";
   auto text = core::read_file(out / "results.json");
   ASSERT_TRUE(text);
   auto j = nlohmann::json::parse(*text);

@@ -772,8 +772,9 @@ int run(int argc, char** argv) {
     bodytrack::TrackerOptions co;
     co.detect_by_motion = true;  // as the engine's sensor sources track
     auto tracker = must(bodytrack::BodyTracker::load(model, co));
-    auto bodies = training_bodies(w);
-    const std::vector<std::size_t> which = copy_bodies_of(copy_bodies);
+    Body def = must(add_body(w, core::assets_dir() / "characters" / "humanoid.glb"));  // the training bodies' character
+    std::vector<float> scales;
+    for (std::size_t k : copy_bodies_of(copy_bodies)) scales.push_back(scene::kTrackedCopyScales[k]);
     std::error_code ec;
     fs::create_directories(out, ec);
     if (ec) die(fmt::format("{}: cannot create the folder: {}", out, ec.message()));
@@ -789,28 +790,18 @@ int run(int argc, char** argv) {
       std::string base = file.parent_path().filename().string() + "_" + name;
       for (char& ch : base)
         if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_') ch = '_';
-      const anim::Clip at30 = anim::clip_resample(src.clip, 30.0);
-      for (std::size_t k : which) {
-        Body& b = bodies[k];
-        auto clip = scene::rig_clip(*b.rig, "copies:" + src.path + "|" + name, [&]() -> core::Result<anim::Clip> { return at30; });
-        if (!clip) die(fmt::format("{}: {}", src.path, clip.error().message));
-        scene::FilmedPerformance filmed;
-        filmed.scale = b.scale;
-        auto seen = scene::track_rendered_clip(*w.renderer, b.handle, *b.rig, **clip, tracker, filmed, rng);
-        if (!seen) die(fmt::format("{}: {}", src.path, seen.error().message));
-        motion_s += (**clip).duration_s();
-        if (seen->tracked.frames.empty()) {
-          ++empty;
-          continue;
-        }
-        anim::BodyStream& t = seen->tracked;
+      auto copies = scene::tracked_copies(*w.renderer, def.handle, *def.rig, "copies:" + src.path + "|" + name, src.clip, tracker, scales, rng, &empty);
+      if (!copies) die(fmt::format("{}: {}", src.path, copies.error().message));
+      motion_s += src.clip.duration_s() * double(scales.size());
+      for (auto& t : *copies) {
+        const std::string scale = t.meta_value("scale");
         t.set_meta("source", "bodytrack copies");
         t.set_meta("clip", fs::weakly_canonical(file, ec).string());
         t.set_meta("animation", name);
         t.set_meta("label", src.label);
-        t.set_meta("body", b.name);
+        t.set_meta("body", def.name + " x" + scale);
         t.set_meta("fps", "30");
-        const fs::path dest = fs::path(out) / fmt::format("{}.b{}.csv", base, k + 1);
+        const fs::path dest = fs::path(out) / fmt::format("{}.x{}.csv", base, scale);
         if (auto st = core::write_file_atomic(dest, assets::body_stream_write(t)); !st) die(st.error().to_string());
         ++written;
       }

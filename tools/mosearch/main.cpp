@@ -275,7 +275,8 @@ void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true)
       ->check(CLI::IsMember(motion_search::layout_names()));
   cmd->add_option("--sensed", a.sensed,
                   "a folder of sensed copies of the clips (body streams naming their clip, as `bodytrack copies` writes them): "
-                  "each is trained on beside the simulated-sensor copies; repeatable")
+                  "each is trained on beside the simulated-sensor copies; repeatable (one folder each time)")
+      ->allow_extra_args(false)
       ->check(CLI::ExistingDirectory);
   cmd->add_flag("--on-the-spot", a.on_the_spot, "add on-the-spot copies of clips whose performer travels (walks, runs)");
   cmd->add_flag("--label-balance", a.label_balance, "bootstrap draws every label equally often (default: every clip)");

@@ -3,6 +3,7 @@
 #include <engine/anim/retarget.hpp>
 #include <engine/platform/surface.hpp>
 
+#include <fmt/format.h>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
@@ -234,6 +235,25 @@ core::Result<TrackedPerformance> track_rendered_clip(DepthRenderer& renderer, re
     bodytrack::depth_sensor_artifacts(shot.depth, rng());
     ENGINE_TRY(body, tracker.track(shot.depth));
     if (body) out.tracked.frames.push_back(*body);
+  }
+  return out;
+}
+
+core::Result<std::vector<anim::BodyStream>> tracked_copies(DepthRenderer& renderer, render::ModelHandle model, CharacterRig& rig,
+                                                           const std::string& key, const anim::Clip& clip, bodytrack::BodyTracker& tracker,
+                                                           std::span<const float> scales, std::mt19937_64& rng, std::size_t* lost) {
+  ENGINE_TRY(retargeted, rig_clip(rig, key, [&]() -> core::Result<anim::Clip> { return anim::clip_resample(clip, 30.0); }));
+  std::vector<anim::BodyStream> out;
+  for (float scale : scales) {
+    FilmedPerformance filmed;
+    filmed.scale = scale;
+    ENGINE_TRY(seen, track_rendered_clip(renderer, model, rig, *retargeted, tracker, filmed, rng));
+    if (seen.tracked.frames.empty()) {
+      if (lost) ++*lost;
+      continue;
+    }
+    seen.tracked.set_meta("scale", fmt::format("{:.2f}", scale));
+    out.push_back(std::move(seen.tracked));
   }
   return out;
 }

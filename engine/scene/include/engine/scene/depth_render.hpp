@@ -19,6 +19,8 @@
 #include <cstdint>
 #include <memory>
 #include <random>
+#include <span>
+#include <string>
 #include <vector>
 
 namespace engine::scene {
@@ -91,5 +93,17 @@ struct TrackedPerformance {
 core::Result<TrackedPerformance> track_rendered_clip(DepthRenderer& renderer, render::ModelHandle model, const CharacterRig& rig,
                                                      const anim::Clip& clip, bodytrack::BodyTracker& tracker,
                                                      const FilmedPerformance& filmed, std::mt19937_64& rng);
+
+/// The sizes of a character that tracked copies are performed at (`bodytrack copies`, the demo's
+/// index for the depth tracker's bodies): a child's, a small adult's and the character's own.
+inline constexpr std::array<float, 3> kTrackedCopyScales{0.65f, 0.85f, 1.0f};
+
+/// A clip's tracked copies: the clip (any rate; resampled to 30 Hz) retargeted to `rig` (cached in
+/// the rig under `key`), performed at each of `scales`, filmed as FilmedPerformance's defaults
+/// say and tracked (track_rendered_clip). One stream per scale, in order, its scale in its meta
+/// (`scale`); a copy in which the tracker found nobody is left out (`lost` counts them).
+core::Result<std::vector<anim::BodyStream>> tracked_copies(DepthRenderer& renderer, render::ModelHandle model, CharacterRig& rig,
+                                                           const std::string& key, const anim::Clip& clip, bodytrack::BodyTracker& tracker,
+                                                           std::span<const float> scales, std::mt19937_64& rng, std::size_t* lost = nullptr);
 
 }  // namespace engine::scene
