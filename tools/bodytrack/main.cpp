@@ -352,6 +352,9 @@ struct JointStats {
   std::array<double, kConfBins> conf_joints{}, conf_within{};
   std::vector<double> errors;  // every joint of every shot, for the median
   std::vector<double> shot_within;  // each shot's share of joints within 10 cm
+  // each shot's joint errors in the performer's own frame (x towards their left, y up, z their
+  // forward), for the offsets of a rig's own joint placement; empty for a shot with no body found
+  std::vector<std::vector<glm::vec3>> local_error;
   std::size_t n = 0;
 };
 
@@ -368,7 +371,20 @@ JointStats measure(bodytrack::BodyTracker& tracker, const Shots& shots, std::arr
       ++s.lost;
       for (int j = 0; j < bodytrack::kParts; ++j) s.err_sum[std::size_t(j)] += 1.0, s.errors.push_back(1.0);  // not found: 1 m
       s.shot_within.push_back(0.0);
+      s.local_error.emplace_back();
       continue;
+    }
+    {
+      const auto& t = shots.joints[i];
+      glm::vec3 left = t[std::size_t(anim::BodyJoint::left_hip)] - t[std::size_t(anim::BodyJoint::right_hip)];
+      left.y = 0.0f;
+      left = glm::length(left) > 1e-4f ? glm::normalize(left) : glm::vec3(-1, 0, 0);
+      const glm::vec3 up(0, 1, 0), forward = glm::cross(left, up);
+      auto& le = s.local_error.emplace_back(std::size_t(bodytrack::kParts));
+      for (std::size_t j = 0; j < std::size_t(bodytrack::kParts); ++j) {
+        const glm::vec3 d = (**body).positions[j] - t[j];
+        le[j] = glm::vec3(glm::dot(d, left), glm::dot(d, up), glm::dot(d, forward));
+      }
     }
     double within = 0;
     for (int j = 0; j < bodytrack::kParts; ++j) {
@@ -1071,8 +1087,32 @@ int run(int argc, char** argv) {
       double sum = 0, n = 0;
       for (std::size_t i = 0; i < shots.body.size(); ++i)
         if (shots.body[i] == b) sum += s.shot_within[i], n += 1;
-      std::printf("%s: %.2f of joints within 10 cm (%.0f shots)\n", (*sets[si].bodies)[b].name.c_str(), n > 0 ? sum / n : 0.0, n);
-      json += fmt::format("{}\"{}\": {{\"shots\": {:.0f}, \"within_10cm\": {:.3f}}}", b ? ", " : "", (*sets[si].bodies)[b].name, n, n > 0 ? sum / n : 0.0);
+      // where this rig puts its joints against where the tracker (trained on the default
+      // character) does: each joint's mean error on this body, in the performer's frame, over the
+      // shots where it is within 30 cm; then the share within 10 cm with that offset taken away
+      std::vector<glm::dvec3> offset(std::size_t(bodytrack::kParts));
+      std::vector<double> counted(std::size_t(bodytrack::kParts));
+      for (std::size_t i = 0; i < shots.body.size(); ++i)
+        if (shots.body[i] == b && !s.local_error[i].empty())
+          for (std::size_t j = 0; j < offset.size(); ++j)
+            if (glm::length(s.local_error[i][j]) < 0.3f) offset[j] += glm::dvec3(s.local_error[i][j]), counted[j] += 1;
+      std::size_t largest = 0;
+      for (std::size_t j = 0; j < offset.size(); ++j) {
+        if (counted[j] > 0) offset[j] /= counted[j];
+        if (glm::length(offset[j]) > glm::length(offset[largest])) largest = j;
+      }
+      double placed = 0;
+      for (std::size_t i = 0; i < shots.body.size(); ++i)
+        if (shots.body[i] == b && !s.local_error[i].empty())
+          for (std::size_t j = 0; j < offset.size(); ++j) placed += glm::length(glm::dvec3(s.local_error[i][j]) - offset[j]) < 0.10 ? 1.0 : 0.0;
+      placed /= std::max(1.0, n * double(bodytrack::kParts));
+      const auto& big = offset[largest];
+      std::printf("%s: %.2f of joints within 10 cm (%.0f shots); %.2f with each joint's mean offset on this body taken away (the rig's own "
+                  "joint placement; the largest: %s %.1f cm, %+.1f left %+.1f up %+.1f forward)\n",
+                  (*sets[si].bodies)[b].name.c_str(), n > 0 ? sum / n : 0.0, n, placed, std::string(anim::body_joint_name(largest)).c_str(),
+                  100 * glm::length(big), 100 * big.x, 100 * big.y, 100 * big.z);
+      json += fmt::format("{}\"{}\": {{\"shots\": {:.0f}, \"within_10cm\": {:.3f}, \"within_10cm_placement_removed\": {:.3f}}}", b ? ", " : "",
+                          (*sets[si].bodies)[b].name, n, n > 0 ? sum / n : 0.0, placed);
     }
     // the confusion of parts: row = the true part, column = the most likely one, shares of the row
     json += "}, \"confusion\": [";

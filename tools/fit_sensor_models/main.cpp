@@ -5,9 +5,12 @@
 //
 //   fit_sensor_models --data ../shared/data --out assets/sensors
 //
-// MSR Action3D is read here rather than through assets::msr3d_load because that loader drops the
-// position of every joint whose confidence is 0, while the sensor still gave one (its neck, spine
-// and feet are ~0 almost always): the sensor model has to keep them.
+// MSR Action3D is read here rather than through assets::msr3d_load: the fit measures the sensor's
+// own confidences, 0 for the joints it inferred (its neck, spine and feet almost always), while
+// the loader gives those 0.5 since 2026-12-22 (what NiTE gives an inferred joint). So the simulated
+// MSR copies' inferred joints sit near 0, below the forest's missing threshold; copies at the
+// loader's 0.5 measured level on the real-sensor validation split (0.547 against 0.550 top-1,
+// docs/RETRIEVAL.md), so the fit was left as it is.
 
 #include <engine/anim/body_map.hpp>
 #include <engine/anim/sensor_model.hpp>
