@@ -6,7 +6,10 @@
 #include <engine/scene/rig.hpp>
 #include <engine/bodytrack/tracker.hpp>
 #include <engine/core/fs.hpp>
+#include <engine/core/text.hpp>
 #include <motion_search/module.hpp>
+
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
@@ -52,12 +55,29 @@ core::Result<std::vector<bodytrack::DepthFrame>> depth_replay_render(const std::
 core::Result<motion_search::MotionIndex> tracked_index_load_or_build(const std::filesystem::path& index_path,
                                                                     const std::filesystem::path& clips_dir,
                                                                     const std::filesystem::path& tracker_model,
-                                                                    const render::RendererDesc& desc, bool* built, std::string* warning) {
-  if (built) *built = false;
-  std::error_code ec;
-  if (std::filesystem::exists(index_path, ec))
-    if (auto loaded = motion_search::index_load(index_path)) return loaded;
+                                                                    const render::RendererDesc& desc,
+                                                                    const std::function<void(const std::string&)>& building,
+                                                                    std::string* warning) {
   ENGINE_TRY(sources, motion_search::load_clip_sources({clips_dir}, {}));
+  // what the copies were made from, kept in the index: a cached index made with another tracker
+  // model or of another library is rebuilt, not used
+  ENGINE_TRY(model_bytes, core::read_file(tracker_model));
+  std::string library;
+  for (const auto& src : sources) {
+    std::error_code ec;
+    library += fmt::format("{}|{}|{};", std::filesystem::path(src.path).filename().string(), src.clip.name,
+                           std::filesystem::file_size(src.path, ec));
+  }
+  const std::string made_from = fmt::format("tracked copies: tracker model {:016x}, library {:016x}", core::fnv1a64(model_bytes),
+                                            core::fnv1a64(library));
+  std::error_code ec;
+  std::string why = "not indexed yet";
+  if (std::filesystem::exists(index_path, ec)) {
+    auto loaded = motion_search::index_load(index_path);
+    if (loaded && loaded->build_info.find(made_from) != std::string::npos) return loaded;
+    why = loaded ? "the index there was made with another tracker model or of another library" : "the index there does not read: " + loaded.error().message;
+  }
+  if (building) building(why);
   bodytrack::TrackerOptions options;
   options.detect_by_motion = true;  // as the sensor sources track
   ENGINE_TRY(tracker, bodytrack::BodyTracker::load(tracker_model, options));
@@ -73,8 +93,8 @@ core::Result<motion_search::MotionIndex> tracked_index_load_or_build(const std::
   }
   auto settings = motion_search::shipped_index_settings(warning);
   ENGINE_TRY(index, motion_search::index_build(std::move(sources), settings));
+  index.build_info += "; " + made_from;
   ENGINE_TRY_STATUS(motion_search::index_save(index_path, index));
-  if (built) *built = true;
   return motion_search::index_load(index_path);
 }
 

@@ -13,6 +13,7 @@
 #include <motion_search/motion_index.hpp>
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -33,11 +34,13 @@ namespace kinect_retrieval {
 /// plus each clip's tracked copies (engine::scene::tracked_copies: the default character at 0.65x,
 /// 0.85x and 1.0x, drawn as depth and followed by the tracker of `tracker_model`), so that the
 /// forest has seen what this tracker makes of each move. Loaded from `index_path` when that file
-/// is an index, else built (a few minutes: every clip is drawn three times) and saved there.
+/// is such an index made with this model of these clips (its build_info says so), else built (a
+/// few minutes: every clip is drawn three times; `building` is told why first) and saved there.
 engine::core::Result<motion_search::MotionIndex> tracked_index_load_or_build(const std::filesystem::path& index_path,
                                                                              const std::filesystem::path& clips_dir,
                                                                              const std::filesystem::path& tracker_model,
-                                                                             const engine::render::RendererDesc& desc, bool* built,
+                                                                             const engine::render::RendererDesc& desc,
+                                                                             const std::function<void(const std::string&)>& building,
                                                                              std::string* warning);
 
 }  // namespace kinect_retrieval

@@ -194,11 +194,16 @@ int run(int argc, char** argv) {
     index_path = (std::filesystem::path(out_dir) / "embedded_tracked.idx").string();
     bool built = false;
     std::string warning;
-    if (!std::filesystem::exists(index_path, ec))
-      std::printf("kinect_retrieval: indexing the embedded library with its clips as the depth tracker follows them (once, a few minutes)\n");
     loaded_index = kinect_retrieval::tracked_index_load_or_build(
-        index_path, core::assets_dir() / "motion" / "clips", depth_model.empty() ? bodytrack::BodyTracker::default_model_path() : std::filesystem::path(depth_model),
-        vk, &built, &warning);
+        index_path, core::assets_dir() / "motion" / "clips",
+        depth_model.empty() ? bodytrack::BodyTracker::default_model_path() : std::filesystem::path(depth_model), vk,
+        [&](const std::string& why) {
+          built = true;
+          std::printf("kinect_retrieval: indexing the embedded library with its clips as the depth tracker follows them (%s; a few minutes)\n",
+                      why.c_str());
+          std::fflush(stdout);
+        },
+        &warning);
     if (!warning.empty()) std::fprintf(stderr, "kinect_retrieval: warning: %s\n", warning.c_str());
     if (loaded_index && built) std::printf("indexed the embedded library and its tracked copies into %s\n", index_path.c_str());
   } else if (index_path.empty()) {

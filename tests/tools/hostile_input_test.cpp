@@ -203,7 +203,12 @@ TEST(HostileOptions, BodytrackRefusesBadNumbersAndPathsBeforeAnyWork) {
   refused({"train", "--out", never, "--poses", poses.string() + "/"}, "not_there.bvh, which is not a file");
   // the copies' folder is read whole by `mosearch index --sensed`: not an input, not a folder
   // with a labels.csv; the clips and the model are read before the renderer starts
-  refused({"copies", clips_dir(), "--out", clips_dir()}, "is one of the inputs");
+  refused({"copies", clips_dir(), "--out", clips_dir()}, "holds the inputs");
+  refused({"copies", a_clip(), "--out", clips_dir()}, "holds the inputs");
+  // written whole: a folder holding copies of another run is refused, not mixed in
+  std::filesystem::create_directories(dir / "old_copies");
+  ASSERT_TRUE(core::write_file_atomic(dir / "old_copies" / "clips_p1_walk.x0.65.csv", std::string("time\n")));
+  refused({"copies", clips_dir(), "--out", (dir / "old_copies").string()}, "already holds 1 .csv files");
   refused({"copies", clips_dir(), "--out", poses.string()}, "holds a labels.csv");
   refused({"copies", (dir / "no_clips").string(), "--out", (dir / "copies").string()}, "no_clips: no such file or folder");
   refused({"copies", clips_dir(), "--out", (dir / "copies").string(), "--model", forest}, forest);
@@ -417,6 +422,10 @@ TEST(MosearchErrors, EachFailureIsOneErrorLineNamingTheFileAndExitOne) {
   // a sensed-copies folder holding a body stream that names no clip
   std::filesystem::create_directories(dir / "sensed");
   std::filesystem::copy_file(a_stream(), dir / "sensed" / "p5_kick.csv");
+  // and one holding only a copy of a clip not indexed
+  std::filesystem::create_directories(dir / "sensed_other");
+  ASSERT_TRUE(core::write_file_atomic(dir / "sensed_other" / "z.csv",
+                                      "# clip: /elsewhere/other/z.bvh\n# animation: z\n" + core::read_file(a_stream()).value()));
   struct Case {
     std::vector<std::string> args;
     std::string says;
@@ -435,6 +444,8 @@ TEST(MosearchErrors, EachFailureIsOneErrorLineNamingTheFileAndExitOne) {
       {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--time-confidence", "nan-1=0"}, "--time-confidence: 'nan-1=0'"},
       {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--sensed", (dir / "sensed").string()},
        "--sensed: " + (dir / "sensed" / "p5_kick.csv").string() + ": a sensed copy names its clip"},
+      {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--sensed", (dir / "sensed_other").string()},
+       "none of its 1 copies is of a clip being indexed"},
   };
   for (const auto& c : cases) {
     auto r = test::run_tool(ENGINE_MOSEARCH, c.args);

@@ -48,6 +48,7 @@
 #include <map>
 #include <optional>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -644,7 +645,8 @@ int run(int argc, char** argv) {
                 "`mosearch index --sensed DIR` (an index whose queries come from this tracker)");
   std::vector<std::string> copy_inputs, copy_labels;
   copies_cmd->add_option("FILE_OR_DIR", copy_inputs, "motion files or folders, as `mosearch index` takes them")->required();
-  copies_cmd->add_option("--labels", copy_labels, "labels.csv (columns file,class[,subject]); repeatable");
+  copies_cmd->add_option("--labels", copy_labels, "labels.csv (columns file,class[,subject]); repeatable (one file each time)")
+      ->allow_extra_args(false);
   copies_cmd->add_option("--out", out, "folder for the copies (one CSV per clip and body)")->required();
   copies_cmd->add_option("--model", model_arg, "the forest file (default: the shipped one)");
   int copy_bodies = 3;
@@ -701,9 +703,18 @@ int run(int argc, char** argv) {
     // the copies' folder is read whole by `mosearch index --sensed` (every .csv in it): not a
     // clips folder, nor one holding a labels.csv
     std::error_code ec;
-    for (const auto& in : copy_inputs)
-      if (fs::equivalent(in, out, ec)) die(fmt::format("--out: {} is one of the inputs; the copies need a folder of their own", out));
+    for (const auto& in : copy_inputs) {
+      const fs::path holder = fs::is_directory(in, ec) ? fs::path(in) : fs::absolute(in, ec).parent_path();
+      if (fs::equivalent(holder, out, ec)) die(fmt::format("--out: {} holds the inputs; the copies need a folder of their own", out));
+    }
     if (fs::exists(fs::path(out) / "labels.csv", ec)) die(fmt::format("--out: {} holds a labels.csv; the copies need a folder of their own", out));
+    // written whole: copies left from another run (other bodies, model or clips) would be read
+    // with these
+    std::size_t held = 0;
+    if (fs::is_directory(out, ec))
+      for (const auto& e : fs::directory_iterator(out, ec)) held += e.path().extension() == ".csv" ? 1 : 0;
+    if (held > 0)
+      die(fmt::format("--out: {} already holds {} .csv files; give an empty or new folder (`mosearch index --sensed` reads every one)", out, held));
   }
   if (show->parsed()) {
     // the frames written into --out may not replace the recording kept there
@@ -796,6 +807,7 @@ int run(int argc, char** argv) {
     if (ec) die(fmt::format("{}: cannot create the folder: {}", out, ec.message()));
     std::mt19937_64 rng(seed + 991);
     std::size_t written = 0, empty = 0;
+    std::set<std::string> destinations;
     double motion_s = 0;
     const double t0 = core::monotonic_seconds();
     for (std::size_t i = 0; i < sources.size(); ++i) {
@@ -817,7 +829,9 @@ int run(int argc, char** argv) {
         t.set_meta("label", src.label);
         t.set_meta("body", def.name + " x" + scale);
         t.set_meta("fps", "30");
-        const fs::path dest = fs::path(out) / fmt::format("{}.x{}.csv", base, scale);
+        fs::path dest = fs::path(out) / fmt::format("{}.x{}.csv", base, scale);
+        for (int n = 2; !destinations.insert(dest.string()).second; ++n)  // two clips whose safe names agree
+          dest = fs::path(out) / fmt::format("{}-{}.x{}.csv", base, n, scale);
         if (auto st = core::write_file_atomic(dest, assets::body_stream_write(t)); !st) die(st.error().to_string());
         ++written;
       }
@@ -978,7 +992,8 @@ int run(int argc, char** argv) {
             for (std::size_t bi : copy_bodies_of(tracked_copies)) {
               Body& tb = train_body[bi];
               ClipFile cf{src.path, "lib/" + fs::path(src.path).filename().string()};
-              copies.push_back(track_clip(*w.renderer, tb, rig_clip_of(*tb.rig, cf), copy_rng, tracker).tracked);
+              auto tc = track_clip(*w.renderer, tb, rig_clip_of(*tb.rig, cf), copy_rng, tracker);
+              if (!tc.tracked.frames.empty()) copies.push_back(std::move(tc.tracked));  // the tracker found nobody: no copy
             }
           src.sensed = copies;
         }

@@ -258,7 +258,7 @@ struct IndexArgs {
 void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true) {
   auto* in = cmd->add_option("FILE_OR_DIR", a.inputs, "motion files or folders: " + engine::assets::motion_formats_text());
   if (inputs_required) in->required();
-  cmd->add_option("--labels", a.labels, "labels.csv (columns file,class[,subject]); repeatable");
+  cmd->add_option("--labels", a.labels, "labels.csv (columns file,class[,subject]); repeatable (one file each time)")->allow_extra_args(false);
   using engine::core::finite_in, engine::core::whole_in;
   cmd->add_option("--window-s", a.window_s, "capture length T in seconds")->check(finite_in(0.2, 60));
   cmd->add_option("--alpha", a.alpha, "windows per T of clip (eq. 2)")->check(whole_in(1, 100));
@@ -334,6 +334,10 @@ engine::core::Result<std::vector<motion_search::ClipSource>> sources_from(const 
   for (const auto& dir : a.sensed) {
     auto got = motion_search::sensed_copies_attach(*sources, dir);
     if (!got) return engine::core::fail(got.error().code, "--sensed: {}", got.error().message);
+    if (got->attached == 0)
+      return engine::core::fail(engine::core::ErrorCode::not_found,
+                                "--sensed: {}: none of its {} copies is of a clip being indexed (each names its clip in a '# clip:' line)",
+                                dir, got->files);
     std::fprintf(stderr, "mosearch: %s: %zu sensed copies of %zu clips%s\n", dir.c_str(), got->attached, got->clips,
                  got->unmatched ? fmt::format(" ({} copies of clips not indexed, left out)", got->unmatched).c_str() : "");
   }

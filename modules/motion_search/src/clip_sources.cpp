@@ -108,9 +108,16 @@ engine::core::Result<std::vector<ClipSource>> load_clip_sources(const std::vecto
 namespace motion_search {
 
 std::string sensed_copy_key(const std::filesystem::path& clip_file, const std::string& clip_name) {
-  // a clip without a name is named by its file, as the index names it
-  return (clip_file.parent_path().filename() / clip_file.filename()).generic_string() + "|" +
-         (clip_name.empty() ? clip_file.stem().string() : clip_name);
+  // the file as it lies ("clips/." and a bare file name resolve to their folder), its folder's and
+  // its own name; a clip without a name is named by its file, as the index names it; names
+  // trimmed of spaces, as a body stream's comments are read back
+  std::error_code ec;
+  const std::filesystem::path resolved = std::filesystem::weakly_canonical(clip_file, ec);
+  const std::filesystem::path& f = ec ? clip_file : resolved;
+  std::string_view name = clip_name;
+  while (!name.empty() && name.front() == ' ') name.remove_prefix(1);
+  while (!name.empty() && name.back() == ' ') name.remove_suffix(1);
+  return (f.parent_path().filename() / f.filename()).generic_string() + "|" + (name.empty() ? f.stem().string() : std::string(name));
 }
 
 engine::core::Result<SensedCopies> sensed_copies_attach(std::vector<ClipSource>& sources, const std::filesystem::path& dir) {
@@ -123,7 +130,13 @@ engine::core::Result<SensedCopies> sensed_copies_attach(std::vector<ClipSource>&
   std::sort(files.begin(), files.end());
   if (files.empty()) return fail(ErrorCode::not_found, "{}: no sensed copies (.csv body streams) in the folder", dir.string());
   std::map<std::string, std::size_t> source_of;
-  for (std::size_t i = 0; i < sources.size(); ++i) source_of.emplace(sensed_copy_key(sources[i].path, sources[i].clip.name), i);
+  for (std::size_t i = 0; i < sources.size(); ++i) {
+    auto [it, fresh] = source_of.emplace(sensed_copy_key(sources[i].path, sources[i].clip.name), i);
+    if (!fresh)
+      return fail(ErrorCode::invalid_argument,
+                  "{} and {}: the same folder name, file name and clip name ('{}'), so a sensed copy cannot tell them apart",
+                  sources[it->second].path, sources[i].path, sources[i].clip.name);
+  }
   SensedCopies out;
   std::vector<bool> given(sources.size(), false);
   for (const auto& f : files) {
@@ -139,6 +152,7 @@ engine::core::Result<SensedCopies> sensed_copies_attach(std::vector<ClipSource>&
       ++out.unmatched;
       continue;
     }
+    stream->set_meta("file", f.string());  // for index_build's errors
     sources[it->second].sensed.push_back(std::move(*stream));
     ++out.attached;
     given[it->second] = true;

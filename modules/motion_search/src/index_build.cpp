@@ -32,12 +32,17 @@ struct Streams {
 };
 
 // A sensed copy on the database clip's frames (frame k at k / fps): the copy's frame nearest in
-// time within half a period, else a frame with no body. Error for times that are not finite or
-// go backwards.
+// time within half a period, else a frame with no body (a sensor that lost the person). Error for
+// times that are not finite, go backwards, or lie outside the clip by more than a period (a copy
+// of another clip, or of another version of this one).
 engine::core::Result<std::vector<BodyFrame>> align_to_frames(const std::vector<BodyFrame>& copy, std::size_t n, double fps) {
+  const double end = double(n) / fps;  // the clip's last frame plus one period
   for (std::size_t i = 0; i < copy.size(); ++i) {
     if (!std::isfinite(copy[i].time_s)) return fail(ErrorCode::invalid_argument, "frame {}: time is not finite", i);
     if (i > 0 && copy[i].time_s < copy[i - 1].time_s) return fail(ErrorCode::invalid_argument, "frame {}: time goes backwards", i);
+    if (copy[i].time_s < -1.0 / fps || copy[i].time_s > end + 1e-6)
+      return fail(ErrorCode::invalid_argument, "frame {} at {:.3f} s lies outside the clip (0-{:.3f} s): a copy of another clip or version?", i,
+                  copy[i].time_s, end - 1.0 / fps);
   }
   std::vector<BodyFrame> out(n);
   std::size_t j = 0;
@@ -159,7 +164,11 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
     }
     for (std::size_t k = 0; k < src.sensed.size(); ++k) {
       auto frames = align_to_frames(src.sensed[k].frames, stream.frames.size(), s.fps);
-      if (!frames) return fail(ErrorCode::invalid_argument, "{}: sensed copy {}: {}", src.path, k + 1, frames.error().message);
+      if (!frames) {
+        const std::string file = src.sensed[k].meta_value("file");
+        return fail(ErrorCode::invalid_argument, "{}: sensed copy {}{}: {}", src.path, k + 1, file.empty() ? "" : " (" + file + ")",
+                    frames.error().message);
+      }
       auto sensed_scale = body_scale_estimate(*frames);
       st.sensor.push_back(frame_features(*frames, sensed_scale ? *sensed_scale : *scale, norm));
     }

@@ -499,6 +499,18 @@ TEST(MotionIndex, SensedCopiesTeachTheForestWhatASensorMakesOfEachClip) {
   ASSERT_FALSE(refused);
   EXPECT_NE(refused.error().message.find(bad[3].path + ": sensed copy 1: frame 5: time goes backwards"), std::string::npos)
       << refused.error().message;
+  // and so is one that runs past its clip (a copy of another clip, or of another version of it)
+  auto longer = train;
+  auto& frames = longer[4].sensed.front().frames;
+  frames.push_back(frames.back());
+  frames.back().time_s += 1.0;
+  longer[4].sensed.front().set_meta("file", "copies/long.csv");
+  refused = index_build(longer, st);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message.find(longer[4].path + ": sensed copy 1 (copies/long.csv): frame " + std::to_string(frames.size() - 1)),
+            std::string::npos)
+      << refused.error().message;
+  EXPECT_NE(refused.error().message.find("lies outside the clip"), std::string::npos) << refused.error().message;
 }
 
 // The copies' folder: each file names its clip in its comments, and is attached by the clip file's
@@ -538,4 +550,17 @@ TEST(MotionIndex, SensedCopiesAreFoundByTheClipTheyName) {
   EXPECT_NE(refused.error().message.find((dir / "d.csv").string() + ": a sensed copy names its clip"), std::string::npos)
       << refused.error().message;
   EXPECT_FALSE(sensed_copies_attach(sources, dir / "missing"));
+  std::filesystem::remove(dir / "d.csv");
+
+  // the clips named as a user may name them: "clips/." and a bare file name from inside the folder
+  // resolve to the same folder and file as the copy's resolved path
+  auto dotted = load_clip_sources({library() / "clips" / "."}, {}).value();
+  auto got_dotted = sensed_copies_attach(dotted, dir).value();
+  EXPECT_EQ(got_dotted.attached, 1u);
+  // two sources a copy could not tell apart are an error naming both
+  auto twice = load_clip_sources({library() / "clips" / "p1_walk.bvh", library() / "clips" / "." / "p1_walk.bvh"}, {}).value();
+  ASSERT_EQ(twice.size(), 2u);
+  auto ambiguous = sensed_copies_attach(twice, dir);
+  ASSERT_FALSE(ambiguous);
+  EXPECT_NE(ambiguous.error().message.find("a sensed copy cannot tell them apart"), std::string::npos) << ambiguous.error().message;
 }

@@ -242,16 +242,17 @@ engine::core::Result<std::vector<ClipSource>> load_clip_sources(const std::vecto
 /// Sensed copies (ClipSource::sensed) from a folder of body-stream files (*.csv,
 /// ../shared/formats/body-stream.md) that name the clip they are a copy of in their comments:
 /// `# clip: PATH` (the clip file) and `# animation: NAME` (the clip's name, as the index names
-/// it). `bodytrack copies` writes them. A copy is attached to the source whose file has the same
-/// name in a folder of the same name and whose clip has that name, so a data folder may move.
-/// Error for a file that does not read or names no clip; copies of clips not among the sources are
-/// counted, not attached.
+/// it). `bodytrack copies` writes them. A copy is attached to the source whose file (resolved) has
+/// the same name in a folder of the same name and whose clip has that name, so a data folder may
+/// move. Error for a file that does not read or names no clip, and for two sources a copy could
+/// not tell apart; copies of clips not among the sources are counted, not attached. Each attached
+/// copy's meta gets `file`, its path.
 struct SensedCopies {
   std::size_t files = 0, attached = 0, unmatched = 0, clips = 0;  ///< clips: sources given at least one copy
 };
 engine::core::Result<SensedCopies> sensed_copies_attach(std::vector<ClipSource>& sources, const std::filesystem::path& dir);
-/// The key a sensed copy names its clip by: the file's folder and name, and the clip's name (the
-/// file's stem for a clip without one).
+/// The key a sensed copy names its clip by: the resolved file's folder and name, and the clip's
+/// name trimmed of spaces (the file's stem for a clip without one).
 std::string sensed_copy_key(const std::filesystem::path& clip_file, const std::string& clip_name);
 
 /// The source clip of an index entry, re-read from its file (the animation of that name for files
