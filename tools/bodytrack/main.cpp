@@ -441,9 +441,13 @@ struct TrackedClip {
 };
 
 TrackedClip track_clip(scene::DepthRenderer& renderer, Body& b, const anim::Clip& clip, std::mt19937_64& rng,
-                       bodytrack::BodyTracker& tracker) {
+                       bodytrack::BodyTracker& tracker, bool varied = false) {
   scene::FilmedPerformance filmed;
   filmed.scale = b.scale;
+  if (varied) {  // random proportions and girth, as the tracker's training shots draw them
+    filmed.joint_scale = random_proportions(*b.rig, rng);
+    filmed.girth = std::uniform_real_distribution<float>(0.9f, 1.35f)(rng);
+  }
   auto seen = must(scene::track_rendered_clip(renderer, b.handle, *b.rig, clip, tracker, filmed, rng));
   TrackedClip out;
   out.tracked = std::move(seen.tracked);
@@ -464,7 +468,7 @@ TrackedClip track_clip(scene::DepthRenderer& renderer, Body& b, const anim::Clip
 
 void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, std::uint64_t seed, bodytrack::BodyTracker& tracker,
                     const motion_search::MotionIndex& index, const std::vector<ClipFile>& clips, const std::vector<std::string>& labels,
-                    bool performer_scale, std::vector<RetrievalCounts>& out, std::string* answers = nullptr) {
+                    bool performer_scale, std::vector<RetrievalCounts>& out, std::string* answers = nullptr, bool varied = false) {
   std::mt19937_64 rng(seed);
   out.assign(bodies.size(), {});
   for (std::size_t bi = 0; bi < bodies.size(); ++bi) {
@@ -475,7 +479,7 @@ void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, s
     seen_truth.reset(1), seen_tracked.reset(1);
     for (std::size_t ci = 0; ci < clips.size(); ++ci) {
       const anim::Clip& clip = rig_clip_of(*b.rig, clips[ci]);
-      TrackedClip tc = track_clip(renderer, b, clip, rng, tracker);
+      TrackedClip tc = track_clip(renderer, b, clip, rng, tracker, varied);
       out[bi].joint_error_sum += tc.error_sum;
       out[bi].joints_within += tc.within;
       out[bi].joints += tc.joints;
@@ -606,6 +610,11 @@ int run(int argc, char** argv) {
                         "the simulated sensors only, the protocol before 2026-12-22")
       ->check(CLI::Range(0, 3))
       ->capture_default_str();
+  bool varied_copies = false, varied_bodies = false;
+  retrieval->add_flag("--varied-copies", varied_copies,
+                      "each tracked copy's body with random proportions and girth, as the tracker's training shots draw them");
+  retrieval->add_flag("--varied-bodies", varied_bodies,
+                      "each queried clip performed by its body with random proportions and girth (people of other builds)");
   bool retrieval_validation = false;
   retrieval->add_flag("--validation", retrieval_validation,
                       "the validation protocol instead: each of performers 1-3 queried against an index of the other two, "
@@ -992,7 +1001,7 @@ int run(int argc, char** argv) {
             for (std::size_t bi : copy_bodies_of(tracked_copies)) {
               Body& tb = train_body[bi];
               ClipFile cf{src.path, "lib/" + fs::path(src.path).filename().string()};
-              auto tc = track_clip(*w.renderer, tb, rig_clip_of(*tb.rig, cf), copy_rng, tracker);
+              auto tc = track_clip(*w.renderer, tb, rig_clip_of(*tb.rig, cf), copy_rng, tracker, varied_copies);
               if (!tc.tracked.frames.empty()) copies.push_back(std::move(tc.tracked));  // the tracker found nobody: no copy
             }
           src.sensed = copies;
@@ -1000,7 +1009,7 @@ int run(int argc, char** argv) {
       auto index = must(motion_search::index_build(std::move(train_sources), settings));
       std::vector<RetrievalCounts> fold_counts;
       retrieval_eval(*w.renderer, bodies, seed + 77 + fold, tracker, index, query_clips, query_labels, performer_scale, fold_counts,
-                     retrieval_answers.empty() ? nullptr : &answers);
+                     retrieval_answers.empty() ? nullptr : &answers, varied_bodies);
       for (std::size_t i = 0; i < bodies.size(); ++i) counts[i] += fold_counts[i];
     }
     std::printf("| body | windows | true skeleton top-1 | top-3 | tracked from depth top-1 | top-3 | tracked windows with no body | joints within 10 cm | mean joint error cm |\n|---|---|---|---|---|---|---|---|---|\n");

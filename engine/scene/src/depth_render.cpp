@@ -206,7 +206,8 @@ core::Result<TrackedPerformance> track_rendered_clip(DepthRenderer& renderer, re
   Drawable d0;
   d0.posed = true;
   d0.pose = clip.pose(0);
-  d0.transform = glm::scale(glm::mat4(1.0f), glm::vec3(filmed.scale));
+  d0.joint_scale = filmed.joint_scale;
+  d0.transform = glm::scale(glm::mat4(1.0f), glm::vec3(filmed.scale * filmed.girth, filmed.scale, filmed.scale * filmed.girth));
   const auto start = drawable_body(rig, d0);
   const glm::vec3 torso = start[std::size_t(anim::BodyJoint::torso)];
   const float heading = anim::body_heading(start) + glm::radians(-filmed.yaw_range_deg + 2.0f * filmed.yaw_range_deg * unit(rng));

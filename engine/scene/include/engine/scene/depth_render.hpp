@@ -76,6 +76,8 @@ class DepthRenderer {
 /// does: a run would leave the view in a second).
 struct FilmedPerformance {
   float scale = 1.0f;  ///< the character's size
+  std::vector<float> joint_scale;  ///< per skeleton joint, its bones' lengths (Drawable::joint_scale); empty: as built
+  float girth = 1.0f;              ///< the body's width and depth against its height
   float distance_m = 3.0f;
   float height_m = 0.9f;
   float yaw_range_deg = 25.0f;
