@@ -168,7 +168,7 @@ engine_add_test(NAME test_kinect_retrieval
   SOURCES samples/kinect_retrieval_test.cpp
   DEPS motion_search::motion_search nlohmann_json::nlohmann_json
   LABELS "gpu;slow"
-  TIMEOUT 900)  # the depth replay indexes the library's tracked copies first (about 2 minutes alone)
+  TIMEOUT 600)  # the depth replay indexes a small library's tracked copies first
 target_compile_definitions(test_kinect_retrieval PRIVATE ENGINE_KINECT_RETRIEVAL="$<TARGET_FILE:kinect_retrieval>"
                                                     ENGINE_MOSEARCH="$<TARGET_FILE:mosearch>")
 add_dependencies(test_kinect_retrieval kinect_retrieval mosearch)

@@ -2,7 +2,7 @@
 // feeds capture windows; each closed window queries the motion index; the character picks the top
 // clip, retargeted onto its skeleton, and blends into it at the matching phase by inertialization.
 //
-//   kinect_retrieval [--index FILE] [--stream FILE]... [--simulate CLIP] [--character FILE.glb]
+//   kinect_retrieval [--index FILE | --library DIR] [--stream FILE]... [--simulate CLIP] [--character FILE.glb]
 //                    [--openni [URI|FILE.oni] | --freenect [INDEX] | --depth-replay CLIP] [--tracker nite|depth|auto]
 //                    [--depth-model FILE]
 //                    [--headless --out DIR] [--width W --height H] [--validation]
@@ -30,6 +30,7 @@
 #include <engine/bodytrack/tracker.hpp>
 #include <engine/core/fs.hpp>
 #include <engine/core/main_guard.hpp>
+#include <engine/core/text.hpp>
 #include <engine/input/body_input.hpp>
 #include <engine/input/freenect_source.hpp>
 #include <engine/input/openni_source.hpp>
@@ -71,7 +72,12 @@ int run(int argc, char** argv) {
   bool headless = false, validation = false;
   std::uint32_t width = 1280, height = 720;
   int max_frames = 0, png_every = 5;
-  app.add_option("--index", index_path, "motion index (default: index the embedded library into the output folder)");
+  auto* index_opt = app.add_option("--index", index_path, "motion index (default: index the library into the output folder)");
+  std::string library_dir;
+  app.add_option("--library", library_dir,
+                 "motion clips to index into the output folder when no --index is given (default: the embedded library, assets/motion/clips)")
+      ->check(CLI::ExistingDirectory)
+      ->excludes(index_opt);
   app.add_option("--stream", streams, "body stream CSV to replay (repeatable)");
   app.add_option("--simulate", simulate, "a motion clip to perform through the Kinect simulator (" + assets::motion_formats_text() + ")");
   auto* openni_opt = app.add_option("--openni", openni_uri, "an OpenNI2 device URI or .oni file ('' = any device)")->expected(0, 1);
@@ -131,7 +137,7 @@ int run(int argc, char** argv) {
     if (use_openni) inputs.emplace_back(openni_uri);
     for (const auto& s : streams) inputs.emplace_back(s);
     std::vector<std::string_view> written{"frame_*.png", "*.mp4", "results.json", "contact_sheet.png", "depth_replay/*"};
-    if (index_path.empty()) written.push_back("embedded.idx"), written.push_back("embedded_tracked.idx");
+    if (index_path.empty()) written.push_back("embedded.idx"), written.push_back("embedded_tracked.idx"), written.push_back("library_*.idx");
     if (auto st = core::refuse_inputs_among_outputs(out_dir, inputs, written); !st) return die(st.error().message);
   }
 
@@ -187,32 +193,37 @@ int run(int argc, char** argv) {
     if (!loaded_inputs) return die(loaded_inputs.error().message);
     inputs = std::move(*loaded_inputs);
   }
-  // the index (the embedded library, indexed into the output folder on first use)
+  // the index (the library, indexed into the output folder on first use: embedded*.idx for the
+  // embedded library, library_<hash of its path>*.idx for another)
   core::Result<ms::MotionIndex> loaded_index = core::fail(core::ErrorCode::not_found, "no index");
+  const std::filesystem::path library = library_dir.empty() ? core::assets_dir() / "motion" / "clips" : std::filesystem::path(library_dir);
+  const std::string library_name = library_dir.empty() ? "the embedded library" : "the library " + library_dir;
+  const std::string cache_stem =
+      library_dir.empty() ? "embedded" : fmt::format("library_{:016x}", core::fnv1a64(std::filesystem::weakly_canonical(library, ec).string()));
   if (index_path.empty() && depth_tracked) {
     // the depth tracker's bodies: an index that has seen what the tracker makes of each clip
-    index_path = (std::filesystem::path(out_dir) / "embedded_tracked.idx").string();
+    index_path = (std::filesystem::path(out_dir) / (cache_stem + "_tracked.idx")).string();
     bool built = false;
     std::string warning;
     loaded_index = kinect_retrieval::tracked_index_load_or_build(
-        index_path, core::assets_dir() / "motion" / "clips",
+        index_path, library,
         depth_model.empty() ? bodytrack::BodyTracker::default_model_path() : std::filesystem::path(depth_model), vk,
         [&](const std::string& why) {
           built = true;
-          std::printf("kinect_retrieval: indexing the embedded library with its clips as the depth tracker follows them (%s; a few minutes)\n",
-                      why.c_str());
+          std::printf("kinect_retrieval: indexing %s with its clips as the depth tracker follows them (%s; a few minutes)\n",
+                      library_name.c_str(), why.c_str());
           std::fflush(stdout);
         },
         &warning);
     if (!warning.empty()) std::fprintf(stderr, "kinect_retrieval: warning: %s\n", warning.c_str());
-    if (loaded_index && built) std::printf("indexed the embedded library and its tracked copies into %s\n", index_path.c_str());
+    if (loaded_index && built) std::printf("indexed %s and its tracked copies into %s\n", library_name.c_str(), index_path.c_str());
   } else if (index_path.empty()) {
-    index_path = (std::filesystem::path(out_dir) / "embedded.idx").string();
+    index_path = (std::filesystem::path(out_dir) / (cache_stem + ".idx")).string();
     bool built = false;
     std::string warning;
-    loaded_index = ms::index_load_or_build(index_path, core::assets_dir() / "motion" / "clips", &built, &warning);
+    loaded_index = ms::index_load_or_build(index_path, library, &built, &warning);
     if (!warning.empty()) std::fprintf(stderr, "kinect_retrieval: warning: %s\n", warning.c_str());
-    if (loaded_index && built) std::printf("indexed the embedded library into %s\n", index_path.c_str());
+    if (loaded_index && built) std::printf("indexed %s into %s\n", library_name.c_str(), index_path.c_str());
   } else {
     loaded_index = ms::index_load(index_path);
   }

@@ -111,17 +111,29 @@ TEST(KinectRetrievalDemo, DepthReplayRetrievesTheClipsAction) {
   const auto model = test::source_dir() / "assets" / "bodytrack" / "body_parts.forest";
   if (!std::filesystem::exists(model)) GTEST_SKIP() << "no shipped tracker model at " << model;
   auto out = test::temp_dir() / "run";
-  const auto clip = test::source_dir() / "assets" / "motion" / "clips" / "p4_kick.bvh";  // performer 4: never trains the tracker
+  const auto clips = test::source_dir() / "assets" / "motion" / "clips";
+  const auto clip = clips / "p4_kick.bvh";  // performer 4: never trains the tracker
+  // a small library (its tracked copies are drawn three times each: minutes under a sanitizer for
+  // the whole embedded library), labelled by file name
+  const auto library = out.parent_path() / "library";
+  std::filesystem::create_directories(library);
+  for (const char* name : {"p1_kick", "p2_kick", "p3_kick", "p1_walk", "p2_walk", "p1_run", "p2_wave"})
+    std::filesystem::copy_file(clips / (std::string(name) + ".bvh"), library / (std::string(name) + ".bvh"));
   std::string cmd = std::string(ENGINE_KINECT_RETRIEVAL) + " --headless --validation --width 320 --height 240 --png-every 30 --out " +
-                    out.string() + " --depth-replay " + clip.string() + " > " + (out.parent_path() / "log.txt").string() + " 2>&1";
+                    out.string() + " --library " + library.string() + " --depth-replay " + clip.string() + " > " +
+                    (out.parent_path() / "log.txt").string() + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << core::read_file(out.parent_path() / "log.txt").value_or("");
   const auto log = core::read_file(out.parent_path() / "log.txt").value_or("");
   EXPECT_NE(log.find("bodies from the depth tracker"), std::string::npos) << log;
   // searched in an index that has seen what the tracker makes of each clip: every clip's windows
   // through the tracker at the three copy sizes beside the simulated sensors' copies
-  EXPECT_NE(log.find("indexed the embedded library and its tracked copies into"), std::string::npos) << log;
-  auto tracked = motion_search::index_load(out / "embedded_tracked.idx");
-  ASSERT_TRUE(tracked) << tracked.error().message;
+  EXPECT_NE(log.find("indexed the library " + library.string() + " and its tracked copies into"), std::string::npos) << log;
+  std::filesystem::path tracked_file;
+  for (const auto& e : std::filesystem::directory_iterator(out))
+    if (e.path().filename().string().ends_with("_tracked.idx")) tracked_file = e.path();
+  auto tracked = motion_search::index_load(tracked_file);
+  ASSERT_TRUE(tracked) << tracked_file << ": " << tracked.error().message;
+  EXPECT_EQ(tracked->clips.size(), 7u);
   const auto sensed = std::count(tracked->sample_kind.begin(), tracked->sample_kind.end(), std::uint8_t(motion_search::SampleKind::sensor));
   EXPECT_EQ(std::size_t(sensed), tracked->windows.size() * std::size_t(tracked->settings.sensor_copies + 3)) << "copies per window";
   auto text = core::read_file(out / "results.json");

@@ -446,6 +446,9 @@ TEST(MosearchErrors, EachFailureIsOneErrorLineNamingTheFileAndExitOne) {
        "--sensed: " + (dir / "sensed" / "p5_kick.csv").string() + ": a sensed copy names its clip"},
       {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--sensed", (dir / "sensed_other").string()},
        "none of its 1 copies is of a clip being indexed"},
+      {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--sensed", (dir / "sensed_other").string(), "--sensed",
+        (dir / "sensed_other" / ".").string()},
+       "is given twice"},
   };
   for (const auto& c : cases) {
     auto r = test::run_tool(ENGINE_MOSEARCH, c.args);

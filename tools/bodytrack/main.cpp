@@ -52,6 +52,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -817,6 +819,7 @@ int run(int argc, char** argv) {
     std::mt19937_64 rng(seed + 991);
     std::size_t written = 0, empty = 0;
     std::set<std::string> destinations;
+    const bool tty = ::isatty(2) != 0;  // progress on a terminal; a log gets the summary only
     double motion_s = 0;
     const double t0 = core::monotonic_seconds();
     for (std::size_t i = 0; i < sources.size(); ++i) {
@@ -827,6 +830,7 @@ int run(int argc, char** argv) {
       std::string base = file.parent_path().filename().string() + "_" + name;
       for (char& ch : base)
         if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_') ch = '_';
+      const std::string clip_hash = fmt::format("{:016x}", core::fnv1a64(must(core::read_file(file))));
       auto copies = scene::tracked_copies(*w.renderer, def.handle, *def.rig, "copies:" + src.path + "|" + name, src.clip, tracker, scales, rng, &empty);
       if (!copies) die(fmt::format("{}: {}", src.path, copies.error().message));
       motion_s += src.clip.duration_s() * double(scales.size());
@@ -834,6 +838,7 @@ int run(int argc, char** argv) {
         const std::string scale = t.meta_value("scale");
         t.set_meta("source", "bodytrack copies");
         t.set_meta("clip", fs::weakly_canonical(file, ec).string());
+        t.set_meta("clip_fnv1a64", clip_hash);  // the file as copied: `--sensed` refuses the copy once it changes
         t.set_meta("animation", name);
         t.set_meta("label", src.label);
         t.set_meta("body", def.name + " x" + scale);
@@ -844,9 +849,9 @@ int run(int argc, char** argv) {
         if (auto st = core::write_file_atomic(dest, assets::body_stream_write(t)); !st) die(st.error().to_string());
         ++written;
       }
-      std::fprintf(stderr, "\rbodytrack: %zu of %zu clips", i + 1, sources.size());
+      if (tty) std::fprintf(stderr, "\rbodytrack: %zu of %zu clips", i + 1, sources.size());
     }
-    std::fprintf(stderr, "\n");
+    if (tty) std::fprintf(stderr, "\n");
     std::printf("wrote %zu tracked copies of %zu clips to %s (%.0f s of motion in %.0f s%s)\n", written, sources.size(), out.c_str(), motion_s,
                 core::monotonic_seconds() - t0, empty ? fmt::format("; {} copies in which the tracker found nobody, not written", empty).c_str() : "");
     return 0;

@@ -331,6 +331,12 @@ engine::core::Result<std::vector<motion_search::ClipSource>> sources_from(const 
   std::vector<std::filesystem::path> in(a.inputs.begin(), a.inputs.end()), lab(a.labels.begin(), a.labels.end());
   auto sources = motion_search::load_clip_sources(in, lab);
   if (!sources) return sources;
+  std::set<std::string> seen;
+  for (const auto& dir : a.sensed) {
+    std::error_code ec;
+    if (!seen.insert(std::filesystem::weakly_canonical(dir, ec).string()).second)
+      return engine::core::fail(engine::core::ErrorCode::invalid_argument, "--sensed: {} is given twice (its copies would count twice)", dir);
+  }
   for (const auto& dir : a.sensed) {
     auto got = motion_search::sensed_copies_attach(*sources, dir);
     if (!got) return engine::core::fail(got.error().code, "--sensed: {}", got.error().message);
@@ -338,8 +344,9 @@ engine::core::Result<std::vector<motion_search::ClipSource>> sources_from(const 
       return engine::core::fail(engine::core::ErrorCode::not_found,
                                 "--sensed: {}: none of its {} copies is of a clip being indexed (each names its clip in a '# clip:' line)",
                                 dir, got->files);
-    std::fprintf(stderr, "mosearch: %s: %zu sensed copies of %zu clips%s\n", dir.c_str(), got->attached, got->clips,
-                 got->unmatched ? fmt::format(" ({} copies of clips not indexed, left out)", got->unmatched).c_str() : "");
+    std::fprintf(stderr, "mosearch: %s: %zu sensed copies of %zu of the %zu clips%s%s\n", dir.c_str(), got->attached, got->clips,
+                 sources->size(), got->clips < sources->size() ? fmt::format(" ({} clips have none)", sources->size() - got->clips).c_str() : "",
+                 got->unmatched ? fmt::format("; {} copies of clips not indexed, left out", got->unmatched).c_str() : "");
   }
   return sources;
 }

@@ -6,6 +6,10 @@
 
 #include <engine/assets/body_stream_io.hpp>
 #include <engine/assets/labels.hpp>
+#include <engine/core/fs.hpp>
+#include <engine/core/text.hpp>
+
+#include <fmt/format.h>
 #include <engine/assets/motion_import.hpp>
 
 #include <algorithm>
@@ -139,9 +143,10 @@ engine::core::Result<SensedCopies> sensed_copies_attach(std::vector<ClipSource>&
   }
   SensedCopies out;
   std::vector<bool> given(sources.size(), false);
+  std::map<std::string, std::string> file_hash;  // clip file -> its bytes' hash, read when a copy names one
   for (const auto& f : files) {
     auto stream = engine::assets::body_stream_load(f);
-    if (!stream) return engine::core::unexpected(stream.error());
+    if (!stream) return fail(stream.error().code, "not a sensed copy (a body stream naming its clip): {}", stream.error().message);
     const std::string clip = stream->meta_value("clip"), animation = stream->meta_value("animation");
     if (clip.empty() || animation.empty())
       return fail(ErrorCode::parse_error, "{}: a sensed copy names its clip in '# clip: FILE' and '# animation: NAME' lines; this file has {}",
@@ -151,6 +156,18 @@ engine::core::Result<SensedCopies> sensed_copies_attach(std::vector<ClipSource>&
     if (it == source_of.end()) {
       ++out.unmatched;
       continue;
+    }
+    // a copy of an earlier version of the clip file is refused, not trained on as this one
+    if (const std::string made_of = stream->meta_value("clip_fnv1a64"); !made_of.empty()) {
+      auto& known = file_hash[sources[it->second].path];
+      if (known.empty()) {
+        auto bytes = engine::core::read_file(sources[it->second].path);
+        if (!bytes) return engine::core::unexpected(bytes.error());
+        known = fmt::format("{:016x}", engine::core::fnv1a64(*bytes));
+      }
+      if (known != made_of)
+        return fail(ErrorCode::invalid_argument, "{}: a copy of another version of {} (the clip file changed since; make the copies again)",
+                    f.string(), sources[it->second].path);
     }
     stream->set_meta("file", f.string());  // for index_build's errors
     sources[it->second].sensed.push_back(std::move(*stream));

@@ -5,6 +5,9 @@
 #include <engine/anim/kinect_sim.hpp>
 #include <engine/assets/body_stream_io.hpp>
 #include <engine/core/fs.hpp>
+#include <engine/core/text.hpp>
+
+#include <fmt/format.h>
 
 #include "test_support.hpp"
 
@@ -563,4 +566,30 @@ TEST(MotionIndex, SensedCopiesAreFoundByTheClipTheyName) {
   auto ambiguous = sensed_copies_attach(twice, dir);
   ASSERT_FALSE(ambiguous);
   EXPECT_NE(ambiguous.error().message.find("a sensed copy cannot tell them apart"), std::string::npos) << ambiguous.error().message;
+
+  // a copy that records the clip file's bytes is attached while they are the same, refused once
+  // the file changed (a walk's copy must not train what is now another clip)
+  const auto versions = test::temp_dir() / "versions";
+  std::filesystem::create_directories(versions / "clips");
+  const auto walk_file = versions / "clips" / "p1_walk.bvh";
+  std::filesystem::copy_file(library() / "clips" / "p1_walk.bvh", walk_file);
+  auto recorded = [&](const std::string& hash) {
+    anim::BodyStream c = clean_stream("p1_walk.bvh");
+    c.frames.resize(10);
+    c.set_meta("clip", walk_file.string());
+    c.set_meta("animation", "p1_walk");
+    c.set_meta("clip_fnv1a64", hash);
+    return assets::body_stream_write(c);
+  };
+  const auto copies = versions / "copies";
+  std::filesystem::create_directories(copies);
+  const std::string hash = fmt::format("{:016x}", core::fnv1a64(core::read_file(walk_file).value()));
+  ASSERT_TRUE(core::write_file_atomic(copies / "walk.csv", recorded(hash)));
+  auto same = load_clip_sources({walk_file}, {}).value();
+  EXPECT_EQ(sensed_copies_attach(same, copies).value().attached, 1u);
+  std::filesystem::copy_file(library() / "clips" / "p2_kick.bvh", walk_file, std::filesystem::copy_options::overwrite_existing);
+  auto changed = load_clip_sources({walk_file}, {}).value();
+  auto stale = sensed_copies_attach(changed, copies);
+  ASSERT_FALSE(stale);
+  EXPECT_NE(stale.error().message.find("a copy of another version of " + walk_file.string()), std::string::npos) << stale.error().message;
 }

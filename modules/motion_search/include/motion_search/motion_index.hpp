@@ -244,9 +244,10 @@ engine::core::Result<std::vector<ClipSource>> load_clip_sources(const std::vecto
 /// `# clip: PATH` (the clip file) and `# animation: NAME` (the clip's name, as the index names
 /// it). `bodytrack copies` writes them. A copy is attached to the source whose file (resolved) has
 /// the same name in a folder of the same name and whose clip has that name, so a data folder may
-/// move. Error for a file that does not read or names no clip, and for two sources a copy could
-/// not tell apart; copies of clips not among the sources are counted, not attached. Each attached
-/// copy's meta gets `file`, its path.
+/// move. Error for a file that does not read or names no clip, for two sources a copy could not
+/// tell apart, and for a copy whose `# clip_fnv1a64:` (the clip file's bytes when it was made) no
+/// longer matches the file; copies of clips not among the sources are counted, not attached. Each
+/// attached copy's meta gets `file`, its path.
 struct SensedCopies {
   std::size_t files = 0, attached = 0, unmatched = 0, clips = 0;  ///< clips: sources given at least one copy
 };
