@@ -158,6 +158,8 @@ TEST(HostileOptions, BodytrackRefusesBadNumbersAndPathsBeforeAnyWork) {
       {ENGINE_BODYTRACK, {"eval"}, "--bandwidth", {"0", "-1"}},
       {ENGINE_BODYTRACK, {"retrieval"}, "--min-cutoff", {"0", "-1"}},
       {ENGINE_BODYTRACK, {"retrieval"}, "--beta", {"-1"}},
+      {ENGINE_BODYTRACK, {"retrieval"}, "--query-distance", {"0", "-1", "5", "nan"}},
+      {ENGINE_BODYTRACK, {"retrieval"}, "--tracked-copies", {"-1", "4"}},
       {ENGINE_BODYTRACK, {"train", "--out", never}, "--seed", {"-1", "99999999999999999999"}},
       {ENGINE_BODYTRACK, {"train", "--out", never}, "--images", {"0", "-1"}},
       {ENGINE_BODYTRACK, {"train", "--out", never}, "--pixels", {"0", "-1", "5001"}},

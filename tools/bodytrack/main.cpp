@@ -443,9 +443,10 @@ struct TrackedClip {
 };
 
 TrackedClip track_clip(scene::DepthRenderer& renderer, Body& b, const anim::Clip& clip, std::mt19937_64& rng,
-                       bodytrack::BodyTracker& tracker, bool varied = false) {
+                       bodytrack::BodyTracker& tracker, bool varied = false, float distance_m = 3.0f) {
   scene::FilmedPerformance filmed;
   filmed.scale = b.scale;
+  filmed.distance_m = distance_m;
   if (varied) {  // random proportions and girth, as the tracker's training shots draw them
     filmed.joint_scale = random_proportions(*b.rig, rng);
     filmed.girth = std::uniform_real_distribution<float>(0.9f, 1.35f)(rng);
@@ -470,7 +471,8 @@ TrackedClip track_clip(scene::DepthRenderer& renderer, Body& b, const anim::Clip
 
 void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, std::uint64_t seed, bodytrack::BodyTracker& tracker,
                     const motion_search::MotionIndex& index, const std::vector<ClipFile>& clips, const std::vector<std::string>& labels,
-                    bool performer_scale, std::vector<RetrievalCounts>& out, std::string* answers = nullptr, bool varied = false) {
+                    bool performer_scale, std::vector<RetrievalCounts>& out, std::string* answers = nullptr, bool varied = false,
+                    float distance_m = 3.0f) {
   std::mt19937_64 rng(seed);
   out.assign(bodies.size(), {});
   for (std::size_t bi = 0; bi < bodies.size(); ++bi) {
@@ -481,7 +483,7 @@ void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, s
     seen_truth.reset(1), seen_tracked.reset(1);
     for (std::size_t ci = 0; ci < clips.size(); ++ci) {
       const anim::Clip& clip = rig_clip_of(*b.rig, clips[ci]);
-      TrackedClip tc = track_clip(renderer, b, clip, rng, tracker, varied);
+      TrackedClip tc = track_clip(renderer, b, clip, rng, tracker, varied, distance_m);
       out[bi].joint_error_sum += tc.error_sum;
       out[bi].joints_within += tc.within;
       out[bi].joints += tc.joints;
@@ -617,6 +619,11 @@ int run(int argc, char** argv) {
                       "each tracked copy's body with random proportions and girth, as the tracker's training shots draw them");
   retrieval->add_flag("--varied-bodies", varied_bodies,
                       "each queried clip performed by its body with random proportions and girth (people of other builds)");
+  double query_distance = 3.0;
+  retrieval->add_option("--query-distance", query_distance,
+                        "the sensor's distance from the queried performers in metres (the tracked copies are filmed at 3 m)")
+      ->check(core::finite_in(1.0, 4.5))
+      ->capture_default_str();
   bool retrieval_validation = false;
   retrieval->add_flag("--validation", retrieval_validation,
                       "the validation protocol instead: each of performers 1-3 queried against an index of the other two, "
@@ -1014,7 +1021,7 @@ int run(int argc, char** argv) {
       auto index = must(motion_search::index_build(std::move(train_sources), settings));
       std::vector<RetrievalCounts> fold_counts;
       retrieval_eval(*w.renderer, bodies, seed + 77 + fold, tracker, index, query_clips, query_labels, performer_scale, fold_counts,
-                     retrieval_answers.empty() ? nullptr : &answers, varied_bodies);
+                     retrieval_answers.empty() ? nullptr : &answers, varied_bodies, float(query_distance));
       for (std::size_t i = 0; i < bodies.size(); ++i) counts[i] += fold_counts[i];
     }
     std::printf("| body | windows | true skeleton top-1 | top-3 | tracked from depth top-1 | top-3 | tracked windows with no body | joints within 10 cm | mean joint error cm |\n|---|---|---|---|---|---|---|---|---|\n");
