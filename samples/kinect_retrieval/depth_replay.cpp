@@ -62,14 +62,8 @@ core::Result<motion_search::MotionIndex> tracked_index_load_or_build(const std::
   // what the copies were made from, kept in the index: a cached index made with another tracker
   // model or of another library is rebuilt, not used
   ENGINE_TRY(model_bytes, core::read_file(tracker_model));
-  std::string library;
-  for (const auto& src : sources) {
-    std::error_code ec;
-    library += fmt::format("{}|{}|{};", std::filesystem::path(src.path).filename().string(), src.clip.name,
-                           std::filesystem::file_size(src.path, ec));
-  }
-  const std::string made_from = fmt::format("tracked copies: tracker model {:016x}, library {:016x}", core::fnv1a64(model_bytes),
-                                            core::fnv1a64(library));
+  const std::string made_from = fmt::format("tracked copies: tracker model {:016x}, {}", core::fnv1a64(model_bytes),
+                                            motion_search::clip_sources_fingerprint(sources));
   std::error_code ec;
   std::string why = "not indexed yet";
   if (std::filesystem::exists(index_path, ec)) {

@@ -111,6 +111,15 @@ engine::core::Result<std::vector<ClipSource>> load_clip_sources(const std::vecto
 
 namespace motion_search {
 
+std::string clip_sources_fingerprint(const std::vector<ClipSource>& sources) {
+  std::string list;
+  for (const auto& src : sources) {
+    std::error_code ec;
+    list += fmt::format("{}|{}|{};", std::filesystem::path(src.path).filename().string(), src.clip.name, std::filesystem::file_size(src.path, ec));
+  }
+  return fmt::format("library {:016x} ({} clips)", engine::core::fnv1a64(list), sources.size());
+}
+
 std::string sensed_copy_key(const std::filesystem::path& clip_file, const std::string& clip_name) {
   // the file as it lies ("clips/." and a bare file name resolve to their folder), its folder's and
   // its own name; a clip without a name is named by its file, as the index names it; names

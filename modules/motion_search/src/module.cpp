@@ -225,14 +225,17 @@ engine::core::Status install(Registry& registry, engine::ecs::Schedule& schedule
 engine::core::Result<MotionIndex> index_load_or_build(const std::filesystem::path& index_path,
                                                       const std::filesystem::path& clips_dir, bool* built, std::string* warning) {
   if (built) *built = false;
-  std::error_code ec;
-  if (std::filesystem::exists(index_path, ec))
-    if (auto loaded = index_load(index_path)) return loaded;
   auto sources = load_clip_sources({clips_dir}, {});
   if (!sources) return engine::core::unexpected(sources.error());
+  // a cache made of another library (clips added, changed or removed since) is rebuilt
+  const std::string made_from = clip_sources_fingerprint(*sources);
+  std::error_code ec;
+  if (std::filesystem::exists(index_path, ec))
+    if (auto loaded = index_load(index_path); loaded && loaded->build_info.find(made_from) != std::string::npos) return loaded;
   auto settings = shipped_index_settings(warning);
   auto index = index_build(std::move(*sources), settings);
   if (!index) return engine::core::unexpected(index.error());
+  index->build_info += "; " + made_from;
   ENGINE_TRY_STATUS(index_save(index_path, *index));
   if (built) *built = true;
   return index_load(index_path);

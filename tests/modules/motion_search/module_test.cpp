@@ -169,3 +169,31 @@ TEST(Module, SlidingWindowQueriesEverySlide) {
   EXPECT_GE(w.events.size(), 5u);
   EXPECT_EQ(w.events.back().labels.at(0), "jumping_jacks");
 }
+
+// The demo's cached index: built on first use, loaded after, and rebuilt (not used) once the
+// library's clips change, as a user adding a clip to the folder expects.
+TEST(MotionSearchModule, CachedIndexIsRebuiltWhenTheLibraryChanges) {
+  const auto dir = engine::test::temp_dir();
+  const auto clips = dir / "clips";
+  std::filesystem::create_directories(clips);
+  for (const char* name : {"p1_walk.bvh", "p1_kick.bvh"}) std::filesystem::copy_file(library() / "clips" / name, clips / name);
+  const auto cache = dir / "cache.idx";
+  bool built = false;
+  auto first = index_load_or_build(cache, clips, &built);
+  ASSERT_TRUE(first) << first.error().message;
+  EXPECT_TRUE(built);
+  EXPECT_EQ(first->clips.size(), 2u);
+  auto again = index_load_or_build(cache, clips, &built);
+  ASSERT_TRUE(again);
+  EXPECT_FALSE(built) << "the same clips: the cache is used";
+  std::filesystem::copy_file(library() / "clips" / "p2_wave.bvh", clips / "p2_wave.bvh");
+  auto grown = index_load_or_build(cache, clips, &built);
+  ASSERT_TRUE(grown);
+  EXPECT_TRUE(built) << "a clip added: rebuilt";
+  EXPECT_EQ(grown->clips.size(), 3u);
+  // a clip replaced by another of the same name
+  std::filesystem::copy_file(library() / "clips" / "p2_kick.bvh", clips / "p1_kick.bvh", std::filesystem::copy_options::overwrite_existing);
+  auto changed = index_load_or_build(cache, clips, &built);
+  ASSERT_TRUE(changed);
+  EXPECT_TRUE(built) << "a clip changed: rebuilt";
+}

@@ -133,9 +133,10 @@ struct MotionSearchContext {
 /// errors if the schedule has no "input" phase or the index/retriever is unusable.
 engine::core::Status install(engine::ecs::Registry& registry, engine::ecs::Schedule& schedule, ModuleConfig config);
 
-/// The index at `index_path`; when it is missing or unreadable (e.g. written by an older format
-/// version), the clips under `clips_dir` are indexed with the shipped settings and saved there
-/// first (`built` tells the caller; a warning about the settings goes to `warning`).
+/// The index at `index_path`; when it is missing, unreadable (e.g. written by an older format
+/// version) or made of other clips than those now under `clips_dir` (clip_sources_fingerprint, kept
+/// in its build_info), the clips are indexed with the shipped settings and saved there first
+/// (`built` tells the caller; a warning about the settings goes to `warning`).
 engine::core::Result<MotionIndex> index_load_or_build(const std::filesystem::path& index_path,
                                                       const std::filesystem::path& clips_dir, bool* built = nullptr,
                                                       std::string* warning = nullptr);

@@ -256,6 +256,10 @@ engine::core::Result<SensedCopies> sensed_copies_attach(std::vector<ClipSource>&
 /// name trimmed of spaces (the file's stem for a clip without one).
 std::string sensed_copy_key(const std::filesystem::path& clip_file, const std::string& clip_name);
 
+/// A fingerprint of a set of sources (each clip file's name and size and each clip's name), kept
+/// in a cached index's build_info so that a cache made of another library is rebuilt, not used.
+std::string clip_sources_fingerprint(const std::vector<ClipSource>& sources);
+
 /// The source clip of an index entry, re-read from its file (the animation of that name for files
 /// holding several, as glTF does).
 engine::core::Result<engine::anim::Clip> load_index_clip(const IndexClip& clip);
