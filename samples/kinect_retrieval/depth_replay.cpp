@@ -57,39 +57,29 @@ core::Result<motion_search::MotionIndex> tracked_index_load_or_build(const std::
                                                                     const std::filesystem::path& tracker_model,
                                                                     const render::RendererDesc& desc,
                                                                     const std::function<void(const std::string&)>& building,
-                                                                    std::string* warning) {
-  ENGINE_TRY(sources, motion_search::load_clip_sources({clips_dir}, {}));
-  // what the copies were made from, kept in the index: a cached index made with another tracker
-  // model or of another library is rebuilt, not used
+                                                                    bool* built, std::string* warning) {
+  // the tracker model is part of what the copies are made from: a cache made with another is rebuilt
   ENGINE_TRY(model_bytes, core::read_file(tracker_model));
-  const std::string made_from = fmt::format("tracked copies: tracker model {:016x}, {}", core::fnv1a64(model_bytes),
-                                            motion_search::clip_sources_fingerprint(sources));
-  std::error_code ec;
-  std::string why = "not indexed yet";
-  if (std::filesystem::exists(index_path, ec)) {
-    auto loaded = motion_search::index_load(index_path);
-    if (loaded && loaded->build_info.find(made_from) != std::string::npos) return loaded;
-    why = loaded ? "the index there was made with another tracker model or of another library" : "the index there does not read: " + loaded.error().message;
-  }
-  if (building) building(why);
-  bodytrack::TrackerOptions options;
-  options.detect_by_motion = true;  // as the sensor sources track
-  ENGINE_TRY(tracker, bodytrack::BodyTracker::load(tracker_model, options));
-  ENGINE_TRY(rig, scene::rig_load(core::assets_dir() / "characters" / "humanoid.glb"));  // the tracker's training character
-  auto renderer = scene::DepthRenderer::create(bodytrack::DepthIntrinsics::kinect_v1(320, 240), desc);
-  if (!renderer) return core::fail(renderer.error().code, "the tracked index: {}", renderer.error().message);
-  ENGINE_TRY(model, (*renderer)->add_rig(rig));
-  std::mt19937_64 rng(992);
-  for (auto& src : sources) {
-    auto copies = scene::tracked_copies(**renderer, model, rig, src.path + "|" + src.clip.name, src.clip, tracker, scene::kTrackedCopyScales, rng);
-    if (!copies) return core::fail(copies.error().code, "{}: {}", src.path, copies.error().message);
-    src.sensed = std::move(*copies);
-  }
-  auto settings = motion_search::shipped_index_settings(warning);
-  ENGINE_TRY(index, motion_search::index_build(std::move(sources), settings));
-  index.build_info += "; " + made_from;
-  ENGINE_TRY_STATUS(motion_search::index_save(index_path, index));
-  return motion_search::index_load(index_path);
+  motion_search::IndexRecipe recipe;
+  recipe.made_from = fmt::format("tracked copies by tracker model {:016x}", core::fnv1a64(model_bytes));
+  recipe.building = building;
+  recipe.prepare = [&](std::vector<motion_search::ClipSource>& sources) -> core::Status {
+    bodytrack::TrackerOptions options;
+    options.detect_by_motion = true;  // as the sensor sources track
+    ENGINE_TRY(tracker, bodytrack::BodyTracker::load(tracker_model, options));
+    ENGINE_TRY(rig, scene::rig_load(core::assets_dir() / "characters" / "humanoid.glb"));  // the tracker's training character
+    auto renderer = scene::DepthRenderer::create(bodytrack::DepthIntrinsics::kinect_v1(320, 240), desc);
+    if (!renderer) return core::fail(renderer.error().code, "the tracked index: {}", renderer.error().message);
+    ENGINE_TRY(model, (*renderer)->add_rig(rig));
+    std::mt19937_64 rng(992);
+    for (auto& src : sources) {
+      auto copies = scene::tracked_copies(**renderer, model, rig, src.path + "|" + src.clip.name, src.clip, tracker, scene::kTrackedCopyScales, rng);
+      if (!copies) return core::fail(copies.error().code, "{}: {}", src.path, copies.error().message);
+      src.sensed = std::move(*copies);
+    }
+    return {};
+  };
+  return motion_search::index_load_or_build(index_path, clips_dir, built, warning, recipe);
 }
 
 }  // namespace kinect_retrieval

@@ -33,14 +33,15 @@ namespace kinect_retrieval {
 /// recording without NiTE2, a depth replay): the clips of `clips_dir` with the shipped settings
 /// plus each clip's tracked copies (engine::scene::tracked_copies: the default character at 0.65x,
 /// 0.85x and 1.0x, drawn as depth and followed by the tracker of `tracker_model`), so that the
-/// forest has seen what this tracker makes of each move. Loaded from `index_path` when that file
-/// is such an index made with this model of these clips (its build_info says so), else built (a
-/// few minutes: every clip is drawn three times; `building` is told why first) and saved there.
+/// forest has seen what this tracker makes of each move. A cached index as
+/// motion_search::index_load_or_build keeps one, its recipe naming the tracker model: loaded from
+/// `index_path` when made with this model of these clips, else built (a few minutes: every clip is
+/// drawn three times; `building` is told why first, `built` afterwards) and saved there.
 engine::core::Result<motion_search::MotionIndex> tracked_index_load_or_build(const std::filesystem::path& index_path,
                                                                              const std::filesystem::path& clips_dir,
                                                                              const std::filesystem::path& tracker_model,
                                                                              const engine::render::RendererDesc& desc,
                                                                              const std::function<void(const std::string&)>& building,
-                                                                             std::string* warning);
+                                                                             bool* built, std::string* warning);
 
 }  // namespace kinect_retrieval

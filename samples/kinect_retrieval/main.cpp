@@ -209,12 +209,11 @@ int run(int argc, char** argv) {
         index_path, library,
         depth_model.empty() ? bodytrack::BodyTracker::default_model_path() : std::filesystem::path(depth_model), vk,
         [&](const std::string& why) {
-          built = true;
           std::printf("kinect_retrieval: indexing %s with its clips as the depth tracker follows them (%s; a few minutes)\n",
                       library_name.c_str(), why.c_str());
           std::fflush(stdout);
         },
-        &warning);
+        &built, &warning);
     if (!warning.empty()) std::fprintf(stderr, "kinect_retrieval: warning: %s\n", warning.c_str());
     if (loaded_index && built) std::printf("indexed %s and its tracked copies into %s\n", library_name.c_str(), index_path.c_str());
   } else if (index_path.empty()) {

@@ -798,11 +798,14 @@ int run(int argc, char** argv) {
   // the clips to copy, and the model that tracks them, are read before the renderer starts: a
   // missing or damaged one is one error line
   std::optional<std::vector<motion_search::ClipSource>> copy_sources;
+  std::optional<bodytrack::BodyTracker> copy_tracker;
   if (copies_cmd->parsed()) {
     std::vector<fs::path> in(copy_inputs.begin(), copy_inputs.end()), lab(copy_labels.begin(), copy_labels.end());
     copy_sources = must(motion_search::load_clip_sources(in, lab));
     const fs::path model = model_arg.empty() ? bodytrack::BodyTracker::default_model_path() : fs::path(model_arg);
-    must(bodytrack::BodyTracker::load(model, {}));
+    bodytrack::TrackerOptions co;
+    co.detect_by_motion = true;  // as the engine's sensor sources track
+    copy_tracker = must(bodytrack::BodyTracker::load(model, co));
   }
   // the kept trees are read before the renderer starts (and the minutes of rendering): a missing
   // or damaged file is one error line, with no device opened
@@ -813,10 +816,7 @@ int run(int argc, char** argv) {
 
   if (copies_cmd->parsed()) {
     auto& sources = *copy_sources;
-    const fs::path model = model_arg.empty() ? bodytrack::BodyTracker::default_model_path() : fs::path(model_arg);
-    bodytrack::TrackerOptions co;
-    co.detect_by_motion = true;  // as the engine's sensor sources track
-    auto tracker = must(bodytrack::BodyTracker::load(model, co));
+    auto& tracker = *copy_tracker;
     Body def = must(add_body(w, core::assets_dir() / "characters" / "humanoid.glb"));  // the training bodies' character
     std::vector<float> scales;
     for (std::size_t k : copy_bodies_of(copy_bodies)) scales.push_back(scene::kTrackedCopyScales[k]);

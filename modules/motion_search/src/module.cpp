@@ -223,20 +223,27 @@ engine::core::Status install(Registry& registry, engine::ecs::Schedule& schedule
 }
 
 engine::core::Result<MotionIndex> index_load_or_build(const std::filesystem::path& index_path,
-                                                      const std::filesystem::path& clips_dir, bool* built, std::string* warning) {
+                                                      const std::filesystem::path& clips_dir, bool* built, std::string* warning,
+                                                      const IndexRecipe& recipe) {
   if (built) *built = false;
-  auto sources = load_clip_sources({clips_dir}, {});
-  if (!sources) return engine::core::unexpected(sources.error());
-  // a cache made of another library (clips added, changed or removed since) is rebuilt
-  const std::string made_from = clip_sources_fingerprint(*sources);
+  ENGINE_TRY(sources, load_clip_sources({clips_dir}, {}));
+  // a cache made of another library (clips added, changed or removed since) or by another recipe
+  // is rebuilt
+  const std::string made_from =
+      "; made from: " + (recipe.made_from.empty() ? "" : recipe.made_from + ", ") + clip_sources_fingerprint(sources);
+  std::string why = "not indexed yet";
   std::error_code ec;
-  if (std::filesystem::exists(index_path, ec))
-    if (auto loaded = index_load(index_path); loaded && loaded->build_info.find(made_from) != std::string::npos) return loaded;
+  if (std::filesystem::exists(index_path, ec)) {
+    auto loaded = index_load(index_path);
+    if (loaded && loaded->build_info.ends_with(made_from)) return loaded;
+    why = loaded ? "the index there was made otherwise or of other clips" : "the index there does not read: " + loaded.error().message;
+  }
+  if (recipe.building) recipe.building(why);
+  if (recipe.prepare) ENGINE_TRY_STATUS(recipe.prepare(sources));
   auto settings = shipped_index_settings(warning);
-  auto index = index_build(std::move(*sources), settings);
-  if (!index) return engine::core::unexpected(index.error());
-  index->build_info += "; " + made_from;
-  ENGINE_TRY_STATUS(index_save(index_path, *index));
+  ENGINE_TRY(index, index_build(std::move(sources), settings));
+  index.build_info += made_from;
+  ENGINE_TRY_STATUS(index_save(index_path, index));
   if (built) *built = true;
   return index_load(index_path);
 }

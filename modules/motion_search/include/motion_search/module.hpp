@@ -133,13 +133,23 @@ struct MotionSearchContext {
 /// errors if the schedule has no "input" phase or the index/retriever is unusable.
 engine::core::Status install(engine::ecs::Registry& registry, engine::ecs::Schedule& schedule, ModuleConfig config);
 
+/// What a cached index is made of beyond its library's clips (index_load_or_build): `made_from`
+/// names it (e.g. the tracker model of tracked copies), `prepare` adds it to the clips before they
+/// are indexed (e.g. their sensed copies), and `building` is told why the index is built, first.
+struct IndexRecipe {
+  std::string made_from;
+  std::function<engine::core::Status(std::vector<ClipSource>&)> prepare;
+  std::function<void(const std::string& why)> building;
+};
+
 /// The index at `index_path`; when it is missing, unreadable (e.g. written by an older format
-/// version) or made of other clips than those now under `clips_dir` (clip_sources_fingerprint, kept
-/// in its build_info), the clips are indexed with the shipped settings and saved there first
-/// (`built` tells the caller; a warning about the settings goes to `warning`).
+/// version) or made otherwise than from the clips now under `clips_dir` and the recipe
+/// (clip_sources_fingerprint and recipe.made_from, kept at the end of its build_info), the clips
+/// are indexed with the shipped settings and saved there first (`built` tells the caller; a
+/// warning about the settings goes to `warning`).
 engine::core::Result<MotionIndex> index_load_or_build(const std::filesystem::path& index_path,
                                                       const std::filesystem::path& clips_dir, bool* built = nullptr,
-                                                      std::string* warning = nullptr);
+                                                      std::string* warning = nullptr, const IndexRecipe& recipe = {});
 
 /// What plays a retrieved clip: a loader of index clip `clip` (its stored motion, on the clip's
 /// own skeleton), to hand to a character's retargeting (it is an engine::scene::ClipSource).
