@@ -53,7 +53,7 @@ int run(int argc, char** argv) {
   app.add_option("--height", height, "image height")->check(core::whole_in(64, 8192));
   app.add_option("--png-every", png_every, "headless: every Nth frame as PNG")->check(core::whole_in(1, 100000000));
   app.add_flag("--validation", validation, "Vulkan validation layer");
-  CLI11_PARSE(app, argc, argv);
+  if (auto rc = engine::core::cli_parse(app, "gameplay_prototype", argc, argv)) return *rc;
   auto die = [](const std::string& msg) { return std::fprintf(stderr, "gameplay_prototype: error: %s\n", msg.c_str()), 1; };
   std::error_code ec;
   if (!std::filesystem::create_directories(out_dir, ec) && !std::filesystem::is_directory(out_dir, ec)) return die("--out " + out_dir + ": cannot make the folder");

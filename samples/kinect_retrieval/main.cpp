@@ -106,7 +106,7 @@ int run(int argc, char** argv) {
   app.add_flag("--validation", validation, "Vulkan validation layer");
   app.add_option("--png-every", png_every, "headless: write every Nth frame as PNG (the mp4 gets every frame)")
       ->check(core::whole_in(1, 100000000));
-  CLI11_PARSE(app, argc, argv);
+  if (auto rc = engine::core::cli_parse(app, "kinect_retrieval", argc, argv)) return *rc;
   const bool use_openni = openni_opt->count() > 0, use_freenect = freenect_opt->count() > 0, use_replay = replay_opt->count() > 0;
   auto die = [](const std::string& msg) {
     std::fprintf(stderr, "kinect_retrieval: error: %s\n", msg.c_str());

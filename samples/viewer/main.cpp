@@ -43,7 +43,7 @@ int run(int argc, char** argv) {
   app.add_flag("--validation", validation, "enable the Khronos validation layer");
   std::string stream_file;
   app.add_option("--stream", stream_file, "body stream CSV to draw as a skeleton beside the character");
-  CLI11_PARSE(app, argc, argv);
+  if (auto rc = engine::core::cli_parse(app, "viewer", argc, argv)) return *rc;
   {
     // the frames and the video written into --out may not replace an input kept there
     const std::vector<std::filesystem::path> inputs{file, stream_file};

@@ -5,11 +5,11 @@
 // "terminate called".
 
 #include <engine/assets/body_stream_io.hpp>
+#include <engine/core/cli_checks.hpp>
 #include <engine/core/fs.hpp>
 
 #include "test_support.hpp"
 
-#include <CLI/CLI.hpp>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -32,7 +32,7 @@ std::string a_stream() { return (test::source_dir() / "assets" / "motion" / "str
 std::string character() { return (test::source_dir() / "assets" / "characters" / "humanoid.glb").string(); }
 
 // A refusal: a normal exit with the failure status `rc` (never a signal), errors that start with
-// `starts` (a tool's "mosearch: error: " line; CLI11's usage errors start with the option's name)
+// `starts` (a tool's "mosearch: error: " line; a usage error's goes on with the option's name)
 // and say `needle`, and no sign of an escaped exception.
 void expect_refused(const test::ToolRun& r, const std::string& needle, const std::string& what, int rc = 1,
                     const std::string& starts = "mosearch: error: ") {
@@ -60,9 +60,10 @@ void check_bad_options(const std::vector<BadOption>& cases) {
       auto args = c.before;
       args.push_back(c.option);
       args.push_back(v);
-      // a usage error: CLI11's exit status, its first line "OPTION: why"
-      expect_refused(test::run_tool(c.tool, args), c.option, c.tool.filename().string() + " " + c.option + " " + v,
-                     static_cast<int>(CLI::ExitCodes::ValidationError), c.option + ": ");
+      // a usage error: exit status 2, its first line "TOOL: error: OPTION: why", as the tool's other errors
+      const std::string tool = c.tool.filename().string();
+      expect_refused(test::run_tool(c.tool, args), c.option, tool + " " + c.option + " " + v, engine::core::kUsageError,
+                     tool + ": error: " + c.option + ": ");
     }
   }
 }
@@ -123,6 +124,37 @@ TEST(HostileOptions, SamplesRefuseEveryBadNumberUnderTheOptionsOwnName) {
   expect_refused(r, "FRAMES: a whole number", "engine_tour lots", 2, "usage: engine_tour");
 }
 #endif
+
+// A command line the tool cannot parse (an option it does not know, a missing required one, a
+// stray argument) reads as its other errors do: "TOOL: error: ...", exit status 2. CLI11's own
+// exit() printed the message bare and exited 105-109.
+TEST(HostileOptions, UsageErrorsAreTheToolsOwnErrorLine) {
+  struct Case {
+    std::filesystem::path tool;
+    std::vector<std::string> args;
+    std::string says;
+  };
+  std::vector<Case> cases = {
+      {ENGINE_MOSEARCH, {"query", a_stream()}, "--index is required"},
+      {ENGINE_MOSEARCH, {"inspect", a_clip(), "--no-such-option"}, "--no-such-option"},
+      {ENGINE_MOSEARCH, {"no-such-command"}, "no-such-command"},
+      {ENGINE_BODYTRACK, {"eval", "--no-such-option"}, "--no-such-option"},
+      {ENGINE_BODYTRACK, {"copies", a_clip()}, "--out is required"},
+  };
+#ifdef ENGINE_VIEWER
+  cases.push_back({ENGINE_VIEWER, {character(), "--no-such-option"}, "--no-such-option"});
+  cases.push_back({ENGINE_KINECT_RETRIEVAL, {"--headless", "stray"}, "stray"});
+  cases.push_back({ENGINE_GAMEPLAY_PROTOTYPE, {"--no-such-option"}, "--no-such-option"});
+#endif
+  for (const auto& c : cases) {
+    const std::string tool = c.tool.filename().string();
+    expect_refused(test::run_tool(c.tool, c.args), c.says, tool + " " + c.args.back(), engine::core::kUsageError, tool + ": error: ");
+  }
+  // --help is not an error
+  auto help = test::run_tool(ENGINE_MOSEARCH, {"query", "--help"});
+  EXPECT_EQ(help.rc, 0) << help.err;
+  EXPECT_NE(help.out.find("--index"), std::string::npos) << help.out;
+}
 
 TEST(HostileOutputs, AnOutputThatIsAnInputIsRefusedAndTheInputSurvives) {
   const auto dir = test::temp_dir();

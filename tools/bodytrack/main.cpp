@@ -680,7 +680,7 @@ int run(int argc, char** argv) {
   for (auto* cmd : {train, eval, shots_cmd})
     cmd->add_flag("--part-girth", part_girth,
                   "also vary each bone's own thickness in the training shots and the validation set (not used for the shipped model: docs/BENCHMARKS.md)");
-  CLI11_PARSE(app, argc, argv);
+  if (auto rc = engine::core::cli_parse(app, "bodytrack", argc, argv)) return *rc;
   const BodyVariety variety = part_girth ? BodyVariety::proportions_and_girth : BodyVariety::proportions;
   // Paths are checked before any work (a training run takes minutes): none given empty, a --data
   // given is a folder, an output is not a folder, its folder exists, and it is not an input.
@@ -859,8 +859,9 @@ int run(int argc, char** argv) {
       if (tty) std::fprintf(stderr, "\rbodytrack: %zu of %zu clips", i + 1, sources.size());
     }
     if (tty) std::fprintf(stderr, "\n");
-    std::printf("wrote %zu tracked copies of %zu clips to %s (%.0f s of motion in %.0f s%s)\n", written, sources.size(), out.c_str(), motion_s,
-                core::monotonic_seconds() - t0, empty ? fmt::format("; {} copies in which the tracker found nobody, not written", empty).c_str() : "");
+    std::printf("wrote %s of %s to %s (%.0f s of motion in %.0f s%s)\n", core::counted(written, "tracked copy", "tracked copies").c_str(),
+                core::counted(sources.size(), "clip").c_str(), out.c_str(), motion_s, core::monotonic_seconds() - t0,
+                empty ? fmt::format("; {} in which the tracker found nobody, not written", core::counted(empty, "copy", "copies")).c_str() : "");
     return 0;
   }
   if (train->parsed()) {

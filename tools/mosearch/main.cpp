@@ -344,9 +344,11 @@ engine::core::Result<std::vector<motion_search::ClipSource>> sources_from(const 
       return engine::core::fail(engine::core::ErrorCode::not_found,
                                 "--sensed: {}: none of its {} copies is of a clip being indexed (each names its clip in a '# clip:' line)",
                                 dir, got->files);
-    std::fprintf(stderr, "mosearch: %s: %zu sensed copies of %zu of the %zu clips%s%s\n", dir.c_str(), got->attached, got->clips,
-                 sources->size(), got->clips < sources->size() ? fmt::format(" ({} clips have none)", sources->size() - got->clips).c_str() : "",
-                 got->unmatched ? fmt::format("; {} copies of clips not indexed, left out", got->unmatched).c_str() : "");
+    const std::size_t none = sources->size() - std::min(got->clips, sources->size());
+    std::fprintf(stderr, "mosearch: %s: %s of %zu of the %s%s%s\n", dir.c_str(), engine::core::counted(got->attached, "sensed copy", "sensed copies").c_str(),
+                 got->clips, engine::core::counted(sources->size(), "clip").c_str(),
+                 none ? fmt::format(" ({} {} none)", engine::core::counted(none, "clip"), none == 1 ? "has" : "have").c_str() : "",
+                 got->unmatched ? fmt::format("; {} of clips not indexed, left out", engine::core::counted(got->unmatched, "copy", "copies")).c_str() : "");
   }
   return sources;
 }
@@ -736,11 +738,7 @@ int run(int argc, char** argv) {
   export_cmd->add_option("--character", ea.character, "glTF/GLB character")->required();
   export_cmd->add_option("--out", ea.out, "OUT.glb or OUT.bvh")->required();
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (auto rc = engine::core::cli_parse(app, "mosearch", argc, argv)) return *rc;
   if (*inspect) return cmd_inspect(inspect_args, json);
   if (*convert) return cmd_convert(convert_args, convert_out);
   if (*simulate) return cmd_simulate(sim_args, sim_out, sim);

@@ -66,6 +66,12 @@ std::string excerpt(std::string_view text, std::size_t max_chars) {
   return out;
 }
 
+std::string counted(std::size_t n, std::string_view noun, std::string_view plural) {
+  std::string out = std::to_string(n) + " ";
+  if (n == 1) return out.append(noun);
+  return plural.empty() ? out.append(noun).append("s") : out.append(plural);
+}
+
 std::uint64_t fnv1a64(std::string_view bytes) {
   std::uint64_t h = 1469598103934665603ull;
   for (unsigned char c : bytes) {

@@ -17,3 +17,10 @@ TEST(CsvField, CommasQuotesAndLineBreaksAreQuoted) {
   EXPECT_EQ(csv_field("two\nlines"), "\"two\nlines\"");
   EXPECT_EQ(csv_field("cr\r"), "\"cr\r\"");
 }
+
+TEST(Text, CountedMatchesTheNounToTheCount) {
+  EXPECT_EQ(engine::core::counted(0, "clip"), "0 clips");
+  EXPECT_EQ(engine::core::counted(1, "clip"), "1 clip");
+  EXPECT_EQ(engine::core::counted(2, "copy", "copies"), "2 copies");
+  EXPECT_EQ(engine::core::counted(1, "copy", "copies"), "1 copy");
+}

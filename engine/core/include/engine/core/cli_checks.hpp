@@ -2,13 +2,17 @@
 // Checks for numeric command-line options (CLI11 validators). CLI11's own Range lets NaN through
 // (every comparison with NaN is false) and says nothing of infinities: these refuse anything that
 // is not a finite number inside the range, and CLI11 puts the option's own name in the message.
+// cli_parse runs CLI11's parse with the tool's own error line.
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <string>
 
 namespace engine::core {
@@ -42,6 +46,40 @@ inline CLI::Validator whole_in(long long lo, long long hi) {
         return {};
       },
       fmt::format("in [{}, {}]", lo, hi));
+}
+
+/// The exit status of a command line that cannot be parsed (an unknown option, a bad value).
+inline constexpr int kUsageError = 2;
+
+/// Parses the command line. nullopt: parsed, go on. Otherwise the tool's exit status: 0 after
+/// --help (printed as CLI11 prints it), kUsageError after one "TOOL: error: MESSAGE" line and a
+/// pointer to --help on stderr, as every other error of the tools reads (CLI11's own exit() prints
+/// the message bare and exits 105-109).
+inline std::optional<int> cli_parse(CLI::App& app, const char* tool, int argc, const char* const* argv) {
+  try {
+    app.parse(argc, argv);
+    return std::nullopt;
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string what = e.what();
+    // CLI11 reads an unknown command as a missing one ("A subcommand is required"): name it and the commands there are
+    const auto commands = app.get_subcommands([](const CLI::App*) { return true; });
+    if (!commands.empty() && argc > 1 && argv[1][0] != '-' &&
+        std::none_of(commands.begin(), commands.end(), [&](const CLI::App* c) { return c->check_name(argv[1]); })) {
+      std::string names;
+      for (const auto* c : commands) names += (names.empty() ? "" : ", ") + c->get_name();
+      what = fmt::format("unknown command '{}' (commands: {})", std::string(argv[1]).substr(0, 40), names);
+    }
+    for (auto& c : what)
+      if (static_cast<unsigned char>(c) < 0x20) c = ' ';
+    std::fprintf(stderr, "%s: error: %s\nRun with --help for more information.\n", tool, what.c_str());
+    return kUsageError;
+  }
 }
 
 }  // namespace engine::core

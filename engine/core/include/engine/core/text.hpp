@@ -26,6 +26,9 @@ std::string excerpt(std::string_view text, std::size_t max_chars = 40);
 /// quote or a line break.
 std::string csv_field(std::string_view s);
 
+/// A count and its noun for a message: "1 clip", "3 clips" (`plural`, else the noun and an "s").
+std::string counted(std::size_t n, std::string_view noun, std::string_view plural = {});
+
 /// FNV-1a, 64 bits: the checksum our binary files (motion index, body-part forest) end with.
 std::uint64_t fnv1a64(std::string_view bytes);
 
