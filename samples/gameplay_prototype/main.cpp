@@ -40,7 +40,7 @@ int run(int argc, char** argv) {
   bool headless = false, validation = false;
   std::uint32_t width = 1280, height = 720;
   int frames = 0, png_every = 5;
-  app.add_option("--stream", streams, "body stream CSV of the performer (repeatable: played in turn)")->capture_default_str();
+  app.add_option("--stream", streams, "body stream CSV or Kinect dataset skeleton file of the performer (repeatable: played in turn)")->capture_default_str();
   app.add_option("--simulate", simulate, "a motion clip performed through the Kinect simulator (" + assets::motion_formats_text() + ")");
   auto* openni = app.add_option("--openni", openni_uri, "an OpenNI2 device URI or .oni file ('' = any device)")->expected(0, 1);
   app.add_option("--index", index_path, "motion index (default: the embedded library, indexed into the output folder)");

@@ -78,7 +78,7 @@ int run(int argc, char** argv) {
                  "motion clips to index into the output folder when no --index is given (default: the embedded library, assets/motion/clips)")
       ->check(CLI::ExistingDirectory)
       ->excludes(index_opt);
-  app.add_option("--stream", streams, "body stream CSV to replay (repeatable)");
+  app.add_option("--stream", streams, "body stream CSV or Kinect dataset skeleton file (UTKinect, MSR Action3D, MSRC-12) to replay (repeatable)");
   app.add_option("--simulate", simulate, "a motion clip to perform through the Kinect simulator (" + assets::motion_formats_text() + ")");
   auto* openni_opt = app.add_option("--openni", openni_uri, "an OpenNI2 device URI or .oni file ('' = any device)")->expected(0, 1);
   auto* freenect_opt = app.add_option("--freenect", freenect_index,

@@ -4,6 +4,7 @@
 // With no display the window cannot open: the viewer says so once and renders headless instead.
 
 #include <engine/assets/body_stream_io.hpp>
+#include <engine/assets/kinect_datasets.hpp>
 #include <engine/assets/gltf_model.hpp>
 #include <engine/core/cli_checks.hpp>
 #include <engine/core/fs.hpp>
@@ -42,7 +43,7 @@ int run(int argc, char** argv) {
   app.add_option("--fps", fps, "animation frames per second")->check(core::finite_in(1, 1000));
   app.add_flag("--validation", validation, "enable the Khronos validation layer");
   std::string stream_file;
-  app.add_option("--stream", stream_file, "body stream CSV to draw as a skeleton beside the character");
+  app.add_option("--stream", stream_file, "body stream CSV or Kinect dataset skeleton file to draw as a skeleton beside the character");
   if (auto rc = engine::core::cli_parse(app, "viewer", argc, argv)) return *rc;
   {
     // the frames and the video written into --out may not replace an input kept there
@@ -72,7 +73,7 @@ int run(int argc, char** argv) {
 
   std::optional<anim::BodyStream> stream;
   if (!stream_file.empty()) {
-    auto st = assets::body_stream_load(stream_file);
+    auto st = assets::skeleton_recording_load(stream_file);
     if (!st) {
       std::fprintf(stderr, "viewer: error: %s\n", st.error().message.c_str());
       return 1;

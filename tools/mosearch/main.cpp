@@ -3,7 +3,7 @@
 //   convert FILE --out STREAM.csv [--format]   any motion or Kinect dataset file to a body stream
 //   simulate FILE --out STREAM.csv [--seed N]  the Kinect v1 + NiTE simulator
 //   index FILE_OR_DIR... --out INDEX           build the motion index (weighted random forest)
-//   query --index INDEX STREAM.csv... [--json] rank clips for a window of each body stream
+//   query --index INDEX STREAM... [--json]     rank clips for a window of each body stream or Kinect dataset file
 //   eval FILE_OR_DIR...                        leave-one-subject-out accuracy against peers
 //   features --index INDEX --out CSV           the window feature matrix, for peers
 // Exit 0 on success; otherwise one line "mosearch: error: ..." and exit 1 (2 for usage errors).
@@ -96,6 +96,8 @@ engine::core::Result<engine::anim::BodyMapping> mapping_for(const engine::anim::
 
 int cmd_inspect(const MotionArgs& a, bool json) {
   auto clips = load_motion(a);
+  if (!clips && engine::assets::kinect_dataset_detect(a.file))  // skeletons, not a clip with a skeleton of its own
+    return fail(Error{clips.error().code, a.file + ": a Kinect dataset's skeleton recording, not a motion clip: `mosearch query` reads it as it is, `mosearch convert` writes it as a body stream"});
   if (!clips) return fail(clips.error());
   nlohmann::json out;
   out["file"] = a.file;
@@ -398,7 +400,7 @@ engine::core::Result<nlohmann::json> query_one(const motion_search::MotionIndex&
                                                double start_s, const motion_search::QueryOptions& o,
                                                const motion_search::Retriever& retriever) {
   const double t0 = engine::core::monotonic_seconds();
-  auto stream = engine::assets::body_stream_load(path);
+  auto stream = engine::assets::skeleton_recording_load(path);
   if (!stream) return engine::core::unexpected(stream.error());
   const double load_us = (engine::core::monotonic_seconds() - t0) * 1e6;
   auto r = motion_search::retriever_query(retriever, index, stream->frames, start_s, o);
@@ -633,7 +635,7 @@ int cmd_eval(const IndexArgs& a, int queries_per_clip, const std::vector<std::st
   o.missing_part = *part;
   o.log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
   for (const auto& sp : streams) {
-    auto s = engine::assets::body_stream_load(sp);
+    auto s = engine::assets::skeleton_recording_load(sp);
     if (!s) return fail(s.error());
     if (s->meta_value("label").empty())
       return fail(engine::core::Error{engine::core::ErrorCode::invalid_argument, sp + ": stream has no '# label:' line"});
@@ -683,8 +685,8 @@ int run(int argc, char** argv) {
   QueryArgs qa;
   auto* query_cmd = app.add_subcommand("query", "rank the indexed clips for a window of a body stream");
   query_cmd->add_option("--index", qa.index, "index file")->required();
-  query_cmd->add_option("STREAM", qa.streams, "body stream CSVs, queried in turn with the index loaded once")->required();
-  query_cmd->add_option("--start-s", qa.start_s, "window start (default: the last T seconds)")->check(finite_in(0, 1e7));
+  query_cmd->add_option("STREAM", qa.streams, "body stream CSVs or Kinect dataset skeleton files (UTKinect, MSR Action3D, MSRC-12), queried in turn with the index loaded once")->required();
+  query_cmd->add_option("--start-s", qa.start_s, "window start (default: the last T seconds that hold a body)")->check(finite_in(0, 1e7));
   query_cmd->add_option("--top", qa.top, "results to list")->check(whole_in(1, 10000));
   query_cmd->add_flag("--json", qa.json, "one JSON object per stream and line (JSON Lines)");
   query_cmd->add_flag("--unweighted", qa.unweighted, "ignore confidences (baseline)");
@@ -725,7 +727,7 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember(std::vector<std::string>(names.begin(), names.end())));
   eval_cmd->add_flag("--steps", eargs.steps, "real protocol: the table from the paper's configuration to the default");
   eval_cmd->add_option("--queries-per-clip", queries_per_clip, "query windows per held-out clip")->check(whole_in(1, 1000));
-  eval_cmd->add_option("--streams", eval_streams, "labelled real sensor streams to query as well");
+  eval_cmd->add_option("--streams", eval_streams, "labelled real sensor streams (body stream CSVs or Kinect dataset files) to query as well");
   eval_cmd->add_flag("--no-dtw", no_dtw, "skip the (slow) DTW baseline");
   eval_cmd->add_option("--missing-part", missing_part, "the limb forced missing in the second columns");
 

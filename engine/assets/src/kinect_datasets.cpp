@@ -1,4 +1,6 @@
 #include <engine/assets/kinect_datasets.hpp>
+
+#include <engine/assets/body_stream_io.hpp>
 #include <engine/assets/labels.hpp>
 #include <engine/assets/text.hpp>
 #include <engine/core/fs.hpp>
@@ -270,7 +272,8 @@ core::Status msrc12_add_tags(BodyStream& stream, std::string_view tag_text, cons
 std::optional<KinectDataset> kinect_dataset_detect(const std::filesystem::path& path) {
   std::string name = path.filename().string();
   if (name.rfind("joints_s", 0) == 0 && path.extension() == ".txt") return KinectDataset::utkinect;
-  if (name.find("skeleton3D") != std::string::npos || name.find("_skeleton") != std::string::npos)
+  // MSR's files are .txt: a body stream of one's own named "..._skeleton.csv" is not one
+  if ((name.find("skeleton3D") != std::string::npos || name.find("_skeleton") != std::string::npos) && path.extension() == ".txt")
     return KinectDataset::msr3d;
   if (path.extension() == ".csv") {
     auto text = core::read_file(path);
@@ -285,6 +288,20 @@ std::optional<KinectDataset> kinect_dataset_detect(const std::filesystem::path& 
     }
   }
   return std::nullopt;
+}
+
+core::Result<anim::BodyStream> skeleton_recording_load(const std::filesystem::path& path) {
+  std::error_code ec;
+  // a folder or a missing file: body_stream_load's message names it
+  if (std::filesystem::is_regular_file(path, ec))
+    if (const auto ds = kinect_dataset_detect(path)) {
+      switch (*ds) {
+        case KinectDataset::utkinect: return utkinect_load(path);
+        case KinectDataset::msr3d: return msr3d_load(path);
+        case KinectDataset::msrc12: return msrc12_load(path);
+      }
+    }
+  return body_stream_load(path);
 }
 
 }  // namespace engine::assets

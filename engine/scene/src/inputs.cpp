@@ -1,6 +1,7 @@
 #include <engine/scene/inputs.hpp>
 
 #include <engine/assets/body_stream_io.hpp>
+#include <engine/assets/kinect_datasets.hpp>
 #include <engine/assets/motion_import.hpp>
 #include <engine/bodytrack/tracker.hpp>
 
@@ -43,7 +44,7 @@ core::Result<input::BodyPlaylist> playlist_load(const std::vector<std::string>& 
     list.entries.push_back({simulate, anim::kinect_simulate(clips.front(), *map, {}), nullptr});
   }
   for (const auto& s : streams) {
-    ENGINE_TRY(stream, assets::body_stream_load(s));
+    ENGINE_TRY(stream, assets::skeleton_recording_load(s));
     list.entries.push_back({s, std::move(stream), nullptr});
   }
   return list;

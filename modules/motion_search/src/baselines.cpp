@@ -8,9 +8,9 @@
 
 namespace motion_search {
 namespace {
-std::vector<ClipScore> best_per_clip(const std::vector<double>& best, std::size_t n) {
+std::vector<ClipScore> best_per_clip(const std::vector<double>& best, const std::vector<float>& offset, std::size_t n) {
   std::vector<ClipScore> out;
-  for (std::size_t c = 0; c < n; ++c) out.push_back({std::uint32_t(c), -best[c]});
+  for (std::size_t c = 0; c < n; ++c) out.push_back({std::uint32_t(c), -best[c], double(offset[c])});
   std::stable_sort(out.begin(), out.end(), [](const ClipScore& a, const ClipScore& b) { return a.score > b.score; });
   return out;
 }
@@ -27,6 +27,7 @@ std::vector<ClipScore> knn_rank(const MotionIndex& index, const QueryFeatures& q
     for (std::size_t f = 0; f < nf; ++f) inv[f] += (x(i, f) - mean[f]) * (x(i, f) - mean[f]);
   for (auto& v : inv) v = v > 0 ? 1.0 / std::sqrt(v / double(n)) : 0.0;
   std::vector<double> best(index.clips.size(), std::numeric_limits<double>::infinity());
+  std::vector<float> offset(index.clips.size(), 0.0f);
   for (std::size_t i = 0; i < n; ++i) {
     if (!all_samples && index.sample_kind[i] != std::uint8_t(SampleKind::original)) continue;
     double d = 0;
@@ -35,10 +36,10 @@ std::vector<ClipScore> knn_rank(const MotionIndex& index, const QueryFeatures& q
       double z = (double(x(i, f)) - q.values[f]) * inv[f];
       d += z * z;
     }
-    auto c = index.windows[index.sample_window[i]].clip;
-    best[c] = std::min(best[c], d);
+    const auto& w = index.windows[index.sample_window[i]];
+    if (d < best[w.clip]) best[w.clip] = d, offset[w.clip] = w.start_s;
   }
-  return best_per_clip(best, index.clips.size());
+  return best_per_clip(best, offset, index.clips.size());
 }
 
 engine::core::Result<DtwDatabase> dtw_build(const MotionIndex& index, const std::vector<ClipSource>& sources) {
@@ -73,6 +74,7 @@ engine::core::Result<DtwDatabase> dtw_build(const MotionIndex& index, const std:
         seq(i, k) = (ff.values(first + 2 * i, k) - db.mean[k]) * db.inv_std[k];
     db.sequences.push_back(std::move(seq));
     db.clip.push_back(w.clip);
+    db.start_s.push_back(w.start_s);
   }
   return db;
 }
@@ -88,6 +90,7 @@ std::vector<ClipScore> dtw_rank(const DtwDatabase& db, const FrameFeatures& quer
       q(i, k) = std::isfinite(v) ? (v - db.mean[k]) * db.inv_std[k] : std::numeric_limits<float>::quiet_NaN();
     }
   std::vector<double> best(num_clips, std::numeric_limits<double>::infinity());
+  std::vector<float> offset(num_clips, 0.0f);
   std::vector<double> prev, cur;
   for (std::size_t s = 0; s < db.sequences.size(); ++s) {
     const auto& r = db.sequences[s];
@@ -111,9 +114,9 @@ std::vector<ClipScore> dtw_rank(const DtwDatabase& db, const FrameFeatures& quer
       std::swap(prev, cur);
     }
     double cost = prev[m] / double(n + m);
-    best[db.clip[s]] = std::min(best[db.clip[s]], cost);
+    if (cost < best[db.clip[s]]) best[db.clip[s]] = cost, offset[db.clip[s]] = s < db.start_s.size() ? db.start_s[s] : 0.0f;
   }
-  return best_per_clip(best, num_clips);
+  return best_per_clip(best, offset, num_clips);
 }
 
 }  // namespace motion_search

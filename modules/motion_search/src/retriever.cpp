@@ -16,14 +16,24 @@ using engine::core::fail;
 
 constexpr std::array<std::string_view, 4> kNames = {"forest", "knn", "dtw", "forest+knn"};
 
-QueryResult from_clip_scores(const std::vector<ClipScore>& ranked, const QueryFeatures& q, std::size_t top) {
+// knn and dtw: score = -distance, as a similarity in [0, 1] (non-increasing down the list);
+// clip_score the same; label_score that of the label's nearest clip (the first of its label in the
+// list, so a label's first entry has label_score == score); offset_s the nearest window's start.
+QueryResult from_clip_scores(const MotionIndex& index, const std::vector<ClipScore>& ranked, const QueryFeatures& q, std::size_t top) {
   QueryResult r;
+  auto similarity = [](double s) { return 1.0 / (1.0 + std::max(0.0, -s)); };
+  std::vector<double> label_best(index.labels.size(), -1.0);
+  for (const auto& c : ranked) {
+    double& b = label_best[index.clip_label[c.clip]];
+    if (b < 0) b = similarity(c.score);
+  }
   for (std::size_t k = 0; k < top && k < ranked.size(); ++k) {
     QueryResultEntry e;
     e.clip = ranked[k].clip;
-    // knn and dtw score = -distance; as a similarity in [0, 1], non-increasing
-    e.score = 1.0 / (1.0 + std::max(0.0, -ranked[k].score));
+    e.score = similarity(ranked[k].score);
     e.clip_score = e.score;
+    e.label_score = label_best[index.clip_label[e.clip]];
+    e.offset_s = ranked[k].offset_s;
     r.ranking.push_back(e);
   }
   r.joint_confidence = q.joint_confidence;
@@ -48,7 +58,7 @@ class KnnRetriever final : public Retriever {
   explicit KnnRetriever(std::shared_ptr<const MotionIndex> index) : index_(std::move(index)) {}
   std::string_view name() const override { return "knn"; }
   QueryResult rank(const QueryFeatures& q, std::span<const BodyFrame>, const QueryOptions& options) const override {
-    return from_clip_scores(knn_rank(*index_, q), q, options.top);
+    return from_clip_scores(*index_, knn_rank(*index_, q), q, options.top);
   }
 
  private:
@@ -75,6 +85,7 @@ class FusedRetriever final : public Retriever {
     std::vector<double> score(labels, 0.0), label_vote(labels, 0.0);
     std::vector<const QueryResultEntry*> forest_best(labels, nullptr);
     std::vector<std::int64_t> nearest(labels, -1);
+    std::vector<double> nearest_offset(labels, 0.0);  ///< the start of kNN's nearest window of that clip
     std::vector<std::uint32_t> order;  // forest order first, then labels only kNN found
     for (const auto& e : f.ranking) {
       const auto l = index_->clip_label[e.clip];
@@ -91,7 +102,7 @@ class FusedRetriever final : public Retriever {
     for (const auto& c : k) {
       const auto l = index_->clip_label[c.clip];
       if (nearest[l] >= 0) continue;
-      nearest[l] = c.clip, score[l] += 0.5 / double(1 + r++);
+      nearest[l] = c.clip, nearest_offset[l] = c.offset_s, score[l] += 0.5 / double(1 + r++);
       if (!forest_best[l]) order.push_back(l);
     }
     std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return score[a] > score[b]; });
@@ -108,8 +119,9 @@ class FusedRetriever final : public Retriever {
         e.clip = std::uint32_t(nearest[l]);
         e.label_score = label_vote[l];
         e.clip_score = 0;
+        e.offset_s = nearest_offset[l];  // the forest gave the clip no vote: where kNN found it
         for (const auto& g : f.ranking)
-          if (g.clip == e.clip) e.clip_score = g.clip_score, e.offset_s = g.offset_s;
+          if (g.clip == e.clip && g.clip_score > 0) e.clip_score = g.clip_score, e.offset_s = g.offset_s;
       }
       e.score = score[l];
       out.ranking.push_back(e);
@@ -127,8 +139,8 @@ class DtwRetriever final : public Retriever {
   std::string_view name() const override { return "dtw"; }
   QueryResult rank(const QueryFeatures& q, std::span<const BodyFrame> window, const QueryOptions& options) const override {
     auto h = stream_body_height(window);
-    if (!h) return from_clip_scores({}, q, options.top);
-    return from_clip_scores(dtw_rank(db_, frame_features(window, *h), index_->clips.size()), q, options.top);
+    if (!h) return from_clip_scores(*index_, {}, q, options.top);
+    return from_clip_scores(*index_, dtw_rank(db_, frame_features(window, *h), index_->clips.size()), q, options.top);
   }
 
  private:

@@ -2,13 +2,16 @@
 // argument order, a bad stream reported as an error line naming the file (and on stderr as one
 // `mosearch: error:` line) while the others still run, exit status 1 when any failed.
 
+#include <engine/assets/body_stream_io.hpp>
 #include <engine/core/fs.hpp>
 
 #include "test_support.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <set>
 #include <sstream>
 
@@ -173,4 +176,101 @@ TEST(MosearchQueryCli, EvalMethodIsTheRealProtocolsAndNamedWhereItDoesNotApply) 
   auto bogus = mosearch({"eval", "--protocol", "real", "--method", "bogus", clips});
   EXPECT_NE(bogus.rc, 0);
   EXPECT_NE(bogus.err.find("--method"), std::string::npos) << bogus.err;
+}
+
+namespace {
+// A body stream written as MSR Action3D writes skeletons (20 lines of "x y z confidence" per frame,
+// its own joint order, 15 fps; a file named *_skeleton3D.txt). Joints MSR has and NiTE has not
+// (hip centre, wrists, ankles) get the torso's position.
+std::string as_msr3d(const anim::BodyStream& s) {
+  constexpr std::array<int, anim::kBodyJoints> msr_row = {19, 2, 0, 1, 7, 8, 11, 12, 3, 4, 5, 13, 14, 15, 16};  // per NiTE joint
+  std::string out;
+  for (std::size_t f = 0; f < s.frames.size(); f += 2) {  // 30 Hz to 15
+    const auto& bf = s.frames[f];
+    std::array<glm::vec4, 20> rows;
+    rows.fill(glm::vec4(bf.positions[std::size_t(anim::BodyJoint::torso)], 1.0f));
+    for (std::size_t j = 0; j < anim::kBodyJoints; ++j) rows[std::size_t(msr_row[j])] = glm::vec4(bf.positions[j], bf.confidence[j]);
+    for (const auto& r : rows) out += fmt::format("{} {} {} {}\n", r.x, r.y, r.z, r.w);
+  }
+  return out;
+}
+}  // namespace
+
+// A Kinect dataset's file is queried as it is: the same answers as its `mosearch convert` body
+// stream, and a body stream whose name looks like a dataset's is still read as a body stream.
+TEST(MosearchQueryCli, KinectDatasetFilesAreQueriedAsTheyAre) {
+  const auto dir = test::temp_dir();
+  auto kick = assets::body_stream_load(streams("p5_kick.csv"));
+  ASSERT_TRUE(kick) << kick.error().message;
+  const auto msr = dir / "a14_s05_e01_skeleton3D.txt";
+  ASSERT_TRUE(core::write_file_atomic(msr, as_msr3d(*kick)));
+  const auto converted = (dir / "converted.csv").string();
+  auto conv = mosearch({"convert", msr.string(), "--out", converted});
+  ASSERT_EQ(conv.rc, 0) << conv.err;
+  auto direct = mosearch({"query", "--index", index_file(), msr.string(), "--json"});
+  ASSERT_EQ(direct.rc, 0) << direct.err;
+  auto via = mosearch({"query", "--index", index_file(), converted, "--json"});
+  ASSERT_EQ(via.rc, 0) << via.err;
+  auto a = nlohmann::json::parse(lines(direct.out).at(0)), b = nlohmann::json::parse(lines(via.out).at(0));
+  EXPECT_EQ(a["results"], b["results"]);
+  for (const char* k : {"start_s", "length_s"})  // the body stream's times are written to 6 decimals
+    EXPECT_NEAR(a["window"][k].get<double>(), b["window"][k].get<double>(), 1e-5) << k;
+  ASSERT_FALSE(a["results"].empty());
+  EXPECT_EQ(a["results"][0]["label"], "kick");  // the performer's kick, read through MSR's joint order
+  // a body stream of one's own named like an MSR file (but .csv) is a body stream
+  std::filesystem::copy_file(streams("p5_kick.csv"), dir / "my_skeleton.csv");
+  auto own = mosearch({"query", "--index", index_file(), (dir / "my_skeleton.csv").string()});
+  EXPECT_EQ(own.rc, 0) << own.err;
+  // and `inspect`, which reads motion clips, says what to do with a dataset's file
+  auto ins = mosearch({"inspect", msr.string()});
+  EXPECT_EQ(ins.rc, 1);
+  EXPECT_NE(ins.err.find("`mosearch query` reads it as it is"), std::string::npos) << ins.err;
+}
+
+// The default window (the last T seconds) ends at the last frame with a body: a recording whose
+// last second holds nobody (the performer walked off) is answered as if it ended where they did.
+TEST(MosearchQueryCli, TheDefaultWindowEndsWithTheLastBody) {
+  const auto dir = test::temp_dir();
+  auto kick = assets::body_stream_load(streams("p5_kick.csv"));
+  ASSERT_TRUE(kick) << kick.error().message;
+  auto left = *kick;
+  const double dt = kick->frames[1].time_s - kick->frames[0].time_s;
+  for (int i = 1; i <= 45; ++i) {
+    anim::BodyFrame empty = kick->frames.back();
+    empty.time_s += dt * i;
+    empty.confidence.fill(0.0f);
+    left.frames.push_back(empty);
+  }
+  const auto file = (dir / "walked_off.csv").string();
+  ASSERT_TRUE(assets::body_stream_save(file, left));
+  auto a = mosearch({"query", "--index", index_file(), file, "--json"});
+  auto b = mosearch({"query", "--index", index_file(), streams("p5_kick.csv"), "--json"});
+  ASSERT_EQ(a.rc, 0) << a.err;
+  ASSERT_EQ(b.rc, 0) << b.err;
+  auto ja = nlohmann::json::parse(lines(a.out).at(0)), jb = nlohmann::json::parse(lines(b.out).at(0));
+  EXPECT_EQ(ja["window"], jb["window"]);
+  EXPECT_EQ(ja["results"], jb["results"]);
+  EXPECT_EQ(ja["usable"]["body_frames"], ja["usable"]["frames"]);
+}
+
+// kNN's results say where in each clip its nearest window starts, and its label's score (that of
+// the label's nearest clip), as the forest's do; they were 0 for every result.
+TEST(MosearchQueryCli, KnnResultsCarryTheirWindowsStartAndTheirLabelsScore) {
+  auto r = mosearch({"query", "--index", index_file(), streams("p5_kick.csv"), "--json", "--method", "knn", "--top", "10"});
+  ASSERT_EQ(r.rc, 0) << r.err;
+  auto j = nlohmann::json::parse(lines(r.out).at(0));
+  ASSERT_EQ(j["results"].size(), 10u);
+  std::set<std::string> seen;
+  bool some_offset = false;
+  for (const auto& e : j["results"]) {
+    const double label = e["label_score"].get<double>(), clip = e["clip_score"].get<double>();
+    EXPECT_GT(label, 0.0);
+    EXPECT_GE(label, clip);
+    if (seen.insert(e["label"].get<std::string>()).second) {
+      EXPECT_EQ(label, e["score"].get<double>()) << e;  // the label's nearest clip
+    }
+    some_offset |= e["offset_s"].get<double>() > 0.0;
+    EXPECT_GE(e["offset_s"].get<double>(), 0.0);
+  }
+  EXPECT_TRUE(some_offset) << "every nearest window at the start of its clip: " << j["results"];
 }

@@ -13,7 +13,8 @@ namespace motion_search {
 
 struct ClipScore {
   std::uint32_t clip;
-  double score;  ///< higher is better (negative distance)
+  double score;         ///< higher is better (negative distance)
+  double offset_s = 0;  ///< start of the clip's nearest window (its best-aligned one, for DTW)
 };
 
 /// Ranking of all clips by the nearest of their samples (original windows only, or all samples).
@@ -22,6 +23,7 @@ std::vector<ClipScore> knn_rank(const MotionIndex& index, const QueryFeatures& q
 struct DtwDatabase {
   std::vector<engine::core::Array2D<float>> sequences;  ///< one per window: frames x 25, z-scored
   std::vector<std::uint32_t> clip;
+  std::vector<float> start_s;  ///< each window's start in its clip
   std::array<float, kPaperFrameFeatures> mean{}, inv_std{};
 };
 
