@@ -144,6 +144,9 @@ int run(int argc, char** argv) {
   // the inputs, played in turn: a simulated performance and streams, or a sensor (opened before
   // the index is built, so that a missing device or a bad recording costs no indexing)
   const bool use_sensor = use_openni || use_freenect || use_replay;
+  if (use_sensor && (!streams.empty() || !simulate.empty()))  // a sensor runs alone: the recordings would be dropped unsaid
+    return die(fmt::format("{} and {}: a sensor runs alone; give the recordings in another run", !streams.empty() ? "--stream" : "--simulate",
+                           use_openni ? "--openni" : use_freenect ? "--freenect" : "--depth-replay"));
   if (streams.empty() && simulate.empty() && !use_sensor) {
     auto found = assets::body_stream_files(core::assets_dir() / "motion" / "streams");
     if (!found) return die(found.error().message);
@@ -209,7 +212,7 @@ int run(int argc, char** argv) {
         index_path, library,
         depth_model.empty() ? bodytrack::BodyTracker::default_model_path() : std::filesystem::path(depth_model), vk,
         [&](const std::string& why) {
-          std::printf("kinect_retrieval: indexing %s with its clips as the depth tracker follows them (%s; a few minutes)\n",
+          std::printf("kinect_retrieval: indexing %s with its clips as the depth tracker follows them (%s; about 2 minutes, once per --out)\n",
                       library_name.c_str(), why.c_str());
           std::fflush(stdout);
         },
@@ -278,14 +281,18 @@ int run(int argc, char** argv) {
     auto sheet = kinect_retrieval::contact_sheet_save(world, std::filesystem::path(out_dir) / "contact_sheet.png", (*screen)->renderer_desc);
     if (!sheet) return die(sheet.error().message);
     if (*sheet) std::printf("wrote %s/contact_sheet.png\n", out_dir.c_str());
+    else std::printf("kinect_retrieval: no contact sheet: no capture window closed on a body, so nothing was retrieved\n");
   }
   int correct = 0, labelled = 0;
   for (const auto& rec : done.records)
     if (!rec.expected.empty() && !rec.results.empty()) ++labelled, correct += rec.results[0]["label"] == rec.expected;
-  const std::string switch_ms = done.latencies.empty() ? std::string("n/a (no query)") : fmt::format("{:.2f} ms", median(done.latencies));
-  std::printf("kinect_retrieval: %d frames, %zu queries (%d of %d labelled ones retrieved their action), frame median %.2f ms "
+  const std::string switch_ms = !done.latencies.empty() ? fmt::format("{:.2f} ms", median(done.latencies))
+                                : done.records.empty()   ? std::string("n/a (no query)")
+                                                         : std::string("n/a (the run ended before a retrieved clip started)");
+  std::printf("kinect_retrieval: %s, %s (%d of %d labelled ones retrieved their action), frame median %.2f ms "
               "(input, capture, search, animation, render, readback), window close -> first frame of the new clip median %s\n",
-              stats->frames, done.records.size(), correct, labelled, median(stats->frame_ms), switch_ms.c_str());
+              core::counted(std::size_t(std::max(0, stats->frames)), "frame").c_str(), core::counted(done.records.size(), "query", "queries").c_str(),
+              correct, labelled, median(stats->frame_ms), switch_ms.c_str());
   if (headless) std::printf("wrote %s/results.json\n", out_dir.c_str());
   auto video = scene::program_screen_close(world);
   if (!video) return die(video.error().message);

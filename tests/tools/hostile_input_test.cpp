@@ -545,5 +545,11 @@ TEST(KinectRetrieval, SensorWithoutItsTrackerFails) {
   expect_one_error_line(
       test::run_tool(ENGINE_KINECT_RETRIEVAL, {"--headless", "--depth-replay", clip, "--depth-model", missing, "--out", out}),
       "kinect_retrieval", missing);
+  // a sensor runs alone: recordings given beside it are refused, not dropped unsaid
+  const auto stream = (test::source_dir() / "assets/motion/streams/p5_kick.csv").string();
+  expect_one_error_line(test::run_tool(ENGINE_KINECT_RETRIEVAL, {"--headless", "--depth-replay", clip, "--stream", stream, "--out", out}),
+                        "kinect_retrieval", "--stream and --depth-replay");
+  expect_one_error_line(test::run_tool(ENGINE_KINECT_RETRIEVAL, {"--headless", "--freenect", "--simulate", clip, "--out", out}),
+                        "kinect_retrieval", "--simulate and --freenect");
 }
 #endif

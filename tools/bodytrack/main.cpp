@@ -66,7 +66,7 @@ using namespace engine;
 
 template <typename T>
 T must(core::Result<T> r) {
-  if (!r) die(r.error().to_string());
+  if (!r) die(r.error().message);
   return std::move(*r);
 }
 
@@ -108,7 +108,7 @@ std::vector<ClipFile> pose_folder_clips(const std::vector<std::string>& folders)
   for (const auto& folder : folders) {
     const fs::path dir(folder);
     const auto rows = assets::labels_load(dir / "labels.csv");
-    if (!rows) die(fmt::format("{}: {}", folder, rows.error().to_string()));
+    if (!rows) die(fmt::format("{}: {}", folder, rows.error().message));
     if (rows->empty()) die(fmt::format("{}: labels.csv lists no clip", folder));
     for (const auto& row : *rows) {
       // every clip is checked now, not minutes into the rendering
@@ -141,7 +141,7 @@ const anim::Clip& rig_clip_of(scene::CharacterRig& rig, const ClipFile& f) {
     if (clips.empty()) return core::fail(core::ErrorCode::parse_error, "{}: no clip", f.path.string());
     return std::move(clips.front());
   });
-  if (!clip) die(clip.error().to_string());
+  if (!clip) die(clip.error().message);
   return **clip;
 }
 
@@ -368,7 +368,7 @@ JointStats measure(bodytrack::BodyTracker& tracker, const Shots& shots, std::arr
   for (std::size_t i = 0; i < shots.images.size(); ++i) {
     tracker.reset();
     auto body = tracker.track(shots.images[i].depth);
-    if (!body) die(body.error().to_string());
+    if (!body) die(body.error().message);
     ++s.n;
     if (!*body) {
       ++s.lost;
@@ -543,24 +543,24 @@ int run(int argc, char** argv) {
   auto* train = app.add_subcommand("train", "render training depth, train the part forest, calibrate it, write it");
   train->add_option("--data", data_arg, "the real-data folder (CMU clips); without it, $ENGINE_DATA_DIR, else this default")->capture_default_str();
   train->add_option("--out", out, "the forest file to write")->required();
-  train->add_option("--images", images, "training images")->check(CLI::Range(50, 20000))->capture_default_str();
-  train->add_option("--trees", trees, "trees")->check(CLI::Range(1, 16))->capture_default_str();
-  train->add_option("--depth", depth, "maximum tree depth")->check(CLI::Range(4, 26))->capture_default_str();
+  train->add_option("--images", images, "training images")->check(core::whole_in(50, 20000))->capture_default_str();
+  train->add_option("--trees", trees, "trees")->check(core::whole_in(1, 16))->capture_default_str();
+  train->add_option("--depth", depth, "maximum tree depth")->check(core::whole_in(4, 26))->capture_default_str();
   train->add_option("--seed", seed, "seed of every random draw")->check(core::whole_in(0, std::numeric_limits<std::int64_t>::max()))->capture_default_str();
   bodytrack::ForestTrainOptions fo;
-  train->add_option("--pixels", fo.pixels_per_image, "person pixels sampled per shot")->check(CLI::Range(10, 5000))->capture_default_str();
+  train->add_option("--pixels", fo.pixels_per_image, "person pixels sampled per shot")->check(core::whole_in(10, 5000))->capture_default_str();
   train->add_option("--candidates", fo.candidate_features, "depth-difference offset pairs tried per node")
-      ->check(CLI::Range(1, 20000))
+      ->check(core::whole_in(1, 20000))
       ->capture_default_str();
-  train->add_option("--thresholds", fo.candidate_thresholds, "thresholds tried per offset pair")->check(CLI::Range(1, 1000))->capture_default_str();
+  train->add_option("--thresholds", fo.candidate_thresholds, "thresholds tried per offset pair")->check(core::whole_in(1, 1000))->capture_default_str();
   train->add_option("--split-samples", fo.max_split_samples, "samples a node's split is chosen on")
-      ->check(CLI::Range(2, 10000000))
+      ->check(core::whole_in(2, 10000000))
       ->capture_default_str();
   int leave_out = 0;
   train->add_option("--leave-out-performer", leave_out,
                     "train without this one of the embedded performers 1-3, for `retrieval --validation-performer` (a validation "
                     "model: the tracker has not seen that performer, as it has not seen performer 4)")
-      ->check(CLI::Range(1, 3));
+      ->check(core::whole_in(1, 3));
   std::vector<std::string> pose_folders, unseen_pose_folders;
   const char* const poses_help =
       "also pose the training bodies by the clips of this folder (its labels.csv lists them; e.g. build/motion_everyday); repeatable";
@@ -570,10 +570,10 @@ int run(int argc, char** argv) {
   auto* eval = app.add_subcommand("eval", "measure the tracker on held-out performers and a held-out body");
   eval->add_option("--data", data_arg, "the real-data folder (held-out CMU performers, CesiumMan); without it, $ENGINE_DATA_DIR, else this default")->capture_default_str();
   eval->add_option("--model", model_arg, "the forest file (default: the shipped one)");
-  eval->add_option("--count", count, "shots per held-out set")->check(CLI::Range(10, 20000))->capture_default_str();
+  eval->add_option("--count", count, "shots per held-out set")->check(core::whole_in(10, 20000))->capture_default_str();
   eval->add_option("--json", json_out, "also write the figures as JSON");
   bodytrack::TrackerOptions to;
-  eval->add_option("--pixel-step", to.pixel_step, "classify every n-th pixel")->check(CLI::Range(1, 8))->capture_default_str();
+  eval->add_option("--pixel-step", to.pixel_step, "classify every n-th pixel")->check(core::whole_in(1, 8))->capture_default_str();
   eval->add_option("--bandwidth", to.bandwidth_m, "mean shift bandwidth (m)")->check(core::finite_in(0.01, 0.5))->capture_default_str();
   bool no_kinematic = false;
   const char* const no_kinematic_help = "each part's densest mode on its own, not the likeliest skeleton over all parts' modes";
@@ -593,7 +593,7 @@ int run(int argc, char** argv) {
   auto* shots_cmd = app.add_subcommand("shots", "write a few training shots as PNG (depth, true parts and skeleton)");
   shots_cmd->add_option("--data", data_arg, "the real-data folder; without it, $ENGINE_DATA_DIR, else this default")->capture_default_str();
   shots_cmd->add_option("--out", out, "folder for the PNG files")->required();
-  shots_cmd->add_option("--count", count, "shots")->check(CLI::Range(1, 1000))->capture_default_str();
+  shots_cmd->add_option("--count", count, "shots")->check(core::whole_in(1, 1000))->capture_default_str();
   bool held_out = false;
   shots_cmd->add_flag("--held-out", held_out, "the held-out bodies and performers instead of the training ones");
   bool raw = false;
@@ -612,7 +612,7 @@ int run(int argc, char** argv) {
                         "the index also trains on its clips as this tracker follows them on depth drawn of this many training bodies "
                         "(as `bodytrack copies --bodies N` and `mosearch index --sensed` make an index for the tracker's queries); 0: "
                         "the simulated sensors only, the protocol before 2026-12-22")
-      ->check(CLI::Range(0, 3))
+      ->check(core::whole_in(0, 3))
       ->capture_default_str();
   bool varied_copies = false, varied_bodies = false;
   retrieval->add_flag("--varied-copies", varied_copies,
@@ -632,7 +632,7 @@ int run(int argc, char** argv) {
   retrieval->add_option("--validation-performer", validation_performer,
                         "with --validation: query only this one of performers 1-3 against the other two (with --model trained "
                         "--leave-out-performer N, the tracker has not seen them either)")
-      ->check(CLI::Range(1, 3));
+      ->check(core::whole_in(1, 3));
   TrackerSmoothing smoothing;
   retrieval->add_option("--min-cutoff", smoothing.min_cutoff_hz, "One Euro filter: cutoff at rest (Hz)")->check(core::finite_in(0.05, 30.0));
   retrieval->add_option("--beta", smoothing.beta, "One Euro filter: cutoff rise per m/s")->check(core::finite_in(0.0, 100.0));
@@ -669,13 +669,13 @@ int run(int argc, char** argv) {
   copies_cmd->add_option("--model", model_arg, "the forest file (default: the shipped one)");
   int copy_bodies = 3;
   copies_cmd->add_option("--bodies", copy_bodies, "training bodies each clip is performed by: 1 (the default character at 0.85x), 2 (0.65x, 1.0x) or 3 (all three)")
-      ->check(CLI::Range(1, 3))
+      ->check(core::whole_in(1, 3))
       ->capture_default_str();
   copies_cmd->add_option("--seed", seed, "seed of the sensor angles and depth noise")
       ->check(core::whole_in(0, std::numeric_limits<std::int64_t>::max()))
       ->capture_default_str();
   int max_frames = 300;
-  show->add_option("--frames", max_frames, "at most this many frames")->check(CLI::Range(1, 100000))->capture_default_str();
+  show->add_option("--frames", max_frames, "at most this many frames")->check(core::whole_in(1, 100000))->capture_default_str();
   bool part_girth = false;
   for (auto* cmd : {train, eval, shots_cmd})
     cmd->add_flag("--part-girth", part_girth,
@@ -697,7 +697,7 @@ int run(int argc, char** argv) {
     if (fs::is_directory(path, ec)) die(fmt::format("{}: {} is a folder", option, path));
     const fs::path parent = fs::path(path).parent_path();
     if (!parent.empty() && !fs::is_directory(parent, ec)) die(fmt::format("{}: {}: no such folder", option, parent.string()));
-    if (auto st = core::refuse_output_over_input(path, inputs, option); !st) die(st.error().to_string());
+    if (auto st = core::refuse_output_over_input(path, inputs, option); !st) die(st.error().message);
   };
   const auto check_folder = [](const std::string& path, const char* option) {
     std::error_code ec;
@@ -738,7 +738,7 @@ int run(int argc, char** argv) {
     // the frames written into --out may not replace the recording kept there
     const std::vector<fs::path> inputs{fs::path(openni_uri)};
     const std::vector<std::string_view> written{"depth_*.png"};
-    if (auto st = core::refuse_inputs_among_outputs(out, inputs, written); !st) die(st.error().to_string());
+    if (auto st = core::refuse_inputs_among_outputs(out, inputs, written); !st) die(st.error().message);
   }
   if (shots_cmd->parsed() && !model_arg.empty() && !track_shots) die("--model: only used with --track");
   if (show->parsed()) {
@@ -757,7 +757,7 @@ int run(int argc, char** argv) {
     for (double now = 0.0; written < max_frames && now < 600.0 && !source->finished(); now += 1.0 / 30.0) {
       frames.clear();
       auto got = source->poll(now, frames);
-      if (!got) die(got.error().to_string());
+      if (!got) die(got.error().message);
       for (const auto& f : frames) {
         if (written >= max_frames) break;
         auto body = must(tracker.track(f));
@@ -768,7 +768,7 @@ int run(int argc, char** argv) {
           std::fprintf(stderr, "frame %d: mean joint confidence %.2f\n", written, mean);
         }
         auto png = scene::depth_overlay_image(f, &tracker.view(), body ? &*body : nullptr);
-        if (auto st = render::write_png(fs::path(out) / fmt::format("depth_{:04}.png", written), png); !st) die(st.error().to_string());
+        if (auto st = render::write_png(fs::path(out) / fmt::format("depth_{:04}.png", written), png); !st) die(st.error().message);
         ++written;
       }
     }
@@ -853,7 +853,7 @@ int run(int argc, char** argv) {
         fs::path dest = fs::path(out) / fmt::format("{}.x{}.csv", base, scale);
         for (int n = 2; !destinations.insert(dest.string()).second; ++n)  // two clips whose safe names agree
           dest = fs::path(out) / fmt::format("{}-{}.x{}.csv", base, n, scale);
-        if (auto st = core::write_file_atomic(dest, assets::body_stream_write(t)); !st) die(st.error().to_string());
+        if (auto st = core::write_file_atomic(dest, assets::body_stream_write(t)); !st) die(st.error().message);
         ++written;
       }
       if (tty) std::fprintf(stderr, "\rbodytrack: %zu of %zu clips", i + 1, sources.size());
@@ -878,8 +878,8 @@ int run(int argc, char** argv) {
     o.seed = seed;
     if (trees_from.empty()) std::fprintf(stderr, "bodytrack: training %d trees on %zu images\n", trees, shots.images.size());
     auto forest = kept ? std::move(*kept) : must(bodytrack::forest_train(shots.images, o));
-    if (auto st = bodytrack::tracker_calibrate(forest, shots.images, shots.joints); !st) die(st.error().to_string());
-    if (auto st = bodytrack::tracker_calibrate_votes(forest, shots.images, shots.joints); !st) die(st.error().to_string());
+    if (auto st = bodytrack::tracker_calibrate(forest, shots.images, shots.joints); !st) die(st.error().message);
+    if (auto st = bodytrack::tracker_calibrate_votes(forest, shots.images, shots.joints); !st) die(st.error().message);
     const bodytrack::ForestTrainOptions plain;
     std::string knobs;  // the training options that differ from the defaults, so the provenance names every one
     if (o.pixels_per_image != plain.pixels_per_image) knobs += fmt::format(" --pixels {}", o.pixels_per_image);
@@ -894,7 +894,7 @@ int run(int argc, char** argv) {
     else
       forest.provenance = fmt::format("bodytrack train --images {} --trees {} --depth {} --seed {}{}; {} bodies, {} clips{}", images,
                                       trees, depth, seed, knobs, bodies.size(), clips.size(), data.empty() ? " (embedded library only)" : "");
-    if (auto st = bodytrack::forest_save(out, forest); !st) die(st.error().to_string());
+    if (auto st = bodytrack::forest_save(out, forest); !st) die(st.error().message);
     std::size_t nodes = 0;
     for (const auto& t : forest.trees) nodes += t.nodes.size();
     std::printf("wrote %s: %zu trees, %zu nodes\n", out.c_str(), forest.trees.size(), nodes);
@@ -923,16 +923,16 @@ int run(int argc, char** argv) {
       joints.positions = shots.joints[i];
       joints.confidence.fill(1.0f);
       const auto png = scene::depth_overlay_image(im.depth, &truth, &joints);
-      if (auto st = render::write_png(fs::path(out) / fmt::format("shot_{:03}.png", i), png); !st) die(st.error().to_string());
+      if (auto st = render::write_png(fs::path(out) / fmt::format("shot_{:03}.png", i), png); !st) die(st.error().message);
       if (raw) {
         const auto whole = scene::depth_overlay_image(shots.raw[i], nullptr, &joints);
-        if (auto st = render::write_png(fs::path(out) / fmt::format("raw_{:03}.png", i), whole); !st) die(st.error().to_string());
+        if (auto st = render::write_png(fs::path(out) / fmt::format("raw_{:03}.png", i), whole); !st) die(st.error().message);
       }
       if (tracker) {
         tracker->reset();
         auto body = must(tracker->track(im.depth));
         const auto seen = scene::depth_overlay_image(im.depth, &tracker->view(), body ? &*body : nullptr);
-        if (auto st = render::write_png(fs::path(out) / fmt::format("tracked_{:03}.png", i), seen); !st) die(st.error().to_string());
+        if (auto st = render::write_png(fs::path(out) / fmt::format("tracked_{:03}.png", i), seen); !st) die(st.error().message);
       }
     }
     std::printf("wrote %zu shots to %s\n", shots.images.size(), out.c_str());
@@ -1041,7 +1041,7 @@ int run(int argc, char** argv) {
                 "%.3f, tracked %.3f\n",
                 all.truth_margin / std::max(1, all.windows), all.tracked_margin / std::max(1, all.windows));
     if (!retrieval_answers.empty())
-      if (auto st = core::write_file_atomic(retrieval_answers, answers); !st) die(st.error().to_string());
+      if (auto st = core::write_file_atomic(retrieval_answers, answers); !st) die(st.error().message);
     return 0;
   }
   // eval
@@ -1168,7 +1168,7 @@ int run(int argc, char** argv) {
   }
   json += "  ]\n}\n";
   if (!json_out.empty())
-    if (auto st = core::write_file_atomic(json_out, json); !st) die(st.error().to_string());
+    if (auto st = core::write_file_atomic(json_out, json); !st) die(st.error().message);
   return 0;
 }
 

@@ -64,7 +64,7 @@ constexpr std::array<int, engine::anim::kBodyJoints> kFromMsr = {19, 2, 0, 1, 7,
 // all-zero file (a13_s09_e02: no skeleton recorded).
 std::optional<BodyStream> msr_raw(const fs::path& path) {
   auto text = engine::core::read_file(path);
-  if (!text) die(text.error().to_string());
+  if (!text) die(text.error().message);
   std::istringstream in(*text);
   std::vector<std::array<double, 4>> rows;
   std::string line;
@@ -105,7 +105,7 @@ std::vector<BodyStream> load_all(const std::vector<fs::path>& files, Load load) 
   std::vector<BodyStream> out;
   for (const auto& f : files) {
     auto s = load(f);
-    if (!s) die(s.error().to_string());
+    if (!s) die(s.error().message);
     // a recording without one joint position in it (every value NaN: MSRC-12's P1_1_12A_p19 is
     // empty from start to end) is the sensor losing the body for all of it: fitted as such, and said
     const bool any = std::any_of(s->frames.begin(), s->frames.end(), [](const BodyFrame& b) {
@@ -155,9 +155,9 @@ int run(int argc, char** argv) {
   std::vector<BodyStream> mocap;
   for (const auto& f : files_with_ext(data / "cmu_bvh_mb", ".bvh")) {
     auto clip = engine::assets::bvh_load(f);
-    if (!clip) die(clip.error().to_string());
+    if (!clip) die(clip.error().message);
     auto mapping = engine::anim::body_map_auto(clip->skeleton);
-    if (!mapping) die(mapping.error().to_string());
+    if (!mapping) die(mapping.error().message);
     mocap.push_back(engine::anim::clip_to_body_stream(*clip, *mapping));
   }
 
@@ -193,7 +193,7 @@ int run(int argc, char** argv) {
                                 "#   build/bin/fit_sensor_models --data ../shared/data --out assets/sensors\n",
                                 d.name, d.streams.size(), d.what, mocap.size()));
     auto path = out / (std::string(d.name) + ".sensor");
-    if (auto st = engine::core::write_file_atomic(path, text); !st) die(st.error().to_string());
+    if (auto st = engine::core::write_file_atomic(path, text); !st) die(st.error().message);
     std::printf("wrote %s (%zu streams)\n", path.string().c_str(), d.streams.size());
   }
   return 0;
