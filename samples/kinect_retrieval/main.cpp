@@ -112,6 +112,10 @@ int run(int argc, char** argv) {
     std::fprintf(stderr, "kinect_retrieval: error: %s\n", msg.c_str());
     return 1;
   };
+  if ((use_openni || use_freenect || use_replay) && (!streams.empty() || !simulate.empty()))  // a sensor runs alone: the recordings would be dropped unsaid
+    return die(fmt::format("{} and {}: a sensor runs alone; give the recordings in another run",
+                           !streams.empty() && !simulate.empty() ? "--stream, --simulate" : !streams.empty() ? "--stream" : "--simulate",
+                           use_openni ? "--openni" : use_freenect ? "--freenect" : "--depth-replay"));
   const auto tracking = input::body_tracking_parse(tracker_name).value_or(input::BodyTracking::automatic);
   if (tracker_opt->count() > 0 && !use_openni && !use_freenect && !use_replay)
     return die("--tracker chooses how a sensor's bodies are tracked: use it with --openni, --freenect or --depth-replay");
@@ -144,9 +148,6 @@ int run(int argc, char** argv) {
   // the inputs, played in turn: a simulated performance and streams, or a sensor (opened before
   // the index is built, so that a missing device or a bad recording costs no indexing)
   const bool use_sensor = use_openni || use_freenect || use_replay;
-  if (use_sensor && (!streams.empty() || !simulate.empty()))  // a sensor runs alone: the recordings would be dropped unsaid
-    return die(fmt::format("{} and {}: a sensor runs alone; give the recordings in another run", !streams.empty() ? "--stream" : "--simulate",
-                           use_openni ? "--openni" : use_freenect ? "--freenect" : "--depth-replay"));
   if (streams.empty() && simulate.empty() && !use_sensor) {
     auto found = assets::body_stream_files(core::assets_dir() / "motion" / "streams");
     if (!found) return die(found.error().message);

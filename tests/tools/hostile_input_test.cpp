@@ -137,7 +137,9 @@ TEST(HostileOptions, UsageErrorsAreTheToolsOwnErrorLine) {
   std::vector<Case> cases = {
       {ENGINE_MOSEARCH, {"query", a_stream()}, "--index is required"},
       {ENGINE_MOSEARCH, {"inspect", a_clip(), "--no-such-option"}, "--no-such-option"},
-      {ENGINE_MOSEARCH, {"no-such-command"}, "no-such-command"},
+      {ENGINE_MOSEARCH, {"no-such-command"}, "unknown command 'no-such-command' (commands: inspect, convert"},
+      {ENGINE_MOSEARCH, {"--no-such-option"}, "unknown command '--no-such-option' (commands: inspect"},
+      {ENGINE_BODYTRACK, {"no-such-command"}, "unknown command 'no-such-command' (commands: train, eval"},
       {ENGINE_BODYTRACK, {"eval", "--no-such-option"}, "--no-such-option"},
       {ENGINE_BODYTRACK, {"copies", a_clip()}, "--out is required"},
   };
@@ -150,6 +152,9 @@ TEST(HostileOptions, UsageErrorsAreTheToolsOwnErrorLine) {
     const std::string tool = c.tool.filename().string();
     expect_refused(test::run_tool(c.tool, c.args), c.says, tool + " " + c.args.back(), engine::core::kUsageError, tool + ": error: ");
   }
+  // the pointer names the command's own help
+  auto r = test::run_tool(ENGINE_MOSEARCH, {"query", a_stream()});
+  EXPECT_NE(r.err.find("Run 'mosearch query --help'"), std::string::npos) << r.err;
   // --help is not an error
   auto help = test::run_tool(ENGINE_MOSEARCH, {"query", "--help"});
   EXPECT_EQ(help.rc, 0) << help.err;

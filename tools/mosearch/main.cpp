@@ -403,6 +403,14 @@ engine::core::Result<nlohmann::json> query_one(const motion_search::MotionIndex&
   auto stream = engine::assets::skeleton_recording_load(path);
   if (!stream) return engine::core::unexpected(stream.error());
   const double load_us = (engine::core::monotonic_seconds() - t0) * 1e6;
+  // no --start-s: the last T seconds that end with a body (a recording's trailing frames in which
+  // the sensor saw nobody, the performer gone, would leave the window empty or nearly so)
+  if (start_s < 0 && !stream->frames.empty()) {
+    const auto& f = stream->frames;
+    std::size_t last = f.size();
+    while (last > 0 && !motion_search::frame_has_body(f[last - 1])) --last;
+    if (last > 0 && last < f.size()) start_s = std::max(f.front().time_s, f[last - 1].time_s - index.settings.window_s + 1e-9);
+  }
   auto r = motion_search::retriever_query(retriever, index, stream->frames, start_s, o);
   if (!r) return engine::core::unexpected(Error{r.error().code, path + ": " + r.error().message});
   nlohmann::json j = motion_search::query_result_json(index, *r);
@@ -638,7 +646,11 @@ int cmd_eval(const IndexArgs& a, int queries_per_clip, const std::vector<std::st
     auto s = engine::assets::skeleton_recording_load(sp);
     if (!s) return fail(s.error());
     if (s->meta_value("label").empty())
-      return fail(engine::core::Error{engine::core::ErrorCode::invalid_argument, sp + ": stream has no '# label:' line"});
+      return fail(engine::core::Error{engine::core::ErrorCode::invalid_argument,
+                                      sp + (engine::assets::kinect_dataset_detect(sp)
+                                                ? ": no label: a Kinect dataset's file is labelled by the labels.csv beside it (UTKinect's recordings hold "
+                                                  "several actions each: `--protocol real` queries their segments)"
+                                                : ": stream has no '# label:' line")});
     o.real_queries.push_back(std::move(*s));
   }
   double t0 = engine::core::monotonic_seconds();

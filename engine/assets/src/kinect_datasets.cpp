@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <set>
@@ -276,10 +277,13 @@ std::optional<KinectDataset> kinect_dataset_detect(const std::filesystem::path& 
   if ((name.find("skeleton3D") != std::string::npos || name.find("_skeleton") != std::string::npos) && path.extension() == ".txt")
     return KinectDataset::msr3d;
   if (path.extension() == ".csv") {
-    auto text = core::read_file(path);
-    if (!text) return std::nullopt;
-    std::string_view t = *text;
-    auto first = t.substr(0, t.find('\n'));
+    // the first line tells (81 numbers, no comma), read alone: the file is read again to load it
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    if (!in) return std::nullopt;
+    char c = 0;
+    while (line.size() < 65536 && in.get(c) && c != '\n') line.push_back(c);
+    std::string_view first = line;
     if (first.find(',') == std::string_view::npos) {
       detail::Scanner s(first);
       int n = 0;

@@ -80,17 +80,12 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
                                                    double* window_length) {
   const double T = index.settings.window_s;
   if (frames.empty()) return fail(ErrorCode::invalid_argument, "query: the stream has no frames");
-  // the last T seconds: those that end at the last frame with a body (a recording's trailing frames
-  // in which the sensor saw nobody would leave the window empty or nearly so)
-  std::size_t last = frames.size() - 1;
-  if (start_s < 0)
-    while (last > 0 && !frame_has_body(frames[last])) --last;
-  double start = start_s >= 0 ? start_s : frames[last].time_s - T + 1e-9;
+  double start = start_s >= 0 ? start_s : frames.back().time_s - T + 1e-9;
   start = std::max(start, frames.front().time_s);
   std::size_t b = 0;
   while (b < frames.size() && frames[b].time_s < start) ++b;
   std::size_t e = b;
-  while (e < frames.size() && frames[e].time_s < start + T && (start_s >= 0 || e <= last)) ++e;
+  while (e < frames.size() && frames[e].time_s < start + T) ++e;
   const std::size_t count = e - b;
   if (count == 0)
     return fail(ErrorCode::invalid_argument, "query: no frame in the window [{:.2f}, {:.2f}) s (the stream spans {:.2f}-{:.2f} s)",

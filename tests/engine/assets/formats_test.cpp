@@ -1,5 +1,6 @@
 #include <engine/anim/body_map.hpp>
 #include <engine/anim/clip.hpp>
+#include <engine/assets/body_stream_io.hpp>
 #include <engine/assets/bvh.hpp>
 #include <engine/assets/gltf_model.hpp>
 #include <engine/assets/input_formats.hpp>
@@ -10,6 +11,7 @@
 
 #include "test_support.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -110,6 +112,57 @@ TEST(KinectDatasets, MalformedFiles) {
   ASSERT_TRUE(core::write_file_atomic(dir / "g.csv", ""));
   EXPECT_FALSE(assets::msrc12_load(dir / "g.csv"));
   EXPECT_EQ(assets::kinect_dataset_detect(dir / "joints_s01_e01.txt"), assets::KinectDataset::utkinect);
+}
+
+// What `mosearch query` and the demos' --stream read: each dataset's file as that dataset (MSR
+// only as .txt, MSRC-12 by its first line), anything else as a body stream.
+TEST(KinectDatasets, SkeletonRecordingsAreReadByWhatTheyAre) {
+  const auto dir = test::temp_dir();
+  auto numbers = [](int n, double base) {
+    std::string row;
+    for (int i = 0; i < n; ++i) row += fmt::format(" {:.3f}", base + 0.01 * i);
+    return row;
+  };
+  std::string utk, msrc, msr;
+  for (int f = 0; f < 3; ++f) {
+    utk += std::to_string(f + 1) + numbers(60, 0.1 * f) + "\n";  // frame, then 20 joints' x y z
+    msrc += std::to_string(f * 33333);  // microseconds, then 20 joints' x y z w
+    for (int j = 0; j < 20; ++j) msrc += fmt::format(" {:.3f} {:.3f} {:.3f} 1", 0.01 * j, 0.05 * j, 2.0 + 0.001 * f);
+    msrc += "\n";
+    for (int j = 0; j < 20; ++j) msr += fmt::format("{:.3f} {:.3f} {:.3f} 1\n", 0.01 * j, 0.05 * j, 2.0);
+  }
+  ASSERT_TRUE(core::write_file_atomic(dir / "joints_s01_e01.txt", utk));
+  ASSERT_TRUE(core::write_file_atomic(dir / "P1_1_1_p01.csv", msrc));
+  ASSERT_TRUE(core::write_file_atomic(dir / "a01_s01_e01_skeleton3D.txt", msr));
+  struct Case {
+    const char* file;
+    const char* source;
+  };
+  for (const auto& c : {Case{"joints_s01_e01.txt", "utkinect"}, Case{"P1_1_1_p01.csv", "msrc12"}, Case{"a01_s01_e01_skeleton3D.txt", "msr_action3d"}}) {
+    auto s = assets::skeleton_recording_load(dir / c.file);
+    ASSERT_TRUE(s) << c.file << ": " << s.error().message;
+    EXPECT_EQ(s->meta_value("source"), c.source) << c.file;
+    EXPECT_EQ(s->frames.size(), 3u) << c.file;
+  }
+  // a body stream, whatever its name says
+  anim::BodyStream own;
+  for (int f = 0; f < 4; ++f) {
+    anim::BodyFrame bf;
+    bf.time_s = f / 30.0;
+    for (std::size_t j = 0; j < anim::kBodyJoints; ++j) bf.positions[j] = glm::vec3(0.1f * float(j), 1.0f, 2.0f), bf.confidence[j] = 1.0f;
+    own.frames.push_back(bf);
+  }
+  for (const char* name : {"my_skeleton.csv", "take.csv"}) {
+    ASSERT_TRUE(assets::body_stream_save(dir / name, own));
+    auto s = assets::skeleton_recording_load(dir / name);
+    ASSERT_TRUE(s) << name << ": " << s.error().message;
+    EXPECT_EQ(s->frames.size(), 4u) << name;
+    EXPECT_EQ(s->meta_value("source"), "") << name;
+  }
+  EXPECT_FALSE(assets::kinect_dataset_detect(dir / "my_skeleton.csv"));
+  auto missing = assets::skeleton_recording_load(dir / "nowhere.csv");
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().message.find("nowhere.csv"), std::string::npos) << missing.error().message;
 }
 
 TEST(MotionLoad, UnknownFormatIsAnError) {

@@ -208,8 +208,7 @@ struct QueryFeatures {
   std::size_t first_frame = 0;  ///< the window is frames [first_frame, first_frame + usable.frames) of the stream
 };
 
-/// Window [start_s, start_s + T) of the stream; start_s < 0 means the last T seconds that end with
-/// a body (trailing frames in which the sensor saw nobody are left out). A window
+/// Window [start_s, start_s + T) of the stream; start_s < 0 means the last T seconds. A window
 /// shorter than T is answered with the frames it holds. Errors only when it holds no body: no
 /// frame, no frame with three tracked joints, or no joint tracked with confidence.
 engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std::span<const BodyFrame> frames,

@@ -53,31 +53,32 @@ inline constexpr int kUsageError = 2;
 
 /// Parses the command line. nullopt: parsed, go on. Otherwise the tool's exit status: 0 after
 /// --help (printed as CLI11 prints it), kUsageError after one "TOOL: error: MESSAGE" line and a
-/// pointer to --help on stderr, as every other error of the tools reads (CLI11's own exit() prints
-/// the message bare and exits 105-109).
+/// pointer to the help of the command given (`TOOL COMMAND --help`) on stderr, as every other error
+/// of the tools reads (CLI11's own exit() prints the message bare and exits 105-109).
 inline std::optional<int> cli_parse(CLI::App& app, const char* tool, int argc, const char* const* argv) {
   try {
     app.parse(argc, argv);
     return std::nullopt;
-  } catch (const CLI::CallForHelp& e) {
+  } catch (const CLI::Success& e) {  // --help, --help-all, --version
     return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
+  } catch (const CLI::RuntimeError& e) {  // a callback's own exit status
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::string what = e.what();
-    // CLI11 reads an unknown command as a missing one ("A subcommand is required"): name it and the commands there are
+    // CLI11 reads an unknown command, or an option before any command, as a missing command ("A
+    // subcommand is required"): name what was given and the commands there are
     const auto commands = app.get_subcommands([](const CLI::App*) { return true; });
-    if (!commands.empty() && argc > 1 && argv[1][0] != '-' &&
+    if (!commands.empty() && app.get_subcommands().empty() && argc > 1 &&
         std::none_of(commands.begin(), commands.end(), [&](const CLI::App* c) { return c->check_name(argv[1]); })) {
       std::string names;
       for (const auto* c : commands) names += (names.empty() ? "" : ", ") + c->get_name();
       what = fmt::format("unknown command '{}' (commands: {})", std::string(argv[1]).substr(0, 40), names);
     }
     for (auto& c : what)
-      if (static_cast<unsigned char>(c) < 0x20) c = ' ';
-    std::fprintf(stderr, "%s: error: %s\nRun with --help for more information.\n", tool, what.c_str());
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
+    std::string help = tool;
+    for (const auto* sub : app.get_subcommands()) help += " " + sub->get_name();
+    std::fprintf(stderr, "%s: error: %s\nRun '%s --help' for more information.\n", tool, what.c_str(), help.c_str());
     return kUsageError;
   }
 }
