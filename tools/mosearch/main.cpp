@@ -409,7 +409,10 @@ engine::core::Result<nlohmann::json> query_one(const motion_search::MotionIndex&
     const auto& f = stream->frames;
     std::size_t last = f.size();
     while (last > 0 && !motion_search::frame_has_body(f[last - 1])) --last;
-    if (last > 0 && last < f.size()) start_s = std::max(f.front().time_s, f[last - 1].time_s - index.settings.window_s + 1e-9);
+    if (last == 0)
+      return engine::core::fail(engine::core::ErrorCode::invalid_argument, "{}: no body in any of its {} ({:.2f}-{:.2f} s): the sensor saw nobody",
+                                path, engine::core::counted(f.size(), "frame"), f.front().time_s, f.back().time_s);
+    if (last < f.size()) start_s = std::max(f.front().time_s, f[last - 1].time_s - index.settings.window_s + 1e-9);
   }
   auto r = motion_search::retriever_query(retriever, index, stream->frames, start_s, o);
   if (!r) return engine::core::unexpected(Error{r.error().code, path + ": " + r.error().message});

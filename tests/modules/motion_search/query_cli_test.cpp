@@ -251,6 +251,14 @@ TEST(MosearchQueryCli, TheDefaultWindowEndsWithTheLastBody) {
   EXPECT_EQ(ja["window"], jb["window"]);
   EXPECT_EQ(ja["results"], jb["results"]);
   EXPECT_EQ(ja["usable"]["body_frames"], ja["usable"]["frames"]);
+  // nobody at all: said of the whole recording, not of a window
+  auto nobody = left;
+  for (auto& f : nobody.frames) f.confidence.fill(0.0f);
+  const auto empty_file = (dir / "nobody.csv").string();
+  ASSERT_TRUE(assets::body_stream_save(empty_file, nobody));
+  auto n = mosearch({"query", "--index", index_file(), empty_file});
+  EXPECT_EQ(n.rc, 1);
+  EXPECT_NE(n.err.find("nobody.csv: no body in any of its " + std::to_string(nobody.frames.size()) + " frames"), std::string::npos) << n.err;
 }
 
 // kNN's results say where in each clip its nearest window starts, and its label's score (that of
