@@ -75,13 +75,13 @@ core::Result<motion_search::MotionIndex> tracked_index_load_or_build(const std::
     ENGINE_TRY(model, (*renderer)->add_rig(rig));
     std::mt19937_64 rng(992);
     const double t0 = core::monotonic_seconds();
-    for (std::size_t i = 0; i < sources.size(); ++i) {
+    // a build of minutes says how far it has come (one line each tenth of the way)
+    const std::size_t n = sources.size(), step = std::max<std::size_t>(1, (n + 9) / 10);
+    for (std::size_t i = 0; i < n; ++i) {
       auto& src = sources[i];
       auto copies = scene::tracked_copies(**renderer, model, rig, src.path + "|" + src.clip.name, src.clip, tracker, scene::kTrackedCopyScales, rng);
       if (!copies) return core::fail(copies.error().code, "{}: {}", src.path, copies.error().message);
       src.sensed = std::move(*copies);
-      // a build of minutes says how far it has come (one line each tenth of the way)
-      const std::size_t n = sources.size(), step = std::max<std::size_t>(1, (n + 9) / 10);
       if ((i + 1) % step == 0 || i + 1 == n)
         std::fprintf(stderr, "kinect_retrieval: tracked copies of %zu of %zu clips (%.0f s)\n", i + 1, n, core::monotonic_seconds() - t0);
     }

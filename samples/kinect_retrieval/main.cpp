@@ -108,18 +108,19 @@ int run(int argc, char** argv) {
       ->check(core::whole_in(1, 100000000));
   if (auto rc = engine::core::cli_parse(app, "kinect_retrieval", argc, argv)) return *rc;
   const bool use_openni = openni_opt->count() > 0, use_freenect = freenect_opt->count() > 0, use_replay = replay_opt->count() > 0;
+  const bool use_sensor = use_openni || use_freenect || use_replay;
   auto die = [](const std::string& msg) {
     std::fprintf(stderr, "kinect_retrieval: error: %s\n", msg.c_str());
     return 1;
   };
-  if ((use_openni || use_freenect || use_replay) && (!streams.empty() || !simulate.empty()))  // a sensor runs alone: the recordings would be dropped unsaid
+  if (use_sensor && (!streams.empty() || !simulate.empty()))  // a sensor runs alone: the recordings would be dropped unsaid
     return die(fmt::format("{} and {}: a sensor runs alone; give the recordings in another run",
                            !streams.empty() && !simulate.empty() ? "--stream, --simulate" : !streams.empty() ? "--stream" : "--simulate",
                            use_openni ? "--openni" : use_freenect ? "--freenect" : "--depth-replay"));
   const auto tracking = input::body_tracking_parse(tracker_name).value_or(input::BodyTracking::automatic);
-  if (tracker_opt->count() > 0 && !use_openni && !use_freenect && !use_replay)
+  if (tracker_opt->count() > 0 && !use_sensor)
     return die("--tracker chooses how a sensor's bodies are tracked: use it with --openni, --freenect or --depth-replay");
-  if (!depth_model.empty() && !use_openni && !use_freenect && !use_replay)
+  if (!depth_model.empty() && !use_sensor)
     return die("--depth-model is the depth tracker's model for a sensor's bodies: use it with --openni, --freenect or --depth-replay");
   if (!depth_model.empty()) {
     // a model the user names must be one: read it now (not a warning and a run without bodies)
@@ -147,7 +148,6 @@ int run(int argc, char** argv) {
 
   // the inputs, played in turn: a simulated performance and streams, or a sensor (opened before
   // the index is built, so that a missing device or a bad recording costs no indexing)
-  const bool use_sensor = use_openni || use_freenect || use_replay;
   if (streams.empty() && simulate.empty() && !use_sensor) {
     auto found = assets::body_stream_files(core::assets_dir() / "motion" / "streams");
     if (!found) return die(found.error().message);
@@ -156,7 +156,7 @@ int run(int argc, char** argv) {
   std::sort(streams.begin(), streams.end());
   input::BodyPlaylist inputs;
   bool depth_tracked = false;  // the sensor's bodies come from the engine's depth tracker
-  if (use_openni || use_freenect || use_replay) {
+  if (use_sensor) {
     // a sensor alone: its bodies from NiTE2 or the depth tracker (--tracker)
     const auto make_tracker = scene::depth_tracker_factory(depth_model);
     std::unique_ptr<input::BodySource> sensor;
@@ -250,7 +250,7 @@ int run(int argc, char** argv) {
   headless = (*screen)->headless();
   kinect_retrieval::Demo demo;
   demo.index = index;
-  demo.sensor = use_openni || use_freenect || use_replay;
+  demo.sensor = use_sensor;
   demo.max_frames = max_frames;
   demo.performer = world.create();
   demo.character = world.create();

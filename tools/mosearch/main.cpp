@@ -162,9 +162,7 @@ int cmd_convert(const MotionArgs& a, const std::string& out) {
   const auto* format = engine::assets::input_format_find(a.format);
   std::optional<KinectDataset> ds = format ? format->dataset : engine::assets::kinect_dataset_detect(a.file);
   if (ds) {
-    auto s = *ds == KinectDataset::utkinect ? engine::assets::utkinect_load(a.file)
-             : *ds == KinectDataset::msr3d  ? engine::assets::msr3d_load(a.file)
-                                            : engine::assets::msrc12_load(a.file);
+    auto s = engine::assets::kinect_dataset_load(a.file, *ds);
     if (!s) return fail(s.error());
     return save(out, *s);
   }

@@ -294,17 +294,20 @@ std::optional<KinectDataset> kinect_dataset_detect(const std::filesystem::path& 
   return std::nullopt;
 }
 
+core::Result<anim::BodyStream> kinect_dataset_load(const std::filesystem::path& path, KinectDataset dataset) {
+  switch (dataset) {
+    case KinectDataset::utkinect: return utkinect_load(path);
+    case KinectDataset::msr3d: return msr3d_load(path);
+    case KinectDataset::msrc12: break;
+  }
+  return msrc12_load(path);
+}
+
 core::Result<anim::BodyStream> skeleton_recording_load(const std::filesystem::path& path) {
   std::error_code ec;
   // a folder or a missing file: body_stream_load's message names it
   if (std::filesystem::is_regular_file(path, ec))
-    if (const auto ds = kinect_dataset_detect(path)) {
-      switch (*ds) {
-        case KinectDataset::utkinect: return utkinect_load(path);
-        case KinectDataset::msr3d: return msr3d_load(path);
-        case KinectDataset::msrc12: return msrc12_load(path);
-      }
-    }
+    if (const auto ds = kinect_dataset_detect(path)) return kinect_dataset_load(path, *ds);
   return body_stream_load(path);
 }
 

@@ -114,7 +114,7 @@ std::vector<ClipScore> dtw_rank(const DtwDatabase& db, const FrameFeatures& quer
       std::swap(prev, cur);
     }
     double cost = prev[m] / double(n + m);
-    if (cost < best[db.clip[s]]) best[db.clip[s]] = cost, offset[db.clip[s]] = s < db.start_s.size() ? db.start_s[s] : 0.0f;
+    if (cost < best[db.clip[s]]) best[db.clip[s]] = cost, offset[db.clip[s]] = db.start_s[s];
   }
   return best_per_clip(best, offset, num_clips);
 }

@@ -39,6 +39,9 @@ core::Status msrc12_add_tags(anim::BodyStream& stream, std::string_view tagstrea
 /// From the file name and contents; nullopt when it is none of them.
 std::optional<KinectDataset> kinect_dataset_detect(const std::filesystem::path& path);
 
+/// The file read as `dataset` (utkinect_load, msr3d_load or msrc12_load).
+core::Result<anim::BodyStream> kinect_dataset_load(const std::filesystem::path& path, KinectDataset dataset);
+
 /// A recording of skeletons, whichever way it was written: one of the datasets above (detected as
 /// kinect_dataset_detect does, read by its *_load) or else a body stream CSV (body_stream_load).
 /// What `mosearch query`, the demo's `--stream` and the viewer read, so a user can give them a
