@@ -11,7 +11,7 @@ target_link_libraries(make_character PRIVATE engine::assets engine::anim TinyGLT
 engine_set_warnings(make_character)
 
 add_executable(fit_sensor_models fit_sensor_models/main.cpp)
-target_link_libraries(fit_sensor_models PRIVATE engine::assets engine::anim)
+target_link_libraries(fit_sensor_models PRIVATE engine::assets engine::anim CLI11::CLI11)
 engine_set_warnings(fit_sensor_models)
 
 add_executable(bodytrack bodytrack/main.cpp)

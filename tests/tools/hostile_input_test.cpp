@@ -142,6 +142,8 @@ TEST(HostileOptions, UsageErrorsAreTheToolsOwnErrorLine) {
       {ENGINE_BODYTRACK, {"no-such-command"}, "unknown command 'no-such-command' (commands: train, eval"},
       {ENGINE_BODYTRACK, {"eval", "--no-such-option"}, "--no-such-option"},
       {ENGINE_BODYTRACK, {"copies", a_clip()}, "--out is required"},
+      {ENGINE_FIT_SENSOR_MODELS, {"--data", "somewhere"}, "--out is required"},
+      {ENGINE_FIT_SENSOR_MODELS, {"--data", "a", "--out", "b", "--no-such-option"}, "--no-such-option"},
   };
 #ifdef ENGINE_VIEWER
   cases.push_back({ENGINE_VIEWER, {character(), "--no-such-option"}, "--no-such-option"});

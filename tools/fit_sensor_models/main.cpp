@@ -16,9 +16,11 @@
 #include <engine/anim/sensor_model.hpp>
 #include <engine/assets/bvh.hpp>
 #include <engine/assets/kinect_datasets.hpp>
+#include <engine/core/cli_checks.hpp>
 #include <engine/core/fs.hpp>
 #include <engine/core/main_guard.hpp>
 
+#include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
 #include <algorithm>
@@ -122,30 +124,15 @@ std::vector<BodyStream> load_all(const std::vector<fs::path>& files, Load load) 
   return out;
 }
 
-void usage(std::FILE* to) {
-  std::fprintf(to,
-               "usage: fit_sensor_models --data DIR --out DIR\n"
-               "  fits utkinect.sensor, msr3d.sensor and msrc12.sensor from the real recordings in DIR\n"
-               "  (utkinect_action3d, msr_action3d, msrc12_kinect_gestures; mocap reference cmu_bvh_mb)\n");
-}
-
 int run(int argc, char** argv) {
-  fs::path data, out;
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      usage(stdout);
-      return 0;
-    }
-    if ((a == "--data" || a == "--out") && i + 1 < argc) {
-      (a == "--data" ? data : out) = argv[++i];
-      continue;
-    }
-    usage(stderr);
-    die(fmt::format("unexpected argument '{}'", a));
-  }
-  if (data.empty()) die("--data DIR is required (the real-data folder, e.g. ../shared/data)");
-  if (out.empty()) die("--out DIR is required (e.g. assets/sensors)");
+  CLI::App app{"fits utkinect.sensor, msr3d.sensor and msrc12.sensor from the real recordings in --data\n"
+               "(utkinect_action3d, msr_action3d, msrc12_kinect_gestures; mocap reference cmu_bvh_mb)",
+               "fit_sensor_models"};
+  std::string data_arg, out_arg;
+  app.add_option("--data", data_arg, "the real-data folder, e.g. ../shared/data")->required();
+  app.add_option("--out", out_arg, "the folder to write the .sensor files to, e.g. assets/sensors")->required();
+  if (auto rc = engine::core::cli_parse(app, "fit_sensor_models", argc, argv)) return *rc;
+  const fs::path data = data_arg, out = out_arg;
   std::error_code ec;
   if (!fs::is_directory(data, ec)) die(fmt::format("{}: {}", data.string(), fs::exists(data, ec) ? "not a folder" : "no such folder"));
   fs::create_directories(out, ec);
