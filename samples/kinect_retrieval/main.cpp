@@ -170,7 +170,9 @@ int run(int argc, char** argv) {
       if (auto s = input::fakenect_write(recording, *frames); !s) return die(s.error().message);
       std::printf("kinect_retrieval: %zu depth frames of %s, also a fakenect recording in %s\n", frames->size(), depth_replay.c_str(),
                   recording.c_str());
-      for (const auto& row : assets::labels_for_file(depth_replay)) label = row.label;
+      auto rows = assets::labels_for_file(depth_replay);
+      if (!rows) return die(rows.error().message);
+      for (const auto& row : *rows) label = row.label;
       sensor = std::make_unique<input::TrackedBodySource>(
           std::make_unique<input::RecordedDepthSource>(std::move(*frames), "rendered depth of " + depth_replay), std::move(*track));
     } else if (use_freenect) {

@@ -284,7 +284,7 @@ TEST(HostileInputs, MakeCharacterRefusesSkeletonsWithNoMeshToBuild) {
     return path.string();
   };
   const auto out = (dir / "out.glb").string();
-  expect_refused(test::run_tool(ENGINE_MAKE_CHARACTER, {bvh("flat.bvh", "0 0 0"), out}), "no bone of any length", "zero offsets", 1,
+  expect_refused(test::run_tool(ENGINE_MAKE_CHARACTER, {bvh("flat.bvh", "0 0 0"), out}), "every joint's OFFSET is zero", "zero offsets", 1,
                  "make_character: error: ");
   expect_refused(test::run_tool(ENGINE_MAKE_CHARACTER, {bvh("far.bvh", "0 1e20 0"), out}), "offsets out of any body's range",
                  "offsets of 1e20", 1, "make_character: error: ");

@@ -1,6 +1,7 @@
 #include "body_map_internal.hpp"
 
 #include <engine/anim/body_map.hpp>
+#include <engine/core/text.hpp>
 #include <engine/core/log.hpp>
 #include <engine/core/fs.hpp>
 
@@ -252,6 +253,7 @@ core::Result<BodyMapping> body_map_auto(const Skeleton& skeleton, std::string_vi
 
 core::Result<BodyMapping> body_map_parse(std::string_view text, const std::string& file_name, const Skeleton& skeleton,
                                          const BodyMapping* base) {
+  text = core::without_bom(text);
   BodyMapping m;
   if (base) m = *base;
   std::array<bool, kBodyJoints> given{};

@@ -124,6 +124,7 @@ std::string sensor_model_to_text(const SensorModel& m) {
 }
 
 core::Result<SensorModel> sensor_model_parse(std::string_view text, const std::string& file) {
+  text = core::without_bom(text);
   using core::ErrorCode;
   SensorModel m;
   std::set<std::string> seen;

@@ -32,6 +32,7 @@ std::vector<std::string_view> split_commas(std::string_view line) {
 }  // namespace
 
 core::Result<anim::BodyStream> body_stream_parse(std::string_view text, const std::string& file) {
+  text = core::without_bom(text);
   anim::BodyStream stream;
   std::vector<std::string_view> header;
   int time_col = -1, weight_col = -1;
@@ -63,20 +64,31 @@ core::Result<anim::BodyStream> body_stream_parse(std::string_view text, const st
     auto fields = split_commas(line);
     if (header.empty()) {
       header = fields;
-      std::unordered_map<std::string_view, int> column_of;  // a repeated name: its last column
-      for (std::size_t i = 0; i < header.size(); ++i) column_of.insert_or_assign(header[i], int(i));
+      // a column this reader uses given twice is ambiguous (which one is the joint?); columns it
+      // does not read may repeat
+      std::unordered_map<std::string_view, int> column_of, again;
+      for (std::size_t i = 0; i < header.size(); ++i)
+        if (!column_of.emplace(header[i], int(i)).second) again.emplace(header[i], int(i));
+      int repeated = -1;  // a used column's second place
       auto column = [&](std::string_view name) {
+        if (auto a = again.find(name); a != again.end() && repeated < 0) repeated = a->second;
         auto it = column_of.find(name);
         return it == column_of.end() ? -1 : it->second;
       };
+      auto twice = [&] {
+        return BODY_STREAM_ERROR("column '{}' appears twice (columns {} and {})", excerpt(header[std::size_t(repeated)]),
+                                 column_of[header[std::size_t(repeated)]] + 1, repeated + 1);
+      };
       time_col = column("time");
       weight_col = column("weight");
+      if (repeated >= 0) return twice();
       if (time_col < 0) return BODY_STREAM_ERROR("missing column 'time'");
       for (std::size_t j = 0; j < anim::kBodyJoints; ++j) {
         for (int k = 0; k < 4; ++k) {
           std::string name = fmt::format("{}_{}", anim::body_joint_name(j), "xyzc"[k]);
           cols[j][std::size_t(k)] = column(name);
           if (cols[j][std::size_t(k)] < 0) return BODY_STREAM_ERROR("missing column '{}'", name);
+          if (repeated >= 0) return twice();
         }
       }
       continue;

@@ -232,6 +232,10 @@ class Parser {
       desc.offsets.push_back(j.offset);
       desc.end_sites.push_back(j.end_site);
     }
+    // every OFFSET (and End Site) zero: a skeleton of no size, whose units cannot be told and whose
+    // body cannot be measured or mapped (it would give a 0 m performer or NaN joints downstream)
+    if (!(diameter(desc) > 0.0))
+      return core::fail(core::ErrorCode::parse_error, "{}: every joint's OFFSET is zero: the skeleton has no size", file_);
     if (options.metres_per_unit) {
       scale = *options.metres_per_unit;
     } else {
@@ -368,6 +372,7 @@ double bvh_detect_metres_per_unit(double diameter) {
 
 core::Result<anim::Clip> bvh_parse(std::string_view text, const std::string& file_name, const BvhOptions& options,
                                    BvhInfo* info) {
+  text = core::without_bom(text);
   if (options.fps && !(*options.fps >= kMinFrameRate && *options.fps <= kMaxFrameRate))
     return core::fail(core::ErrorCode::invalid_argument, "{}: fps override {} is outside [{}, {}]", file_name, *options.fps,
                       kMinFrameRate, kMaxFrameRate);

@@ -83,18 +83,20 @@ void set_joint(BodyFrame& f, std::size_t j, float x, float y, float z, float c) 
   }
 }
 
-void add_label_meta(BodyStream& s, const std::filesystem::path& path) {
-  auto rows = labels_for_file(path);
-  if (rows.empty()) return;
+core::Status add_label_meta(BodyStream& s, const std::filesystem::path& path) {
+  ENGINE_TRY(rows, labels_for_file(path));
+  if (rows.empty()) return {};
   const auto& r = rows.front();
   if (rows.size() == 1) s.set_meta("label", r.label);
   if (auto it = r.columns.find("subject"); it != r.columns.end()) s.set_meta("subject", it->second);
   if (auto it = r.columns.find("description"); it != r.columns.end() && rows.size() == 1)
     s.set_meta("description", it->second);
+  return {};
 }
 
 // UTKinect rows (frame number, 20 joints x 3) into stream.frames.
 core::Status utkinect_frames(BodyStream& stream, std::string_view text, const std::string& file) {
+  text = core::without_bom(text);
   std::set<long> seen_frames;
   double last_t = -1.0;
   auto st = for_each_line(text, [&](std::string_view line, int line_no) -> core::Status {
@@ -148,7 +150,7 @@ core::Result<BodyStream> utkinect_load(const std::filesystem::path& path) {
   stream.set_meta("source", "utkinect");
   stream.set_meta("file", path.filename().string());
   ENGINE_TRY_STATUS(utkinect_frames(stream, *text, path.string()));
-  auto rows = labels_for_file(path);
+  ENGINE_TRY(rows, labels_for_file(path));
   for (const auto& r : rows) {
     auto s = r.columns.count("start_frame") ? detail::parse_number<double>(r.columns.at("start_frame")) : std::nullopt;
     auto e = r.columns.count("end_frame") ? detail::parse_number<double>(r.columns.at("end_frame")) : std::nullopt;
@@ -165,11 +167,12 @@ core::Result<BodyStream> msr3d_load(const std::filesystem::path& path) {
   if (!text) return core::unexpected(text.error());
   auto stream = msr3d_parse(*text, path.string());
   if (!stream) return stream;
-  add_label_meta(*stream, path);
+  ENGINE_TRY_STATUS(add_label_meta(*stream, path));
   return stream;
 }
 
 core::Result<BodyStream> msr3d_parse(std::string_view text, const std::string& file) {
+  text = core::without_bom(text);
   std::vector<std::array<float, 4>> joints;
   auto st = for_each_line(text, [&](std::string_view line, int line_no) -> core::Status {
     auto v = line_numbers(line, file, line_no, true);
@@ -177,11 +180,16 @@ core::Result<BodyStream> msr3d_parse(std::string_view text, const std::string& f
     if (v->size() != 4)
       return core::fail(core::ErrorCode::parse_error, "{}:{}: expected 4 values (x y z confidence), found {}", file,
                         line_no, v->size());
+    // a confidence is a number in [0, 1] (a NaN one would pass as "inferred"); a position may be
+    // nan (that joint is missing)
+    if (!((*v)[3] >= 0.0f && (*v)[3] <= 1.0f))
+      return core::fail(core::ErrorCode::parse_error, "{}:{}: confidence {} outside [0, 1]", file, line_no, (*v)[3]);
     joints.push_back({(*v)[0], (*v)[1], (*v)[2], (*v)[3]});
     return {};
   });
   if (!st) return core::unexpected(st.error());
-  if (joints.empty() || joints.size() % 20 != 0)
+  if (joints.empty()) return core::fail(core::ErrorCode::parse_error, "{}: no joint lines (x y z confidence)", file);
+  if (joints.size() % 20 != 0)
     return core::fail(core::ErrorCode::parse_error, "{}: {} joint lines is not a whole number of 20-joint frames", file,
                       joints.size());
   bool any = false;
@@ -196,8 +204,6 @@ core::Result<BodyStream> msr3d_parse(std::string_view text, const std::string& f
     bf.time_s = double(f) / 15.0;
     for (std::size_t j = 0; j < kBodyJoints; ++j) {
       const auto& q = joints[f * 20 + std::size_t(kFromMsr[j])];
-      if (q[3] < 0.0f || q[3] > 1.0f)
-        return core::fail(core::ErrorCode::parse_error, "{}: frame {} confidence {} outside [0, 1]", file, f, q[3]);
       // MSR's tracker reports 0 for joints it inferred rather than saw (neck, spine and feet in
       // almost every frame); their positions are still its estimates, so they are kept as inferred.
       float c = q[3] > 0.0f ? q[3] : kMsrInferredConfidence;
@@ -217,11 +223,12 @@ core::Result<BodyStream> msrc12_load(const std::filesystem::path& path) {
   auto tags = path;
   tags.replace_extension(".tagstream");
   if (auto tag_text = core::read_file(tags)) ENGINE_TRY_STATUS(msrc12_add_tags(*stream, *tag_text, tags.string()));
-  add_label_meta(*stream, path);
+  ENGINE_TRY_STATUS(add_label_meta(*stream, path));
   return stream;
 }
 
 core::Result<BodyStream> msrc12_parse(std::string_view text, const std::string& file) {
+  text = core::without_bom(text);
   BodyStream stream;
   stream.set_meta("source", "msrc12");
   stream.set_meta("file", file_name_of(file));
@@ -240,6 +247,9 @@ core::Result<BodyStream> msrc12_parse(std::string_view text, const std::string& 
     if (t <= last)
       return core::fail(core::ErrorCode::parse_error, "{}:{}: time does not increase", file, line_no);
     last = t;
+    for (std::size_t k = 0; k < 20; ++k)  // each joint's tracking flag: 1 tracked, 0 not
+      if (const float w = (*v)[4 + 4 * k]; !(w >= 0.0f && w <= 1.0f))
+        return core::fail(core::ErrorCode::parse_error, "{}:{}: joint {}'s tracking value {} outside [0, 1]", file, line_no, k + 1, w);
     BodyFrame f;
     f.time_s = t;
     for (std::size_t j = 0; j < kBodyJoints; ++j) {

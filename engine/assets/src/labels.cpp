@@ -3,12 +3,24 @@
 #include <engine/assets/text.hpp>
 #include <engine/core/fs.hpp>
 
+
 namespace engine::assets {
+namespace {
+
+/// A field without the spaces and tabs around it ("walk.bvh , walk" names walk.bvh).
+std::string_view trimmed(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+}  // namespace
 
 core::Result<std::vector<std::vector<std::string>>> csv_parse(std::string_view text, const std::string& file,
                                                               std::vector<int>* row_lines) {
   std::vector<std::vector<std::string>> rows;
   if (row_lines) row_lines->clear();
+  text = core::without_bom(text);
   int row_line = 1;  // where the row being read started
   std::vector<std::string> row;
   std::string field;
@@ -76,10 +88,13 @@ core::Result<std::vector<LabelRow>> labels_parse(std::string_view text, const st
     if (h.size() > kMaxLabelColumnName)
       return core::fail(core::ErrorCode::parse_error, "{}:{}: column name '{}' is over {} bytes", file, lines[0], excerpt(h),
                         kMaxLabelColumnName);
-    header.push_back(name_sanitize(h));
+    header.push_back(name_sanitize(trimmed(h)));
   }
   int file_col = -1, class_col = -1;
   for (std::size_t i = 0; i < header.size(); ++i) {
+    for (std::size_t k = 0; k < i; ++k)
+      if (!header[i].empty() && header[k] == header[i])
+        return core::fail(core::ErrorCode::parse_error, "{}:{}: column '{}' appears twice", file, lines[0], excerpt(header[i]));
     if (header[i] == "file") file_col = int(i);
     if (header[i] == "class") class_col = int(i);
   }
@@ -91,15 +106,17 @@ core::Result<std::vector<LabelRow>> labels_parse(std::string_view text, const st
     if (row.size() != header.size())
       return core::fail(core::ErrorCode::parse_error, "{}:{}: expected {} fields, found {}", file, lines[r], header.size(),
                         row.size());
-    const std::string& name = row[std::size_t(file_col)];
+    const std::string name(trimmed(row[std::size_t(file_col)]));
     if (name.find('\0') != std::string::npos)
       return core::fail(core::ErrorCode::parse_error, "{}:{}: file name '{}' holds a NUL byte", file, lines[r], excerpt(name));
+    if (name.empty()) return core::fail(core::ErrorCode::parse_error, "{}:{}: empty file name", file, lines[r]);
     LabelRow lr;
     lr.file = csv_path.parent_path() / name;
-    lr.label = name_sanitize(row[std::size_t(class_col)]);
+    lr.label = name_sanitize(trimmed(row[std::size_t(class_col)]));
+    if (lr.label.empty()) return core::fail(core::ErrorCode::parse_error, "{}:{}: '{}' has an empty class", file, lines[r], excerpt(name));
     lr.line = lines[r];
     for (std::size_t i = 0; i < header.size(); ++i)
-      lr.columns[header[i]] = int(i) == file_col ? row[i] : name_sanitize(row[i]);
+      lr.columns[header[i]] = int(i) == file_col ? name : name_sanitize(trimmed(row[i]));
     out.push_back(std::move(lr));
   }
   return out;
@@ -111,7 +128,7 @@ core::Result<std::vector<LabelRow>> labels_load(const std::filesystem::path& csv
   return labels_parse(*text, csv_path);
 }
 
-std::vector<LabelRow> labels_for_file(const std::filesystem::path& file) {
+core::Result<std::vector<LabelRow>> labels_for_file(const std::filesystem::path& file) {
   std::error_code ec;
   auto target = std::filesystem::weakly_canonical(file, ec);
   auto dir = target.parent_path();
@@ -119,13 +136,13 @@ std::vector<LabelRow> labels_for_file(const std::filesystem::path& file) {
     auto csv = dir / "labels.csv";
     if (!std::filesystem::exists(csv, ec)) continue;
     auto rows = labels_load(csv);
-    if (!rows) continue;
+    if (!rows) return core::unexpected(rows.error());
     std::vector<LabelRow> hits;
     for (auto& r : *rows)
       if (std::filesystem::weakly_canonical(r.file, ec) == target) hits.push_back(r);
     if (!hits.empty()) return hits;
   }
-  return {};
+  return std::vector<LabelRow>{};
 }
 
 }  // namespace engine::assets

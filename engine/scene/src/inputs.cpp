@@ -45,6 +45,8 @@ core::Result<input::BodyPlaylist> playlist_load(const std::vector<std::string>& 
   }
   for (const auto& s : streams) {
     ENGINE_TRY(stream, assets::skeleton_recording_load(s));
+    // a header and no rows: nothing to play or query (the demos would run idle and report success)
+    if (stream.frames.empty()) return core::fail(core::ErrorCode::invalid_argument, "{}: the stream has no frames", s);
     list.entries.push_back({s, std::move(stream), nullptr});
   }
   return list;

@@ -7,6 +7,7 @@
 #include <engine/assets/body_stream_io.hpp>
 #include <engine/assets/labels.hpp>
 #include <engine/core/fs.hpp>
+#include <engine/core/log.hpp>
 #include <engine/core/text.hpp>
 
 #include <fmt/format.h>
@@ -15,6 +16,7 @@
 #include <algorithm>
 #include <cctype>
 #include <map>
+#include <set>
 
 namespace motion_search {
 namespace {
@@ -56,7 +58,13 @@ engine::core::Result<std::vector<ClipSource>> load_clip_sources(const std::vecto
   for (const auto& lf : label_files) {
     auto rows = engine::assets::labels_load(lf);
     if (!rows) return engine::core::unexpected(rows.error());
-    for (auto& r : *rows) explicit_labels[std::filesystem::weakly_canonical(r.file, ec).string()] = r;
+    for (auto& r : *rows) {
+      // a motion file takes one class: the first row that names it, and no other row may disagree
+      auto [it, fresh] = explicit_labels.emplace(std::filesystem::weakly_canonical(r.file, ec).string(), r);
+      if (!fresh && it->second.label != r.label)
+        return fail(ErrorCode::parse_error, "{}:{}: '{}' is labelled '{}' here and '{}' on line {}", lf.string(), r.line,
+                    r.file.filename().string(), r.label, it->second.label, it->second.line);
+    }
   }
   std::vector<std::filesystem::path> files;
   for (const auto& in : inputs) {
@@ -73,13 +81,31 @@ engine::core::Result<std::vector<ClipSource>> load_clip_sources(const std::vecto
     }
   }
   if (files.empty()) return fail(ErrorCode::not_found, "no motion files (bvh, gltf, glb, DeepMimic) in the inputs");
+  {
+    // a file given twice (a folder and a file in it, the same folder twice, a link beside its
+    // target) is one clip, indexed once: twice, its windows would count double in every vote
+    std::set<std::string> seen;
+    std::erase_if(files, [&](const std::filesystem::path& f) { return !seen.insert(std::filesystem::weakly_canonical(f, ec).string()).second; });
+  }
   std::vector<ClipSource> out;
+  std::set<std::string> labelled;  // the explicit labels' files that name an input
+  std::size_t by_name = 0;         // inputs labelled by their file name while --labels was given
   for (const auto& f : files) {
     std::optional<engine::assets::LabelRow> row;
-    if (auto it = explicit_labels.find(std::filesystem::weakly_canonical(f, ec).string()); it != explicit_labels.end())
+    if (auto it = explicit_labels.find(std::filesystem::weakly_canonical(f, ec).string()); it != explicit_labels.end()) {
       row = it->second;
-    else if (auto rows = engine::assets::labels_for_file(f); !rows.empty())
-      row = rows.front();
+      labelled.insert(it->first);
+    } else if (auto rows = engine::assets::labels_for_file(f); !rows) {
+      return engine::core::unexpected(rows.error());
+    } else if (!rows->empty()) {
+      row = rows->front();
+      for (const auto& other : *rows)
+        if (other.label != row->label)
+          return fail(ErrorCode::parse_error, "{}: its labels.csv gives it class '{}' on line {} and '{}' on line {}; a motion file takes one",
+                      f.string(), row->label, row->line, other.label, other.line);
+    } else if (!label_files.empty()) {
+      ++by_name;
+    }
     engine::assets::MotionLoadOptions o;
     if (row) {
       // a labels.csv that gives the true capture rate overrides a wrong Frame Time (CMU subject 16)
@@ -104,6 +130,14 @@ engine::core::Result<std::vector<ClipSource>> load_clip_sources(const std::vecto
       out.push_back(std::move(s));
     }
   }
+  if (!label_files.empty() && labelled.empty() && !explicit_labels.empty())
+    return fail(ErrorCode::invalid_argument,
+                "{}: none of its {} names one of the {} given (its 'file' column is read relative to the labels file's own folder)",
+                label_files.front().string(), engine::core::counted(explicit_labels.size(), "row"),
+                engine::core::counted(files.size(), "motion file"));
+  if (by_name)
+    engine::core::log_warn("{} not in the labels files given: labelled by {} file name", engine::core::counted(by_name, "motion file"),
+                           by_name == 1 ? "its" : "their");
   return out;
 }
 

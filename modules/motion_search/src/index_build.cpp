@@ -11,6 +11,7 @@
 #include <engine/anim/body_map.hpp>
 #include <engine/anim/kinect_sim.hpp>
 #include <engine/core/fs.hpp>
+#include <engine/core/text.hpp>
 
 #include <fmt/format.h>
 
@@ -174,10 +175,14 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
     }
 
     IndexClip ic;
-    ic.name = clip.name.empty() ? std::filesystem::path(src.path).stem().string() : clip.name;
+    // names come from file names and files (any bytes: Latin-1, tabs); the index keeps them
+    // printable, as its reader requires (engine::core::name_sanitize)
+    ic.name = engine::core::name_sanitize(clip.name.empty() ? std::filesystem::path(src.path).stem().string() : clip.name);
+    if (ic.name.empty()) ic.name = "clip";
     if (int n = name_count[ic.name]++; n > 0) ic.name += fmt::format("#{}", n + 1);
-    ic.label = src.label;
-    ic.subject = src.subject;
+    ic.label = engine::core::name_sanitize(src.label);
+    if (ic.label.empty()) ic.label = ic.name;
+    ic.subject = engine::core::name_sanitize(src.subject);
     ic.path = src.path;
     ic.duration_s = src.clip.duration_s();
     ic.height_m = scale->height;
@@ -219,6 +224,10 @@ engine::core::Result<MotionIndex> index_build(std::vector<ClipSource> sources, c
   std::copy(rows.begin(), rows.end(), index.samples.data());
   ForestParams fp = s.forest;
   fp.feature_weights = feature_sampling_weights(s.layout, s.part_confidence);
+  if (std::none_of(fp.feature_weights.begin(), fp.feature_weights.end(), [](float w) { return w > 0.0f; }))
+    return fail(ErrorCode::invalid_argument,
+                "every body part's preset confidence is 0: the forest would have nothing to split on (give some part a confidence "
+                "above 0)");
   if (s.balance_labels) {
     std::map<std::string, int> per_label;
     for (const auto& ic : index.clips) ++per_label[ic.label];

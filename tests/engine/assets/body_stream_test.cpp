@@ -110,6 +110,28 @@ TEST(BodyStream, ErrorsNameFileAndLine) {
   }
 }
 
+// found by a hostile-input sweep (2026-12-25): a file a Windows spreadsheet saved (UTF-8 with a
+// byte-order mark) gave "missing column 'time'", and a joint's column given twice was read from
+// its last copy without a word
+TEST(BodyStream, ByteOrderMarkIsSkippedAndARepeatedColumnIsRefused) {
+  const std::string h = header();
+  auto bom = assets::body_stream_parse("\xEF\xBB\xBF" + h + "\n" + row(0.0) + "\n" + row(0.1) + "\n", "bom.csv");
+  ASSERT_TRUE(bom) << bom.error().message;
+  EXPECT_EQ(bom->frames.size(), 2u);
+  EXPECT_FLOAT_EQ(bom->frames[1].positions[0].x, 0.5f);
+  // head_y again at the end: which is the head's height?
+  auto twice = assets::body_stream_parse("# fps: 30\n" + h + ",head_y\n" + row(0.0) + ",9\n", "twice.csv");
+  ASSERT_FALSE(twice);
+  EXPECT_NE(twice.error().message.find("twice.csv:2: column 'head_y' appears twice (columns 3 and 62)"), std::string::npos)
+      << twice.error().message;
+  auto time_twice = assets::body_stream_parse("time," + h + "\n", "t.csv");
+  ASSERT_FALSE(time_twice);
+  EXPECT_NE(time_twice.error().message.find("column 'time' appears twice"), std::string::npos) << time_twice.error().message;
+  // a column the reader does not use may repeat (a writer's own notes)
+  auto notes = assets::body_stream_parse(h + ",note,note\n" + row(0.0) + ",a,b\n", "notes.csv");
+  EXPECT_TRUE(notes) << notes.error().message;
+}
+
 // found while fuzzing the reader (docs/RELIABILITY.md, "Fuzzing"): a field of binary garbage was
 // copied whole into the message; comments' keys and values are kept as printable names
 TEST(BodyStreamFuzz, BinaryFieldIsQuotedShortAndPrintable) {

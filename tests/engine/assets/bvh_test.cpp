@@ -100,6 +100,19 @@ TEST(Bvh, MalformedFilesGiveFileAndLine) {
   EXPECT_NE(wrong_line.error().message.find("small.bvh:20:"), std::string::npos) << wrong_line.error().message;
 }
 
+// found by a hostile-input sweep (2026-12-25): a file saved with a byte-order mark was refused at
+// "HIERARCHY", and a skeleton whose every OFFSET is zero was read as a 0 m performer (its units
+// guessed wrong, its body joints NaN downstream)
+TEST(Bvh, ByteOrderMarkIsSkippedAndASkeletonOfNoSizeIsRefused) {
+  auto bom = assets::bvh_parse(std::string("\xEF\xBB\xBF") + kSmall, "bom.bvh", {});
+  ASSERT_TRUE(bom) << bom.error().message;
+  EXPECT_EQ(bom->frames(), 2u);
+  std::string flat = replace(replace(kSmall, "OFFSET 100 0 0", "OFFSET 0 0 0"), "OFFSET 0 50 0", "OFFSET 0 0 0");
+  auto none = assets::bvh_parse(flat, "flat.bvh", {});
+  ASSERT_FALSE(none);
+  EXPECT_NE(none.error().message.find("flat.bvh: every joint's OFFSET is zero"), std::string::npos) << none.error().message;
+}
+
 TEST(Bvh, MissingFileIsNotFound) {
   auto r = assets::bvh_load("/no/such/file.bvh");
   ASSERT_FALSE(r);

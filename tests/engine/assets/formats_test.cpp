@@ -42,6 +42,43 @@ TEST(Labels, Errors) {
   EXPECT_NE(r.error().message.find("unterminated"), std::string::npos);
 }
 
+// found by a hostile-input sweep (2026-12-25): a spreadsheet's byte-order mark hid the header, a
+// space after a comma made a file name match nothing, and an empty class or a repeated column
+// was taken as it came
+TEST(Labels, ByteOrderMarkSpacesEmptyClassAndRepeatedColumns) {
+  auto dir = test::temp_dir();
+  ASSERT_TRUE(core::write_file_atomic(dir / "bom.csv", "\xEF\xBB\xBF" "file,class\na.bvh , walk \n"));
+  auto rows = assets::labels_load(dir / "bom.csv");
+  ASSERT_TRUE(rows) << rows.error().message;
+  ASSERT_EQ(rows->size(), 1u);
+  EXPECT_EQ((*rows)[0].file, dir / "a.bvh");
+  EXPECT_EQ((*rows)[0].label, "walk");
+  struct Case {
+    std::string text, says;
+  };
+  const std::vector<Case> cases = {
+      {"file,class\na.bvh,walk\nb.bvh,\n", "c.csv:3: 'b.bvh' has an empty class"},
+      {"file,class\na.bvh,walk\n ,walk\n", "c.csv:3: empty file name"},
+      {"file,class,class\na.bvh,walk,run\n", "c.csv:1: column 'class' appears twice"},
+  };
+  for (const auto& c : cases) {
+    ASSERT_TRUE(core::write_file_atomic(dir / "c.csv", c.text));
+    auto r = assets::labels_load(dir / "c.csv");
+    ASSERT_FALSE(r) << "accepted: " << c.says;
+    EXPECT_NE(r.error().message.find(c.says), std::string::npos) << r.error().message;
+  }
+  // a labels.csv beside a recording that cannot be read is an error, not a recording without labels
+  ASSERT_TRUE(core::write_file_atomic(dir / "labels.csv", "file,class,class\na.bvh,walk,run\n"));
+  auto near = assets::labels_for_file(dir / "a.bvh");
+  ASSERT_FALSE(near);
+  EXPECT_NE(near.error().message.find("labels.csv:1: column 'class' appears twice"), std::string::npos) << near.error().message;
+  // a recording of several actions has a row for each
+  ASSERT_TRUE(core::write_file_atomic(dir / "labels.csv", "file,class\na.bvh,walk\na.bvh,sit\nb.bvh,run\n"));
+  auto several = assets::labels_for_file(dir / "a.bvh");
+  ASSERT_TRUE(several) << several.error().message;
+  EXPECT_EQ(several->size(), 2u);
+}
+
 TEST(DeepMimic, MalformedFiles) {
   auto dir = test::temp_dir();
   std::filesystem::create_directories(dir / "characters");
@@ -112,6 +149,26 @@ TEST(KinectDatasets, MalformedFiles) {
   ASSERT_TRUE(core::write_file_atomic(dir / "g.csv", ""));
   EXPECT_FALSE(assets::msrc12_load(dir / "g.csv"));
   EXPECT_EQ(assets::kinect_dataset_detect(dir / "joints_s01_e01.txt"), assets::KinectDataset::utkinect);
+  // found by a hostile-input sweep (2026-12-25): an MSR confidence of nan passed as "inferred"
+  // (0.5), a confidence out of range was reported without its line, and an MSRC-12 tracking
+  // value of -5 or 1e30 counted as tracked
+  std::string msr;
+  for (int j = 0; j < 20; ++j) msr += j == 6 ? "0.1 0.2 2.5 nan\n" : "0.1 0.2 2.5 1\n";
+  ASSERT_TRUE(core::write_file_atomic(dir / "b_skeleton3D.txt", msr));
+  auto nan_conf = assets::msr3d_load(dir / "b_skeleton3D.txt");
+  ASSERT_FALSE(nan_conf);
+  EXPECT_NE(nan_conf.error().message.find("b_skeleton3D.txt:7: confidence nan outside [0, 1]"), std::string::npos)
+      << nan_conf.error().message;
+  ASSERT_TRUE(core::write_file_atomic(dir / "c_skeleton3D.txt", "0.1 0.2 2.5 1\n0.1 0.2 2.5 2\n"));
+  auto two = assets::msr3d_load(dir / "c_skeleton3D.txt");
+  ASSERT_FALSE(two);
+  EXPECT_NE(two.error().message.find("c_skeleton3D.txt:2: confidence 2 outside [0, 1]"), std::string::npos) << two.error().message;
+  std::string row = "1000";
+  for (int j = 0; j < 20; ++j) row += j == 4 ? " 0.1 0.2 2.5 -5" : " 0.1 0.2 2.5 1";
+  ASSERT_TRUE(core::write_file_atomic(dir / "h.csv", row + "\n"));
+  auto w = assets::msrc12_load(dir / "h.csv");
+  ASSERT_FALSE(w);
+  EXPECT_NE(w.error().message.find("h.csv:1: joint 5's tracking value -5 outside [0, 1]"), std::string::npos) << w.error().message;
 }
 
 // What `mosearch query` and the demos' --stream read: each dataset's file as that dataset (MSR

@@ -6,6 +6,8 @@
 #include <engine/assets/body_stream_io.hpp>
 #include <engine/assets/motion_import.hpp>
 #include <engine/input/body_input.hpp>
+#include <engine/core/fs.hpp>
+#include <engine/scene/inputs.hpp>
 
 #include "test_support.hpp"
 
@@ -321,4 +323,15 @@ TEST(Drawable, JointScaleGrowsALimbAndItsMeshFromItsJoint) {
   // the upper arm's own node: 1.25x the scale of before, along each axis
   const glm::mat3 a(nodes_after[std::size_t(arm)]), b(nodes_before[std::size_t(arm)]);
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(glm::length(a[c]) / glm::length(b[c]), 1.25, 1e-4);
+}
+
+// found by a hostile-input sweep (2026-12-25): a stream with a header and no rows made the demos
+// run idle and exit 0, where `mosearch query` refuses it
+TEST(Playlist, AStreamWithNoFramesIsRefused) {
+  const auto file = test::temp_dir() / "empty.csv";
+  anim::BodyStream none;
+  ASSERT_TRUE(core::write_file_atomic(file, assets::body_stream_write(none)));
+  auto list = scene::playlist_load({file.string()}, "", nullptr);
+  ASSERT_FALSE(list);
+  EXPECT_NE(list.error().message.find("empty.csv: the stream has no frames"), std::string::npos) << list.error().message;
 }

@@ -63,6 +63,56 @@ TEST(MotionIndex, LabelsFromCsvAndFileNames) {
   for (const auto& s : sources) EXPECT_FALSE(s.subject.empty());  // from assets/motion/labels.csv
 }
 
+// found by a hostile-input sweep (2026-12-25): labels that named no input, or gave a clip two
+// classes, were ignored or taken last; a clip file given twice was indexed twice; a file name
+// with a byte that is not UTF-8 gave an index its own reader refused
+TEST(MotionIndex, LabelsThatMatchNothingOrDisagreeAreRefusedAndEachFileIsIndexedOnce) {
+  const auto dir = test::temp_dir();
+  std::filesystem::create_directories(dir / "clips");
+  for (const char* f : {"p1_walk.bvh", "p1_kick.bvh"}) std::filesystem::copy_file(library() / "clips" / f, dir / "clips" / f);
+  ASSERT_TRUE(core::write_file_atomic(dir / "elsewhere.csv", "file,class\nclips/p9_walk.bvh,walk\n"));
+  auto none = load_clip_sources({dir / "clips"}, {dir / "elsewhere.csv"});
+  ASSERT_FALSE(none);
+  EXPECT_NE(none.error().message.find("elsewhere.csv: none of its 1 row names one of the 2 motion files given"), std::string::npos)
+      << none.error().message;
+  ASSERT_TRUE(core::write_file_atomic(dir / "two.csv", "file,class\nclips/p1_walk.bvh,walk\nclips/p1_walk.bvh,run\n"));
+  auto two = load_clip_sources({dir / "clips"}, {dir / "two.csv"});
+  ASSERT_FALSE(two);
+  EXPECT_NE(two.error().message.find("two.csv:3: 'p1_walk.bvh' is labelled 'run' here and 'walk' on line 2"), std::string::npos)
+      << two.error().message;
+  // the same file through a folder, by name and through a link: one clip
+  std::filesystem::create_symlink(dir / "clips" / "p1_walk.bvh", dir / "link.bvh");
+  auto once = load_clip_sources({dir / "clips", dir / "clips" / "p1_walk.bvh", dir / "link.bvh"}, {});
+  ASSERT_TRUE(once) << once.error().message;
+  EXPECT_EQ(once->size(), 2u);
+
+  // a Latin-1 byte and a tab in a file name: the index names the clip printably and reads back
+  std::filesystem::copy_file(library() / "clips" / "p1_bow.bvh", dir / "clips" / "p1_b\xf6w\t.bvh");
+  auto sources = load_clip_sources({dir / "clips"}, {});
+  ASSERT_TRUE(sources) << sources.error().message;
+  IndexSettings st;
+  st.forest.trees = 2;
+  auto idx = index_build(std::move(*sources), st);
+  ASSERT_TRUE(idx) << idx.error().message;
+  std::set<std::string> names;
+  for (const auto& c : idx->clips) names.insert(c.name);
+  EXPECT_TRUE(names.count("p1_b\\xf6w\\x09")) << *names.begin();
+  ASSERT_TRUE(index_save(dir / "x.idx", *idx));
+  auto back = index_load(dir / "x.idx");
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->clips.size(), 3u);
+}
+
+TEST(MotionIndex, EveryPartAtConfidenceZeroIsRefused) {
+  auto sources = load_clip_sources({library() / "clips" / "p1_walk.bvh", library() / "clips" / "p1_kick.bvh"}, {}).value();
+  IndexSettings st;
+  st.forest.trees = 2;
+  st.part_confidence.fill(0.0f);
+  auto idx = index_build(std::move(sources), st);
+  ASSERT_FALSE(idx);
+  EXPECT_NE(idx.error().message.find("every body part's preset confidence is 0"), std::string::npos) << idx.error().message;
+}
+
 TEST(MotionIndex, WindowsFollowEq2AndShortClipsStillGetOne) {
   const auto& idx = small_index();
   for (std::uint32_t c = 0; c < idx.clips.size(); ++c) {
@@ -560,9 +610,11 @@ TEST(MotionIndex, SensedCopiesAreFoundByTheClipTheyName) {
   auto dotted = load_clip_sources({library() / "clips" / "."}, {}).value();
   auto got_dotted = sensed_copies_attach(dotted, dir).value();
   EXPECT_EQ(got_dotted.attached, 1u);
-  // two sources a copy could not tell apart are an error naming both
+  // one file named twice is loaded once; two sources a copy could not tell apart (one file held
+  // twice, as a caller may build the list itself) are an error naming both
   auto twice = load_clip_sources({library() / "clips" / "p1_walk.bvh", library() / "clips" / "." / "p1_walk.bvh"}, {}).value();
-  ASSERT_EQ(twice.size(), 2u);
+  ASSERT_EQ(twice.size(), 1u);
+  twice.push_back(twice.front());
   auto ambiguous = sensed_copies_attach(twice, dir);
   ASSERT_FALSE(ambiguous);
   EXPECT_NE(ambiguous.error().message.find("a sensed copy cannot tell them apart"), std::string::npos) << ambiguous.error().message;

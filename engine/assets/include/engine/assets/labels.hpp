@@ -30,7 +30,9 @@ core::Result<std::vector<std::vector<std::string>>> csv_parse(std::string_view t
 core::Result<std::vector<LabelRow>> labels_parse(std::string_view text, const std::filesystem::path& csv_path);
 core::Result<std::vector<LabelRow>> labels_load(const std::filesystem::path& csv_path);
 
-/// Rows of the nearest labels.csv (the file's folder, then up to two parents) that name `file`.
-std::vector<LabelRow> labels_for_file(const std::filesystem::path& file);
+/// Rows of the nearest labels.csv (the file's folder, then up to two parents) that name `file`
+/// (several for a recording of several actions); none when no labels.csv there names it. A
+/// labels.csv on the way that cannot be read is an error, not a file without labels.
+core::Result<std::vector<LabelRow>> labels_for_file(const std::filesystem::path& file);
 
 }  // namespace engine::assets

@@ -29,6 +29,12 @@ std::string csv_field(std::string_view s);
 /// A count and its noun for a message: "1 clip", "3 clips" (`plural`, else the noun and an "s").
 std::string counted(std::size_t n, std::string_view noun, std::string_view plural = {});
 
+/// Text without the UTF-8 byte-order mark a file may begin with (Windows editors and spreadsheets
+/// write one); the text parsers read what follows it.
+inline std::string_view without_bom(std::string_view text) {
+  return text.starts_with("\xEF\xBB\xBF") ? text.substr(3) : text;
+}
+
 /// FNV-1a, 64 bits: the checksum our binary files (motion index, body-part forest) end with.
 std::uint64_t fnv1a64(std::string_view bytes);
 
