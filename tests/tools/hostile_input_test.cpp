@@ -142,6 +142,17 @@ TEST(HostileOptions, UsageErrorsAreTheToolsOwnErrorLine) {
       {ENGINE_BODYTRACK, {"no-such-command"}, "unknown command 'no-such-command' (commands: train, eval"},
       {ENGINE_BODYTRACK, {"eval", "--no-such-option"}, "--no-such-option"},
       {ENGINE_BODYTRACK, {"copies", a_clip()}, "--out is required"},
+      // option values of their own syntax are usage errors too (they were exit 1, checked after parsing)
+      {ENGINE_MOSEARCH, {"index", clips_dir(), "--out", "never.idx", "--part-confidence", "elbow=2"}, "--part-confidence: 'elbow=2'"},
+      // a weight that is not a number was taken as NaN and used (atof), and trailing text ignored
+      {ENGINE_MOSEARCH, {"index", clips_dir(), "--out", "never.idx", "--part-confidence", "left_arm=nan"}, "--part-confidence: 'left_arm=nan'"},
+      {ENGINE_MOSEARCH, {"index", clips_dir(), "--out", "never.idx", "--time-confidence", "0-1=0.5x"}, "--time-confidence: '0-1=0.5x'"},
+      {ENGINE_MOSEARCH, {"index", clips_dir(), "--out", "never.idx", "--time-confidence", "nan-1=0"}, "--time-confidence: 'nan-1=0'"},
+      {ENGINE_MOSEARCH, {"query", "--index", "x.idx", a_stream(), "--time-confidence", "5"}, "--time-confidence: '5'"},
+      {ENGINE_MOSEARCH, {"index", clips_dir(), "--out", "never.idx", "--sensor-models", "/no/such"}, "--sensor-models: '/no/such' is not shipped"},
+      {ENGINE_MOSEARCH, {"eval", "--protocol", "real", "--split", "training"}, "--split: training not in {validation,test,all}"},
+      {ENGINE_MOSEARCH, {"eval", "--missing-part", "tail"}, "--missing-part: tail not in"},
+      {ENGINE_MOSEARCH, {"index", clips_dir(), "--out", "never.idx", "--seed", "18446744073709551616"}, "18446744073709551616 is outside"},
       {ENGINE_FIT_SENSOR_MODELS, {"--data", "somewhere"}, "--out is required"},
       {ENGINE_FIT_SENSOR_MODELS, {"--data", "a", "--out", "b", "--no-such-option"}, "--no-such-option"},
   };
@@ -476,13 +487,8 @@ TEST(MosearchErrors, EachFailureIsOneErrorLineNamingTheFileAndExitOne) {
       {{"inspect", "/no/such/file.bvh"}, "/no/such/file.bvh: no such file"},
       {{"convert", readme, "--out", (dir / "x.csv").string()}, "README.md: not a motion file"},
       {{"query", "--index", readme, a_stream()}, "README.md"},
-      {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--part-confidence", "elbow=2"}, "--part-confidence: 'elbow=2'"},
-      // a weight that is not a number was taken as NaN and used (atof), and trailing text ignored
-      {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--part-confidence", "left_arm=nan"},
-       "--part-confidence: 'left_arm=nan'"},
-      {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--time-confidence", "0-1=0.5x"},
-       "--time-confidence: '0-1=0.5x'"},
-      {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--time-confidence", "nan-1=0"}, "--time-confidence: 'nan-1=0'"},
+      // checked before the evaluation's minutes of work, not after them
+      {{"eval", "--protocol", "real", "--data", "/no/such/data", "--answers", dir.string()}, "--answers: " + dir.string() + " is a folder"},
       {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--sensed", (dir / "sensed").string()},
        "--sensed: " + (dir / "sensed" / "p5_kick.csv").string() + ": a sensed copy names its clip"},
       {{"index", clips_dir(), "--out", (dir / "never.idx").string(), "--sensed", (dir / "sensed_other").string()},

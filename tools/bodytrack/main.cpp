@@ -693,11 +693,7 @@ int run(int argc, char** argv) {
     if (cmd->parsed() && cmd->count("--data") > 0 && !fs::is_directory(data_arg))
       die(fmt::format("--data: {} is not a folder", data_arg));
   const auto check_output = [](const std::string& path, const char* option, const std::vector<fs::path>& inputs) {
-    std::error_code ec;
-    if (fs::is_directory(path, ec)) die(fmt::format("{}: {} is a folder", option, path));
-    const fs::path parent = fs::path(path).parent_path();
-    if (!parent.empty() && !fs::is_directory(parent, ec)) die(fmt::format("{}: {}: no such folder", option, parent.string()));
-    if (auto st = core::refuse_output_over_input(path, inputs, option); !st) die(st.error().message);
+    if (auto st = core::output_file_check(path, inputs, option); !st) die(st.error().message);
   };
   const auto check_folder = [](const std::string& path, const char* option) {
     std::error_code ec;

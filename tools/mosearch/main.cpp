@@ -255,6 +255,45 @@ struct IndexArgs {
   std::vector<std::string> sensed;  ///< folders of sensed copies (`bodytrack copies`)
 };
 
+// Option values that have their own small syntax, checked while the command line is parsed, so
+// that a bad one is a usage error (exit 2, the option named, a pointer to --help) like a bad number.
+// CLI11 names the option itself: the parsers' own "OPTION: " prefix is left out.
+std::string without_option(const std::string& message, std::string_view option) {
+  const std::string prefix = std::string(option) + ": ";
+  return message.starts_with(prefix) ? message.substr(prefix.size()) : message;
+}
+CLI::Validator time_confidence_check() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        auto r = motion_search::time_confidence_parse(text);
+        return r ? std::string() : without_option(r.error().message, "--time-confidence");
+      },
+      "A-B=W,...");
+}
+CLI::Validator part_confidence_check() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        std::array<float, motion_search::kParts> parts{};
+        auto st = motion_search::part_confidence_parse(text, parts);
+        return st ? std::string() : without_option(st.error().message, "--part-confidence");
+      },
+      "PART=W,...");
+}
+CLI::Validator sensor_models_check() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        std::error_code ec;
+        if (text == "shipped" || text == "none" || std::filesystem::is_directory(text, ec)) return {};
+        return fmt::format("'{}' is not shipped, none or a folder", engine::core::excerpt(text));
+      },
+      "shipped|none|DIR");
+}
+std::vector<std::string> part_names() {
+  std::vector<std::string> out;
+  for (std::size_t p = 0; p < motion_search::kParts; ++p) out.emplace_back(motion_search::part_name(motion_search::Part(p)));
+  return out;
+}
+
 void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true) {
   auto* in = cmd->add_option("FILE_OR_DIR", a.inputs, "motion files or folders: " + engine::assets::motion_formats_text());
   if (inputs_required) in->required();
@@ -267,8 +306,8 @@ void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true)
   cmd->add_option("--seed", a.seed, "random seed (windows, bootstrap, candidates)")->check(whole_in(0, INT64_MAX));
   cmd->add_option("--threads", a.threads, "training threads (0: all cores); the forest is the same for any count")
       ->check(whole_in(0, 1024));
-  cmd->add_option("--part-confidence", a.part_confidence, "preset part confidence, e.g. left_arm=0.5,head=1");
-  cmd->add_option("--time-confidence", a.time_confidence, "time-axis confidence inside windows, e.g. 0.5-1.0=0");
+  cmd->add_option("--part-confidence", a.part_confidence, "preset part confidence, e.g. left_arm=0.5,head=1")->check(part_confidence_check());
+  cmd->add_option("--time-confidence", a.time_confidence, "time-axis confidence inside windows, e.g. 0.5-1.0=0")->check(time_confidence_check());
   cmd->add_option("--layout", a.layout,
                   "features: paper (25 window means over height), motion (+ spread, trend, speed) or limbs (lengths "
                   "over each limb's length, + elbow and knee directions, spread, trend, speed)")
@@ -286,7 +325,8 @@ void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true)
       ->check(whole_in(0, 64));
   cmd->add_option("--sensor-models", a.sensor_models,
                   "sensor models the copies cycle through after the hand-set simulator: shipped (assets/sensors), "
-                  "none, or a folder of .sensor files");
+                  "none, or a folder of .sensor files")
+      ->check(sensor_models_check());
 }
 
 engine::core::Result<motion_search::IndexSettings> settings_from(const IndexArgs& a) {
@@ -516,6 +556,8 @@ engine::core::Result<std::vector<motion_search::ClipSource>> sources_or_real_moc
 }
 
 int cmd_eval_real(const IndexArgs& a, const EvalArgs& e) {
+  if (!e.answers.empty())  // before the evaluation's minutes, not after them
+    if (auto st = engine::core::output_file_check(e.answers, {}, "--answers"); !st) return fail(st.error());
   auto settings = settings_from(a);
   if (!settings) return fail(settings.error());
   auto split = motion_search::real_split_parse(e.split);
@@ -705,7 +747,7 @@ int run(int argc, char** argv) {
   query_cmd->add_flag("--unweighted", qa.unweighted, "ignore confidences (baseline)");
   query_cmd->add_option("--missing", qa.missing, "missing-joint rule: both (descend both children) or paper")
       ->check(CLI::IsMember({"both", "paper"}));
-  query_cmd->add_option("--time-confidence", qa.time_confidence, "searcher's schedule, e.g. 0-1.2=0");
+  query_cmd->add_option("--time-confidence", qa.time_confidence, "searcher's schedule, e.g. 0-1.2=0")->check(time_confidence_check());
   query_cmd->add_option("--method", qa.method,
                         "forest (the weighted forest), knn (nearest window; --unweighted and --missing do not apply), or forest+knn (their label ranks fused, one entry per label)")
       ->check(CLI::IsMember({"forest", "knn", "forest+knn"}));
@@ -730,7 +772,8 @@ int run(int argc, char** argv) {
   eval_cmd->add_option("--data", eargs.data_dir,
                        "real data folder: the real protocol's recordings, and the mocap when no FILE_OR_DIR is given "
                        "(default: ../shared/data or ENGINE_DATA_DIR)");
-  eval_cmd->add_option("--split", eargs.split, "real protocol: validation, test or all subjects");
+  eval_cmd->add_option("--split", eargs.split, "real protocol: validation, test or all subjects")
+      ->check(CLI::IsMember({"validation", "test", "all"}));
   eval_cmd->add_option("--seeds", eargs.seeds, "real protocol: forests per configuration (seed, seed+1, ...), scores averaged")
       ->check(whole_in(1, 100));
   eval_cmd->add_option("--answers", eargs.answers, "real protocol: write each window's answers (first seed) to this CSV");
@@ -742,7 +785,7 @@ int run(int argc, char** argv) {
   eval_cmd->add_option("--queries-per-clip", queries_per_clip, "query windows per held-out clip")->check(whole_in(1, 1000));
   eval_cmd->add_option("--streams", eval_streams, "labelled real sensor streams (body stream CSVs or Kinect dataset files) to query as well");
   eval_cmd->add_flag("--no-dtw", no_dtw, "skip the (slow) DTW baseline");
-  eval_cmd->add_option("--missing-part", missing_part, "the limb forced missing in the second columns");
+  eval_cmd->add_option("--missing-part", missing_part, "the limb forced missing in the second columns")->check(CLI::IsMember(part_names()));
 
   ExportArgs ea;
   auto* export_cmd = app.add_subcommand("export", "write a retrieved clip retargeted onto a character, as GLB or BVH");

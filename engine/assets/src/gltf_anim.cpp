@@ -1,3 +1,4 @@
+#include <engine/assets/gltf_model.hpp>
 #include <engine/assets/input_formats.hpp>
 #include <engine/assets/limits.hpp>
 #include <engine/assets/motion_import.hpp>
@@ -334,6 +335,9 @@ namespace engine::assets {
 
 core::Status gltf_write_with_animation(const std::filesystem::path& character_path, const anim::Clip& clip,
                                        const std::string& animation_name, const std::filesystem::path& out_path) {
+  // the character as the renderer loads it (skins, meshes, accessors checked): a file written
+  // around a character the viewer and the demos refuse would be refused by them in turn
+  if (auto model = gltf_load_model(character_path); !model) return core::unexpected(model.error());
   auto loaded = detail::gltf_read_file(character_path);
   if (!loaded) return core::unexpected(loaded.error());
   tinygltf::Model g = std::move(*loaded);

@@ -9,6 +9,7 @@
 
 #include <stb_image.h>
 
+#include <cctype>
 #include <cstdint>
 #include <cstring>
 
@@ -116,6 +117,15 @@ std::string first_line(const std::string& text) {
 core::Result<tinygltf::Model> gltf_read_bytes(std::string_view bytes, const std::string& file,
                                               const std::filesystem::path& base_dir, const GltfReadOptions& options) {
   const bool binary = bytes.size() >= 4 && bytes.substr(0, 4) == "glTF";
+  if (!binary) {
+    // a glTF is a GLB (magic "glTF") or a JSON object: anything else (a BVH, a CSV, an image) is
+    // named as not glTF at all, rather than by the JSON parser's first complaint
+    std::string_view json = core::without_bom(bytes);
+    while (!json.empty() && std::isspace(static_cast<unsigned char>(json.front()))) json.remove_prefix(1);
+    if (json.empty() || json.front() != '{')
+      return core::fail(core::ErrorCode::parse_error, "{}: not a glTF file (neither a GLB nor a JSON object; it begins '{}')", file,
+                        excerpt(bytes.substr(0, std::min<std::size_t>(24, bytes.find_first_of("\r\n")))));
+  }
   if (auto line = json_too_deep(json_part(bytes, binary), kMaxJsonDepth))
     return core::fail(core::ErrorCode::parse_error, "{}:{}: JSON nested more than {} deep", file, binary ? 1 : *line,
                       kMaxJsonDepth);

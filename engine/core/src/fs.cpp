@@ -176,6 +176,15 @@ Status refuse_output_over_input(const std::filesystem::path& out, std::span<cons
   return {};
 }
 
+Status output_file_check(const std::filesystem::path& out, std::span<const std::filesystem::path> inputs, std::string_view option) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(out, ec)) return fail(ErrorCode::invalid_argument, "{}: {} is a folder", option, out.string());
+  const auto parent = out.parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
+    return fail(ErrorCode::not_found, "{}: {}: no such folder", option, parent.string());
+  return refuse_output_over_input(out, inputs, option);
+}
+
 Status refuse_inputs_among_outputs(const std::filesystem::path& out_dir, std::span<const std::filesystem::path> inputs,
                                    std::span<const std::string_view> written, std::string_view option) {
   std::error_code ec;

@@ -88,7 +88,7 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
   while (e < frames.size() && frames[e].time_s < start + T) ++e;
   const std::size_t count = e - b;
   if (count == 0)
-    return fail(ErrorCode::invalid_argument, "query: no frame in the window [{:.2f}, {:.2f}) s (the stream spans {:.2f}-{:.2f} s)",
+    return fail(ErrorCode::invalid_argument, "query: no frame in the window [{:.6g}, {:.6g}) s (the stream spans {:.6g}-{:.6g} s)",
                 start, start + T, frames.front().time_s, frames.back().time_s);
   // A short capture (a single kick lasts under a second) is answered with what it holds: its
   // features are means, spreads and trends over the frames there are, as short database clips' are.

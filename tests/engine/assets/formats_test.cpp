@@ -13,8 +13,10 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 using namespace engine;
@@ -250,6 +252,37 @@ TEST(GltfModel, AnimationWrittenIntoACharacterReadsBack) {
   glm::quat want = clip.local_rotations(10, std::size_t(clip.skeleton.find("LeftForeArm")));
   EXPECT_GT(std::abs(glm::dot(nodes[std::size_t(spine)].rotation, want)), 1.0f - 1e-5f);
   EXPECT_FALSE(assets::gltf_write_with_animation(test::source_dir() / "README.md", clip, "x", out));
+}
+
+// found by a hostile-input sweep (2026-12-25): `mosearch export` wrote a GLB around a character
+// whose skin names a node that is not there, and the viewer then refused the file it wrote
+TEST(GltfModel, AnAnimationIsNotWrittenIntoACharacterTheRendererRefuses) {
+  auto character = test::source_dir() / "assets" / "characters" / "humanoid.glb";
+  const std::string glb = core::read_file(character).value();
+  std::uint32_t json_len = 0;
+  std::memcpy(&json_len, glb.data() + 12, 4);
+  auto j = nlohmann::json::parse(glb.substr(20, json_len));
+  j["skins"][0]["joints"][0] = 500;
+  std::string text = j.dump();
+  while (text.size() % 4) text += ' ';
+  std::string bin = glb.substr(20 + json_len);  // the BIN chunk, header and all
+  auto u32 = [](std::uint32_t v) { return std::string(reinterpret_cast<const char*>(&v), 4); };
+  std::string broken = "glTF" + u32(2) + u32(std::uint32_t(12 + 8 + text.size() + bin.size())) + u32(std::uint32_t(text.size())) +
+                       u32(0x4E4F534Au) + text + bin;
+  const auto dir = test::temp_dir();
+  ASSERT_TRUE(core::write_file_atomic(dir / "broken.glb", broken));
+  ASSERT_FALSE(assets::gltf_load_model(dir / "broken.glb"));  // the renderer's loader refuses it
+  auto clip = assets::gltf_load_animations(character).value().front();
+  auto st = assets::gltf_write_with_animation(dir / "broken.glb", clip, "walk", dir / "out.glb");
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message.find("broken.glb"), std::string::npos) << st.error().message;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.glb"));
+  // and a file that is no glTF at all says so, not what the JSON parser made of its first byte
+  auto bvh = assets::gltf_load_model(test::source_dir() / "assets" / "motion" / "clips" / "p1_walk.bvh");
+  ASSERT_FALSE(bvh);
+  EXPECT_NE(bvh.error().message.find("p1_walk.bvh: not a glTF file (neither a GLB nor a JSON object; it begins 'HIERARCHY')"),
+            std::string::npos)
+      << bvh.error().message;
 }
 
 // ---- found while fuzzing the importers (docs/RELIABILITY.md, "Fuzzing") ---------------------------

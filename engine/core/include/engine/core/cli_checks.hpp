@@ -41,7 +41,8 @@ inline CLI::Validator whole_in(long long lo, long long hi) {
         char* end = nullptr;
         errno = 0;
         const long long v = std::strtoll(s, &end, 10);
-        if (end == s || *end != '\0' || errno == ERANGE) return fmt::format("'{}' is not a whole number", text.substr(0, 40));
+        if (end == s || *end != '\0') return fmt::format("'{}' is not a whole number", text.substr(0, 40));
+        if (errno == ERANGE) return fmt::format("{} is outside [{}, {}]", text.substr(0, 40), lo, hi);
         if (v < lo || v > hi) return fmt::format("{} is outside [{}, {}]", v, lo, hi);
         return {};
       },

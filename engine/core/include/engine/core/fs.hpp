@@ -55,6 +55,11 @@ bool same_file(const std::filesystem::path& a, const std::filesystem::path& b);
 Status refuse_output_over_input(const std::filesystem::path& out, std::span<const std::filesystem::path> inputs,
                                 std::string_view option = "output");
 
+/// An output file a tool will write at the end of a long run, checked before the run: not a
+/// folder, in a folder that exists, and not one of `inputs` (refuse_output_over_input).
+Status output_file_check(const std::filesystem::path& out, std::span<const std::filesystem::path> inputs,
+                         std::string_view option = "output");
+
 /// An error when one of `inputs` lies in the output folder `out_dir` (or below it) under a name
 /// the run writes there: `written` holds those names relative to `out_dir`, as fnmatch(3)
 /// patterns (`frame_*.png`, `depth_replay/*`). A tool that writes frames, videos and results
