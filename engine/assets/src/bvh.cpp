@@ -289,6 +289,10 @@ class Parser {
         clip.local_rotations(f, j) = q;
       }
     }
+    // an explicit skip must leave a frame (clamping it left one, silently, of a clip cut to nothing)
+    if (options.skip_leading_frames >= 0 && std::size_t(options.skip_leading_frames) >= clip.frames())
+      return core::fail(core::ErrorCode::invalid_argument, "{}: skipping {} leading frames leaves none of its {}", file_,
+                        options.skip_leading_frames, clip.frames());
     std::size_t skip = leading_frames_to_skip(clip, options.skip_leading_frames);
     if (skip > 0) clip = anim::clip_slice(clip, skip, clip.frames() - skip);
     if (info) {

@@ -180,6 +180,8 @@ core::Result<anim::Clip> deepmimic_parse(std::string_view motion_text, const std
   clip.skeleton = std::move(*skeleton);
   clip.fps = fps;
   double duration = key_times.back();
+  if (!(duration > 0.0))
+    return core::fail(core::ErrorCode::parse_error, "{}: the motion takes no time (every keyframe lies at 0 s: one frame, or durations of 0)", path.string());
   std::size_t frames = std::size_t(std::floor(duration * fps + 1e-6)) + 1;
   if (frames > kMaxClipJointFrames / clip.skeleton.size())
     return core::fail(core::ErrorCode::parse_error, "{}: {:.1f} s at {} fps of {} joints is more than the {} joint-frames a clip may have",

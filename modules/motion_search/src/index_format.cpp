@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <set>
 #include <type_traits>
 
 namespace motion_search {
@@ -172,13 +173,22 @@ engine::core::Status index_check(const MotionIndex& idx, std::uint64_t rows, std
   // settings the queries divide by
   if (!(std::isfinite(s.window_s) && s.window_s > 0.1 && s.window_s < 600)) return fail(ErrorCode::parse_error, "window_s {} is not in (0.1, 600)", s.window_s);
   if (!(std::isfinite(s.fps) && s.fps > 0 && s.fps <= 1000)) return fail(ErrorCode::parse_error, "fps {} is not in (0, 1000]", s.fps);
+  if (s.fps < 1) return fail(ErrorCode::parse_error, "fps {} is below 1", s.fps);
+  for (std::size_t p = 0; p < s.part_confidence.size(); ++p)
+    if (!(s.part_confidence[p] >= 0 && s.part_confidence[p] <= 1))
+      return fail(ErrorCode::parse_error, "the {} part's confidence {} is not in [0, 1]", part_name(Part(p)), s.part_confidence[p]);
+  for (const auto& tc : s.time_confidence)
+    if (!(std::isfinite(tc.begin_s) && std::isfinite(tc.end_s) && tc.begin_s <= tc.end_s && tc.weight >= 0 && tc.weight <= 1))
+      return fail(ErrorCode::parse_error, "time confidence {}-{}={} is not a finite span weighted in [0, 1]", tc.begin_s, tc.end_s, tc.weight);
   if (!name_ok(idx.build_info)) return fail(ErrorCode::parse_error, "build_info is not printable UTF-8");
   for (std::size_t i = 0; i < s.sensor_models.size(); ++i)
     if (!name_ok(s.sensor_models[i].name)) return fail(ErrorCode::parse_error, "sensor model {} has a name that is not printable UTF-8", i);
+  std::set<std::string_view> names;  // a clip is asked for by name (export, the module's playback)
   for (std::size_t c = 0; c < nclips; ++c) {
     const auto& ic = idx.clips[c];
     if (!name_ok(ic.name) || ic.name.empty() || !name_ok(ic.label) || !name_ok(ic.subject))
       return fail(ErrorCode::parse_error, "clip {}: name, label or subject is empty or not printable UTF-8", c);
+    if (!names.insert(ic.name).second) return fail(ErrorCode::parse_error, "clip {}: the name '{}' is another clip's", c, ic.name);
     if (ic.path.size() > 4096 || ic.path.find('\0') != std::string::npos)
       return fail(ErrorCode::parse_error, "clip {}: path holds a NUL byte or is over 4096 bytes", c);
     if (!(std::isfinite(ic.duration_s) && ic.duration_s >= 0) || !(std::isfinite(ic.height_m) && ic.height_m >= 0))
@@ -194,6 +204,8 @@ engine::core::Status index_check(const MotionIndex& idx, std::uint64_t rows, std
                nf, nclips);
   for (auto sw : idx.sample_window)
     if (sw >= idx.windows.size()) return fail(ErrorCode::parse_error, "a sample comes from window {} of {}", sw, idx.windows.size());
+  for (auto k : idx.sample_kind)
+    if (k > std::uint8_t(SampleKind::on_the_spot)) return fail(ErrorCode::parse_error, "a sample is of unknown kind {}", int(k));
   for (auto sc : idx.forest.sample_class)
     if (sc >= nclips) return fail(ErrorCode::parse_error, "a sample has class {} of {}", sc, nclips);
   for (auto ls : idx.forest.leaf_samples)
@@ -226,6 +238,7 @@ engine::core::Status index_check(const MotionIndex& idx, std::uint64_t rows, std
       }
     } else {
       if (n.feature != -1) return fail(ErrorCode::parse_error, "forest node {} has feature {}", i, n.feature);
+      if (n.count == 0) return fail(ErrorCode::parse_error, "forest leaf {} holds no sample", i);
       if (std::uint64_t(n.first) + n.count > idx.forest.leaf_samples.size())
         return fail(ErrorCode::parse_error, "forest leaf {} holds samples {}..{} of {}", i, n.first, std::uint64_t(n.first) + n.count,
                    idx.forest.leaf_samples.size());
@@ -302,6 +315,8 @@ engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, cons
   // The checksum only says the bytes are the ones written; what they say is checked here.
   if (auto st = index_check(idx, samples.rows, samples.cols, samples.values.size()); !st)
     return fail(ErrorCode::parse_error, "{}: inconsistent index: {}", name, st.error().message);
+  for (float v : samples.values)  // training features are finite (kNN and the re-ranking read them)
+    if (!std::isfinite(v)) return fail(ErrorCode::parse_error, "{}: inconsistent index: a sample's feature is not finite", name);
   idx.samples.resize(samples.rows, samples.cols);
   std::copy(samples.values.begin(), samples.values.end(), idx.samples.data());
   index_finalize(idx);

@@ -113,6 +113,16 @@ TEST(Bvh, ByteOrderMarkIsSkippedAndASkeletonOfNoSizeIsRefused) {
   EXPECT_NE(none.error().message.find("flat.bvh: every joint's OFFSET is zero"), std::string::npos) << none.error().message;
 }
 
+TEST(Bvh, SkippingEveryFrameIsAnError) {
+  assets::BvhOptions o;
+  o.skip_leading_frames = 2;  // kSmall has 2 frames: clamped, it gave a clip of 1
+  auto r = assets::bvh_parse(kSmall, "small.bvh", o);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("small.bvh: skipping 2 leading frames leaves none of its 2"), std::string::npos) << r.error().message;
+  o.skip_leading_frames = 1;
+  EXPECT_TRUE(assets::bvh_parse(kSmall, "small.bvh", o));
+}
+
 TEST(Bvh, MissingFileIsNotFound) {
   auto r = assets::bvh_load("/no/such/file.bvh");
   ASSERT_FALSE(r);

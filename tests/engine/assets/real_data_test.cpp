@@ -6,9 +6,12 @@
 #include <engine/assets/kinect_datasets.hpp>
 #include <engine/assets/motion_import.hpp>
 
+#include <engine/core/fs.hpp>
+
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <fstream>
@@ -100,6 +103,22 @@ TEST(RealData, CgspeedTposeSkippedByDefault) {
   EXPECT_EQ(info.skipped_frames, 1u);
   EXPECT_EQ(clip->frames(), 343u);  // labels.csv: 344 frames including the T-pose
   EXPECT_NEAR(info.metres_per_unit, 0.056444, 1e-5);
+}
+
+// found by a hostile-input sweep (2026-12-25): every duration 0 gave a clip of one frame
+TEST(RealData, DeepMimicMotionThatTakesNoTimeIsRefused) {
+  ENGINE_REQUIRE_DATA(dir, "deepmimic_motions/motions");
+  auto text = core::read_file(dir / "humanoid3d_walk.txt").value();
+  auto j = nlohmann::json::parse(text);
+  for (auto& frame : j["Frames"]) frame[0] = 0.0;
+  const auto motions = test::temp_dir() / "motions";
+  std::filesystem::create_directories(motions);
+  ASSERT_TRUE(core::write_file_atomic(motions / "humanoid3d_still.txt", j.dump()));
+  assets::DeepMimicOptions o;
+  o.character = dir.parent_path() / "characters" / "humanoid3d.txt";
+  auto clip = assets::deepmimic_load(motions / "humanoid3d_still.txt", o);
+  ASSERT_FALSE(clip);
+  EXPECT_NE(clip.error().message.find("humanoid3d_still.txt: the motion takes no time"), std::string::npos) << clip.error().message;
 }
 
 TEST(RealData, DeepMimicClipsImport) {

@@ -17,6 +17,7 @@
 #include <map>
 #include <memory>
 #include <random>
+#include <functional>
 #include <set>
 
 using namespace motion_search;
@@ -462,6 +463,37 @@ TEST(MotionIndexFuzz, LeavesHoldingMoreThanTheirSamplesAreRefused) {
   for (auto& n : bad.forest.nodes)
     if (n.feature < 0) n.first = 0, n.count = std::uint32_t(bad.forest.leaf_samples.size());  // every leaf: all samples
   EXPECT_NE(refusal(bad).find("the forest's leaves hold"), std::string::npos);
+}
+
+// found by a hostile-input sweep (2026-12-25): files with a valid checksum whose values were
+// nonsense answered with every score 0, no result or the wrong clip
+TEST(MotionIndexFuzz, NonsenseValuesUnderAValidChecksumAreRefused) {
+  struct Case {
+    std::function<void(MotionIndex&)> spoil;
+    std::string says;
+  };
+  const std::vector<Case> cases = {
+      {[](MotionIndex& m) { m.samples(3, 2) = std::numeric_limits<float>::quiet_NaN(); }, "a sample's feature is not finite"},
+      {[](MotionIndex& m) {
+         for (auto& n : m.forest.nodes)
+           if (n.feature < 0) {
+             n.count = 0;
+             break;
+           }
+       },
+       "holds no sample"},
+      {[](MotionIndex& m) { m.settings.fps = 1e-300; }, "fps 1e-300 is below 1"},
+      {[](MotionIndex& m) { m.settings.part_confidence[2] = std::numeric_limits<float>::quiet_NaN(); },
+       "the left_arm part's confidence nan is not in [0, 1]"},
+      {[](MotionIndex& m) { m.settings.time_confidence = {{1.0, 0.5, 0.0f}}; }, "time confidence 1-0.5=0 is not a finite span"},
+      {[](MotionIndex& m) { m.sample_kind[0] = 200; }, "a sample is of unknown kind 200"},
+      {[](MotionIndex& m) { m.clips[3].name = m.clips[1].name; }, "the name '" + small_index().clips[1].name + "' is another clip's"},
+  };
+  for (const auto& c : cases) {
+    MotionIndex bad = small_index();
+    c.spoil(bad);
+    EXPECT_NE(refusal(bad).find(c.says), std::string::npos) << c.says << ": " << refusal(bad);
+  }
 }
 
 TEST(MotionIndexFuzz, WindowLongerThanTheCaptureOrItsClipIsRefused) {
