@@ -101,7 +101,7 @@ set_tests_properties(Mosearch.IndexThenQueryJson PROPERTIES
 # mosearch query over several streams (JSON Lines, a bad stream among good ones), run without a shell
 engine_add_test(NAME test_mosearch_query
   SOURCES modules/motion_search/query_cli_test.cpp
-  DEPS engine::core engine::assets nlohmann_json::nlohmann_json)
+  DEPS engine::core engine::assets motion_search::motion_search nlohmann_json::nlohmann_json)
 target_compile_definitions(test_mosearch_query PRIVATE ENGINE_MOSEARCH="$<TARGET_FILE:mosearch>")
 add_dependencies(test_mosearch_query mosearch)
 # the tools under careless and hostile input (bad numbers, outputs over inputs, special files), and

@@ -35,6 +35,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <array>
+#include <cctype>
 #include <cstdio>
 #include <optional>
 
@@ -94,10 +96,72 @@ engine::core::Result<engine::anim::BodyMapping> mapping_for(const engine::anim::
   return engine::anim::body_map_auto(s);
 }
 
+// A recording of tracked bodies (a body stream, or a Kinect dataset's skeleton file): what a query
+// of it would find there. Not a clip: it has no skeleton of its own, only the 15 body joints.
+int inspect_recording(const MotionArgs& a, const engine::anim::BodyStream& s, bool json) {
+  using engine::anim::kBodyJoints;
+  nlohmann::json out;
+  out["file"] = a.file;
+  out["recording"] = true;
+  out["frames"] = s.frames.size();
+  out["duration_s"] = s.duration_s();
+  // the rate is the median step (a recording may hold only tracked frames: UTKinect's gaps)
+  std::vector<double> steps;
+  for (std::size_t i = 1; i < s.frames.size(); ++i) steps.push_back(s.frames[i].time_s - s.frames[i - 1].time_s);
+  double longest_gap = 0;
+  for (double d : steps) longest_gap = std::max(longest_gap, d);
+  if (!steps.empty()) std::nth_element(steps.begin(), steps.begin() + std::ptrdiff_t(steps.size() / 2), steps.end());
+  out["fps"] = steps.empty() || !(steps[steps.size() / 2] > 0) ? 0.0 : 1.0 / steps[steps.size() / 2];
+  out["longest_gap_s"] = longest_gap;
+  std::size_t with_body = 0;
+  std::array<double, kBodyJoints> conf{};
+  for (const auto& f : s.frames) {
+    bool any = false;
+    for (std::size_t j = 0; j < kBodyJoints; ++j) conf[j] += f.confidence[j], any = any || f.confidence[j] > 0;
+    with_body += any ? 1 : 0;
+  }
+  out["frames_with_body"] = with_body;
+  nlohmann::json cj;
+  for (std::size_t j = 0; j < kBodyJoints; ++j)
+    cj[std::string(engine::anim::body_joint_name(j))] = s.frames.empty() ? 0.0 : conf[j] / double(s.frames.size());
+  out["mean_joint_confidence"] = cj;
+  if (auto scale = motion_search::body_scale_estimate(s.frames)) out["height_m"] = scale->height;
+  else out["height_error"] = scale.error().message;
+  nlohmann::json meta = nlohmann::json::object();
+  for (const auto& [k, v] : s.meta) {
+    if (meta.contains(k)) meta[k].push_back(v);
+    else meta[k] = nlohmann::json::array({v});
+  }
+  out["meta"] = meta;
+  if (json) {
+    std::printf("%s\n", motion_search::json_text(out, 2).c_str());
+    return 0;
+  }
+  std::printf("%s\n  recording of tracked bodies: %zu frames (%zu with a body), %.3f s, %.1f frames/s (median step; longest gap %.3f s)\n",
+              a.file.c_str(), s.frames.size(), with_body, s.duration_s(), out["fps"].get<double>(), longest_gap);
+  if (out.contains("height_m")) std::printf("  body height %.2f m\n", out["height_m"].get<double>());
+  else std::printf("  body height: %s\n", out["height_error"].get<std::string>().c_str());
+  std::printf("  mean joint confidence:");
+  for (std::size_t j = 0; j < kBodyJoints; ++j) std::printf("%s %s %.2f", j ? "," : "", std::string(engine::anim::body_joint_name(j)).c_str(), conf[j] / double(std::max<std::size_t>(1, s.frames.size())));
+  std::printf("\n");
+  for (const auto& [k, v] : s.meta) std::printf("  %s: %s\n", k.c_str(), v.c_str());
+  std::printf("  (query it with `mosearch query --index IDX %s`)\n", a.file.c_str());
+  return 0;
+}
+
 int cmd_inspect(const MotionArgs& a, bool json) {
+  // a Kinect dataset's skeleton file, named so or by --format, or a body stream: a recording
+  const auto* format = engine::assets::input_format_find(a.format);
+  std::optional<engine::assets::KinectDataset> dataset = format ? format->dataset : engine::assets::kinect_dataset_detect(a.file);
+  std::string ext = std::filesystem::path(a.file).extension().string();
+  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  const bool body_stream = !format && ext == ".csv";
+  if (dataset || body_stream) {
+    auto s = dataset ? engine::assets::kinect_dataset_load(a.file, *dataset) : engine::assets::skeleton_recording_load(a.file);
+    if (!s) return fail(s.error());
+    return inspect_recording(a, *s, json);
+  }
   auto clips = load_motion(a);
-  if (!clips && engine::assets::kinect_dataset_detect(a.file))  // skeletons, not a clip with a skeleton of its own
-    return fail(Error{clips.error().code, a.file + ": a Kinect dataset's skeleton recording, not a motion clip: `mosearch query` reads it as it is, `mosearch convert` writes it as a body stream"});
   if (!clips) return fail(clips.error());
   nlohmann::json out;
   out["file"] = a.file;

@@ -3,6 +3,8 @@
 // `mosearch: error:` line) while the others still run, exit status 1 when any failed.
 
 #include <engine/assets/body_stream_io.hpp>
+#include <engine/assets/kinect_datasets.hpp>
+#include <motion_search/feature_layout.hpp>
 #include <engine/core/fs.hpp>
 
 #include "test_support.hpp"
@@ -221,10 +223,24 @@ TEST(MosearchQueryCli, KinectDatasetFilesAreQueriedAsTheyAre) {
   std::filesystem::copy_file(streams("p5_kick.csv"), dir / "my_skeleton.csv");
   auto own = mosearch({"query", "--index", index_file(), (dir / "my_skeleton.csv").string()});
   EXPECT_EQ(own.rc, 0) << own.err;
-  // and `inspect`, which reads motion clips, says what to do with a dataset's file
-  auto ins = mosearch({"inspect", msr.string()});
-  EXPECT_EQ(ins.rc, 1);
-  EXPECT_NE(ins.err.find("`mosearch query` reads it as it is"), std::string::npos) << ins.err;
+  // and `inspect` describes a recording (a dataset's file or a body stream): its frames, rate,
+  // the body's height and confidences, computed here from the stream itself
+  auto ins = mosearch({"inspect", msr.string(), "--json"});
+  ASSERT_EQ(ins.rc, 0) << ins.err;
+  auto info = nlohmann::json::parse(ins.out);
+  EXPECT_TRUE(info["recording"].get<bool>());
+  auto from_msr = assets::msr3d_load(msr);
+  ASSERT_TRUE(from_msr) << from_msr.error().message;
+  EXPECT_EQ(info["frames"].get<std::size_t>(), from_msr->frames.size());
+  EXPECT_NEAR(info["fps"].get<double>(), 15.0, 1e-6);  // MSR Action3D's rate, whatever the stream it came from
+  EXPECT_NEAR(info["height_m"].get<double>(), motion_search::body_scale_estimate(from_msr->frames).value().height, 1e-6);
+  double head = 0;
+  for (const auto& f : from_msr->frames) head += f.confidence[0];
+  EXPECT_NEAR(info["mean_joint_confidence"]["head"].get<double>(), head / double(from_msr->frames.size()), 1e-6);
+  auto text = mosearch({"inspect", streams("p5_kick.csv")});
+  ASSERT_EQ(text.rc, 0) << text.err;
+  EXPECT_NE(text.out.find(fmt::format("recording of tracked bodies: {} frames", kick->frames.size())), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("label: kick"), std::string::npos) << text.out;
 }
 
 // The default window (the last T seconds) ends at the last frame with a body: a recording whose
