@@ -280,27 +280,55 @@ core::Status msrc12_add_tags(BodyStream& stream, std::string_view tag_text, cons
   });
 }
 
+namespace {
+
+// How many numbers the file's first line that holds something is made of (read alone, at most
+// 64 KiB: the file is read again to load it); 0 when it holds anything but numbers (a comma, a
+// word), as a body stream's header or a DeepMimic motion does.
+int first_line_numbers(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return 0;
+  std::string line;
+  char c = 0;
+  while (line.size() < 65536 && in.get(c)) {
+    if (c == '\n') {
+      if (line.find_first_not_of(" \t\r") != std::string::npos) break;
+      line.clear();
+      continue;
+    }
+    line.push_back(c);
+  }
+  std::string_view first = core::without_bom(line);
+  detail::Scanner s(first);
+  int n = 0;
+  for (auto tok = s.next(); !tok.text.empty(); tok = s.next()) {
+    std::string low;
+    for (char ch : tok.text) low += char(std::tolower(static_cast<unsigned char>(ch)));
+    if (!detail::parse_number<double>(tok.text) && low != "nan") return 0;
+    ++n;
+  }
+  return n;
+}
+
+}  // namespace
+
 std::optional<KinectDataset> kinect_dataset_detect(const std::filesystem::path& path) {
   std::string name = path.filename().string();
-  if (name.rfind("joints_s", 0) == 0 && path.extension() == ".txt") return KinectDataset::utkinect;
+  std::string ext = path.extension().string();
+  for (auto& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  if (name.rfind("joints_s", 0) == 0 && ext == ".txt") return KinectDataset::utkinect;
   // MSR's files are .txt: a body stream of one's own named "..._skeleton.csv" is not one
-  if ((name.find("skeleton3D") != std::string::npos || name.find("_skeleton") != std::string::npos) && path.extension() == ".txt")
+  if ((name.find("skeleton3D") != std::string::npos || name.find("_skeleton") != std::string::npos) && ext == ".txt")
     return KinectDataset::msr3d;
-  if (path.extension() == ".csv") {
-    // the first line tells (81 numbers, no comma), read alone: the file is read again to load it
-    std::ifstream in(path, std::ios::binary);
-    std::string line;
-    if (!in) return std::nullopt;
-    char c = 0;
-    while (line.size() < 65536 && in.get(c) && c != '\n') line.push_back(c);
-    std::string_view first = line;
-    if (first.find(',') == std::string_view::npos) {
-      detail::Scanner s(first);
-      int n = 0;
-      for (auto tok = s.next(); !tok.text.empty(); tok = s.next()) ++n;
-      if (n == 81) return KinectDataset::msrc12;
-    }
+  // a file renamed (joints_walk.txt, Joints_S01_E01.TXT) or never named so: its first line tells,
+  // UTKinect's a frame number and 20 joints x 3 (61 numbers), MSR's one joint, x y z confidence
+  // (4), MSRC-12's a time and 20 joints x 4 (81, in a .csv without commas)
+  if (ext == ".txt") {
+    const int n = first_line_numbers(path);
+    if (n == 61) return KinectDataset::utkinect;
+    if (n == 4) return KinectDataset::msr3d;
   }
+  if (ext == ".csv" && first_line_numbers(path) == 81) return KinectDataset::msrc12;
   return std::nullopt;
 }
 

@@ -197,7 +197,13 @@ TEST(KinectDatasets, SkeletonRecordingsAreReadByWhatTheyAre) {
     const char* file;
     const char* source;
   };
-  for (const auto& c : {Case{"joints_s01_e01.txt", "utkinect"}, Case{"P1_1_1_p01.csv", "msrc12"}, Case{"a01_s01_e01_skeleton3D.txt", "msr_action3d"}}) {
+  // renamed, or never named as the dataset names them: read by their first line (found by a
+  // hostile-input sweep, 2026-12-25: joints_walk.txt was read as a body stream, "missing column 'time'")
+  ASSERT_TRUE(core::write_file_atomic(dir / "Joints_walk.TXT", "\n" + utk));
+  ASSERT_TRUE(core::write_file_atomic(dir / "take_2.txt", msr));
+  ASSERT_TRUE(core::write_file_atomic(dir / "gesture.csv", msrc));
+  for (const auto& c : {Case{"joints_s01_e01.txt", "utkinect"}, Case{"P1_1_1_p01.csv", "msrc12"}, Case{"a01_s01_e01_skeleton3D.txt", "msr_action3d"},
+                        Case{"Joints_walk.TXT", "utkinect"}, Case{"take_2.txt", "msr_action3d"}, Case{"gesture.csv", "msrc12"}}) {
     auto s = assets::skeleton_recording_load(dir / c.file);
     ASSERT_TRUE(s) << c.file << ": " << s.error().message;
     EXPECT_EQ(s->meta_value("source"), c.source) << c.file;
@@ -219,6 +225,8 @@ TEST(KinectDatasets, SkeletonRecordingsAreReadByWhatTheyAre) {
     EXPECT_EQ(s->meta_value("source"), "") << name;
   }
   EXPECT_FALSE(assets::kinect_dataset_detect(dir / "my_skeleton.csv"));
+  ASSERT_TRUE(core::write_file_atomic(dir / "notes.txt", "walk 1 2 3\n"));  // words and numbers: no dataset's
+  EXPECT_FALSE(assets::kinect_dataset_detect(dir / "notes.txt"));
   auto missing = assets::skeleton_recording_load(dir / "nowhere.csv");
   ASSERT_FALSE(missing);
   EXPECT_NE(missing.error().message.find("nowhere.csv"), std::string::npos) << missing.error().message;
