@@ -370,7 +370,7 @@ core::Result<BodyMapping> body_map_structure(const Skeleton& skeleton) {
     if (progress == Progress::nothing)
       return core::fail(core::ErrorCode::not_found, "not a humanoid: no joint where two legs and a spine meet");
     return core::fail(core::ErrorCode::not_found,
-                      "not a humanoid: '{}' has two legs, but no joint up its spine where two arms and a neck branch off",
+                      "not a humanoid: '{}' branches into two limbs (read as legs), but no joint up its spine where two arms and a neck branch off",
                       partial_hips);
   }
 

@@ -167,6 +167,8 @@ class Parser {
     Token fn = scan_.next();
     if (fn.line != t.line) return error(t.line, "'Frames:' without a frame count on its line");
     auto frames = parse_number<long>(fn.text);
+    if (!frames && !fn.text.empty() && std::all_of(fn.text.begin(), fn.text.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      return error(fn.line, "Frames {} is more than any file can hold", excerpt(fn.text));
     if (!frames || *frames < 0) return error(fn.line, "Frames must be a non-negative integer, found '{}'", excerpt(fn.text));
     Token a = scan_.next(), b = scan_.next();
     if (a.text != "Frame" || b.text != "Time:")

@@ -82,7 +82,7 @@ core::Result<anim::Clip> deepmimic_load(const std::filesystem::path& path, const
     if (char_path.empty())
       return core::fail(core::ErrorCode::not_found,
                         "{}: DeepMimic character file not found (looked for ../characters/humanoid3d.txt and "
-                        "./humanoid3d.txt; pass it explicitly)",
+                        "./humanoid3d.txt beside it; name it with --character FILE, or put it in one of those places)",
                         path.string());
   }
   auto character = core::read_file(char_path);

@@ -293,8 +293,10 @@ std::string index_serialize(const MotionIndex& idx) {
 }
 
 engine::core::Result<MotionIndex> index_deserialize(std::string_view bytes, const std::string& name) {
-  if (bytes.size() < sizeof(kMagic) + 16 || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0)
+  if (bytes.size() < sizeof(kMagic) || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0)
     return fail(ErrorCode::parse_error, "{}: not a motion index (bad magic number)", name);
+  if (bytes.size() < sizeof(kMagic) + 16)
+    return fail(ErrorCode::parse_error, "{}: a motion index cut short after {} bytes (truncated)", name, bytes.size());
   std::uint64_t stored;
   std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
   Reader r(bytes.substr(sizeof(kMagic), bytes.size() - 8 - sizeof(kMagic)));
