@@ -51,7 +51,7 @@ void check_character(const std::filesystem::path& character, const std::string& 
   const auto out = test::temp_dir() / name;
   const auto log = test::temp_dir() / (name + ".out"), err = test::temp_dir() / (name + ".err");
   auto rc = core::run_program(ENGINE_KINECT_RETRIEVAL,
-                              {"--headless", "--character", character.string(), "--frames", "260", "--png-every", "20",
+                              {"kinect_retrieval", "--headless", "--character", character.string(), "--frames", "260", "--png-every", "20",
                                "--width", "1280", "--height", "720", "--out", out.string()},
                               log, err);
   ASSERT_TRUE(rc) << rc.error().message;
@@ -143,7 +143,7 @@ TEST(CharacterFraming, CesiumManMappedByStructure) {
 TEST(CharacterFraming, TheFoxIsRefusedWithOneMessage) {
   ENGINE_REQUIRE_DATA(dir, "gltf_khronos_samples/Fox/glTF-Binary");
   const auto log = test::temp_dir() / "fox.out", err = test::temp_dir() / "fox.err";
-  auto rc = core::run_program(ENGINE_KINECT_RETRIEVAL, {"--headless", "--character", (dir / "Fox.glb").string(), "--frames", "10",
+  auto rc = core::run_program(ENGINE_KINECT_RETRIEVAL, {"kinect_retrieval", "--headless", "--character", (dir / "Fox.glb").string(), "--frames", "10",
                                                         "--out", (test::temp_dir() / "fox").string()},
                               log, err);
   ASSERT_TRUE(rc) << rc.error().message;

@@ -7,6 +7,7 @@
 #include <engine/assets/body_stream_io.hpp>
 #include <engine/core/cli_checks.hpp>
 #include <engine/core/fs.hpp>
+#include <engine/core/process.hpp>
 
 #include "test_support.hpp"
 
@@ -566,3 +567,17 @@ TEST(KinectRetrieval, SensorWithoutItsTrackerFails) {
                         "kinect_retrieval", "--simulate and --freenect");
 }
 #endif
+
+// found by a sweep (2026-12-25): results written to a full disk (`> /dev/full`) or a closed
+// standard output were lost with exit 0; a tool now flushes and checks it before it exits
+TEST(HostileOutputs, ResultsThatCannotBeWrittenAreAFailure) {
+  const auto err = test::temp_dir() / "err.txt";
+  auto rc = core::run_program(ENGINE_MOSEARCH, {"mosearch", "inspect", a_stream(), "--json"}, "/dev/full", err);
+  ASSERT_TRUE(rc) << rc.error().message;
+  EXPECT_EQ(*rc, 1);
+  const auto text = core::read_file(err).value_or("");
+  EXPECT_EQ(text.rfind("mosearch: error: writing standard output", 0), 0u) << text;
+  auto fine = core::run_program(ENGINE_MOSEARCH, {"mosearch", "inspect", a_stream(), "--json"}, "/dev/null", err);
+  ASSERT_TRUE(fine) << fine.error().message;
+  EXPECT_EQ(*fine, 0) << core::read_file(err).value_or("");
+}

@@ -16,6 +16,9 @@
 #include <cctype>
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <cerrno>
+#include <cstring>
 #include <mutex>
 
 namespace engine::input {
@@ -117,7 +120,50 @@ std::string openni_reason() {
 }
 }  // namespace
 
+namespace {
+
+// OpenNI2's file driver crashes (SIGSEGV) on a recording whose path holds any byte past ASCII
+// (`ü.oni`, a Latin-1 folder name), whatever the file holds: such a recording is opened, and
+// checked, through an ASCII link to it in a folder of its own, removed when the source closes.
+struct AsciiAlias {
+  std::filesystem::path dir;
+  ~AsciiAlias() {
+    std::error_code ec;
+    if (!dir.empty()) std::filesystem::remove_all(dir, ec);
+  }
+};
+
+bool ascii_only(std::string_view s) {
+  return std::all_of(s.begin(), s.end(), [](char c) { return static_cast<unsigned char>(c) < 0x80; });
+}
+
+core::Result<std::filesystem::path> make_ascii_alias(const std::string& path, AsciiAlias& alias) {
+  std::error_code ec;
+  const auto target = std::filesystem::absolute(path, ec);
+  if (ec) return core::fail(core::ErrorCode::io_error, "{}: {}", path, ec.message());
+  std::string base = std::filesystem::temp_directory_path(ec).string();
+  if (ec || !ascii_only(base)) base = "/tmp";
+  std::string templ = base + "/engine_oni_XXXXXX";
+  if (!::mkdtemp(templ.data()))
+    return core::fail(core::ErrorCode::io_error, "{}: cannot make a folder for an ASCII link to the recording in {}: {}", path, base,
+                      std::strerror(errno));
+  alias.dir = templ;
+  const auto link = alias.dir / "recording.oni";
+  std::filesystem::create_symlink(target, link, ec);
+  if (ec) return core::fail(core::ErrorCode::io_error, "{}: cannot link it from {}: {}", path, link.string(), ec.message());
+  return link;
+}
+
+// `text` with every `from` replaced by `to` (a message about the link, told about the recording)
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  for (std::size_t at = 0; !from.empty() && (at = text.find(from, at)) != std::string::npos; at += to.size()) text.replace(at, from.size(), to);
+  return text;
+}
+
+}  // namespace
+
 struct OpenNiSource::Impl {
+  AsciiAlias alias;  // first: removed after the device that reads through it has closed
   openni::Device device;
   openni::VideoStream depth;
   std::unique_ptr<Listener> listener;
@@ -211,12 +257,17 @@ core::Result<std::unique_ptr<OpenNiSource>> OpenNiSource::open(const std::string
                   (uri.find("://") == std::string::npos && !uri.empty() && std::filesystem::exists(uri, exists_ec));
   // OpenNI opens a recording itself: a folder, a FIFO or a device named like one would hang or
   // crash its file driver, so what is not a regular file is refused first (a URI is not a path)
+  std::string opened = uri;  // what OpenNI is given: the recording, or an ASCII link to it
   if (impl->is_file) {
     ENGINE_TRY_STATUS(core::check_regular_file(uri));
     ENGINE_TRY_STATUS(oni_check(uri));
-    ENGINE_TRY_STATUS(oni_probe(uri));
+    if (!ascii_only(uri)) {
+      ENGINE_TRY(link, make_ascii_alias(uri, impl->alias));
+      opened = link.string();
+    }
+    if (auto st = oni_probe(opened); !st) return core::fail(st.error().code, "{}", replaced(st.error().message, opened, uri));
   }
-  const char* target = uri.empty() ? openni::ANY_DEVICE : uri.c_str();
+  const char* target = uri.empty() ? openni::ANY_DEVICE : opened.c_str();
   if (impl->device.open(target) != openni::STATUS_OK) {
     const std::string why = openni_reason();
     if (impl->is_file)
@@ -228,7 +279,7 @@ core::Result<std::unique_ptr<OpenNiSource>> OpenNiSource::open(const std::string
     return core::fail(core::ErrorCode::device_error, "cannot open OpenNI2 device '{}': {} (devices: {})", uri.empty() ? "any" : uri,
                       why, seen);
   }
-  impl->uri = impl->device.getDeviceInfo().getUri();
+  impl->uri = opened == uri ? std::string(impl->device.getDeviceInfo().getUri()) : uri;  // the recording, not its link
   impl->name = impl->device.getDeviceInfo().getName();
   if (impl->depth.create(impl->device, openni::SENSOR_DEPTH) != openni::STATUS_OK || impl->depth.start() != openni::STATUS_OK)
     return core::fail(core::ErrorCode::device_error, "{}: no depth stream: {}", impl->uri, openni_reason());

@@ -105,6 +105,33 @@ TEST(OpenNi, RealOniRecordingPlaysEveryDepthFrame) {
   EXPECT_TRUE((*src)->finished());
 }
 
+// found by a sweep (2026-12-25): OpenNI2's file driver crashes on a path with any byte past
+// ASCII, so a good recording in a folder named "Müller" was refused as damaged (its check process
+// killed by SIGSEGV); it is opened through an ASCII link, removed when the source closes
+TEST(OpenNi, ARecordingWhosePathIsNotAsciiPlays) {
+  ENGINE_REQUIRE_DATA(dir, "openni_oni");
+  const auto oni = recording_path(dir);
+  ASSERT_FALSE(oni.empty());
+  const auto folder = test::temp_dir() / "M\xc3\xbcller \xe9t\xe9";  // UTF-8 and a Latin-1 byte
+  std::filesystem::create_directories(folder);
+  const auto copy = folder / "r\xc3\xa9" "cit.oni";
+  std::filesystem::copy_file(oni, copy);
+  std::filesystem::path link_dir;
+  {
+    auto src = input::OpenNiSource::open(copy.string());
+    ASSERT_TRUE(src) << src.error().message;
+    EXPECT_NE((*src)->describe().find(copy.string()), std::string::npos) << (*src)->describe();  // the recording, not its link
+    std::vector<anim::BodyFrame> out;
+    auto end = std::chrono::steady_clock::now() + std::chrono::seconds(120);  // a hang guard, not a timing
+    while (!(*src)->finished() && std::chrono::steady_clock::now() < end) {
+      ASSERT_TRUE((*src)->poll(0.0, out));
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    EXPECT_EQ((*src)->depth_frames(), 12u);
+  }
+  EXPECT_TRUE(std::filesystem::exists(copy));  // the recording itself is untouched
+}
+
 TEST(OpenNiUnplug, DisconnectIsReportedAndPollFails) {
   // run with SYNTH_DEPTH_DISCONNECT_AFTER set: the device vanishes after that many frames
   auto src = input::OpenNiSource::open("synth://depth");

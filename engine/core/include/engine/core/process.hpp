@@ -52,7 +52,8 @@ class ChildProcess {
   std::string name_;
 };
 
-/// Runs a program to its end with no input; its exit code. `out` and `err` as for spawn.
+/// Runs a program to its end with no input; its exit code. `args` as for spawn (args[0] is the
+/// program's own name: the options start at args[1]); `out` and `err` as for spawn.
 Result<int> run_program(const std::filesystem::path& program, const std::vector<std::string>& args,
                         const std::filesystem::path& out = {}, const std::filesystem::path& err = {});
 
