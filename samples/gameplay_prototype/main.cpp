@@ -43,11 +43,11 @@ int run(int argc, char** argv) {
   app.add_option("--stream", streams, "body stream CSV or Kinect dataset skeleton file of the performer (repeatable: played in turn)")->capture_default_str();
   app.add_option("--simulate", simulate, "a motion clip performed through the Kinect simulator (" + assets::motion_formats_text() + ")");
   auto* openni = app.add_option("--openni", openni_uri, "an OpenNI2 device URI or .oni file ('' = any device)")->expected(0, 1);
-  app.add_option("--index", index_path, "motion index (default: the embedded library, indexed into the output folder)");
-  app.add_option("--live-character", live_path, "glTF character the performer drives");
-  app.add_option("--clip-character", clip_path, "glTF character that plays the retrieved clips");
+  app.add_option("--index", index_path, "motion index (default: the embedded library, indexed into the output folder)")->check(engine::core::non_empty_path());
+  app.add_option("--live-character", live_path, "glTF character the performer drives")->check(engine::core::non_empty_path());
+  app.add_option("--clip-character", clip_path, "glTF character that plays the retrieved clips")->check(engine::core::non_empty_path());
   app.add_flag("--headless", headless, "render offscreen: PNG frames, mp4, trace.json");
-  app.add_option("--out", out_dir, "output folder");
+  app.add_option("--out", out_dir, "output folder")->check(engine::core::non_empty_path());
   app.add_option("--frames", frames, "stop after this many frames (0: when the inputs end)")->check(core::whole_in(0, 100000000));
   app.add_option("--width", width, "image width")->check(core::whole_in(64, 8192));
   app.add_option("--height", height, "image height")->check(core::whole_in(64, 8192));
@@ -56,7 +56,7 @@ int run(int argc, char** argv) {
   if (auto rc = engine::core::cli_parse(app, "gameplay_prototype", argc, argv)) return *rc;
   auto die = [](const std::string& msg) { return std::fprintf(stderr, "gameplay_prototype: error: %s\n", msg.c_str()), 1; };
   std::error_code ec;
-  if (!std::filesystem::create_directories(out_dir, ec) && !std::filesystem::is_directory(out_dir, ec)) return die("--out " + out_dir + ": cannot make the folder");
+  if (auto st = core::output_folder_make(out_dir, "--out"); !st) return die(st.error().message);
   {
     // nothing written into --out may replace an input kept there
     std::vector<std::filesystem::path> inputs{index_path, live_path, clip_path, simulate};

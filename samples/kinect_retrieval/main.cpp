@@ -72,12 +72,12 @@ int run(int argc, char** argv) {
   bool headless = false, validation = false;
   std::uint32_t width = 1280, height = 720;
   int max_frames = 0, png_every = 5;
-  auto* index_opt = app.add_option("--index", index_path, "motion index (default: index the library into the output folder)");
+  auto* index_opt = app.add_option("--index", index_path, "motion index (default: index the library into the output folder)")->check(engine::core::non_empty_path());
   std::string library_dir;
   app.add_option("--library", library_dir,
                  "motion clips to index into the output folder when no --index is given (default: the embedded library, assets/motion/clips)")
       ->check(CLI::ExistingDirectory)
-      ->excludes(index_opt);
+      ->excludes(index_opt)->check(engine::core::non_empty_path());
   app.add_option("--stream", streams, "body stream CSV or Kinect dataset skeleton file (UTKinect, MSR Action3D, MSRC-12) to replay (repeatable)");
   app.add_option("--simulate", simulate, "a motion clip to perform through the Kinect simulator (" + assets::motion_formats_text() + ")");
   auto* openni_opt = app.add_option("--openni", openni_uri, "an OpenNI2 device URI or .oni file ('' = any device)")->expected(0, 1);
@@ -96,9 +96,9 @@ int run(int argc, char** argv) {
                          ->excludes(openni_opt)
                          ->excludes(freenect_opt);
   app.add_option("--depth-model", depth_model, "the depth tracker's body-part forest (default: assets/bodytrack/body_parts.forest)");
-  app.add_option("--character", character_path, "glTF character");
+  app.add_option("--character", character_path, "glTF character")->check(engine::core::non_empty_path());
   app.add_flag("--headless", headless, "render offscreen: PNG frames, mp4, contact sheet, results.json");
-  app.add_option("--out", out_dir, "output folder, made if missing (relative to the working directory)")->capture_default_str();
+  app.add_option("--out", out_dir, "output folder, made if missing (relative to the working directory)")->capture_default_str()->check(engine::core::non_empty_path());
   app.add_option("--width", width, "image width")->check(core::whole_in(64, 8192));
   app.add_option("--height", height, "image height")->check(core::whole_in(64, 8192));
   app.add_option("--frames", max_frames, "stop after this many frames (0: when the inputs end / the window closes)")
@@ -131,9 +131,7 @@ int run(int argc, char** argv) {
   // the renderer reads no environment: ENGINE_VK_VALIDATION=1 and ENGINE_VK_DEVICE are honoured here
   const auto vk = render::renderer_desc_from_environment(validation);
   std::error_code ec;
-  std::filesystem::create_directories(out_dir, ec);
-  if (ec || !std::filesystem::is_directory(out_dir))
-    return die(fmt::format("--out {}: cannot make the folder: {}", out_dir, ec ? ec.message() : "a file has that name"));
+  if (auto st = core::output_folder_make(out_dir, "--out"); !st) return die(st.error().message);
 
   // nothing this run writes into --out may replace one of its inputs (a recording named
   // results.json, say, in that folder)
@@ -199,6 +197,11 @@ int run(int argc, char** argv) {
     if (!loaded_inputs) return die(loaded_inputs.error().message);
     inputs = std::move(*loaded_inputs);
   }
+  if (inputs.entries.empty()) return die("no input streams");
+  // the character before the index, whose first build takes a while: a character it cannot play
+  // clips on is refused first
+  auto rig = scene::rig_load(character_path);
+  if (!rig) return die(rig.error().message);
   // the index (the library, indexed into the output folder on first use: embedded*.idx for the
   // embedded library, library_<hash of its path>*.idx for another)
   core::Result<ms::MotionIndex> loaded_index = core::fail(core::ErrorCode::not_found, "no index");
@@ -234,10 +237,7 @@ int run(int argc, char** argv) {
   }
   if (!loaded_index) return die(loaded_index.error().message);
   auto index = std::make_shared<const ms::MotionIndex>(std::move(*loaded_index));
-
   if (inputs.entries.empty()) return die("no input streams");
-  auto rig = scene::rig_load(character_path);
-  if (!rig) return die(rig.error().message);
 
   // the world: body input, the search module, the scene, the demo
   ecs::Registry world;

@@ -111,14 +111,11 @@ int run(int argc, char** argv) {
   const float duration = anim >= 0 ? model->animations[std::size_t(anim)].duration_s : 0.0f;
   std::optional<render::VideoWriter> video;
   if (headless) {
-    std::error_code ec;
-    std::filesystem::create_directories(out_dir, ec);
-    if (ec || !std::filesystem::is_directory(out_dir)) {
-      std::fprintf(stderr, "viewer: error: --out %s: cannot make the folder: %s\n", out_dir.c_str(),
-                   ec ? ec.message().c_str() : "a file has that name");
+    if (auto st = core::output_folder_make(out_dir, "--out"); !st) {
+      std::fprintf(stderr, "viewer: error: %s\n", st.error().message.c_str());
       return 1;
     }
-    if (render::video_available() && width % 2 == 0 && height % 2 == 0) {
+    {  // an odd size or no ffmpeg on PATH leaves the video out, said once (the frames are written)
       auto v = render::VideoWriter::open(std::filesystem::path(out_dir) / "viewer.mp4", width, height, fps);
       if (v) video.emplace(std::move(*v));
       else std::fprintf(stderr, "viewer: warning: no video: %s\n", v.error().message.c_str());

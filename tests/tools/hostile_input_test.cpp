@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <csignal>
+#include <cstdlib>
 
 #include <string>
 #include <vector>
@@ -154,6 +155,9 @@ TEST(HostileOptions, UsageErrorsAreTheToolsOwnErrorLine) {
       {ENGINE_MOSEARCH, {"eval", "--protocol", "real", "--split", "training"}, "--split: training not in {validation,test,all}"},
       {ENGINE_MOSEARCH, {"eval", "--missing-part", "tail"}, "--missing-part: tail not in"},
       {ENGINE_MOSEARCH, {"index", clips_dir(), "--out", "never.idx", "--seed", "18446744073709551616"}, "18446744073709551616 is outside"},
+      // an empty path (a script's unset variable) is not "no index": it was taken as the default
+      {ENGINE_MOSEARCH, {"convert", a_clip(), "--out", ""}, "--out: an empty path"},
+      {ENGINE_MOSEARCH, {"query", "--index", "", a_stream()}, "--index: an empty path"},
       {ENGINE_FIT_SENSOR_MODELS, {"--data", "somewhere"}, "--out is required"},
       {ENGINE_FIT_SENSOR_MODELS, {"--data", "a", "--out", "b", "--no-such-option"}, "--no-such-option"},
   };
@@ -161,6 +165,8 @@ TEST(HostileOptions, UsageErrorsAreTheToolsOwnErrorLine) {
   cases.push_back({ENGINE_VIEWER, {character(), "--no-such-option"}, "--no-such-option"});
   cases.push_back({ENGINE_KINECT_RETRIEVAL, {"--headless", "stray"}, "stray"});
   cases.push_back({ENGINE_GAMEPLAY_PROTOTYPE, {"--no-such-option"}, "--no-such-option"});
+  cases.push_back({ENGINE_KINECT_RETRIEVAL, {"--headless", "--index", ""}, "--index: an empty path"});
+  cases.push_back({ENGINE_GAMEPLAY_PROTOTYPE, {"--headless", "--clip-character", ""}, "--clip-character: an empty path"});
 #endif
   for (const auto& c : cases) {
     const std::string tool = c.tool.filename().string();
@@ -580,4 +586,23 @@ TEST(HostileOutputs, ResultsThatCannotBeWrittenAreAFailure) {
   auto fine = core::run_program(ENGINE_MOSEARCH, {"mosearch", "inspect", a_stream(), "--json"}, "/dev/null", err);
   ASSERT_TRUE(fine) << fine.error().message;
   EXPECT_EQ(*fine, 0) << core::read_file(err).value_or("");
+}
+
+// found by a sweep (2026-12-25): `--sensor-models shipped` asked for by name built an index
+// without them when the assets folder had none (a warning, exit 0); by default it still does
+TEST(HostileOptions, ShippedSensorModelsAskedForByNameMustBeThere) {
+  const auto dir = test::temp_dir();
+  std::filesystem::create_directories(dir / "assets");
+  const char* before = std::getenv("ENGINE_ASSETS_DIR");
+  const std::string restore = before ? before : "";
+  ::setenv("ENGINE_ASSETS_DIR", (dir / "assets").c_str(), 1);  // the child inherits it
+  auto named = test::run_tool(ENGINE_MOSEARCH, {"index", a_clip(), "--out", (dir / "a.idx").string(), "--trees", "2", "--sensor-models", "shipped"});
+  auto by_default = test::run_tool(ENGINE_MOSEARCH, {"index", a_clip(), "--out", (dir / "b.idx").string(), "--trees", "2"});
+  if (before) ::setenv("ENGINE_ASSETS_DIR", restore.c_str(), 1);
+  else ::unsetenv("ENGINE_ASSETS_DIR");
+  expect_refused(named, "--sensor-models shipped: " + (dir / "assets" / "sensors").string() + ": no sensor models folder", "named", 1,
+                 "mosearch: error: ");
+  EXPECT_FALSE(std::filesystem::exists(dir / "a.idx"));
+  EXPECT_EQ(by_default.rc, 0) << by_default.err;
+  EXPECT_NE(by_default.err.find("warning"), std::string::npos) << by_default.err;
 }

@@ -38,6 +38,7 @@
 #include <array>
 #include <cctype>
 #include <cstdio>
+#include <cstdlib>
 #include <optional>
 
 namespace {
@@ -78,7 +79,7 @@ void add_motion_options(CLI::App* cmd, MotionArgs& a, bool with_format) {
       ->check(engine::core::finite_in(1e-6, 1e3));
   cmd->add_option("--fps", a.fps, "override the file's frame rate (BVH)")->check(engine::core::finite_in(1, 1000));
   cmd->add_option("--skip-frames", a.skip, "BVH leading frames to skip (-1: detect)")->check(engine::core::whole_in(-1, 1000000000));
-  cmd->add_option("--character", a.character, "DeepMimic character file");
+  cmd->add_option("--character", a.character, "DeepMimic character file")->check(engine::core::non_empty_path());
 }
 
 engine::core::Result<std::vector<engine::anim::Clip>> load_motion(const MotionArgs& a) {
@@ -314,6 +315,7 @@ struct IndexArgs {
   bool no_mirror = false;
   int sensor_copies = -1;  ///< -1: one per sensor model (hand-set + shipped)
   std::string sensor_models = "shipped";
+  bool sensor_models_given = false;  ///< --sensor-models named on the command line (not the default)
   bool label_balance = false;
   bool on_the_spot = false;
   std::vector<std::string> sensed;  ///< folders of sensed copies (`bodytrack copies`)
@@ -361,7 +363,7 @@ std::vector<std::string> part_names() {
 void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true) {
   auto* in = cmd->add_option("FILE_OR_DIR", a.inputs, "motion files or folders: " + engine::assets::motion_formats_text());
   if (inputs_required) in->required();
-  cmd->add_option("--labels", a.labels, "labels.csv (columns file,class[,subject]); repeatable (one file each time)")->allow_extra_args(false);
+  cmd->add_option("--labels", a.labels, "labels.csv (columns file,class[,subject]); repeatable (one file each time)")->allow_extra_args(false)->check(engine::core::non_empty_path());
   using engine::core::finite_in, engine::core::whole_in;
   cmd->add_option("--window-s", a.window_s, "capture length T in seconds")->check(finite_in(0.2, 60));
   cmd->add_option("--alpha", a.alpha, "windows per T of clip (eq. 2)")->check(whole_in(1, 100));
@@ -391,6 +393,8 @@ void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true)
                   "sensor models the copies cycle through after the hand-set simulator: shipped (assets/sensors), "
                   "none, or a folder of .sensor files")
       ->check(sensor_models_check());
+  cmd->preparse_callback([&a](std::size_t) { a.sensor_models_given = false; });
+  cmd->callback([&a, cmd] { a.sensor_models_given = cmd->count("--sensor-models") > 0; });
 }
 
 engine::core::Result<motion_search::IndexSettings> settings_from(const IndexArgs& a) {
@@ -398,6 +402,10 @@ engine::core::Result<motion_search::IndexSettings> settings_from(const IndexArgs
   if (a.sensor_models == "shipped") {
     std::string warning;
     s = motion_search::shipped_index_settings(&warning);
+    // by default an index without them is still an index (said once); asked for by name, they
+    // must be there
+    if (!warning.empty() && a.sensor_models_given)
+      return engine::core::fail(engine::core::ErrorCode::not_found, "--sensor-models shipped: {}", warning.substr(0, warning.find("; ")));
     if (!warning.empty()) std::fprintf(stderr, "mosearch: warning: %s\n", warning.c_str());
   } else if (a.sensor_models != "none") {
     auto models = motion_search::sensor_models_load(a.sensor_models);
@@ -613,6 +621,13 @@ engine::core::Result<std::vector<motion_search::ClipSource>> sources_or_real_moc
   const auto data = data_dir_from(e);
   if (a.inputs.empty())
     for (const auto& f : motion_search::real_mocap_folders(data)) a.inputs.push_back(f.string());
+  if (a.inputs.empty() && data.empty()) {
+    // nothing found where the data is looked for: say where that was
+    const char* env = std::getenv("ENGINE_DATA_DIR");
+    return engine::core::fail(engine::core::ErrorCode::not_found, "no real-data folder: {} is not a folder; give --data DIR or FILE_OR_DIR",
+                              env && *env ? fmt::format("ENGINE_DATA_DIR ({})", env)
+                                          : fmt::format("../shared/data (from {})", std::filesystem::current_path().string()));
+  }
   if (a.inputs.empty())
     return engine::core::fail(engine::core::ErrorCode::not_found,
                               "{}: no mocap folders (cmu_bvh_mb, ...); give --data or FILE_OR_DIR", data.string());
@@ -784,11 +799,11 @@ int run(int argc, char** argv) {
 
   auto* convert = app.add_subcommand("convert", "any motion or Kinect dataset file to a body stream CSV");
   add_motion_options(convert, convert_args, true);
-  convert->add_option("--out", convert_out, "output body stream CSV")->required();
+  convert->add_option("--out", convert_out, "output body stream CSV")->required()->check(engine::core::non_empty_path());
 
   auto* simulate = app.add_subcommand("simulate", "what a Kinect v1 + NiTE would have recorded of a clip");
   add_motion_options(simulate, sim_args, false);
-  simulate->add_option("--out", sim_out, "output body stream CSV")->required();
+  simulate->add_option("--out", sim_out, "output body stream CSV")->required()->check(engine::core::non_empty_path());
   simulate->add_option("--seed", sim.seed, "random seed (same seed, same stream)")->check(whole_in(0, INT64_MAX));
   simulate->add_option("--distance", sim.distance_m, "sensor distance, metres")->check(finite_in(0.5, 10));
   simulate->add_option("--yaw", sim.yaw_deg, "performer's facing away from the sensor, degrees")->check(finite_in(-360, 360));
@@ -799,11 +814,11 @@ int run(int argc, char** argv) {
   std::string index_out;
   auto* index_cmd = app.add_subcommand("index", "build a motion index (confidence-weighted random forest) over clips");
   add_index_options(index_cmd, index_args);
-  index_cmd->add_option("--out", index_out, "output index file")->required();
+  index_cmd->add_option("--out", index_out, "output index file")->required()->check(engine::core::non_empty_path());
 
   QueryArgs qa;
   auto* query_cmd = app.add_subcommand("query", "rank the indexed clips for a window of a body stream");
-  query_cmd->add_option("--index", qa.index, "index file")->required();
+  query_cmd->add_option("--index", qa.index, "index file")->required()->check(engine::core::non_empty_path());
   query_cmd->add_option("STREAM", qa.streams, "body stream CSVs or Kinect dataset skeleton files (UTKinect, MSR Action3D, MSRC-12), queried in turn with the index loaded once")->required();
   query_cmd->add_option("--start-s", qa.start_s, "window start (default: the last T seconds that hold a body)")->check(finite_in(0, 1e7));
   query_cmd->add_option("--top", qa.top, "results to list")->check(whole_in(1, 10000));
@@ -818,8 +833,8 @@ int run(int argc, char** argv) {
 
   std::string feat_index, feat_out;
   auto* features_cmd = app.add_subcommand("features", "export the window feature matrix with classes");
-  features_cmd->add_option("--index", feat_index, "index file")->required();
-  features_cmd->add_option("--out", feat_out, "output CSV")->required();
+  features_cmd->add_option("--index", feat_index, "index file")->required()->check(engine::core::non_empty_path());
+  features_cmd->add_option("--out", feat_out, "output CSV")->required()->check(engine::core::non_empty_path());
 
   int queries_per_clip = 3;
   std::vector<std::string> eval_streams;
@@ -835,12 +850,12 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"loso", "real", "cross-sensor", "stand-in"}));
   eval_cmd->add_option("--data", eargs.data_dir,
                        "real data folder: the real protocol's recordings, and the mocap when no FILE_OR_DIR is given "
-                       "(default: ../shared/data or ENGINE_DATA_DIR)");
+                       "(default: ../shared/data or ENGINE_DATA_DIR)")->check(engine::core::non_empty_path());
   eval_cmd->add_option("--split", eargs.split, "real protocol: validation, test or all subjects")
       ->check(CLI::IsMember({"validation", "test", "all"}));
   eval_cmd->add_option("--seeds", eargs.seeds, "real protocol: forests per configuration (seed, seed+1, ...), scores averaged")
       ->check(whole_in(1, 100));
-  eval_cmd->add_option("--answers", eargs.answers, "real protocol: write each window's answers (first seed) to this CSV");
+  eval_cmd->add_option("--answers", eargs.answers, "real protocol: write each window's answers (first seed) to this CSV")->check(engine::core::non_empty_path());
   const auto names = motion_search::retriever_names();  // every retriever: the real protocol has the clips DTW needs
   eval_cmd->add_option("--method", eargs.method,
                        "real protocol: forest (default), knn, dtw (per-frame features aligned, slow) or forest+knn")
@@ -853,12 +868,12 @@ int run(int argc, char** argv) {
 
   ExportArgs ea;
   auto* export_cmd = app.add_subcommand("export", "write a retrieved clip retargeted onto a character, as GLB or BVH");
-  export_cmd->add_option("--index", ea.index, "index file")->required();
+  export_cmd->add_option("--index", ea.index, "index file")->required()->check(engine::core::non_empty_path());
   export_cmd->add_option("--clip", ea.clip, "clip name (as in query results)")->required();
   export_cmd->add_option("--offset-s", ea.offset_s, "start within the clip")->check(finite_in(0, 1e7));
   export_cmd->add_option("--length-s", ea.length_s, "length (default: to the end)")->check(finite_in(0, 1e7));
-  export_cmd->add_option("--character", ea.character, "glTF/GLB character")->required();
-  export_cmd->add_option("--out", ea.out, "OUT.glb or OUT.bvh")->required();
+  export_cmd->add_option("--character", ea.character, "glTF/GLB character")->required()->check(engine::core::non_empty_path());
+  export_cmd->add_option("--out", ea.out, "OUT.glb or OUT.bvh")->required()->check(engine::core::non_empty_path());
 
   if (auto rc = engine::core::cli_parse(app, "mosearch", argc, argv)) return *rc;
   if (*inspect) return cmd_inspect(inspect_args, json);

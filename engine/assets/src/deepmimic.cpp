@@ -75,7 +75,7 @@ core::Result<anim::Clip> deepmimic_load(const std::filesystem::path& path, const
   auto char_path = options.character;
   if (char_path.empty()) {
     for (auto cand : {path.parent_path() / ".." / "characters" / "humanoid3d.txt", path.parent_path() / "humanoid3d.txt"})
-      if (std::filesystem::exists(cand)) {
+      if (std::error_code ec; std::filesystem::exists(cand, ec)) {
         char_path = cand;
         break;
       }

@@ -307,7 +307,9 @@ std::optional<MotionFormat> motion_format_detect(const std::filesystem::path& pa
 core::Result<std::vector<anim::Clip>> motion_load(const std::filesystem::path& path, const MotionLoadOptions& options) {
   auto fmt = options.format ? options.format : motion_format_detect(path);
   if (!fmt) {
-    if (!std::filesystem::exists(path)) return core::fail(core::ErrorCode::not_found, "{}: no such file", path.string());
+    std::error_code ec;  // a loop of links is "too many levels of symbolic links", not an escaped exception
+    if (!std::filesystem::exists(path, ec))
+      return core::fail(core::ErrorCode::not_found, "{}: {}", path.string(), ec ? ec.message() : "no such file");
     return core::fail(core::ErrorCode::unsupported, "{}: not a motion file this tool reads ({})", path.string(), motion_formats_text());
   }
   std::vector<anim::Clip> out;

@@ -176,6 +176,25 @@ Status refuse_output_over_input(const std::filesystem::path& out, std::span<cons
   return {};
 }
 
+Status output_folder_make(const std::filesystem::path& dir, std::string_view option) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(dir, ec)) return {};
+  const auto st = std::filesystem::symlink_status(dir, ec);
+  if (std::filesystem::is_symlink(st)) {
+    std::error_code rc;
+    const auto to = std::filesystem::read_symlink(dir, rc);
+    return fail(ErrorCode::io_error, "{} {}: cannot make the folder: it is a link to {}, which is not a folder", option, dir.string(),
+                rc ? std::string("nothing readable") : to.string());
+  }
+  if (std::filesystem::exists(st))
+    return fail(ErrorCode::io_error, "{} {}: cannot make the folder: a file has that name", option, dir.string());
+  ec.clear();
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir, ec))
+    return fail(ErrorCode::io_error, "{} {}: cannot make the folder: {}", option, dir.string(), ec ? ec.message() : "it is not a folder");
+  return {};
+}
+
 Status output_file_check(const std::filesystem::path& out, std::span<const std::filesystem::path> inputs, std::string_view option) {
   std::error_code ec;
   if (std::filesystem::is_directory(out, ec)) return fail(ErrorCode::invalid_argument, "{}: {} is a folder", option, out.string());

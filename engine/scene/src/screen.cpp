@@ -1,5 +1,6 @@
 #include <engine/scene/scene.hpp>
 
+#include <engine/core/fs.hpp>
 #include <engine/core/log.hpp>
 #include <engine/input/body_input.hpp>
 
@@ -77,22 +78,17 @@ core::Result<std::filesystem::path> program_screen_close(ecs::Registry& registry
 
 core::Result<FrameOutput*> frame_output_open(ecs::Registry& registry, const std::filesystem::path& folder, int png_every,
                                              const std::string& video_name, double fps) {
-  std::error_code ec;
-  std::filesystem::create_directories(folder, ec);
-  if (ec || !std::filesystem::is_directory(folder))
-    return core::fail(core::ErrorCode::io_error, "{}: cannot make the folder: {}", folder.string(),
-                      ec ? ec.message() : "a file has that name");
+  ENGINE_TRY_STATUS(core::output_folder_make(folder, "--out"));
   FrameOutput out;
   out.folder = folder;
   out.png_every = std::max(1, png_every);
   const auto* screen = registry.ctx().find<Screen>();
-  if (screen && screen->renderer && !video_name.empty() && render::video_available()) {
+  if (screen && screen->renderer && !video_name.empty()) {
+    // an odd size or no ffmpeg on PATH leaves the video out, said once (the frames are written)
     const auto ext = screen->renderer->extent();
-    if (ext.width % 2 == 0 && ext.height % 2 == 0) {
-      auto v = render::VideoWriter::open(folder / video_name, ext.width, ext.height, fps);
-      if (v) out.video.emplace(std::move(*v));
-      else core::log_warn("no video: {}", v.error().message);
-    }
+    auto v = render::VideoWriter::open(folder / video_name, ext.width, ext.height, fps);
+    if (v) out.video.emplace(std::move(*v));
+    else core::log_warn("no video: {}", v.error().message);
   }
   return &registry.ctx().emplace<FrameOutput>(std::move(out));
 }

@@ -77,7 +77,7 @@ engine::core::Result<std::vector<ClipSource>> load_clip_sources(const std::vecto
     } else if (std::filesystem::exists(in, ec)) {
       files.push_back(in);
     } else {
-      return fail(ErrorCode::not_found, "{}: no such file or folder", in.string());
+      return fail(ErrorCode::not_found, "{}: {}", in.string(), ec ? ec.message() : "no such file or folder");
     }
   }
   if (files.empty()) return fail(ErrorCode::not_found, "no motion files (bvh, gltf, glb, DeepMimic) in the inputs");

@@ -1,6 +1,10 @@
 #include <motion_search/module.hpp>
 
+#include <engine/anim/sensor_model.hpp>
 #include <engine/assets/body_stream_io.hpp>
+#include <engine/core/text.hpp>
+
+#include <fmt/format.h>
 #include <engine/core/log.hpp>
 
 #include <chrono>
@@ -227,10 +231,14 @@ engine::core::Result<MotionIndex> index_load_or_build(const std::filesystem::pat
                                                       const IndexRecipe& recipe) {
   if (built) *built = false;
   ENGINE_TRY(sources, load_clip_sources({clips_dir}, {}));
-  // a cache made of another library (clips added, changed or removed since) or by another recipe
-  // is rebuilt
-  const std::string made_from =
-      "; made from: " + (recipe.made_from.empty() ? "" : recipe.made_from + ", ") + clip_sources_fingerprint(sources);
+  // a cache made of another library (clips added, changed or removed since), by another recipe or
+  // with other sensor models (assets/sensors refitted, or missing when it was built) is rebuilt
+  auto settings = shipped_index_settings(warning);
+  std::string models;
+  for (const auto& m : settings.sensor_models) models += engine::anim::sensor_model_to_text(m);
+  const std::string made_from = "; made from: " + (recipe.made_from.empty() ? "" : recipe.made_from + ", ") +
+                                clip_sources_fingerprint(sources) +
+                                fmt::format(", sensor models {:016x} ({})", engine::core::fnv1a64(models), settings.sensor_models.size());
   std::string why = "not indexed yet";
   std::error_code ec;
   if (std::filesystem::exists(index_path, ec)) {
@@ -240,7 +248,6 @@ engine::core::Result<MotionIndex> index_load_or_build(const std::filesystem::pat
   }
   if (recipe.building) recipe.building(why);
   if (recipe.prepare) ENGINE_TRY_STATUS(recipe.prepare(sources));
-  auto settings = shipped_index_settings(warning);
   ENGINE_TRY(index, index_build(std::move(sources), settings));
   index.build_info += made_from;
   ENGINE_TRY_STATUS(index_save(index_path, index));

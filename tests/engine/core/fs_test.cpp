@@ -170,3 +170,26 @@ TEST(Fs, WriteAllDeliversEveryByteThroughShortWritesAndNamesTheFailure) {
   EXPECT_EQ(bad.value(), EBADF);
   EXPECT_FALSE(write_all(read_only, ""));  // nothing to write: nothing is tried
 }
+
+// found by a sweep (2026-12-25): an --out that was a link to nothing said "cannot make the
+// folder: File exists" in one demo and gave no reason in another
+TEST(Fs, AnOutputFolderIsMadeOrTheReasonItCannotBeIsGiven) {
+  const auto dir = engine::test::temp_dir();
+  EXPECT_TRUE(engine::core::output_folder_make(dir / "a" / "b", "--out"));
+  EXPECT_TRUE(std::filesystem::is_directory(dir / "a" / "b"));
+  EXPECT_TRUE(engine::core::output_folder_make(dir / "a" / "b", "--out"));  // there already
+  std::filesystem::create_symlink(dir / "nothing", dir / "dangling");
+  auto dangling = engine::core::output_folder_make(dir / "dangling", "--out");
+  ASSERT_FALSE(dangling);
+  EXPECT_NE(dangling.error().message.find("--out " + (dir / "dangling").string() + ": cannot make the folder: it is a link to " +
+                                          (dir / "nothing").string() + ", which is not a folder"),
+            std::string::npos)
+      << dangling.error().message;
+  ASSERT_TRUE(engine::core::write_file_atomic(dir / "file", "x"));
+  auto file = engine::core::output_folder_make(dir / "file", "--out");
+  ASSERT_FALSE(file);
+  EXPECT_NE(file.error().message.find("a file has that name"), std::string::npos) << file.error().message;
+  auto under = engine::core::output_folder_make(dir / "file" / "sub", "--out");
+  ASSERT_FALSE(under);
+  EXPECT_NE(under.error().message.find("cannot make the folder: Not a directory"), std::string::npos) << under.error().message;
+}

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <cmath>
 
 using namespace motion_search;
@@ -196,4 +198,24 @@ TEST(MotionSearchModule, CachedIndexIsRebuiltWhenTheLibraryChanges) {
   auto changed = index_load_or_build(cache, clips, &built);
   ASSERT_TRUE(changed);
   EXPECT_TRUE(built) << "a clip changed: rebuilt";
+  // found by a sweep (2026-12-25): built once without the sensor models (a partial assets
+  // folder), the cache was used after they came back; other sensor models rebuild it
+  const auto assets = dir / "assets";
+  std::filesystem::create_directories(assets);
+  const char* before = std::getenv("ENGINE_ASSETS_DIR");
+  const std::string restore = before ? before : "";
+  ::setenv("ENGINE_ASSETS_DIR", assets.c_str(), 1);
+  std::string warning;
+  auto bare = index_load_or_build(cache, clips, &built, &warning);
+  if (before) ::setenv("ENGINE_ASSETS_DIR", restore.c_str(), 1);
+  else ::unsetenv("ENGINE_ASSETS_DIR");
+  ASSERT_TRUE(bare) << bare.error().message;
+  EXPECT_TRUE(built) << "no sensor models: rebuilt";
+  EXPECT_NE(warning.find("no sensor models folder"), std::string::npos) << warning;
+  auto whole = index_load_or_build(cache, clips, &built);
+  ASSERT_TRUE(whole);
+  EXPECT_TRUE(built) << "the sensor models back: rebuilt";
+  EXPECT_GT(whole->samples.rows(), bare->samples.rows());
+  ASSERT_TRUE(index_load_or_build(cache, clips, &built));
+  EXPECT_FALSE(built) << "the same again: the cache is used";
 }

@@ -49,6 +49,12 @@ inline CLI::Validator whole_in(long long lo, long long hi) {
       fmt::format("in [{}, {}]", lo, hi));
 }
 
+/// A path that is not empty (`--index ""` from a script's unset variable would otherwise read as
+/// "no index given" and quietly do something else).
+inline CLI::Validator non_empty_path() {
+  return CLI::Validator([](std::string& text) -> std::string { return text.empty() ? "an empty path" : std::string(); }, "PATH");
+}
+
 /// The exit status of a command line that cannot be parsed (an unknown option, a bad value).
 inline constexpr int kUsageError = 2;
 

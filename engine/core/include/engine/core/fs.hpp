@@ -55,6 +55,10 @@ bool same_file(const std::filesystem::path& a, const std::filesystem::path& b);
 Status refuse_output_over_input(const std::filesystem::path& out, std::span<const std::filesystem::path> inputs,
                                 std::string_view option = "output");
 
+/// An output folder made if missing (with its parents), or an error that says why not: a file
+/// or a link to nothing has that name, or the system's reason.
+Status output_folder_make(const std::filesystem::path& dir, std::string_view option = "output");
+
 /// An output file a tool will write at the end of a long run, checked before the run: not a
 /// folder, in a folder that exists, and not one of `inputs` (refuse_output_over_input).
 Status output_file_check(const std::filesystem::path& out, std::span<const std::filesystem::path> inputs,
