@@ -143,7 +143,10 @@ int inspect_recording(const MotionArgs& a, const engine::anim::BodyStream& s, bo
   if (out.contains("height_m")) std::printf("  body height %.2f m\n", out["height_m"].get<double>());
   else std::printf("  body height: %s\n", out["height_error"].get<std::string>().c_str());
   std::printf("  mean joint confidence:");
-  for (std::size_t j = 0; j < kBodyJoints; ++j) std::printf("%s %s %.2f", j ? "," : "", std::string(engine::anim::body_joint_name(j)).c_str(), conf[j] / double(std::max<std::size_t>(1, s.frames.size())));
+  for (std::size_t j = 0; j < kBodyJoints; ++j) {
+    const std::string name(engine::anim::body_joint_name(j));
+    std::printf("%s %s %.2f", j ? "," : "", name.c_str(), cj[name].get<double>());
+  }
   std::printf("\n");
   for (const auto& [k, v] : s.meta) std::printf("  %s: %s\n", k.c_str(), v.c_str());
   std::printf("  (query it with `mosearch query --index IDX %s`)\n", a.file.c_str());
@@ -154,9 +157,7 @@ int cmd_inspect(const MotionArgs& a, bool json) {
   // a Kinect dataset's skeleton file, named so or by --format, or a body stream: a recording
   const auto* format = engine::assets::input_format_find(a.format);
   std::optional<engine::assets::KinectDataset> dataset = format ? format->dataset : engine::assets::kinect_dataset_detect(a.file);
-  std::string ext = std::filesystem::path(a.file).extension().string();
-  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  const bool body_stream = !format && ext == ".csv";
+  const bool body_stream = !format && engine::assets::extension_lower(a.file) == ".csv";
   if (dataset || body_stream) {
     auto s = dataset ? engine::assets::kinect_dataset_load(a.file, *dataset) : engine::assets::skeleton_recording_load(a.file);
     if (!s) return fail(s.error());
@@ -392,9 +393,8 @@ void add_index_options(CLI::App* cmd, IndexArgs& a, bool inputs_required = true)
   cmd->add_option("--sensor-models", a.sensor_models,
                   "sensor models the copies cycle through after the hand-set simulator: shipped (assets/sensors), "
                   "none, or a folder of .sensor files")
-      ->check(sensor_models_check());
-  cmd->preparse_callback([&a](std::size_t) { a.sensor_models_given = false; });
-  cmd->callback([&a, cmd] { a.sensor_models_given = cmd->count("--sensor-models") > 0; });
+      ->check(sensor_models_check())
+      ->each([&a](const std::string&) { a.sensor_models_given = true; });
 }
 
 engine::core::Result<motion_search::IndexSettings> settings_from(const IndexArgs& a) {

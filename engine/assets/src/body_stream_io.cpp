@@ -64,31 +64,28 @@ core::Result<anim::BodyStream> body_stream_parse(std::string_view text, const st
     auto fields = split_commas(line);
     if (header.empty()) {
       header = fields;
-      // a column this reader uses given twice is ambiguous (which one is the joint?); columns it
-      // does not read may repeat
-      std::unordered_map<std::string_view, int> column_of, again;
+      std::unordered_map<std::string_view, int> column_of, again;  // each name's first column, and its second
       for (std::size_t i = 0; i < header.size(); ++i)
         if (!column_of.emplace(header[i], int(i)).second) again.emplace(header[i], int(i));
-      int repeated = -1;  // a used column's second place
-      auto column = [&](std::string_view name) {
-        if (auto a = again.find(name); a != again.end() && repeated < 0) repeated = a->second;
+      // a column's place (-1: none); a column this reader uses given twice is ambiguous (which one
+      // is the joint?), columns it does not read may repeat
+      auto column = [&](std::string_view name) -> core::Result<int> {
         auto it = column_of.find(name);
-        return it == column_of.end() ? -1 : it->second;
+        if (it == column_of.end()) return -1;
+        if (auto a = again.find(name); a != again.end())
+          return BODY_STREAM_ERROR("column '{}' appears twice (columns {} and {})", excerpt(name), it->second + 1, a->second + 1);
+        return it->second;
       };
-      auto twice = [&] {
-        return BODY_STREAM_ERROR("column '{}' appears twice (columns {} and {})", excerpt(header[std::size_t(repeated)]),
-                                 column_of[header[std::size_t(repeated)]] + 1, repeated + 1);
-      };
-      time_col = column("time");
-      weight_col = column("weight");
-      if (repeated >= 0) return twice();
+      ENGINE_TRY(time_at, column("time"));
+      ENGINE_TRY(weight_at, column("weight"));
+      time_col = time_at, weight_col = weight_at;
       if (time_col < 0) return BODY_STREAM_ERROR("missing column 'time'");
       for (std::size_t j = 0; j < anim::kBodyJoints; ++j) {
         for (int k = 0; k < 4; ++k) {
           std::string name = fmt::format("{}_{}", anim::body_joint_name(j), "xyzc"[k]);
-          cols[j][std::size_t(k)] = column(name);
-          if (cols[j][std::size_t(k)] < 0) return BODY_STREAM_ERROR("missing column '{}'", name);
-          if (repeated >= 0) return twice();
+          ENGINE_TRY(at, column(name));
+          if (at < 0) return BODY_STREAM_ERROR("missing column '{}'", name);
+          cols[j][std::size_t(k)] = at;
         }
       }
       continue;

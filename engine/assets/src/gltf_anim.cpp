@@ -288,8 +288,7 @@ core::Result<std::vector<anim::Clip>> gltf_load_animations(const std::filesystem
 }
 
 std::optional<MotionFormat> motion_format_detect(const std::filesystem::path& path) {
-  auto ext = path.extension().string();
-  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  const auto ext = extension_lower(path);
   for (const auto& format : input_formats()) {
     if (!format.motion || std::find(format.extensions.begin(), format.extensions.end(), ext) == format.extensions.end()) continue;
     if (*format.motion != MotionFormat::deepmimic) return format.motion;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 
 namespace engine::assets {
 
@@ -29,6 +30,12 @@ std::span<const InputFormat> input_formats() { return kFormats; }
 const InputFormat* input_format_find(std::string_view name) {
   auto it = std::find_if(kFormats.begin(), kFormats.end(), [&](const InputFormat& f) { return f.name == name; });
   return it == kFormats.end() ? nullptr : &*it;
+}
+
+std::string extension_lower(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
 }
 
 std::vector<std::string> input_format_names() {

@@ -1,6 +1,7 @@
 #include <engine/assets/kinect_datasets.hpp>
 
 #include <engine/assets/body_stream_io.hpp>
+#include <engine/assets/input_formats.hpp>
 #include <engine/assets/labels.hpp>
 #include <engine/assets/text.hpp>
 #include <engine/core/fs.hpp>
@@ -314,8 +315,7 @@ int first_line_numbers(const std::filesystem::path& path) {
 
 std::optional<KinectDataset> kinect_dataset_detect(const std::filesystem::path& path) {
   std::string name = path.filename().string();
-  std::string ext = path.extension().string();
-  for (auto& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  const std::string ext = extension_lower(path);
   if (name.rfind("joints_s", 0) == 0 && ext == ".txt") return KinectDataset::utkinect;
   // MSR's files are .txt: a body stream of one's own named "..._skeleton.csv" is not one
   if ((name.find("skeleton3D") != std::string::npos || name.find("_skeleton") != std::string::npos) && ext == ".txt")

@@ -13,8 +13,6 @@
 
 namespace engine::render {
 
-bool video_available() { return !core::find_program("ffmpeg").empty(); }
-
 core::Result<VideoWriter> VideoWriter::open(const std::filesystem::path& out, std::uint32_t width, std::uint32_t height,
                                             double fps) {
   if (width == 0 || height == 0 || width % 2 != 0 || height % 2 != 0 || width > 16384 || height > 16384)

@@ -81,18 +81,25 @@ engine::core::Result<std::vector<ClipSource>> load_clip_sources(const std::vecto
     }
   }
   if (files.empty()) return fail(ErrorCode::not_found, "no motion files (bvh, gltf, glb, DeepMimic) in the inputs");
+  // each file as it resolves: a file given twice (a folder and a file in it, the same folder
+  // twice, a link beside its target) is one clip, indexed once (twice, its windows would count
+  // double in every vote), and the explicit labels name files as they resolve
+  std::vector<std::string> resolved;
   {
-    // a file given twice (a folder and a file in it, the same folder twice, a link beside its
-    // target) is one clip, indexed once: twice, its windows would count double in every vote
     std::set<std::string> seen;
-    std::erase_if(files, [&](const std::filesystem::path& f) { return !seen.insert(std::filesystem::weakly_canonical(f, ec).string()).second; });
+    std::vector<std::filesystem::path> once;
+    for (auto& f : files)
+      if (auto key = std::filesystem::weakly_canonical(f, ec).string(); seen.insert(key).second)
+        resolved.push_back(std::move(key)), once.push_back(std::move(f));
+    files = std::move(once);
   }
   std::vector<ClipSource> out;
   std::set<std::string> labelled;  // the explicit labels' files that name an input
   std::size_t by_name = 0;         // inputs labelled by their file name while --labels was given
-  for (const auto& f : files) {
+  for (std::size_t fi = 0; fi < files.size(); ++fi) {
+    const auto& f = files[fi];
     std::optional<engine::assets::LabelRow> row;
-    if (auto it = explicit_labels.find(std::filesystem::weakly_canonical(f, ec).string()); it != explicit_labels.end()) {
+    if (auto it = explicit_labels.find(resolved[fi]); it != explicit_labels.end()) {
       row = it->second;
       labelled.insert(it->first);
     } else if (auto rows = engine::assets::labels_for_file(f); !rows) {

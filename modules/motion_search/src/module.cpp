@@ -2,10 +2,10 @@
 
 #include <engine/anim/sensor_model.hpp>
 #include <engine/assets/body_stream_io.hpp>
+#include <engine/core/log.hpp>
 #include <engine/core/text.hpp>
 
 #include <fmt/format.h>
-#include <engine/core/log.hpp>
 
 #include <chrono>
 #include <cmath>

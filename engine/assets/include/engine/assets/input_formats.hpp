@@ -30,6 +30,8 @@ struct InputFormat {
 std::span<const InputFormat> input_formats();
 /// The format named `name`, or null (also for "auto", which means: detect it from the file).
 const InputFormat* input_format_find(std::string_view name);
+/// A file's extension in lower case, with its dot (".txt" of "Joints_walk.TXT"), as formats list them.
+std::string extension_lower(const std::filesystem::path& path);
 /// The values of a --format option: "auto", then every format's name.
 std::vector<std::string> input_format_names();
 /// The motion file formats for help and messages: "BVH .bvh, glTF .gltf/.glb/.vrm, DeepMimic .txt/.json".

@@ -37,7 +37,4 @@ class VideoWriter {
   std::uint32_t width_ = 0, height_ = 0;
 };
 
-/// True when ffmpeg is on PATH.
-bool video_available();
-
 }  // namespace engine::render
