@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <random>
 #include <set>
 #include <sstream>
 
@@ -23,6 +24,9 @@ namespace {
 using engine::core::ErrorCode;
 using engine::core::fail;
 
+/// The subject bootstrap's draws and seed (RealSpread): fixed, so a table reproduces exactly.
+constexpr std::size_t kBootstrapDraws = 2000;
+constexpr std::uint64_t kBootstrapSeed = 20261225;
 /// How long after an MSRC-12 tag (the moment the gesture should be recognised) its window ends.
 constexpr double kMsrc12TagLead = 0.4;
 
@@ -313,6 +317,7 @@ engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>
                                                    const std::vector<RealEvalConfig>& configs, int seeds,
                                                    const std::function<void(const std::string&)>& log) {
   RealEvalReport report;
+  report.seeds = std::max(1, seeds);
   std::map<std::string, std::size_t> clips_per_label;
   for (const auto& s : sources) ++clips_per_label[s.label];
   report.labels = clips_per_label.size();
@@ -341,9 +346,12 @@ engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>
     RealEvalRow row;
     row.config = cfg.name;
     std::map<std::string, RealScore> ds, cls;
+    std::map<std::string, SubjectHits> by_subject;  // dataset:subject
+    std::vector<double> seed_top1, seed_top3;
     double us = 0;
     std::size_t timed = 0;
     for (int seed = 0; seed < std::max(1, seeds); ++seed) {
+    double seed_hits1 = 0, seed_hits3 = 0;
     IndexSettings settings = cfg.settings;
     settings.forest.seed = cfg.settings.forest.seed + std::uint64_t(seed);
     auto built = index_build(sources, settings);
@@ -384,7 +392,23 @@ engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>
         s->top1 += hit1;
         s->top3 += hit3;
       }
+      SubjectHits& sh = by_subject[w->dataset + ":" + w->subject];
+      sh.dataset = w->dataset;
+      if (seed == 0) ++sh.windows;
+      sh.top1 += hit1, sh.top3 += hit3;
+      seed_hits1 += hit1, seed_hits3 += hit3;
     }
+    seed_top1.push_back(seed_hits1 / double(answerable.size()));
+    seed_top3.push_back(seed_hits3 / double(answerable.size()));
+    }
+    row.spread.seed_top1_min = *std::min_element(seed_top1.begin(), seed_top1.end());
+    row.spread.seed_top1_max = *std::max_element(seed_top1.begin(), seed_top1.end());
+    row.spread.seed_top3_min = *std::min_element(seed_top3.begin(), seed_top3.end());
+    row.spread.seed_top3_max = *std::max_element(seed_top3.begin(), seed_top3.end());
+    {
+      std::vector<SubjectHits> subjects;
+      for (const auto& [name, sh] : by_subject) subjects.push_back(sh);
+      subject_bootstrap(subjects, std::max(1, seeds), kBootstrapDraws, kBootstrapSeed, row.spread);
     }
     row.all.n /= std::size_t(std::max(1, seeds));
     for (auto& [name, sc] : ds) sc.n /= std::size_t(std::max(1, seeds));
@@ -403,6 +427,36 @@ engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>
     report.rows.push_back(std::move(row));
   }
   return report;
+}
+
+void subject_bootstrap(std::span<const SubjectHits> subjects, int tries, std::size_t draws, std::uint64_t seed,
+                       RealSpread& spread) {
+  spread.subjects = subjects.size();
+  spread.draws = draws;
+  if (subjects.empty() || draws == 0 || tries < 1) return;
+  std::map<std::string, std::vector<const SubjectHits*>> by_dataset;
+  for (const auto& s : subjects) by_dataset[s.dataset].push_back(&s);
+  std::mt19937_64 rng(seed);
+  std::vector<double> t1, t3;
+  t1.reserve(draws), t3.reserve(draws);
+  for (std::size_t d = 0; d < draws; ++d) {
+    double n = 0, h1 = 0, h3 = 0;
+    for (const auto& [dataset, people] : by_dataset) {
+      std::uniform_int_distribution<std::size_t> pick(0, people.size() - 1);
+      for (std::size_t k = 0; k < people.size(); ++k) {
+        const SubjectHits& s = *people[pick(rng)];
+        n += double(s.windows) * double(tries), h1 += s.top1, h3 += s.top3;
+      }
+    }
+    t1.push_back(n > 0 ? h1 / n : 0.0);
+    t3.push_back(n > 0 ? h3 / n : 0.0);
+  }
+  std::sort(t1.begin(), t1.end());
+  std::sort(t3.begin(), t3.end());
+  // the draws at 2.5% and 97.5% of the way through the sorted list
+  const auto at = [&](const std::vector<double>& v, double q) { return v[std::min(v.size() - 1, std::size_t(q * double(v.size())))]; };
+  spread.top1_lo = at(t1, 0.025), spread.top1_hi = at(t1, 0.975);
+  spread.top3_lo = at(t3, 0.025), spread.top3_hi = at(t3, 0.975);
 }
 
 namespace {
@@ -533,6 +587,13 @@ std::string RealEvalReport::table() const {
   }
   if (!rows.empty()) {
     const auto& last = rows.back();
+    const RealSpread& sp = last.spread;
+    out += fmt::format(
+        "\nHow far `{}` can be trusted: over the {} forest seeds top-1 {:.3f}-{:.3f}, top-3 {:.3f}-{:.3f}; 95% interval over the "
+        "people (a bootstrap of the split's {} subjects, whole subjects resampled within each dataset, {} draws): top-1 {:.3f}-{:.3f}, "
+        "top-3 {:.3f}-{:.3f}.\n",
+        last.config, seeds, sp.seed_top1_min, sp.seed_top1_max, sp.seed_top3_min, sp.seed_top3_max, sp.subjects, sp.draws, sp.top1_lo,
+        sp.top1_hi, sp.top3_lo, sp.top3_hi);
     out += fmt::format("\nPer class, `{}`:\n", last.config);
     out += "\n| class | windows | top-1 | top-3 | most frequent first answers |\n|---|---|---|---|---|\n";
     for (const auto& c : last.classes) {

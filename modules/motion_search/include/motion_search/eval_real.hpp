@@ -13,8 +13,10 @@
 
 #include <motion_search/motion_index.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -64,8 +66,34 @@ struct RealAnswer {
   std::string refusal;           ///< the refusal's message, when refused
 };
 
+/// How far a score can be trusted: the range over the forest seeds, and a 95% interval over
+/// the people, from a bootstrap of whole subjects within each dataset (a person's windows are
+/// not independent: one who waves their own way misses every wave).
+struct RealSpread {
+  double seed_top1_min = 0, seed_top1_max = 0, seed_top3_min = 0, seed_top3_max = 0;
+  double top1_lo = 0, top1_hi = 0, top3_lo = 0, top3_hi = 0;  ///< 2.5th and 97.5th percentiles
+  std::size_t subjects = 0, draws = 0;
+};
+
+/// One subject's windows for the bootstrap: the dataset they were recorded in, how many windows,
+/// and how many were found at top-1 and top-3 (counted over every seed: windows x seeds tries).
+struct SubjectHits {
+  std::string dataset;
+  std::size_t windows = 0;
+  double top1 = 0, top3 = 0;
+};
+
+/// The 2.5th and 97.5th percentiles of pooled top-1 and top-3 over `draws` resamplings of the
+/// subjects with replacement, within each dataset (each keeps its number of subjects: the
+/// protocol fixes the datasets, the people are the sample), with a fixed seed (the same input
+/// gives the same interval); `tries` is the number of seeds each window was queried with. Into
+/// spread.top1_lo ... top3_hi.
+void subject_bootstrap(std::span<const SubjectHits> subjects, int tries, std::size_t draws, std::uint64_t seed,
+                       RealSpread& spread);
+
 struct RealEvalRow {
   std::string config;
+  RealSpread spread;
   std::vector<RealAnswer> answers;  ///< per answerable window, for the first seed
   RealScore all;                     ///< pooled over every window
   double macro_top1 = 0;             ///< mean over classes
