@@ -17,6 +17,13 @@ SubjectHits person(const char* dataset, std::size_t windows, double top1, double
   s.top3 = top3;
   return s;
 }
+// both ends of both intervals at one value each: every draw pooled the same score
+void expect_no_interval(const RealSpread& sp, double top1, double top3) {
+  EXPECT_DOUBLE_EQ(sp.top1_lo, top1);
+  EXPECT_DOUBLE_EQ(sp.top1_hi, top1);
+  EXPECT_DOUBLE_EQ(sp.top3_lo, top3);
+  EXPECT_DOUBLE_EQ(sp.top3_hi, top3);
+}
 }  // namespace
 
 TEST(RealSpread, PeopleAlikeGiveNoInterval) {
@@ -24,10 +31,7 @@ TEST(RealSpread, PeopleAlikeGiveNoInterval) {
   std::vector<SubjectHits> people{person("a", 10, 18, 27), person("a", 10, 18, 27), person("a", 10, 18, 27)};
   RealSpread sp;
   subject_bootstrap(people, 3, 500, 7, sp);
-  EXPECT_DOUBLE_EQ(sp.top1_lo, 0.6);
-  EXPECT_DOUBLE_EQ(sp.top1_hi, 0.6);
-  EXPECT_DOUBLE_EQ(sp.top3_lo, 0.9);
-  EXPECT_DOUBLE_EQ(sp.top3_hi, 0.9);
+  expect_no_interval(sp, 0.6, 0.9);
   EXPECT_EQ(sp.subjects, 3u);
   EXPECT_EQ(sp.draws, 500u);
 }
@@ -48,10 +52,7 @@ TEST(RealSpread, EachDatasetKeepsItsOwnPeople) {
   std::vector<SubjectHits> people{person("msr3d", 10, 10, 10), person("utkinect", 10, 0, 5)};
   RealSpread sp;
   subject_bootstrap(people, 1, 1000, 3, sp);
-  EXPECT_DOUBLE_EQ(sp.top1_lo, 0.5);
-  EXPECT_DOUBLE_EQ(sp.top1_hi, 0.5);
-  EXPECT_DOUBLE_EQ(sp.top3_lo, 0.75);
-  EXPECT_DOUBLE_EQ(sp.top3_hi, 0.75);
+  expect_no_interval(sp, 0.5, 0.75);
 }
 
 TEST(RealSpread, SameSeedSameIntervalAndNoPeopleNoInterval) {
