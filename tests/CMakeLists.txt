@@ -79,7 +79,7 @@ engine_add_test(NAME test_motion_search
   SOURCES modules/motion_search/features_test.cpp modules/motion_search/forest_test.cpp
           modules/motion_search/index_test.cpp modules/motion_search/module_test.cpp
           modules/motion_search/ranking_test.cpp modules/motion_search/performer_test.cpp modules/motion_search/features_speed_test.cpp
-          modules/motion_search/eval_spread_test.cpp
+          modules/motion_search/eval_spread_test.cpp modules/motion_search/sensor_level_test.cpp
   DEPS motion_search::motion_search)
 
 engine_add_test(NAME test_motion_search_protocols

@@ -37,6 +37,7 @@
 
 #include <array>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
@@ -699,9 +700,18 @@ int cmd_eval_cross(const IndexArgs& a, const EvalArgs& e, int queries_per_clip) 
     std::string train, query;
     std::vector<engine::anim::SensorModel> train_models;
     const engine::anim::SensorModel* query_model;
+    double pitch_deg = 0;  ///< the queries' sensor tilted (positive: looking down), re-aimed at the torso
+    bool level = true;     ///< queries levelled when their sensor is tilted (QueryOptions::level_sensor)
   };
   std::vector<Row> rows;
   rows.push_back({"hand-set", "hand-set (same sensor)", {}, nullptr});
+  // a sensor on a shelf or on the floor: tilted 20 degrees, with and without levelling
+  for (const double pitch : {20.0, -20.0})
+    for (const bool level : {true, false})
+      rows.push_back({"hand-set",
+                      fmt::format("hand-set, tilted {} degrees {}{}", std::fabs(pitch), pitch > 0 ? "down" : "up",
+                                  level ? "" : ", not levelled"),
+                      {}, nullptr, pitch, level});
   for (const auto& m : *models) rows.push_back({"hand-set", m.name, {}, &m});
   for (const auto& m : *models) {
     Row r{"hand-set", m.name, {}, &m};
@@ -718,6 +728,8 @@ int cmd_eval_cross(const IndexArgs& a, const EvalArgs& e, int queries_per_clip) 
     o.queries_per_clip = queries_per_clip;
     o.run_dtw = false;
     o.query_model = r.query_model;
+    o.query_pitch_deg = r.pitch_deg;
+    o.level_sensor = r.level;
     auto report = motion_search::evaluate(*sources, s, o);
     if (!report) return fail(report.error());
     const auto& m = report->methods.front();

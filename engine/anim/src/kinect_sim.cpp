@@ -157,7 +157,11 @@ BodyStream kinect_simulate(const Clip& clip, const BodyMapping& mapping, const K
   sensor.y = float(o.sensor_height_m);
   glm::vec3 z_axis = -to_sensor;  // sensor looks at the performer; +z away from the sensor
   glm::vec3 x_axis = glm::cross(up, z_axis);
-  glm::mat3 world_to_sensor = glm::transpose(glm::mat3(x_axis, up, z_axis));
+  // tilted about its x axis: looking down turns its view axis towards the floor, its up towards the performer
+  const float pitch = float(glm::radians(o.pitch_deg));
+  const glm::vec3 sensor_up = std::cos(pitch) * up + std::sin(pitch) * z_axis;
+  z_axis = std::cos(pitch) * z_axis - std::sin(pitch) * up;
+  glm::mat3 world_to_sensor = glm::transpose(glm::mat3(x_axis, sensor_up, z_axis));
 
   const double a = 0.7;  // AR(1) coefficient: Kinect jitter is correlated over a few frames
   const double innovation = std::sqrt(1.0 - a * a);

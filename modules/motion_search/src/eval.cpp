@@ -7,7 +7,9 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cmath>
 #include <map>
+#include <numbers>
 #include <random>
 #include <set>
 
@@ -115,6 +117,7 @@ engine::core::Result<EvalReport> evaluate(const std::vector<ClipSource>& sources
     }
     QueryOptions qo;
     qo.top = 5;
+    qo.level_sensor = options.level_sensor;
     auto qf = query_features(index, frames, start, qo);
     if (!qf) return;
     // DTW aligns the frames of the same window as the others
@@ -164,6 +167,10 @@ engine::core::Result<EvalReport> evaluate(const std::vector<ClipSource>& sources
       if (!mapping) continue;
       engine::anim::KinectSimOptions ko;
       ko.model = options.query_model;
+      if (options.query_pitch_deg != 0) {
+        ko.pitch_deg = options.query_pitch_deg;
+        ko.sensor_height_m = 1.0 + ko.distance_m * std::tan(options.query_pitch_deg * std::numbers::pi / 180.0);
+      }
       ko.seed = rng();
       ko.yaw_deg = std::uniform_real_distribution<double>(-30, 30)(rng);
       auto stream = engine::anim::kinect_simulate(clip, *mapping, ko);

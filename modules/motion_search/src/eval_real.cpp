@@ -136,6 +136,7 @@ engine::core::Result<std::vector<RealWindow>> real_windows_load(const std::files
       if (!s) return engine::core::unexpected(s.error());
       std::string subject = s->meta_value("subject");
       if (!keep(split, val, subject)) continue;
+      const auto level = sensor_level_estimate(s->frames);
       for (const auto& [key, value] : s->meta) {
         if (key != "segment") continue;
         std::istringstream in(value);
@@ -150,6 +151,7 @@ engine::core::Result<std::vector<RealWindow>> real_windows_load(const std::files
         w.frames = frames_between(s->frames, a, b);
         if (w.frames.empty()) continue;
         w.start_s = b - a > T ? 0.5 * (a + b) - 0.5 * T : w.frames.front().time_s;
+        w.level = level;
         out.push_back(std::move(w));
       }
     }
@@ -174,6 +176,7 @@ engine::core::Result<std::vector<RealWindow>> real_windows_load(const std::files
       w.frames = std::move(s->frames);
       double d = w.frames.back().time_s - w.frames.front().time_s;
       w.start_s = w.frames.front().time_s + std::max(0.0, 0.5 * (d - T));
+      w.level = sensor_level_estimate(w.frames);
       out.push_back(std::move(w));
     }
   }
@@ -185,6 +188,7 @@ engine::core::Result<std::vector<RealWindow>> real_windows_load(const std::files
       if (!keep(split, val, subject)) continue;
       auto s = engine::assets::msrc12_load(r.file);
       if (!s) return engine::core::unexpected(s.error());
+      const auto level = sensor_level_estimate(s->frames);
       for (const auto& [key, value] : s->meta) {
         if (key != "tag") continue;
         double tag = std::atof(value.c_str());
@@ -197,6 +201,7 @@ engine::core::Result<std::vector<RealWindow>> real_windows_load(const std::files
         w.frames = frames_between(s->frames, a, b);
         if (w.frames.size() < 2) continue;
         w.start_s = w.frames.front().time_s;
+        w.level = level;
         out.push_back(std::move(w));
       }
     }
@@ -226,6 +231,7 @@ std::vector<RealEvalConfig> real_eval_steps() {
   paper.settings.on_the_spot = false;
   paper.query.rank = RankMode::clip;
   paper.query.vote.missing = MissingRule::paper;
+  paper.query.level_sensor = false;  // frames as the sensor gave them
   out.push_back(paper);
 
   RealEvalConfig c = paper;
@@ -304,6 +310,10 @@ std::vector<RealEvalConfig> real_eval_steps() {
   c.query = QueryOptions{};
   {
     RealEvalConfig v = c;
+    v.name = "(variant) the shipped index, frames as the sensor gave them (no levelling of tilted sensors)";
+    v.query.level_sensor = false;
+    out.push_back(v);
+    v = c;
     v.name = "(variant) the shipped index, forest and kNN label ranks fused";
     v.method = "forest+knn";
     out.push_back(v);
@@ -362,6 +372,7 @@ engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>
     for (const auto* w : answerable) {
       QueryOptions qo = cfg.query;
       qo.top = std::max<std::size_t>(qo.top, 3);
+      if (w->level) qo.sensor_level = &*w->level;  // the recording's vertical, as the engine module keeps a performer's
       auto t0 = std::chrono::steady_clock::now();
       auto r = retriever_query(**retriever, *index, w->frames, w->start_s, qo);
       us += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();

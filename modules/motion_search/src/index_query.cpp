@@ -102,7 +102,14 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
   if (!scale) scale = body_scale_estimate(frames);
   if (!scale) return fail(ErrorCode::invalid_argument, "query: {}", scale.error().message);
   thread_local FrameFeatures ff;  // reused: a warm query does not allocate its per-frame arrays
-  thread_local std::vector<BodyFrame> up;  // likewise the resampled window
+  thread_local std::vector<BodyFrame> up, level;  // likewise the resampled and the levelled window
+  std::optional<SensorLevel> measured;
+  if (options.level_sensor) measured = options.sensor_level ? std::optional<SensorLevel>(*options.sensor_level) : sensor_level_estimate(frames);
+  const bool levelled = measured && measured->applies;
+  if (levelled) {
+    level_frames(window, *measured, level);
+    window = std::span<const BodyFrame>(level);
+  }
   const bool upsampled = upsample_window(window, index.settings.fps, up);
   const std::span<const BodyFrame> feature_frames = upsampled ? std::span<const BodyFrame>(up) : window;
   frame_features_into(ff, feature_frames, *scale, layout_normalise(index.settings.layout));
@@ -128,6 +135,8 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
   for (float c : q.joint_confidence) sum += c;
   q.usable.mean_joint_confidence = sum / double(kBodyJoints);
   q.usable.height_m = scale->height;
+  q.usable.sensor_tilt_deg = measured ? measured->tilt_deg : -1.0;
+  q.usable.levelled = levelled;
   q.first_frame = b;
   if (window_start) *window_start = frames[b].time_s;
   if (window_length) *window_length = length;

@@ -17,6 +17,7 @@ void PerformerScale::reset(std::uint64_t id) {
   frames.clear();
   stride = 1, offered = 0;
   scale.reset();
+  level.reset();
   stale = true;
 }
 
@@ -39,9 +40,15 @@ const BodyScale* PerformerScale::current() {
   if (stale) {
     auto s = body_scale_estimate(frames);
     scale = s ? std::optional<BodyScale>(*s) : std::nullopt;
+    level = sensor_level_estimate(frames);
     stale = false;
   }
   return scale ? &*scale : nullptr;
+}
+
+const SensorLevel* PerformerScale::sensor_level() {
+  current();
+  return level ? &*level : nullptr;
 }
 
 namespace {
@@ -173,9 +180,13 @@ void run_searches(Registry& reg, const FrameTime& t) {
     }
     QueryOptions qo = ctx->query;
     qo.body_scale = nullptr;
-    if (ctx->performer_scale && track && track->performer.performer == w.performer)
+    qo.sensor_level = nullptr;
+    if (ctx->performer_scale && track && track->performer.performer == w.performer) {
       if (const BodyScale* s = track->performer.current()) qo.body_scale = s;
+      qo.sensor_level = track->performer.sensor_level();
+    }
     if (qo.body_scale) ev.body_scale = *qo.body_scale;
+    if (qo.sensor_level) ev.sensor_level = *qo.sensor_level;
     auto r = retriever_query(*ctx->retriever, *ctx->index, w.frames, -1.0, qo);
     if (!r && w.cut) {
       engine::core::log_debug("capture window cut at a performer switch skipped: {}", r.error().message);

@@ -15,7 +15,9 @@ nlohmann::json ranking_json(const MotionIndex& index, const QueryResult& result)
 
 nlohmann::json usage_json(const WindowUsage& u) {
   return {{"frames", u.frames},     {"body_frames", u.body_frames},     {"coverage", u.coverage},
-          {"body_fraction", u.body_fraction}, {"mean_joint_confidence", u.mean_joint_confidence}, {"height_m", u.height_m}};
+          {"body_fraction", u.body_fraction}, {"mean_joint_confidence", u.mean_joint_confidence}, {"height_m", u.height_m},
+          {"sensor_tilt_deg", u.sensor_tilt_deg >= 0 ? nlohmann::json(u.sensor_tilt_deg) : nlohmann::json(nullptr)},
+          {"levelled", u.levelled}};
 }
 
 nlohmann::json body_scale_json(const BodyScale& b) {

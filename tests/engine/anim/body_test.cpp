@@ -147,6 +147,43 @@ TEST(KinectSim, SensorSpaceNoiseAndConfidence) {
     for (float cf : f.confidence) EXPECT_TRUE(cf == 0.0f || cf == 0.5f || cf == 1.0f);
 }
 
+TEST(KinectSim, PitchTurnsTheSensorAboutItsOwnXAxis) {
+  // the same performer seen by a level sensor and by one tilted 20 degrees down from the same
+  // place: every joint's sensor coordinates turn about the sensor's x axis by the tilt
+  Clip c = walking_clip();
+  auto m = body_map_auto(c.skeleton).value();
+  KinectSimOptions o;
+  o.dropout_rate_hz = 0.0;
+  o.noise_m = 0.0;
+  auto level = kinect_simulate(c, m, o);
+  o.pitch_deg = 20.0;
+  auto tilted = kinect_simulate(c, m, o);
+  ASSERT_EQ(level.frames.size(), tilted.frames.size());
+  const float cs = std::cos(20.0f * 3.14159265f / 180.0f), sn = std::sin(20.0f * 3.14159265f / 180.0f);
+  std::size_t compared = 0, joints = 0;
+  for (std::size_t f = 0; f < level.frames.size(); f += 10)
+    for (std::size_t j = 0; j < kBodyJoints; ++j, ++joints) {
+      // tilted from the same height, a joint can leave one sensor's view (the head looking down)
+      if (!(level.frames[f].confidence[j] > 0) || !(tilted.frames[f].confidence[j] > 0)) continue;
+      ++compared;
+      const auto& a = level.frames[f].positions[j];
+      const auto& b = tilted.frames[f].positions[j];
+      EXPECT_NEAR(b.x, a.x, 1e-4f);
+      EXPECT_NEAR(b.y, cs * a.y + sn * a.z, 1e-4f);
+      EXPECT_NEAR(b.z, cs * a.z - sn * a.y, 1e-4f);
+    }
+  EXPECT_GT(compared, joints / 2);
+  // looking down from where it aims at the torso, the body's up leans towards the sensor: the
+  // head nearer than the feet
+  o.sensor_height_m = 0.9 + 3.0 * std::tan(20.0 * 3.14159265 / 180.0);
+  tilted = kinect_simulate(c, m, o);
+  const auto& f0 = tilted.frames[0];
+  ASSERT_GT(f0.conf(BodyJoint::head), 0.0f);
+  ASSERT_GT(f0.conf(BodyJoint::left_foot), 0.0f);
+  const float head_z = f0[BodyJoint::head].z, feet_z = 0.5f * (f0[BodyJoint::left_foot].z + f0[BodyJoint::right_foot].z);
+  EXPECT_LT(head_z, feet_z - 0.4f);
+}
+
 TEST(KinectSim, SideViewOccludesFarArm) {
   Clip c = walking_clip();
   auto m = body_map_auto(c.skeleton).value();

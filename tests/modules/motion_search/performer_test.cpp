@@ -14,6 +14,8 @@
 
 #include <gtest/gtest.h>
 
+#include <glm/gtc/quaternion.hpp>
+
 using namespace motion_search;
 using namespace engine;
 
@@ -237,6 +239,32 @@ TEST(Performer, QueriesUseThePerformersScaleAndMatchTheLibrary) {
     EXPECT_EQ(r->ranking[k].clip, ev.result.ranking[k].clip);
     EXPECT_EQ(r->ranking[k].score, ev.result.ranking[k].score);
   }
+}
+
+TEST(Performer, ASensorTiltedDownIsLevelledFromThePerformersUprightFramesAndFindsTheAction) {
+  // the held-out performer's kick seen by a sensor on a shelf: 20 degrees down about its x axis
+  auto tilted = stream("kick");
+  const glm::mat3 r = glm::mat3_cast(glm::angleAxis(20.0f * 3.14159265f / 180.0f, glm::vec3(1, 0, 0)));
+  for (auto& f : tilted.frames)
+    for (auto& p : f.positions) p = r * p;
+  World w;
+  auto e = w.performer(std::make_unique<input::RecordedSource>(tilted, true), Trigger::request);
+  w.run(2.5);
+  w.reg.get<CaptureWindow>(e).start_requested = true;
+  w.reg.get<CaptureWindow>(e).record_to = "unused";
+  w.run(2.2);
+  ASSERT_EQ(w.events.size(), 1u);
+  const auto& ev = w.events[0];
+  ASSERT_FALSE(ev.error) << ev.error->message;
+  ASSERT_TRUE(ev.sensor_level);
+  EXPECT_NEAR(ev.sensor_level->tilt_deg, 20.0, 5.0);
+  EXPECT_TRUE(ev.result.usable.levelled);
+  // measured over every upright frame seen of the performer, not the window's alone
+  const auto& cw = w.reg.get<CaptureWindow>(e);
+  auto own = sensor_level_estimate(cw.recorded);
+  EXPECT_GT(ev.sensor_level->frames_used, own ? own->frames_used : 0u);
+  ASSERT_FALSE(ev.labels.empty());
+  EXPECT_EQ(ev.labels[0], "kick");
 }
 
 TEST(Performer, AStreamWithAGapOfSecondsCutsTheWindowAndLosesNothingAfter) {

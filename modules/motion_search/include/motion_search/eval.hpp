@@ -21,6 +21,10 @@ struct EvalOptions {
   std::vector<engine::anim::BodyStream> real_queries;  ///< labelled sensor streams (meta "label")
   /// held-out clips become queries through this sensor model (null: the hand-set simulator)
   const engine::anim::SensorModel* query_model = nullptr;
+  /// held-out clips' sensor tilted by this (degrees, positive looking down), raised or lowered to
+  /// keep aiming at the torso: 1 m + 3 m x tan(tilt) high, 3 m away
+  double query_pitch_deg = 0;
+  bool level_sensor = true;  ///< QueryOptions::level_sensor of every query
   std::function<void(const std::string&)> log;
 };
 

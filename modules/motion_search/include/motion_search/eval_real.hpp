@@ -33,6 +33,9 @@ struct RealWindow {
   std::string file;
   std::vector<BodyFrame> frames;  ///< the recording's frames around the window
   double start_s = 0;             ///< window start (stream time)
+  /// The sensor's vertical measured over the whole recording, as the engine module measures it
+  /// over everything it has seen of a performer (none: nobody stood upright in it).
+  std::optional<SensorLevel> level;
 };
 
 /// The real mocap folders of `data_dir` that form the database (those present).

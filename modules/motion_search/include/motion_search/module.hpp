@@ -24,7 +24,8 @@
 // without frames. Each performer's body size is measured over the frames seen of them so far
 // (PerformerScale, bounded memory) and passed to every query of their windows
 // (QueryOptions::body_scale), so a person is measured once and not again from every 2-second
-// window. A capture window never mixes two performers: at a switch it drops the earlier
+// window; the sensor's vertical is measured from the same frames (QueryOptions::sensor_level), so
+// a sensor on a shelf or on the floor is levelled from every moment the performer stood upright. A capture window never mixes two performers: at a switch it drops the earlier
 // performer's frames and restarts its clock at the switch (debug log only); a window left with
 // nothing usable after a switch, or closing empty because its source has ended, is skipped
 // without an event.
@@ -58,7 +59,8 @@ struct PerformerScale {
   std::vector<engine::anim::BodyFrame> frames;  ///< the kept frames
   std::size_t stride = 1, offered = 0;          ///< keep every stride-th frame offered
   std::optional<BodyScale> scale;               ///< estimate over `frames` (refreshed when a window closes)
-  bool stale = true;                            ///< frames changed since `scale`
+  std::optional<SensorLevel> level;             ///< the sensor's vertical measured over `frames` (likewise)
+  bool stale = true;                            ///< frames changed since `scale` and `level`
   double last_time_s = 0;                       ///< the last frame's time
   const engine::input::BodySource* source = nullptr;  ///< the source the performer came from
   std::uint32_t user = 0;                       ///< BodyInput::user the performer came with
@@ -66,6 +68,7 @@ struct PerformerScale {
   void reset(std::uint64_t id);
   void add(const engine::anim::BodyFrame& frame);  ///< frames with under 3 tracked joints are ignored
   const BodyScale* current();                      ///< refreshes if stale; null when no body was seen
+  const SensorLevel* sensor_level();               ///< refreshes if stale; null when they never stood upright
 };
 
 /// The engine's body input (engine/input/body_input.hpp), polled in the "input" phase.
@@ -107,6 +110,7 @@ struct RetrievalEvent {
   std::optional<engine::core::Error> error;     ///< set when the window could not be queried
   std::uint64_t performer_id = 0;               ///< module-wide id of the performer the window held
   std::optional<BodyScale> body_scale;          ///< the performer's size the query used (none: the window's own)
+  std::optional<SensorLevel> sensor_level;      ///< the sensor's vertical measured over the performer (none: the window's own)
 };
 
 struct ModuleConfig {

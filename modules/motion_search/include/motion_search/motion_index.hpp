@@ -16,6 +16,7 @@
 
 #include <motion_search/feature_layout.hpp>
 #include <motion_search/forest.hpp>
+#include <motion_search/sensor_level.hpp>
 
 #include <engine/anim/clip.hpp>
 #include <engine/anim/sensor_model.hpp>
@@ -166,6 +167,12 @@ struct QueryOptions {
   /// The performer's size measured over more than this window (the engine module keeps one per
   /// performer); null: measured from the window itself, else from the whole stream.
   const BodyScale* body_scale = nullptr;
+  /// A sensor tilted further than SensorLevelOptions::min_tilt_deg has its frames turned level
+  /// before the features are taken (sensor_level.hpp). `sensor_level`: the vertical measured over
+  /// more than this stream (the engine module keeps one per performer); null: measured from the
+  /// whole stream given. level_sensor false: the frames are used as the sensor gave them.
+  bool level_sensor = true;
+  const SensorLevel* sensor_level = nullptr;
   RankMode rank = RankMode::label;
   std::vector<TimeConfidence> time_confidence;  ///< searcher's schedule, relative to the window start
   std::size_t top = 5;
@@ -190,6 +197,8 @@ struct WindowUsage {
   double body_fraction = 0;                 ///< body_frames / frames
   double mean_joint_confidence = 0;         ///< eq. 4 averaged over the 15 joints
   double height_m = 0;                      ///< the performer's estimated height
+  double sensor_tilt_deg = -1;              ///< the sensor's measured tilt (-1: no upright frames to measure it from)
+  bool levelled = false;                    ///< the frames were turned level (tilt over the threshold)
 };
 
 struct QueryResult {

@@ -24,6 +24,10 @@ struct KinectSimOptions {
   double distance_m = 3.0;          ///< sensor to the performer's start position (a raised hand stays in view)
   double sensor_height_m = 0.9;
   double yaw_deg = 0.0;             ///< performer's facing relative to looking straight at the sensor
+  /// The sensor's tilt about its own x axis, degrees: positive looks down (a sensor on a shelf),
+  /// negative up (one on the floor). Its height stays sensor_height_m: raise it with the tilt to
+  /// keep the performer in view (about distance * tan(pitch) above the torso).
+  double pitch_deg = 0.0;
   double noise_m = 0.02;            ///< std of positional noise at trunk joints
   double extremity_noise_scale = 1.8;  ///< hands and feet are noisier
   double inferred_noise_scale = 2.5;   ///< inferred (occluded) joints are noisier still

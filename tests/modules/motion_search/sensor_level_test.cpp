@@ -1,0 +1,139 @@
+// A sensor on a shelf or on the floor: its tilt is measured from the performer's upright frames
+// and the stream turned level before its features are taken; a level sensor, a bow and a stream
+// with too few upright frames are left as they are.
+
+#include <motion_search/motion_index.hpp>
+#include <motion_search/sensor_level.hpp>
+
+#include "embedded_library.hpp"
+
+#include <gtest/gtest.h>
+
+#include <glm/gtc/quaternion.hpp>
+
+#include <cmath>
+
+using namespace motion_search;
+using engine::anim::BodyFrame;
+using J = engine::anim::BodyJoint;
+
+namespace {
+constexpr float kPi = 3.14159265f;
+
+// A person standing 3 m in front of a level sensor, waving the right hand, 30 Hz; `bow` bends the
+// trunk (and the arms with it) forward about the hips by that many degrees.
+std::vector<BodyFrame> standing(std::size_t n, float bow_deg = 0.0f) {
+  std::vector<BodyFrame> out(n);
+  const glm::vec3 hips_mid(0, 0.95f, 3.0f);
+  const glm::quat bend = glm::angleAxis(bow_deg * kPi / 180.0f, glm::vec3(-1, 0, 0));  // head towards the sensor
+  for (std::size_t i = 0; i < n; ++i) {
+    BodyFrame& f = out[i];
+    f.time_s = double(i) / 30.0;
+    const float t = float(f.time_s), wave = 0.25f * std::sin(2.0f * kPi * 1.5f * t);
+    auto upper = [&](glm::vec3 p) { return hips_mid + bend * (p - hips_mid); };
+    f[J::head] = upper({0, 1.70f, 3.0f});
+    f[J::neck] = upper({0, 1.50f, 3.0f});
+    f[J::torso] = upper({0, 1.22f, 3.0f});
+    f[J::left_shoulder] = upper({-0.2f, 1.45f, 3.0f});
+    f[J::right_shoulder] = upper({0.2f, 1.45f, 3.0f});
+    f[J::left_elbow] = upper({-0.25f, 1.17f, 3.0f});
+    f[J::left_hand] = upper({-0.27f, 0.92f, 2.97f});
+    f[J::right_elbow] = upper({0.45f, 1.45f, 3.0f});
+    f[J::right_hand] = upper({0.45f + wave, 1.72f, 2.95f});
+    f[J::left_hip] = {-0.1f, 0.95f, 3.0f};
+    f[J::right_hip] = {0.1f, 0.95f, 3.0f};
+    f[J::left_knee] = {-0.1f, 0.52f, 3.0f};
+    f[J::right_knee] = {0.1f, 0.52f, 3.0f};
+    f[J::left_foot] = {-0.1f, 0.08f, 3.0f};
+    f[J::right_foot] = {0.1f, 0.08f, 3.0f};
+    f.confidence.fill(1.0f);
+  }
+  return out;
+}
+
+// The frames as a sensor turned by `r` about its origin sees them.
+std::vector<BodyFrame> turned(std::vector<BodyFrame> frames, const glm::mat3& r) {
+  for (auto& f : frames)
+    for (auto& p : f.positions) p = r * p;
+  return frames;
+}
+
+glm::mat3 about(glm::vec3 axis, float deg) { return glm::mat3_cast(glm::angleAxis(deg * kPi / 180.0f, glm::normalize(axis))); }
+}  // namespace
+
+TEST(SensorLevel, MeasuresTheTiltOfASensorFromTheBody) {
+  const auto frames = standing(60);
+  auto level = sensor_level_estimate(frames);
+  ASSERT_TRUE(level);
+  EXPECT_NEAR(level->tilt_deg, 0.0, 1e-3);
+  EXPECT_FALSE(level->applies);
+  EXPECT_EQ(level->frames_used, 60u);
+  // looking down 20 degrees (about x), and 25 degrees about a tilted axis (pitch and roll)
+  for (const auto& [axis, deg] : {std::pair{glm::vec3(1, 0, 0), 20.0f}, std::pair{glm::vec3(1, 0, 0.5f), -25.0f}}) {
+    const glm::mat3 r = about(axis, deg);
+    auto t = sensor_level_estimate(turned(frames, r));
+    ASSERT_TRUE(t);
+    EXPECT_NEAR(t->tilt_deg, std::fabs(deg), 0.01);
+    EXPECT_TRUE(t->applies);
+    const glm::vec3 truth = r * glm::vec3(0, 1, 0);
+    EXPECT_NEAR(glm::dot(t->up, truth), 1.0f, 1e-5f);
+    // its rotation takes every joint back where the level sensor saw it
+    const glm::mat3 back = t->rotation();
+    const auto tf = turned(frames, r);
+    for (std::size_t j = 0; j < engine::anim::kBodyJoints; ++j) {
+      const glm::vec3 p = back * tf[5].positions[j], q = frames[5].positions[j];
+      EXPECT_NEAR(glm::length(p - q), 0.0f, 1e-4f) << engine::anim::body_joint_name(j);
+    }
+  }
+}
+
+TEST(SensorLevel, ABowIsNotATiltAndTooFewUprightFramesMeasureNothing) {
+  // bowing 40 degrees: the trunk leans against straight legs; those frames are not upright
+  EXPECT_FALSE(sensor_level_estimate(standing(60, 40.0f)));
+  auto mixed = standing(12);
+  const auto bowing = standing(48, 40.0f);
+  mixed.insert(mixed.end(), bowing.begin(), bowing.end());
+  auto level = sensor_level_estimate(mixed);
+  ASSERT_TRUE(level);
+  EXPECT_EQ(level->frames_used, 12u);
+  EXPECT_NEAR(level->tilt_deg, 0.0, 1e-3);
+  // seven upright frames are too few; inferred legs (confidence under 0.5) do not count
+  EXPECT_FALSE(sensor_level_estimate(standing(7)));
+  auto inferred = standing(60);
+  for (auto& f : inferred) f.confidence[std::size_t(J::left_knee)] = 0.3f;
+  EXPECT_FALSE(sensor_level_estimate(inferred));
+}
+
+TEST(SensorLevel, ATiltedSensorsQueryGivesTheLevelSensorsFeatures) {
+  const auto index = test_fixture::embedded_index(16);
+  const auto frames = standing(60);
+  const auto tilted = turned(frames, about({1, 0, 0}, 22.0f));
+  QueryOptions o;
+  auto level = query_features(*index, frames, 0.0, o);
+  auto fixed = query_features(*index, tilted, 0.0, o);
+  o.level_sensor = false;
+  auto raw = query_features(*index, tilted, 0.0, o);
+  ASSERT_TRUE(level && fixed && raw);
+  EXPECT_FALSE(level->usable.levelled);
+  EXPECT_NEAR(level->usable.sensor_tilt_deg, 0.0, 1e-3);
+  EXPECT_TRUE(fixed->usable.levelled);
+  EXPECT_NEAR(fixed->usable.sensor_tilt_deg, 22.0, 0.01);
+  EXPECT_FALSE(raw->usable.levelled);
+  EXPECT_EQ(raw->usable.sensor_tilt_deg, -1.0);  // not measured
+  ASSERT_EQ(level->values.size(), fixed->values.size());
+  double fixed_err = 0, raw_err = 0;
+  for (std::size_t i = 0; i < level->values.size(); ++i) {
+    if (std::isnan(level->values[i])) continue;
+    fixed_err = std::max(fixed_err, double(std::fabs(fixed->values[i] - level->values[i])));
+    raw_err = std::max(raw_err, double(std::fabs(raw->values[i] - level->values[i])));
+  }
+  EXPECT_LT(fixed_err, 1e-3);
+  EXPECT_GT(raw_err, 0.1);  // the tilt changes the features when left in
+  // a measured vertical from elsewhere (the engine module's performer) is used as given
+  SensorLevel given = *sensor_level_estimate(frames);
+  o.level_sensor = true;
+  o.sensor_level = &given;
+  auto kept = query_features(*index, tilted, 0.0, o);
+  ASSERT_TRUE(kept);
+  EXPECT_FALSE(kept->usable.levelled);
+}
