@@ -133,11 +133,13 @@ int warm(int argc, char** argv) {
   st.forest.threads = 1;
   auto index = index_build(src, st).value();
   std::vector<BodyScale> scales;
-  for (const auto& s : streams) scales.push_back(body_scale_estimate(s.frames).value());
+  std::vector<std::optional<SensorLevel>> levels;  // the module keeps the sensor's vertical per performer too
+  for (const auto& s : streams) scales.push_back(body_scale_estimate(s.frames).value()), levels.push_back(sensor_level_estimate(s.frames));
   std::printf("%zu query windows, each queried %d times in a row (the first left out), 64 trees, one thread\n", std::size_t(300), 10);
   std::printf("| body scale | part | median us | p99 us |\n|---|---|---|---|\n");
   // with the window's own size estimate (mosearch query), and with the performer's size known
-  // beforehand (the engine module's running per-performer estimate, QueryOptions::body_scale)
+  // beforehand (the engine module's running per-performer estimate, QueryOptions::body_scale, and
+  // its sensor's vertical, QueryOptions::sensor_level)
   for (bool known_scale : {false, true}) {
     std::mt19937 rng(1);
     std::vector<double> features, forest, total;
@@ -146,7 +148,7 @@ int warm(int argc, char** argv) {
       const std::size_t si = std::size_t(k) % streams.size();
       const auto& s = streams[si];
       QueryOptions qo;
-      if (known_scale) qo.body_scale = &scales[si];
+      if (known_scale) qo.body_scale = &scales[si], qo.sensor_level = levels[si] ? &*levels[si] : nullptr;
       double start = std::uniform_real_distribution<double>(0, std::max(0.0, s.duration_s() - st.window_s))(rng);
       for (int rep = 0; rep < repeats; ++rep) {
         auto t0 = std::chrono::steady_clock::now();

@@ -500,7 +500,7 @@ struct QueryArgs {
   std::vector<std::string> streams;
   double start_s = -1.0;
   std::size_t top = 5;
-  bool json = false, unweighted = false;
+  bool json = false, unweighted = false, as_recorded = false;
   std::string missing = "both";
   std::string time_confidence;
   std::string method = "forest";
@@ -560,6 +560,7 @@ int cmd_query(const QueryArgs& a) {
   motion_search::QueryOptions o;
   o.top = a.top;
   o.vote.weighted = !a.unweighted;
+  o.level_sensor = !a.as_recorded;
   o.vote.missing = a.missing == "paper" ? motion_search::MissingRule::paper : motion_search::MissingRule::both_children;
   auto tc = motion_search::time_confidence_parse(a.time_confidence);
   if (!tc) return fail(tc.error());
@@ -705,8 +706,9 @@ int cmd_eval_cross(const IndexArgs& a, const EvalArgs& e, int queries_per_clip) 
   };
   std::vector<Row> rows;
   rows.push_back({"hand-set", "hand-set (same sensor)", {}, nullptr});
-  // a sensor on a shelf or on the floor: tilted 20 degrees, with and without levelling
-  for (const double pitch : {20.0, -20.0})
+  // a sensor on a shelf (2.1 m high, looking down 20 degrees) or on the floor (0.2 m, looking up
+  // 15), aimed at the torso, with and without levelling
+  for (const double pitch : {20.0, -15.0})
     for (const bool level : {true, false})
       rows.push_back({"hand-set",
                       fmt::format("hand-set, tilted {} degrees {}{}", std::fabs(pitch), pitch > 0 ? "down" : "up",
@@ -836,6 +838,8 @@ int run(int argc, char** argv) {
   query_cmd->add_option("--top", qa.top, "results to list")->check(whole_in(1, 10000));
   query_cmd->add_flag("--json", qa.json, "one JSON object per stream and line (JSON Lines)");
   query_cmd->add_flag("--unweighted", qa.unweighted, "ignore confidences (baseline)");
+  query_cmd->add_flag("--as-recorded", qa.as_recorded,
+                      "use the frames as the sensor gave them: a stream whose sensor is tilted 10 degrees or more is not levelled");
   query_cmd->add_option("--missing", qa.missing, "missing-joint rule: both (descend both children) or paper")
       ->check(CLI::IsMember({"both", "paper"}));
   query_cmd->add_option("--time-confidence", qa.time_confidence, "searcher's schedule, e.g. 0-1.2=0")->check(time_confidence_check());

@@ -310,10 +310,6 @@ std::vector<RealEvalConfig> real_eval_steps() {
   c.query = QueryOptions{};
   {
     RealEvalConfig v = c;
-    v.name = "(variant) the shipped index, frames as the sensor gave them (no levelling of tilted sensors)";
-    v.query.level_sensor = false;
-    out.push_back(v);
-    v = c;
     v.name = "(variant) the shipped index, forest and kNN label ranks fused";
     v.method = "forest+knn";
     out.push_back(v);
@@ -335,6 +331,7 @@ engine::core::Result<RealEvalReport> evaluate_real(const std::vector<ClipSource>
   std::vector<const RealWindow*> answerable;
   for (const auto& w : windows) (clips_per_label.count(w.label) ? answerable.push_back(&w) : void(++report.outside_database));
   report.windows = answerable.size();
+  for (const auto* w : answerable) report.tilted += w->level && w->level->applies;
   if (answerable.empty()) return fail(ErrorCode::invalid_argument, "eval: no real window's action is in the database");
   report.chance_top1 = 1.0 / double(report.labels);
   report.chance_top3 = std::min(1.0, 3.0 / double(report.labels));
@@ -575,8 +572,9 @@ std::string StandInReport::table() const {
 std::string RealEvalReport::table() const {
   std::string out = fmt::format(
       "Real Kinect windows, split `{}`: {} windows whose action is in the database ({} others are not; {} left out: "
-      "no skeleton recorded), {} database labels.\n\n",
-      split, windows, outside_database, skipped_files, labels);
+      "no skeleton recorded), {} database labels; {} from a sensor tilted {:g} degrees or more "
+      "(levelled by the shipped row; the paper's and the steps after it use the frames as recorded).\n\n",
+      split, windows, outside_database, skipped_files, labels, tilted, SensorLevelOptions{}.min_tilt_deg);
   std::vector<std::string> dnames;
   if (!rows.empty())
     for (const auto& d : rows.front().datasets) dnames.push_back(d.name);

@@ -104,7 +104,12 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
   thread_local FrameFeatures ff;  // reused: a warm query does not allocate its per-frame arrays
   thread_local std::vector<BodyFrame> up, level;  // likewise the resampled and the levelled window
   std::optional<SensorLevel> measured;
-  if (options.level_sensor) measured = options.sensor_level ? std::optional<SensorLevel>(*options.sensor_level) : sensor_level_estimate(frames);
+  if (options.level_sensor) {
+    // as the body's size: the performer's when given, else the window's own, else the whole stream's
+    if (options.sensor_level) measured = *options.sensor_level;
+    if (!measured) measured = sensor_level_estimate(window);
+    if (!measured) measured = sensor_level_estimate(frames);
+  }
   const bool levelled = measured && measured->applies;
   if (levelled) {
     level_frames(window, *measured, level);

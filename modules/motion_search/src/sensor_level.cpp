@@ -14,8 +14,8 @@ using engine::anim::BodyFrame;
 using J = engine::anim::BodyJoint;
 
 namespace {
-// Joints trusted for the vertical: tracked, not inferred or lost.
-bool trusted(const BodyFrame& f, J j) { return joint_present(f, j) && f.conf(j) >= 0.5f; }
+// Joints trusted for the vertical: tracked, not inferred (NiTE's and the datasets' 0.5) or lost.
+bool trusted(const BodyFrame& f, J j) { return joint_present(f, j) && f.conf(j) > 0.5f; }
 
 float angle_deg(glm::vec3 a, glm::vec3 b) {
   const float la = glm::length(a), lb = glm::length(b);

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <cmath>
 #include <set>
 #include <sstream>
 
@@ -51,7 +52,8 @@ void expect_readable_result(const nlohmann::json& j, const std::string& stream) 
   ASSERT_TRUE(j.contains("results"));
   ASSERT_FALSE(j["results"].empty());
   EXPECT_GT(j["elapsed_us"].get<double>(), 0.0);
-  for (const char* k : {"frames", "body_frames", "coverage", "body_fraction", "mean_joint_confidence", "height_m"})
+  for (const char* k : {"frames", "body_frames", "coverage", "body_fraction", "mean_joint_confidence", "height_m",
+                        "sensor_tilt_deg", "levelled"})
     EXPECT_TRUE(j["usable"].contains(k)) << k;
   EXPECT_GT(j["usable"]["frames"].get<int>(), 0);
   EXPECT_GT(j["usable"]["height_m"].get<double>(), 1.0);
@@ -89,6 +91,33 @@ TEST(MosearchQueryCli, SeveralStreamsOneJsonLineEachInArgumentOrder) {
       EXPECT_EQ(s["results"][k]["offset_s"], j["results"][k]["offset_s"]);
     }
   }
+}
+
+TEST(MosearchQueryCli, ATiltedSensorsStreamIsLevelledUnlessAskedForAsRecorded) {
+  // the held-out performer's kick as a sensor on a shelf sees it: turned 20 degrees about x
+  auto s = assets::body_stream_load(streams("p5_kick.csv")).value();
+  const float c = std::cos(20.0f * 3.14159265f / 180.0f), sn = std::sin(20.0f * 3.14159265f / 180.0f);
+  for (auto& f : s.frames)
+    for (auto& p : f.positions) p = glm::vec3(p.x, c * p.y + sn * p.z, c * p.z - sn * p.y);
+  const auto dir = std::filesystem::temp_directory_path() / ("engine_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto tilted = (dir / "tilted_kick.csv").string();
+  ASSERT_TRUE(assets::body_stream_save(tilted, s));
+  auto r = mosearch({"query", "--index", index_file(), tilted, streams("p5_kick.csv"), "--json"});
+  ASSERT_EQ(r.rc, 0) << r.err;
+  auto out = lines(r.out);
+  ASSERT_EQ(out.size(), 2u);
+  const auto a = nlohmann::json::parse(out[0]), level = nlohmann::json::parse(out[1]);
+  EXPECT_TRUE(a["usable"]["levelled"].get<bool>());
+  EXPECT_NEAR(a["usable"]["sensor_tilt_deg"].get<double>(), 20.0, 5.0);
+  EXPECT_FALSE(level["usable"]["levelled"].get<bool>());
+  EXPECT_LT(level["usable"]["sensor_tilt_deg"].get<double>(), 10.0);
+  EXPECT_EQ(a["results"][0]["label"], level["results"][0]["label"]);
+  r = mosearch({"query", "--index", index_file(), tilted, "--json", "--as-recorded"});
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto raw = nlohmann::json::parse(lines(r.out).at(0));
+  EXPECT_FALSE(raw["usable"]["levelled"].get<bool>());
+  EXPECT_TRUE(raw["usable"]["sensor_tilt_deg"].is_null());  // not measured
 }
 
 TEST(MosearchQueryCli, ABadStreamAmongSeveralIsAnErrorLineAndTheOthersStillRun) {

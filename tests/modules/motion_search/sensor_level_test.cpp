@@ -97,10 +97,10 @@ TEST(SensorLevel, ABowIsNotATiltAndTooFewUprightFramesMeasureNothing) {
   ASSERT_TRUE(level);
   EXPECT_EQ(level->frames_used, 12u);
   EXPECT_NEAR(level->tilt_deg, 0.0, 1e-3);
-  // seven upright frames are too few; inferred legs (confidence under 0.5) do not count
+  // seven upright frames are too few; an inferred knee (NiTE's 0.5) does not count
   EXPECT_FALSE(sensor_level_estimate(standing(7)));
   auto inferred = standing(60);
-  for (auto& f : inferred) f.confidence[std::size_t(J::left_knee)] = 0.3f;
+  for (auto& f : inferred) f.confidence[std::size_t(J::left_knee)] = 0.5f;
   EXPECT_FALSE(sensor_level_estimate(inferred));
 }
 

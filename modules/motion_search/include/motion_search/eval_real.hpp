@@ -110,6 +110,7 @@ struct RealEvalRow {
 struct RealEvalReport {
   std::vector<RealEvalRow> rows;
   std::size_t windows = 0, outside_database = 0, skipped_files = 0, labels = 0;
+  std::size_t tilted = 0;  ///< windows whose recording's sensor measured a tilt of SensorLevelOptions::min_tilt_deg or more
   double chance_top1 = 0, chance_top3 = 0;       ///< uniform guess over the database's labels
   double frequency_top1 = 0, frequency_top3 = 0; ///< always the database's most frequent labels
   std::string split;

@@ -169,8 +169,9 @@ struct QueryOptions {
   const BodyScale* body_scale = nullptr;
   /// A sensor tilted further than SensorLevelOptions::min_tilt_deg has its frames turned level
   /// before the features are taken (sensor_level.hpp). `sensor_level`: the vertical measured over
-  /// more than this stream (the engine module keeps one per performer); null: measured from the
-  /// whole stream given. level_sensor false: the frames are used as the sensor gave them.
+  /// more than this window (the engine module keeps one per performer); null: measured from the
+  /// window itself, else (too few upright frames there) from the whole stream given. level_sensor
+  /// false: the frames are used as the sensor gave them.
   bool level_sensor = true;
   const SensorLevel* sensor_level = nullptr;
   RankMode rank = RankMode::label;
