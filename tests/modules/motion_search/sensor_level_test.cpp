@@ -90,15 +90,16 @@ TEST(SensorLevel, MeasuresTheTiltOfASensorFromTheBody) {
 TEST(SensorLevel, ABowIsNotATiltAndTooFewUprightFramesMeasureNothing) {
   // bowing 40 degrees: the trunk leans against straight legs; those frames are not upright
   EXPECT_FALSE(sensor_level_estimate(standing(60, 40.0f)));
-  auto mixed = standing(12);
-  const auto bowing = standing(48, 40.0f);
+  auto mixed = standing(20);
+  const auto bowing = standing(40, 40.0f);
   mixed.insert(mixed.end(), bowing.begin(), bowing.end());
   auto level = sensor_level_estimate(mixed);
   ASSERT_TRUE(level);
-  EXPECT_EQ(level->frames_used, 12u);
+  EXPECT_EQ(level->frames_used, 20u);
   EXPECT_NEAR(level->tilt_deg, 0.0, 1e-3);
-  // seven upright frames are too few; an inferred knee (NiTE's 0.5) does not count
-  EXPECT_FALSE(sensor_level_estimate(standing(7)));
+  // 14 upright frames are too few (under half a second); an inferred knee (NiTE's 0.5) does not count
+  EXPECT_FALSE(sensor_level_estimate(standing(14)));
+  EXPECT_TRUE(sensor_level_estimate(standing(15)));
   auto inferred = standing(60);
   for (auto& f : inferred) f.confidence[std::size_t(J::left_knee)] = 0.5f;
   EXPECT_FALSE(sensor_level_estimate(inferred));

@@ -24,10 +24,10 @@ namespace motion_search {
 struct SensorLevelOptions {
   double min_tilt_deg = 10.0;   ///< a measured tilt under this is left alone (applies() is false)
   double max_tilt_deg = 40.0;   ///< a frame whose thighs lean further is not standing (or not a stream we can level)
-  std::size_t min_frames = 8;   ///< standing frames needed for an estimate
+  std::size_t min_frames = 15;  ///< upright frames needed for an estimate (half a second at 30 Hz)
   double straight_knee_deg = 155.0;  ///< hip-knee-foot angle of a straight leg
   double parallel_thighs_deg = 15.0; ///< the two thighs within this of each other
-  double upright_trunk_deg = 15.0;   ///< hips-to-neck within this of the thighs (not bowing, leaning or stooping)
+  double upright_trunk_deg = 10.0;   ///< hips-to-neck within this of the thighs (not bowing, leaning or stooping)
 };
 
 /// The sensor's vertical as measured from a performer.
