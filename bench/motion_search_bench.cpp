@@ -148,7 +148,8 @@ int warm(int argc, char** argv) {
       const std::size_t si = std::size_t(k) % streams.size();
       const auto& s = streams[si];
       QueryOptions qo;
-      if (known_scale) qo.body_scale = &scales[si], qo.sensor_level = levels[si] ? &*levels[si] : nullptr;
+      qo.sensor_level = levels[si] ? &*levels[si] : nullptr;  // mosearch query measures it over the file, the module over the performer
+      if (known_scale) qo.body_scale = &scales[si];
       double start = std::uniform_real_distribution<double>(0, std::max(0.0, s.duration_s() - st.window_s))(rng);
       for (int rep = 0; rep < repeats; ++rep) {
         auto t0 = std::chrono::steady_clock::now();

@@ -497,6 +497,7 @@ void retrieval_eval(scene::DepthRenderer& renderer, std::vector<Body>& bodies, s
           if (performer_scale) {
             while (fed < frames.size() && frames[fed].time_s < t0 + T) seen.add(frames[fed++]);
             qo.body_scale = seen.current();
+            qo.sensor_level = seen.sensor_level();
           }
           auto r = motion_search::index_query(index, frames, t0, qo);
           if (answers) {

@@ -525,7 +525,13 @@ engine::core::Result<nlohmann::json> query_one(const motion_search::MotionIndex&
                                 path, engine::core::counted(f.size(), "frame"), f.front().time_s, f.back().time_s);
     if (last < f.size()) start_s = std::max(f.front().time_s, f[last - 1].time_s - index.settings.window_s + 1e-9);
   }
-  auto r = motion_search::retriever_query(retriever, index, stream->frames, start_s, o);
+  // one file, one sensor placement: its vertical measured over the whole recording, as the engine
+  // module measures it over a performer
+  motion_search::QueryOptions qo = o;
+  std::optional<motion_search::SensorLevel> level;
+  if (qo.level_sensor) level = motion_search::sensor_level_estimate(stream->frames);
+  if (level) qo.sensor_level = &*level;
+  auto r = motion_search::retriever_query(retriever, index, stream->frames, start_s, qo);
   if (!r) return engine::core::unexpected(Error{r.error().code, path + ": " + r.error().message});
   nlohmann::json j = motion_search::query_result_json(index, *r);
   j["stream"] = path;
@@ -540,6 +546,9 @@ void print_query_text(const nlohmann::json& j, bool with_path) {
   std::printf("window %.2f-%.2f s, %.1f us (%zu frames, %zu with a body, coverage %.2f, joint confidence %.2f, height %.2f m)\n", ws,
               ws + wl, j["elapsed_us"].get<double>(), u["frames"].get<std::size_t>(), u["body_frames"].get<std::size_t>(),
               u["coverage"].get<double>(), u["mean_joint_confidence"].get<double>(), u["height_m"].get<double>());
+  if (u["levelled"].get<bool>())
+    std::printf("sensor tilted %.1f degrees: the frames were turned level (--as-recorded: as the sensor gave them)\n",
+                u["sensor_tilt_deg"].get<double>());
   for (const auto& e : j["results"])
     std::printf("%2d. %-32s %-14s score %.3f (label %.3f, clip %.3f)  from %.2f s\n", e["rank"].get<int>(),
                 e["clip"].get<std::string>().c_str(), e["label"].get<std::string>().c_str(), e["score"].get<double>(),

@@ -121,7 +121,8 @@ engine::core::Result<EvalReport> evaluate(const std::vector<ClipSource>& sources
     auto qf = query_features(index, frames, start, qo);
     if (!qf) return;
     // DTW aligns the frames of the same window as the others
-    const auto win = std::span<const BodyFrame>(frames).subspan(qf->first_frame, qf->usable.frames);
+    std::vector<BodyFrame> levelled;
+    const auto win = query_window(*qf, frames, levelled);
     for (std::size_t m = 0; m < kMethods; ++m) {
       const Retriever* r = backends.find(kMethodTable[m].retriever);
       if (!r) continue;

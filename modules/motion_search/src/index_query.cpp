@@ -142,6 +142,7 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
   q.usable.height_m = scale->height;
   q.usable.sensor_tilt_deg = measured ? measured->tilt_deg : -1.0;
   q.usable.levelled = levelled;
+  if (levelled) q.level = measured;
   q.first_frame = b;
   if (window_start) *window_start = frames[b].time_s;
   if (window_length) *window_length = length;
@@ -236,6 +237,13 @@ QueryResult forest_rank(const MotionIndex& index, const QueryFeatures& q, const 
                                                                           : index_rank(index, q, options);
 }
 
+std::span<const BodyFrame> query_window(const QueryFeatures& q, std::span<const BodyFrame> frames, std::vector<BodyFrame>& buf) {
+  const auto window = frames.subspan(q.first_frame, q.usable.frames);
+  if (!q.level) return window;
+  level_frames(window, *q.level, buf);
+  return buf;
+}
+
 engine::core::Result<QueryResult> index_query_ranked(const MotionIndex& index, std::span<const BodyFrame> frames,
                                                      double start_s, const QueryOptions& options,
                                                      const WindowRanking& rank) {
@@ -243,7 +251,8 @@ engine::core::Result<QueryResult> index_query_ranked(const MotionIndex& index, s
   auto t0 = std::chrono::steady_clock::now();
   auto q = query_features(index, frames, start_s, options, &ws, &wl);
   if (!q) return engine::core::unexpected(q.error());
-  QueryResult r = rank(*q, frames.subspan(q->first_frame, q->usable.frames));
+  thread_local std::vector<BodyFrame> levelled;
+  QueryResult r = rank(*q, query_window(*q, frames, levelled));
   r.elapsed_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   r.window_start_s = ws;
   r.window_length_s = wl;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace motion_search {
@@ -46,7 +47,14 @@ std::optional<SensorLevel> sensor_level_estimate(std::span<const BodyFrame> fram
   thread_local std::vector<float> xs, zs;  // reused: a warm query does not allocate
   xs.clear();
   zs.clear();
-  const glm::vec3 y(0, 1, 0);
+  // angles compared as cosines (no acos per frame); a degenerate vector gives NaN, which fails every test
+  auto cos_of = [](double deg) { return float(std::cos(glm::radians(deg))); };
+  const float straight = cos_of(o.straight_knee_deg), parallel = cos_of(o.parallel_thighs_deg),
+              upright = cos_of(o.upright_trunk_deg), max_tilt = cos_of(o.max_tilt_deg);
+  auto cos_between = [](glm::vec3 a, glm::vec3 b) {
+    const float l = glm::length(a) * glm::length(b);
+    return l > 1e-12f ? glm::dot(a, b) / l : std::numeric_limits<float>::quiet_NaN();
+  };
   for (const BodyFrame& f : frames) {
     bool all = true;
     for (J j : {J::neck, J::left_hip, J::right_hip, J::left_knee, J::right_knee, J::left_foot, J::right_foot})
@@ -54,13 +62,14 @@ std::optional<SensorLevel> sensor_level_estimate(std::span<const BodyFrame> fram
     if (!all) continue;
     const glm::vec3 lt = f[J::left_hip] - f[J::left_knee], rt = f[J::right_hip] - f[J::right_knee];
     const glm::vec3 ls = f[J::left_foot] - f[J::left_knee], rs = f[J::right_foot] - f[J::right_knee];
-    if (angle_deg(lt, ls) < o.straight_knee_deg || angle_deg(rt, rs) < o.straight_knee_deg) continue;
-    if (angle_deg(lt, rt) > o.parallel_thighs_deg) continue;
-    const glm::vec3 legs = glm::normalize(glm::normalize(lt) + glm::normalize(rt));
+    if (!(cos_between(lt, ls) <= straight) || !(cos_between(rt, rs) <= straight)) continue;  // knees straight
+    if (!(cos_between(lt, rt) >= parallel)) continue;
+    const glm::vec3 legs = glm::normalize(lt) + glm::normalize(rt);
     const glm::vec3 trunk = f[J::neck] - 0.5f * (f[J::left_hip] + f[J::right_hip]);
-    if (angle_deg(trunk, legs) > o.upright_trunk_deg) continue;
-    const glm::vec3 u = glm::normalize(trunk);
-    if (angle_deg(u, y) > o.max_tilt_deg) continue;
+    if (!(cos_between(trunk, legs) >= upright)) continue;
+    const float len = glm::length(trunk);
+    const glm::vec3 u = trunk / len;
+    if (!(u.y >= max_tilt)) continue;
     xs.push_back(u.x);
     zs.push_back(u.z);
   }
@@ -70,7 +79,7 @@ std::optional<SensorLevel> sensor_level_estimate(std::span<const BodyFrame> fram
   const float x = median(xs), z = median(zs);
   level.up = glm::vec3(x, std::sqrt(std::max(0.0f, 1.0f - x * x - z * z)), z);
   level.up = glm::normalize(level.up);
-  level.tilt_deg = angle_deg(level.up, y);
+  level.tilt_deg = angle_deg(level.up, glm::vec3(0, 1, 0));
   level.applies = level.tilt_deg >= o.min_tilt_deg;
   return level;
 }

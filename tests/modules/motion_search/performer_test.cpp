@@ -244,7 +244,7 @@ TEST(Performer, QueriesUseThePerformersScaleAndMatchTheLibrary) {
 TEST(Performer, ASensorTiltedDownIsLevelledFromThePerformersUprightFramesAndFindsTheAction) {
   // the held-out performer's kick seen by a sensor on a shelf: 20 degrees down about its x axis
   auto tilted = stream("kick");
-  const glm::mat3 r = glm::mat3_cast(glm::angleAxis(20.0f * 3.14159265f / 180.0f, glm::vec3(1, 0, 0)));
+  const glm::mat3 r = glm::mat3_cast(glm::angleAxis(-20.0f * 3.14159265f / 180.0f, glm::vec3(1, 0, 0)));  // up leans towards it
   for (auto& f : tilted.frames)
     for (auto& p : f.positions) p = r * p;
   World w;

@@ -68,7 +68,8 @@ TEST(SensorLevel, MeasuresTheTiltOfASensorFromTheBody) {
   EXPECT_NEAR(level->tilt_deg, 0.0, 1e-3);
   EXPECT_FALSE(level->applies);
   EXPECT_EQ(level->frames_used, 60u);
-  // looking down 20 degrees (about x), and 25 degrees about a tilted axis (pitch and roll)
+  // tilted 20 degrees about x (looking up), and 25 degrees the other way about an axis that also
+  // rolls it
   for (const auto& [axis, deg] : {std::pair{glm::vec3(1, 0, 0), 20.0f}, std::pair{glm::vec3(1, 0, 0.5f), -25.0f}}) {
     const glm::mat3 r = about(axis, deg);
     auto t = sensor_level_estimate(turned(frames, r));
@@ -85,6 +86,26 @@ TEST(SensorLevel, MeasuresTheTiltOfASensorFromTheBody) {
       EXPECT_NEAR(glm::length(p - q), 0.0f, 1e-4f) << engine::anim::body_joint_name(j);
     }
   }
+}
+
+TEST(SensorLevel, TheMedianIgnoresAMinorityOfOtherFrames) {
+  // 20 frames seen 20 degrees tilted and 9 seen level (a person leaning for a moment, jitter):
+  // the median is the majority's tilt, where a mean would give about 14 degrees
+  const glm::mat3 r = about({1, 0, 0}, 20.0f);
+  auto frames = turned(standing(20), r);
+  const auto level = standing(9);
+  frames.insert(frames.begin() + 5, level.begin(), level.end());
+  auto t = sensor_level_estimate(frames);
+  ASSERT_TRUE(t);
+  EXPECT_EQ(t->frames_used, 29u);
+  EXPECT_NEAR(t->tilt_deg, 20.0, 0.01);
+  // an even count: the two middle values' mean (10 and 10 frames at 10 and 20 degrees: 15)
+  auto even = turned(standing(10), about({1, 0, 0}, 10.0f));
+  const auto more = turned(standing(10), r);
+  even.insert(even.end(), more.begin(), more.end());
+  auto e = sensor_level_estimate(even);
+  ASSERT_TRUE(e);
+  EXPECT_NEAR(e->tilt_deg, 15.0, 0.2);  // the median of the components, not of the angles
 }
 
 TEST(SensorLevel, ABowIsNotATiltAndTooFewUprightFramesMeasureNothing) {
@@ -124,6 +145,7 @@ TEST(SensorLevel, ATiltedSensorsQueryGivesTheLevelSensorsFeatures) {
   ASSERT_EQ(level->values.size(), fixed->values.size());
   double fixed_err = 0, raw_err = 0;
   for (std::size_t i = 0; i < level->values.size(); ++i) {
+    EXPECT_EQ(std::isnan(fixed->values[i]), std::isnan(level->values[i])) << i;
     if (std::isnan(level->values[i])) continue;
     fixed_err = std::max(fixed_err, double(std::fabs(fixed->values[i] - level->values[i])));
     raw_err = std::max(raw_err, double(std::fabs(raw->values[i] - level->values[i])));

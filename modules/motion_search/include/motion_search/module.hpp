@@ -115,7 +115,7 @@ struct RetrievalEvent {
 
 struct ModuleConfig {
   std::shared_ptr<const MotionIndex> index;
-  QueryOptions query;                 ///< its body_scale is ignored: each performer's own is used
+  QueryOptions query;                 ///< its body_scale and sensor_level are ignored: each performer's own are used
   double performer_gap_s = 1.5;       ///< no frames for this long: the next frame is a new performer
   bool performer_scale = true;        ///< false: every window measures the body itself
   std::string retriever = "forest";   ///< backend by name (retriever.hpp: forest, knn, forest+knn)

@@ -198,7 +198,7 @@ struct WindowUsage {
   double body_fraction = 0;                 ///< body_frames / frames
   double mean_joint_confidence = 0;         ///< eq. 4 averaged over the 15 joints
   double height_m = 0;                      ///< the performer's estimated height
-  double sensor_tilt_deg = -1;              ///< the sensor's measured tilt (-1: no upright frames to measure it from)
+  double sensor_tilt_deg = -1;              ///< the sensor's measured tilt (-1: not measured: no upright frames, or levelling off)
   bool levelled = false;                    ///< the frames were turned level (tilt over the threshold)
 };
 
@@ -216,7 +216,12 @@ struct QueryFeatures {
   std::array<float, kBodyJoints> joint_confidence{};
   WindowUsage usable;
   std::size_t first_frame = 0;  ///< the window is frames [first_frame, first_frame + usable.frames) of the stream
+  std::optional<SensorLevel> level;  ///< the vertical the window was turned level by (set when usable.levelled)
 };
+
+/// The query's window as its features saw it: frames [first_frame, first_frame + usable.frames)
+/// of the stream, turned level when q.level is set (into `buf`), for rankers that read frames (DTW).
+std::span<const BodyFrame> query_window(const QueryFeatures& q, std::span<const BodyFrame> frames, std::vector<BodyFrame>& buf);
 
 /// Window [start_s, start_s + T) of the stream; start_s < 0 means the last T seconds. A window
 /// shorter than T is answered with the frames it holds. Errors only when it holds no body: no
