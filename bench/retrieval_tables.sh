@@ -5,7 +5,7 @@
 # `retrieval-tables` markers in docs/BENCHMARKS.md (atomically). Deterministic: fixed seeds, the
 # forest is the same for any thread count, and no timing is printed here (timings are in the
 # latency sections), so a clean clone reproduces the written figures exactly.
-# About 45 minutes on the 2-core development machine (most of it the DTW baseline and the real-sensor
+# About 30 minutes on the 2-core development machine (most of it the DTW baseline and the real-sensor
 # step tables). Needs build/motion_everyday (written by the build) for the everyday-library tables.
 set -euo pipefail
 shopt -s inherit_errexit  # a failing mosearch inside $(tables) stops the script (no partial tables written)
