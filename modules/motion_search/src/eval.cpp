@@ -118,10 +118,10 @@ engine::core::Result<EvalReport> evaluate(const std::vector<ClipSource>& sources
     QueryOptions qo;
     qo.top = 5;
     qo.level_sensor = options.level_sensor;
-    auto qf = query_features(index, frames, start, qo);
+    std::vector<BodyFrame> levelled;
+    auto qf = query_features(index, frames, start, qo, nullptr, nullptr, &levelled);
     if (!qf) return;
     // DTW aligns the frames of the same window as the others
-    std::vector<BodyFrame> levelled;
     const auto win = query_window(*qf, frames, levelled);
     for (std::size_t m = 0; m < kMethods; ++m) {
       const Retriever* r = backends.find(kMethodTable[m].retriever);

@@ -6,6 +6,8 @@
 
 #include <motion_search/rerank.hpp>
 
+#include <engine/core/assert.hpp>
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -77,7 +79,7 @@ bool upsample_window(std::span<const BodyFrame> w, double fps, std::vector<BodyF
 
 engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std::span<const BodyFrame> frames,
                                                    double start_s, const QueryOptions& options, double* window_start,
-                                                   double* window_length) {
+                                                   double* window_length, std::vector<BodyFrame>* levelled_window) {
   const double T = index.settings.window_s;
   if (frames.empty()) return fail(ErrorCode::invalid_argument, "query: the stream has no frames");
   double start = start_s >= 0 ? start_s : frames.back().time_s - T + 1e-9;
@@ -108,12 +110,13 @@ engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std
     // as the body's size: the performer's when given, else the window's own, else the whole stream's
     if (options.sensor_level) measured = *options.sensor_level;
     if (!measured) measured = sensor_level_estimate(window);
-    if (!measured) measured = sensor_level_estimate(frames);
+    if (!measured && window.size() < frames.size()) measured = sensor_level_estimate(frames);
   }
   const bool levelled = measured && measured->applies;
   if (levelled) {
-    level_frames(window, *measured, level);
-    window = std::span<const BodyFrame>(level);
+    std::vector<BodyFrame>& out = levelled_window ? *levelled_window : level;
+    level_frames(window, *measured, out);
+    window = std::span<const BodyFrame>(out);
   }
   const bool upsampled = upsample_window(window, index.settings.fps, up);
   const std::span<const BodyFrame> feature_frames = upsampled ? std::span<const BodyFrame>(up) : window;
@@ -237,11 +240,11 @@ QueryResult forest_rank(const MotionIndex& index, const QueryFeatures& q, const 
                                                                           : index_rank(index, q, options);
 }
 
-std::span<const BodyFrame> query_window(const QueryFeatures& q, std::span<const BodyFrame> frames, std::vector<BodyFrame>& buf) {
-  const auto window = frames.subspan(q.first_frame, q.usable.frames);
-  if (!q.level) return window;
-  level_frames(window, *q.level, buf);
-  return buf;
+std::span<const BodyFrame> query_window(const QueryFeatures& q, std::span<const BodyFrame> frames,
+                                        const std::vector<BodyFrame>& levelled_window) {
+  if (!q.level) return frames.subspan(q.first_frame, q.usable.frames);
+  ENGINE_ASSERT(levelled_window.size() == q.usable.frames, "query_window: pass the buffer query_features levelled the window into");
+  return levelled_window;
 }
 
 engine::core::Result<QueryResult> index_query_ranked(const MotionIndex& index, std::span<const BodyFrame> frames,
@@ -249,9 +252,9 @@ engine::core::Result<QueryResult> index_query_ranked(const MotionIndex& index, s
                                                      const WindowRanking& rank) {
   double ws = 0, wl = 0;
   auto t0 = std::chrono::steady_clock::now();
-  auto q = query_features(index, frames, start_s, options, &ws, &wl);
+  thread_local std::vector<BodyFrame> levelled;  // the window turned level, when it is
+  auto q = query_features(index, frames, start_s, options, &ws, &wl, &levelled);
   if (!q) return engine::core::unexpected(q.error());
-  thread_local std::vector<BodyFrame> levelled;
   QueryResult r = rank(*q, query_window(*q, frames, levelled));
   r.elapsed_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   r.window_start_s = ws;

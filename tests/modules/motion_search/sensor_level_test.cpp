@@ -152,6 +152,17 @@ TEST(SensorLevel, ATiltedSensorsQueryGivesTheLevelSensorsFeatures) {
   }
   EXPECT_LT(fixed_err, 1e-3);
   EXPECT_GT(raw_err, 0.1);  // the tilt changes the features when left in
+  // rankers that read frames (DTW) get the window as the features saw it: levelled, the level
+  // sensor's joints; as recorded, the tilted ones
+  std::vector<BodyFrame> buf;
+  auto with_buf = query_features(*index, tilted, 0.0, QueryOptions{}, nullptr, nullptr, &buf);
+  ASSERT_TRUE(with_buf);
+  const auto win = query_window(*with_buf, tilted, buf);
+  ASSERT_EQ(win.size(), with_buf->usable.frames);
+  for (std::size_t j = 0; j < engine::anim::kBodyJoints; ++j)
+    EXPECT_NEAR(glm::length(win[3].positions[j] - frames[with_buf->first_frame + 3].positions[j]), 0.0f, 1e-4f);
+  const auto as_recorded = query_window(*raw, tilted, buf);
+  EXPECT_EQ(as_recorded.data(), tilted.data() + raw->first_frame);
   // a measured vertical from elsewhere (the engine module's performer) is used as given
   SensorLevel given = *sensor_level_estimate(frames);
   o.level_sensor = true;

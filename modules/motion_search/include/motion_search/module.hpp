@@ -25,7 +25,8 @@
 // (PerformerScale, bounded memory) and passed to every query of their windows
 // (QueryOptions::body_scale), so a person is measured once and not again from every 2-second
 // window; the sensor's vertical is measured from the same frames (QueryOptions::sensor_level), so
-// a sensor on a shelf or on the floor is levelled from every moment the performer stood upright. A capture window never mixes two performers: at a switch it drops the earlier
+// a sensor on a shelf or on the floor is levelled from every moment the performer stood upright.
+// A capture window never mixes two performers: at a switch it drops the earlier
 // performer's frames and restarts its clock at the switch (debug log only); a window left with
 // nothing usable after a switch, or closing empty because its source has ended, is skipped
 // without an event.

@@ -219,16 +219,20 @@ struct QueryFeatures {
   std::optional<SensorLevel> level;  ///< the vertical the window was turned level by (set when usable.levelled)
 };
 
-/// The query's window as its features saw it: frames [first_frame, first_frame + usable.frames)
-/// of the stream, turned level when q.level is set (into `buf`), for rankers that read frames (DTW).
-std::span<const BodyFrame> query_window(const QueryFeatures& q, std::span<const BodyFrame> frames, std::vector<BodyFrame>& buf);
-
 /// Window [start_s, start_s + T) of the stream; start_s < 0 means the last T seconds. A window
 /// shorter than T is answered with the frames it holds. Errors only when it holds no body: no
-/// frame, no frame with three tracked joints, or no joint tracked with confidence.
+/// frame, no frame with three tracked joints, or no joint tracked with confidence. A window turned
+/// level is left in `levelled_window` when given (for query_window), else in a per-thread buffer.
 engine::core::Result<QueryFeatures> query_features(const MotionIndex& index, std::span<const BodyFrame> frames,
                                                    double start_s, const QueryOptions& options,
-                                                   double* window_start = nullptr, double* window_length = nullptr);
+                                                   double* window_start = nullptr, double* window_length = nullptr,
+                                                   std::vector<BodyFrame>* levelled_window = nullptr);
+
+/// The query's window as its features saw it, for rankers that read frames (DTW): frames
+/// [first_frame, first_frame + usable.frames) of the stream, or, when q.level is set, the levelled
+/// window query_features left in `levelled_window` (the same buffer given to it).
+std::span<const BodyFrame> query_window(const QueryFeatures& q, std::span<const BodyFrame> frames,
+                                        const std::vector<BodyFrame>& levelled_window);
 
 /// A query through the forest: query_features, then forest_rank.
 engine::core::Result<QueryResult> index_query(const MotionIndex& index, std::span<const BodyFrame> frames, double start_s,
